@@ -1,0 +1,95 @@
+cmake_minimum_required(VERSION 3.18)
+project(uavarena CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+
+option(UAVARENA_WITH_TORCH "Build the LibTorch layers (players, league, analysis, cli)" ON)
+option(UAVARENA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(UAVARENA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark QUIET)
+
+# Each layer is one library built from every .cpp in its folder.
+# Dependency direction: analysis -> league -> players -> arena.
+file(GLOB ARENA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/arena/*.cpp)
+add_library(uavarena_arena STATIC ${ARENA_SOURCES})
+target_include_directories(uavarena_arena PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(uavarena_arena PUBLIC Eigen3::Eigen Threads::Threads)
+
+enable_testing()
+include(GoogleTest)
+
+file(GLOB ARENA_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/arena/*.cpp)
+add_executable(arena_tests ${ARENA_TESTS})
+target_link_libraries(arena_tests PRIVATE uavarena_arena GTest::gtest_main)
+target_compile_definitions(arena_tests PRIVATE UAVARENA_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+gtest_discover_tests(arena_tests DISCOVERY_TIMEOUT 60)
+
+if(benchmark_FOUND)
+  file(GLOB ARENA_BENCH CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/arena_*.cpp)
+  if(ARENA_BENCH)
+    add_executable(bench_arena ${ARENA_BENCH})
+    target_link_libraries(bench_arena PRIVATE uavarena_arena benchmark::benchmark_main)
+  endif()
+endif()
+
+if(UAVARENA_WITH_TORCH)
+  find_package(Torch REQUIRED)
+  find_package(NLopt REQUIRED)
+  find_package(Boost REQUIRED COMPONENTS program_options)
+  find_package(nlohmann_json 3 REQUIRED)
+
+  file(GLOB PLAYERS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/players/*.cpp)
+  add_library(uavarena_players STATIC ${PLAYERS_SOURCES})
+  target_link_libraries(uavarena_players PUBLIC uavarena_arena ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
+
+  file(GLOB LEAGUE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/league/*.cpp)
+  add_library(uavarena_league STATIC ${LEAGUE_SOURCES})
+  target_link_libraries(uavarena_league PUBLIC uavarena_players)
+
+  file(GLOB ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/analysis/*.cpp)
+  add_library(uavarena_analysis STATIC ${ANALYSIS_SOURCES})
+  target_link_libraries(uavarena_analysis PUBLIC uavarena_league NLopt::nlopt)
+
+  file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
+  add_executable(uavarena ${CLI_SOURCES})
+  target_link_libraries(uavarena PRIVATE uavarena_analysis Boost::program_options)
+
+  foreach(layer players league analysis)
+    file(GLOB LAYER_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
+    if(LAYER_TESTS)
+      add_executable(${layer}_tests ${LAYER_TESTS})
+      target_link_libraries(${layer}_tests PRIVATE uavarena_analysis GTest::gtest_main)
+      target_compile_definitions(${layer}_tests PRIVATE UAVARENA_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+      gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 120)
+    endif()
+  endforeach()
+
+  file(GLOB CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/cli/*.sh)
+  foreach(t ${CLI_TESTS})
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME cli_${name} COMMAND bash ${t} $<TARGET_FILE:uavarena> ${CMAKE_SOURCE_DIR})
+  endforeach()
+
+  if(benchmark_FOUND)
+    file(GLOB PLAYERS_BENCH CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/players_*.cpp)
+    if(PLAYERS_BENCH)
+      add_executable(bench_players ${PLAYERS_BENCH})
+      target_link_libraries(bench_players PRIVATE uavarena_players benchmark::benchmark_main)
+    endif()
+  endif()
+endif()

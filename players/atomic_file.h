@@ -1,0 +1,38 @@
+// Atomic file output: every file uavarena writes goes through here, so a kill or a full disk
+// never leaves a half-written result. Data goes to a temporary file in the same directory,
+// is flushed and fsync'ed, then renamed over the target (rename is atomic on POSIX).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace uavarena {
+
+// Thrown for a file that cannot be written or read, or whose content is invalid. The message
+// names the file and the problem; the CLI turns it into exit code 2.
+class FileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Writes `contents` to `path` atomically. Throws FileError naming the path on failure; the
+// previous content of `path`, if any, is left untouched.
+void write_file_atomic(const std::string& path, const std::string& contents);
+
+// Reads a whole file. Throws FileError naming the path when it is missing or unreadable.
+std::string read_file(const std::string& path);
+
+// Appends one line (a newline is added) and flushes it to disk, for logs that grow record by
+// record (train.csv, evals.csv). A record is either wholly present or, after a kill, a final
+// line without its newline, which readers must drop (see drop_partial_last_line).
+void append_line_durable(const std::string& path, const std::string& line);
+
+// Truncates a log written by append_line_durable to its last complete line. Returns the
+// number of complete lines kept.
+size_t drop_partial_last_line(const std::string& path);
+
+// Creates a directory and its parents; fails with FileError if it cannot be created or is
+// not writable (checked by creating and removing a probe file).
+void ensure_writable_dir(const std::string& dir);
+
+}  // namespace uavarena

@@ -1,0 +1,21 @@
+// Who acts. A Policy maps a batch of observations (rows of one contiguous float buffer, as the
+// arena's vectorised worlds write them) to one action index per row. Scripted policies and
+// D3QN networks implement the same interface, so rollouts never care which is which.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace uavarena {
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  // Short name for logs and tables ("greedy", "d3qn:models/collector_single.pt").
+  virtual std::string name() const = 0;
+  // observations: `count` rows of `obs_dim` floats, row-major. Writes `count` actions.
+  virtual void act(const float* observations, int count, int obs_dim, int32_t* actions) = 0;
+};
+
+}  // namespace uavarena
