@@ -5,7 +5,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+
+#include "arena/observation.h"
 
 namespace uavarena {
 
@@ -16,6 +19,10 @@ class Policy {
   virtual std::string name() const = 0;
   // observations: `count` rows of `obs_dim` floats, row-major. Writes `count` actions.
   virtual void act(const float* observations, int count, int obs_dim, int32_t* actions) = 0;
+  // The observation layout this policy reads, if it is fixed (a checkpoint's). Rollouts
+  // build that layout for it when it differs from the environment's. Scripted policies
+  // read whatever layout they were constructed with and return nothing.
+  virtual std::optional<ObservationSpec> observation_spec() const { return std::nullopt; }
 };
 
 }  // namespace uavarena

@@ -1,0 +1,88 @@
+#include "analysis/metrics.h"
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace uavarena {
+
+MetricSummary summarize(const std::vector<EpisodeMetrics>& episodes, uint64_t bootstrap_seed) {
+  MetricSummary s;
+  s.episodes = static_cast<int>(episodes.size());
+  std::vector<double> dr, apl, score;
+  int collisions = 0, obstacles = 0, timeouts = 0, assoc_steps = 0;
+  double sinr_sum = 0, ret = 0;
+  for (const EpisodeMetrics& m : episodes) {
+    score.push_back(m.mission_score());
+    collisions += m.collision;
+    obstacles += m.obstacle;
+    timeouts += m.timed_out;
+    sinr_sum += m.sinr_db_sum;
+    assoc_steps += m.associated_steps;
+    ret += m.return_collector;
+    if (!m.success) continue;
+    ++s.successes;
+    dr.push_back(m.bits_available > 0 ? m.bits_collected / m.bits_available : 1.0);
+    apl.push_back(m.path_length_m);
+  }
+  if (s.episodes == 0) return s;
+  s.sr = static_cast<double>(s.successes) / s.episodes;
+  s.cr = static_cast<double>(collisions) / s.episodes;
+  s.sr_ci = wilson_interval(s.successes, s.episodes);
+  s.cr_ci = wilson_interval(collisions, s.episodes);
+  s.obstacle_rate = static_cast<double>(obstacles) / s.episodes;
+  s.timeout_rate = static_cast<double>(timeouts) / s.episodes;
+  s.score = sample_mean(score);
+  s.score_ci = bootstrap_mean_interval(score, bootstrap_seed);
+  if (!dr.empty()) {
+    s.dr = sample_mean(dr);
+    s.dr_ci = bootstrap_mean_interval(dr, bootstrap_seed + 1);
+    s.apl = sample_mean(apl);
+    s.apl_ci = bootstrap_mean_interval(apl, bootstrap_seed + 2);
+  }
+  s.mean_sinr_db = assoc_steps > 0 ? sinr_sum / assoc_steps : std::numeric_limits<double>::quiet_NaN();
+  s.mean_return = ret / s.episodes;
+  return s;
+}
+
+std::string to_json(const MetricSummary& s) {
+  auto pair = [](const Interval& i) { return nlohmann::json::array({i.lo, i.hi}); };
+  nlohmann::json j;
+  j["episodes"] = s.episodes;
+  j["sr"] = s.sr;
+  j["sr_ci"] = pair(s.sr_ci);
+  j["dr"] = s.dr;
+  j["dr_ci"] = pair(s.dr_ci);
+  j["cr"] = s.cr;
+  j["cr_ci"] = pair(s.cr_ci);
+  j["apl"] = s.apl;
+  j["apl_ci"] = pair(s.apl_ci);
+  j["score"] = s.score;
+  j["score_ci"] = pair(s.score_ci);
+  j["obstacle_rate"] = s.obstacle_rate;
+  j["timeout_rate"] = s.timeout_rate;
+  j["mean_sinr_db"] = std::isnan(s.mean_sinr_db) ? nlohmann::json(nullptr) : nlohmann::json(s.mean_sinr_db);
+  j["mean_return"] = s.mean_return;
+  return j.dump();
+}
+
+std::string to_text(const MetricSummary& s) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(4);
+  o << "episodes " << s.episodes << "\n"
+    << "SR   " << s.sr << "  [" << s.sr_ci.lo << ", " << s.sr_ci.hi << "]\n"
+    << "DR   " << s.dr << "  [" << s.dr_ci.lo << ", " << s.dr_ci.hi << "]  (successful missions)\n"
+    << "CR   " << s.cr << "  [" << s.cr_ci.lo << ", " << s.cr_ci.hi << "]\n";
+  o.precision(1);
+  o << "APL  " << s.apl << " m  [" << s.apl_ci.lo << ", " << s.apl_ci.hi << "]\n";
+  o.precision(4);
+  o << "score " << s.score << "  [" << s.score_ci.lo << ", " << s.score_ci.hi << "]\n"
+    << "obstacle/out-of-area " << s.obstacle_rate << ", timed out " << s.timeout_rate << "\n";
+  o.precision(2);
+  o << "mean SINR while associated " << s.mean_sinr_db << " dB\n";
+  return o.str();
+}
+
+}  // namespace uavarena

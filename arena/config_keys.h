@@ -1,0 +1,128 @@
+// A registry of named config keys ("section.key") for one config struct. Every layer's config
+// (scenario, training, league, tuning) is described this way, so the CLI can list keys in
+// --help, read them from INI files or flags, reject unknown keys and write them back out.
+// Parsing is strict: the whole value must parse, numbers must be finite.
+#pragma once
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace uavarena {
+
+template <typename Config>
+class KeyRegistry {
+ public:
+  struct Key {
+    std::string name;  // "section.key"
+    std::string unit;  // "m", "s", "dBm", "" for dimensionless
+    std::string doc;   // one line for --help and docs/model.md
+    std::function<std::string(const Config&)> get;
+    // Returns an error message (without the key name) or nothing on success.
+    std::function<std::optional<std::string>(Config&, const std::string&)> set;
+  };
+
+  // Registers a field; `field` maps a config to a reference to the member.
+  template <typename Field>
+  void add(std::string name, Field& (*field)(Config&), std::string unit, std::string doc) {
+    Key key;
+    key.name = std::move(name);
+    key.unit = std::move(unit);
+    key.doc = std::move(doc);
+    key.get = [field](const Config& c) { return format(field(const_cast<Config&>(c))); };
+    key.set = [field](Config& c, const std::string& text) -> std::optional<std::string> {
+      return parse(text, field(c));
+    };
+    keys_.push_back(std::move(key));
+  }
+
+  const std::vector<Key>& keys() const { return keys_; }
+
+  const Key* find(const std::string& name) const {
+    for (const Key& k : keys_)
+      if (k.name == name) return &k;
+    return nullptr;
+  }
+
+  // Sets one key. Returns an error message naming the key, or nothing.
+  std::optional<std::string> set(Config& config, const std::string& name,
+                                 const std::string& value) const {
+    const Key* key = find(name);
+    if (!key) return "unknown config key '" + name + "'";
+    if (auto err = key->set(config, value))
+      return "config key '" + name + "': " + *err + " (got '" + value + "')";
+    return std::nullopt;
+  }
+
+  // All keys as "section.key = value" lines grouped by section: a valid INI file.
+  std::string to_ini(const Config& config) const {
+    std::ostringstream out;
+    std::string section;
+    for (const Key& k : keys_) {
+      std::string sec = k.name.substr(0, k.name.find('.'));
+      if (sec != section) {
+        out << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
+        section = sec;
+      }
+      out << k.name.substr(k.name.find('.') + 1) << " = " << k.get(config) << "\n";
+    }
+    return out.str();
+  }
+
+ private:
+  static std::string format(double v) {
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+  }
+  static std::string format(int v) { return std::to_string(v); }
+  static std::string format(long long v) { return std::to_string(v); }
+  static std::string format(bool v) { return v ? "true" : "false"; }
+  static std::string format(const std::string& v) { return v; }
+
+  static std::optional<std::string> parse(const std::string& text, double& out) {
+    char* end = nullptr;
+    double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size()) return "not a number";
+    if (!std::isfinite(v)) return "must be finite";
+    out = v;
+    return std::nullopt;
+  }
+  static std::optional<std::string> parse(const std::string& text, long long& out) {
+    char* end = nullptr;
+    long long v = std::strtoll(text.c_str(), &end, 10);
+    if (text.empty() || end != text.c_str() + text.size()) return "not an integer";
+    out = v;
+    return std::nullopt;
+  }
+  static std::optional<std::string> parse(const std::string& text, int& out) {
+    long long v = 0;
+    if (auto err = parse(text, v)) return err;
+    if (v < -2147483647LL || v > 2147483647LL) return "out of range";
+    out = static_cast<int>(v);
+    return std::nullopt;
+  }
+  static std::optional<std::string> parse(const std::string& text, bool& out) {
+    if (text == "true" || text == "1" || text == "yes" || text == "on") {
+      out = true;
+    } else if (text == "false" || text == "0" || text == "no" || text == "off") {
+      out = false;
+    } else {
+      return "not a boolean (true/false)";
+    }
+    return std::nullopt;
+  }
+  static std::optional<std::string> parse(const std::string& text, std::string& out) {
+    out = text;
+    return std::nullopt;
+  }
+
+  std::vector<Key> keys_;
+};
+
+}  // namespace uavarena

@@ -1,0 +1,81 @@
+#include "arena/observation.h"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace uavarena {
+
+ObservationLayout::ObservationLayout(Role role, const ObservationSpec& spec)
+    : role_(role), spec_(spec) {
+  add("self", 1,
+      {"goal_distance", "vx", "vy", "radius", "max_speed", "heading_cos", "heading_sin",
+       "speed"});
+  add("uavs", spec.max_uavs, {"mask", "px", "py", "vx", "vy", "radius", "gap"});
+  if (role == Role::kCollector) {
+    add("devices", spec.max_devices,
+        {"mask", "px", "py", "active", "associated", "rx_margin", "remaining"});
+    add("obstacles", spec.max_obstacles, {"mask", "px", "py"});
+    add("time", 1, {"time_left", "slack", "data_left"});
+    add("jammer_trace", spec.jammer_history, {"mask", "px", "py"});
+    add("peers", spec.max_peers,
+        {"mask", "px", "py", "vx", "vy", "radius", "goal_px", "goal_py", "data_left"});
+  } else {
+    add("collector_trace", spec.jammer_history,
+        {"mask", "px", "py", "vx", "vy", "associated"});
+    add("devices", spec.max_devices, {"mask", "px", "py", "active", "associated"});
+    add("obstacles", spec.max_obstacles, {"mask", "px", "py"});
+    add("time", 1, {"time_left", "slack", "collector_data_left"});
+  }
+}
+
+void ObservationLayout::add(const std::string& name, int count, std::vector<std::string> fields) {
+  int width = static_cast<int>(fields.size());
+  blocks_.push_back({name, size_, count, width, std::move(fields)});
+  size_ += count * width;
+}
+
+const ObservationBlock& ObservationLayout::block(const std::string& name) const {
+  for (const ObservationBlock& b : blocks_)
+    if (b.name == name) return b;
+  throw std::out_of_range("observation layout has no block '" + name + "'");
+}
+
+int ObservationLayout::offset(const std::string& name, int record, const std::string& field) const {
+  const ObservationBlock& b = block(name);
+  for (int f = 0; f < b.width; ++f)
+    if (b.fields[f] == field) return b.offset + record * b.width + f;
+  throw std::out_of_range("observation block '" + name + "' has no field '" + field + "'");
+}
+
+std::string ObservationLayout::describe() const {
+  std::ostringstream out;
+  out << (role_ == Role::kCollector ? "collector" : "jammer") << " observation, " << size_
+      << " floats\n";
+  for (const ObservationBlock& b : blocks_) {
+    out << "  [" << b.offset << ", " << b.offset + b.count * b.width << ") " << b.name << " "
+        << b.count << " x (";
+    for (int f = 0; f < b.width; ++f) out << (f ? ", " : "") << b.fields[f];
+    out << ")\n";
+  }
+  return out.str();
+}
+
+ObservationSpec collector_spec(const ScenarioConfig& c) {
+  ObservationSpec s;
+  s.max_uavs = c.obs_max_uavs;
+  s.max_devices = c.obs_max_devices;
+  s.jammer_history = c.obs_jammer_history;
+  s.max_peers = c.obs_max_peers;
+  return s;
+}
+
+ObservationSpec jammer_spec(const ScenarioConfig& c) {
+  ObservationSpec s;
+  s.max_uavs = c.obs_max_uavs;
+  s.max_devices = c.obs_max_devices;
+  s.jammer_history = c.jammer_obs_history;
+  s.max_peers = 0;
+  return s;
+}
+
+}  // namespace uavarena

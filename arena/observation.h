@@ -1,0 +1,79 @@
+// Observation layouts: the named, fixed-length float vectors that collectors and the jammer
+// act on. A layout is fully determined by a few sizes (K nearest UAVs, device slots, jammer
+// history, peers), which a checkpoint stores, so the arena can build the observation a
+// policy was trained on in any scenario where it makes sense. Field-by-field meaning, frame
+// and normalisation: docs/model.md, "Observation".
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "arena/scenario_config.h"
+
+namespace uavarena {
+
+// The sizes that fix a layout.
+struct ObservationSpec {
+  int max_uavs = 6;
+  int max_devices = 40;
+  int max_obstacles = 2;
+  int jammer_history = 0;  // collector: tau jammer positions; jammer: tau collector vectors
+  int max_peers = 0;       // collector only
+
+  bool operator==(const ObservationSpec& o) const {
+    return max_uavs == o.max_uavs && max_devices == o.max_devices &&
+           max_obstacles == o.max_obstacles && jammer_history == o.jammer_history &&
+           max_peers == o.max_peers;
+  }
+};
+
+enum class Role { kCollector, kJammer };
+
+// One named block of consecutive floats: `count` records of `width` floats each.
+struct ObservationBlock {
+  std::string name;
+  int offset;
+  int count;
+  int width;
+  std::vector<std::string> fields;  // names of the `width` floats of one record
+};
+
+class ObservationLayout {
+ public:
+  ObservationLayout(Role role, const ObservationSpec& spec);
+
+  Role role() const { return role_; }
+  const ObservationSpec& spec() const { return spec_; }
+  int size() const { return size_; }
+  const std::vector<ObservationBlock>& blocks() const { return blocks_; }
+  // The block with this name; throws std::out_of_range if there is none.
+  const ObservationBlock& block(const std::string& name) const;
+  // Offset of field `field` of record `record` in block `name`.
+  int offset(const std::string& name, int record, const std::string& field) const;
+  // Human-readable table (one line per block), for docs and `uavarena train --help`.
+  std::string describe() const;
+
+  // Widths of the records, shared with the writer in world.cpp.
+  static constexpr int kSelfWidth = 8;
+  static constexpr int kUavWidth = 7;
+  static constexpr int kDeviceWidth = 7;
+  static constexpr int kObstacleWidth = 3;
+  static constexpr int kTimeWidth = 3;
+  static constexpr int kJammerTraceWidth = 3;
+  static constexpr int kPeerWidth = 9;
+  static constexpr int kCollectorTraceWidth = 6;
+  static constexpr int kJammerDeviceWidth = 5;
+
+ private:
+  void add(const std::string& name, int count, std::vector<std::string> fields);
+  Role role_;
+  ObservationSpec spec_;
+  int size_ = 0;
+  std::vector<ObservationBlock> blocks_;
+};
+
+// The layouts a scenario config asks for.
+ObservationSpec collector_spec(const ScenarioConfig& c);
+ObservationSpec jammer_spec(const ScenarioConfig& c);
+
+}  // namespace uavarena

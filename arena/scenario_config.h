@@ -1,0 +1,157 @@
+// The immutable description of a scenario: every parameter of the world, with SI units in
+// the names where they could be ambiguous. A World is built from a validated config and never
+// changes it (as MuJoCo's mjModel is apart from mjData). Every field is a config key
+// ("section.key"), listed with unit and meaning by scenario_keys() and in docs/model.md.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arena/config_keys.h"
+#include "arena/geometry.h"
+
+namespace uavarena {
+
+enum class Airframe { kRotaryWing, kFixedWing };
+
+// Limits and velocity-set shape of one kind of UAV (collector or jammer).
+struct KinematicsConfig {
+  std::string airframe = "rotary";  // "rotary" (holonomic) or "fixed" (unicycle)
+  double radius_m = 5.0;
+  double max_speed_mps = 20.0;
+  double min_speed_mps = 8.0;  // fixed-wing only: it cannot hover
+  int speed_count = 5;         // S speeds (exponentially spaced for rotary-wing)
+  int heading_count = 16;      // H headings
+  double max_turn_rate_dps = 45.0;  // fixed-wing: headings span +-rate*step around the current
+  double max_accel_mps2 = 0.0;      // 0 = no acceleration limit
+  double sensing_radius_m = 200.0;
+
+  Airframe airframe_kind() const {
+    return airframe == "fixed" ? Airframe::kFixedWing : Airframe::kRotaryWing;
+  }
+};
+
+// Circle obstacle or no-fly zone.
+struct Circle {
+  Vec2 center;
+  double radius_m;
+};
+
+// Convex polygon, vertices counterclockwise.
+struct Polygon {
+  std::vector<Vec2> vertices;
+};
+
+// Weights of the collector's reward terms. 0 removes a term.
+struct CollectorRewardConfig {
+  double data = 10.0;           // x fraction of all available bits collected this step
+  double proximity = 0.5;       // x (safety - d) / safety per step, inside the safety distance
+  double safety_distance_m = 30.0;
+  double collision = 10.0;      // once, on a collision with a UAV
+  double obstacle = 10.0;       // once, on entering an obstacle / no-fly zone / leaving area
+  double deadline = 0.05;       // per step while the deadline is infeasible (see model.md)
+  double deadline_margin = 1.2;  // infeasible when time left < margin * time to fly home
+  double missed_deadline = 10.0;  // once, when the deadline passes before arrival
+  double arrival = 10.0;        // once, on arrival
+  double step = 0.01;           // per step
+  double jammer_distance = 0.2;  // x (range - d) / range per step, inside the jammer range
+  double jammer_range_m = 250.0;
+  double peer_distance = 0.5;   // x (range - d) / range per step, nearest other collector
+  double peer_range_m = 60.0;
+};
+
+// Weights of the jammer's reward terms.
+struct JammerRewardConfig {
+  double sinr = 1.0;        // x SINR loss it causes at the collector (dB) / 20, capped at 1
+  double distance = 0.2;    // x -(d to collector) / world size, per step
+  double collision = 10.0;
+  double obstacle = 10.0;
+  double missed_deadline = 5.0;
+  double arrival = 2.0;
+  double step = 0.0;
+};
+
+struct ScenarioConfig {
+  std::string name = "single";  // single | swarm | jammer
+
+  // world
+  double size_m = 1000.0;
+  double altitude_m = 100.0;
+  double step_s = 1.0;
+  double deadline_s = 300.0;  // recalibrated from 400 s: docs/decisions.md
+  double departure_size_m = 100.0;  // square at the (0, 0) corner
+  double landing_size_m = 100.0;    // square at the (size, size) corner
+  double arrival_radius_m = 10.0;
+
+  // collectors
+  int collector_count = 1;
+  KinematicsConfig collector;
+
+  // T2 traffic (ORCA among themselves, blind to collectors and jammer)
+  int traffic_count = 10;
+  double traffic_radius_m = 5.0;
+  double traffic_min_speed_mps = 10.0;
+  double traffic_max_speed_mps = 20.0;
+  double traffic_neighbor_dist_m = 200.0;
+  int traffic_max_neighbors = 10;
+  double traffic_time_horizon_s = 10.0;
+  double traffic_time_horizon_obst_s = 10.0;
+  double traffic_start_clearance_m = 60.0;  // T2 never start this close to a collector
+
+  // IoT devices
+  int iot_count = 20;
+  double iot_min_data_bits = 20e6;
+  double iot_max_data_bits = 40e6;
+  double iot_tx_power_dbm = -10.0;
+  double iot_edge_margin_m = 50.0;  // devices lie at least this far inside the area
+
+  // channel
+  double carrier_hz = 2e9;
+  double bandwidth_hz = 1e6;
+  double noise_psd_dbm_per_hz = -174.0;
+  double noise_figure_db = 7.0;
+  double sinr_threshold_db = 5.0;
+  double los_a = 9.61;
+  double los_b = 0.16;
+  double los_excess_db = 1.0;
+  double nlos_excess_db = 20.0;
+  bool rayleigh_fading = false;
+
+  // jammer (present when name == "jammer")
+  KinematicsConfig jammer;
+  double jammer_tx_power_dbm = -10.0;
+  double jammer_flight_time_s = 300.0;  // = the deadline
+  double jammer_start_min_distance_m = 300.0;  // from the collector's departure corner
+
+  // obstacles and no-fly zones (fixed; from configs such as configs/urban.ini)
+  std::string obstacles_polygons;  // "x1 y1 x2 y2 ...; x1 y1 ..." convex, counterclockwise
+  std::string nofly_circles;       // "cx cy r; cx cy r"
+
+  // observation layout
+  int obs_max_uavs = 6;       // K nearest sensed UAVs
+  int obs_max_devices = 40;   // device slots (fixed so one policy serves 10..40 devices)
+  int obs_jammer_history = 0; // tau: jammer's last tau positions in the collector state
+  int obs_max_peers = 0;      // nearby collectors' full vectors (swarm)
+  int jammer_obs_history = 4; // tau of the jammer's own state (collector history)
+
+  CollectorRewardConfig reward;
+  JammerRewardConfig jammer_reward;
+
+  bool has_jammer() const { return name == "jammer"; }
+};
+
+// All scenario keys, with units and one-line docs.
+const KeyRegistry<ScenarioConfig>& scenario_keys();
+
+// Returns the defaults of a named scenario (single, swarm, jammer) or nothing.
+std::optional<ScenarioConfig> scenario_preset(const std::string& name);
+
+// Checks every constraint; returns a message naming the first offending key, or nothing.
+std::optional<std::string> validate(const ScenarioConfig& config);
+
+// Parsed obstacle geometry (from the two string keys). Valid only after validate() passed.
+std::vector<Polygon> parse_polygons(const std::string& text, std::string* error = nullptr);
+std::vector<Circle> parse_circles(const std::string& text, std::string* error = nullptr);
+
+}  // namespace uavarena

@@ -1,0 +1,226 @@
+// The simulated world: collectors (controlled), an optional jammer (controlled), T2 traffic
+// (ORCA, blind to collectors and jammer), IoT devices, obstacles and no-fly zones.
+//
+// API in the PettingZoo-parallel style: reset(seed) starts an episode; step(actions) advances
+// every entity by one step and sets, per controlled agent, a reward with its per-term
+// breakdown and the terminated / truncated flags; observations are written on request into a
+// caller's float buffer with the layout the caller names (so a policy trained with another
+// layout can be served where it makes sense). One seed fixes the whole episode.
+//
+// A World is cheap to copy: the immutable part (config, velocity sets, obstacle geometry) is
+// shared; the state is a few flat vectors. After reset(), step() and the observation writers
+// do not allocate.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "arena/channel.h"
+#include "arena/kinematics.h"
+#include "arena/observation.h"
+#include "arena/scenario_config.h"
+#include "arena/traffic.h"
+
+namespace uavarena {
+
+// Collector reward terms, in breakdown order.
+enum CollectorTerm : int {
+  kTermData,
+  kTermProximity,
+  kTermCollision,
+  kTermObstacle,
+  kTermDeadline,
+  kTermMissedDeadline,
+  kTermArrival,
+  kTermStep,
+  kTermJammerDistance,
+  kTermPeerDistance,
+  kCollectorTermCount
+};
+// Jammer reward terms, in breakdown order.
+enum JammerTerm : int {
+  kJamTermSinr,
+  kJamTermDistance,
+  kJamTermCollision,
+  kJamTermObstacle,
+  kJamTermMissedDeadline,
+  kJamTermArrival,
+  kJamTermStep,
+  kJammerTermCount
+};
+const char* collector_term_name(int term);
+const char* jammer_term_name(int term);
+
+enum class UavStatus : uint8_t { kFlying, kArrived, kCollided, kHitObstacle, kOutOfBounds, kTimedOut };
+
+// A controlled UAV (collector or jammer).
+struct UavState {
+  Vec2 position = Vec2::Zero();
+  Vec2 velocity = Vec2::Zero();
+  Vec2 goal = Vec2::Zero();
+  double heading = 0;  // direction of flight, radians
+  double path_length_m = 0;
+  UavStatus status = UavStatus::kFlying;
+  bool flying() const { return status == UavStatus::kFlying; }
+};
+
+struct Device {
+  Vec2 position = Vec2::Zero();
+  double initial_bits = 0;
+  double remaining_bits = 0;
+  int group = 0;  // the collector that serves it
+  bool associated = false;  // served during the last step
+  double rx_dbm = -300;     // received power at its collector during the last step
+  bool active() const { return remaining_bits > 0; }
+};
+
+// Per-episode results (docs/model.md, "Metrics").
+struct EpisodeMetrics {
+  bool success = false;    // every collector arrived, no collision, before the deadline
+  bool collision = false;  // some collector collided with a UAV
+  bool obstacle = false;   // some collector entered an obstacle / no-fly zone / left the area
+  bool timed_out = false;  // some collector was still flying at the deadline
+  double bits_collected = 0;
+  double bits_available = 0;
+  double path_length_m = 0;  // mean over collectors
+  int steps = 0;
+  double sinr_db_sum = 0;  // over collector-steps with an association
+  int associated_steps = 0;
+  bool jammer_collided = false;
+  bool jammer_arrived = false;
+  double return_collector = 0;  // summed reward of collector 0
+  double return_jammer = 0;
+  // Mission score used as the league payoff: success x (bits collected / available).
+  double mission_score() const {
+    return success && bits_available > 0 ? bits_collected / bits_available : 0.0;
+  }
+};
+
+struct AgentStep {
+  double reward = 0;
+  bool terminated = false;  // arrival, collision, obstacle, or deadline (time is observed)
+  bool truncated = false;   // cut for a reason outside the agent's MDP (episode ended early)
+  bool acted = false;       // the agent was flying at the start of the step
+};
+
+class World {
+ public:
+  // `config` must have passed validate().
+  explicit World(const ScenarioConfig& config);
+
+  // Starts an episode. Same seed, same episode.
+  void reset(uint64_t seed);
+
+  // Advances one step. collector_actions has collector_count() entries (ignored for agents
+  // that are done); jammer_action is ignored without a jammer.
+  void step(const int32_t* collector_actions, int32_t jammer_action);
+
+  bool episode_over() const { return episode_over_; }
+  const EpisodeMetrics& metrics() const { return metrics_; }
+
+  // Observations in the named layout (see ObservationLayout). `out` has layout.size() floats.
+  void write_collector_observation(int collector, const ObservationLayout& layout,
+                                   float* out) const;
+  void write_jammer_observation(const ObservationLayout& layout, float* out) const;
+
+  const AgentStep& collector_step(int i) const { return collector_steps_[i]; }
+  const AgentStep& jammer_step() const { return jammer_step_; }
+  const std::array<double, kCollectorTermCount>& collector_terms(int i) const {
+    return collector_terms_[i];
+  }
+  const std::array<double, kJammerTermCount>& jammer_terms() const { return jammer_terms_; }
+
+  const ScenarioConfig& config() const { return shared_->config; }
+  const VelocitySet& collector_actions() const { return shared_->collector_velocities; }
+  const VelocitySet& jammer_actions() const { return shared_->jammer_velocities; }
+  int collector_count() const { return static_cast<int>(collectors_.size()); }
+  bool has_jammer() const { return shared_->config.has_jammer(); }
+  const std::vector<UavState>& collectors() const { return collectors_; }
+  const UavState& jammer() const { return jammer_; }
+  bool jammer_active() const { return has_jammer() && jammer_.flying(); }
+  const std::vector<Device>& devices() const { return devices_; }
+  const Traffic& traffic() const { return traffic_; }
+  const std::vector<Polygon>& polygons() const { return shared_->polygons; }
+  const std::vector<Circle>& circles() const { return shared_->circles; }
+  double time_s() const { return time_s_; }
+  int step_count() const { return step_count_; }
+  // SINR (dB) at collector i for its association during the last step, or -inf.
+  double collector_sinr_db(int i) const { return collector_sinr_db_[i]; }
+
+  // Test hook: applies a rigid motion (rotation about the origin, then translation) to every
+  // position, velocity, goal and heading. Obstacles and the area boundary are not moved, so
+  // use it in obstacle-free worlds and do not step afterwards.
+  void transform_for_test(double angle, const Vec2& translation);
+
+  // Test hooks: place entities exactly. A collector (or the jammer, if the scenario has one)
+  // is put at `position` with `velocity` and `goal` and keeps flying; its heading follows the
+  // velocity, or the goal direction at rest. A T2 UAV is put at `position`, flying toward
+  // `goal` at `speed` (its preferred and maximum speed). A device is moved to `position`.
+  // Received powers are updated, so observations are consistent right away.
+  void set_collector_for_test(int i, const Vec2& position, const Vec2& velocity, const Vec2& goal);
+  void set_jammer_for_test(const Vec2& position, const Vec2& velocity, const Vec2& goal);
+  void set_traffic_for_test(int t, const Vec2& position, const Vec2& goal, double speed);
+  void set_device_position_for_test(int k, const Vec2& position);
+
+ private:
+  struct Shared {
+    explicit Shared(const ScenarioConfig& c);
+    ScenarioConfig config;
+    VelocitySet collector_velocities;
+    VelocitySet jammer_velocities;
+    ChannelModel channel;
+    std::vector<Polygon> polygons;
+    std::vector<Circle> circles;
+  };
+
+  void place_layout(Rng& rng);
+  void move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2& previous);
+  bool hits_obstacle(const Vec2& from, const Vec2& to, double radius) const;
+  bool out_of_bounds(const Vec2& p) const;
+  void update_device_rx();
+  void collect_data();
+  void compute_collector_rewards();
+  void compute_jammer_reward();
+  double nearest_uav_gap(int collector) const;
+  void record_history();
+
+  std::shared_ptr<const Shared> shared_;
+  Traffic traffic_;
+  std::vector<UavState> collectors_;
+  std::vector<Vec2> collector_previous_;
+  UavState jammer_;
+  Vec2 jammer_previous_ = Vec2::Zero();
+  std::vector<Device> devices_;
+  std::vector<double> group_bits_available_;
+  std::vector<double> step_bits_;  // per collector, this step
+  std::vector<double> collector_sinr_db_;
+  std::vector<double> collector_snr_no_jam_db_;
+  std::vector<AgentStep> collector_steps_;
+  std::vector<std::array<double, kCollectorTermCount>> collector_terms_;
+  AgentStep jammer_step_;
+  std::array<double, kJammerTermCount> jammer_terms_{};
+  std::vector<uint8_t> was_flying_;
+  // Ring buffers of the last kMaxHistory steps: jammer positions (for collectors) and
+  // collector observable vectors (for the jammer).
+  static constexpr int kMaxHistory = 64;
+  std::vector<Vec2> jammer_history_;
+  std::vector<uint8_t> jammer_history_valid_;
+  struct CollectorTrace {
+    Vec2 position, velocity;
+    bool associated;
+    bool valid;
+  };
+  std::vector<CollectorTrace> collector_history_;
+  int history_head_ = 0;
+  // Scratch for observation writing (sorting), sized at construction.
+  mutable std::vector<std::pair<double, int>> scratch_;
+  Rng fading_rng_;
+  EpisodeMetrics metrics_;
+  double time_s_ = 0;
+  int step_count_ = 0;
+  bool episode_over_ = true;
+};
+
+}  // namespace uavarena

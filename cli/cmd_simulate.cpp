@@ -1,0 +1,72 @@
+#include <iostream>
+#include <memory>
+
+#include "analysis/evaluate.h"
+#include "analysis/metrics.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "cli/progress.h"
+#include "players/scripted.h"
+
+namespace uavarena::cli {
+
+int cmd_simulate(int argc, char** argv) {
+  po::options_description desc("simulate options");
+  desc.add_options()("collector", po::value<std::string>()->default_value("greedy"),
+                     "scripted collector: greedy | random | hover")(
+      "jammer", po::value<std::string>()->default_value("chase"),
+      "scripted jammer in the jammer scenario: chase | random | hover | none")(
+      "episodes", po::value<std::string>(), "episodes to run (default 100)")(
+      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
+      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+      "json", "print one JSON object instead of text");
+  po::options_description keys("scenario config keys");
+  add_key_options(keys, scenario_keys());
+  desc.add(keys);
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "simulate", "[options]", desc, vm)) return 0;
+  ScenarioConfig config = scenario_from(vm);
+  std::string jammer_name = vm["jammer"].as<std::string>();
+  if (jammer_name == "none" && config.has_jammer()) config.name = "single";
+
+  EvalOptions options;
+  options.episodes = int_option(vm, "episodes", 100, 1);
+  options.worlds = static_cast<int>(int_option(vm, "worlds", 16, 1));
+  options.threads = static_cast<int>(int_option(vm, "threads", 1, 1));
+  options.seed = seed_from(vm);
+  ObservationLayout collector_layout(Role::kCollector, collector_spec(config));
+  ObservationLayout jammer_layout(Role::kJammer, jammer_spec(config));
+  std::string collector_name = vm["collector"].as<std::string>();
+  std::unique_ptr<Policy> collector =
+      make_scripted_policy(collector_name, Role::kCollector, config, collector_layout, options.seed);
+  if (!collector)
+    throw UsageError("option 'collector': '" + collector_name +
+                     "' is not a scripted collector (greedy, random, hover)");
+  std::unique_ptr<Policy> jammer;
+  if (jammer_name != "none") {
+    jammer = make_scripted_policy(jammer_name, Role::kJammer, config, jammer_layout, options.seed + 1);
+    if (!jammer)
+      throw UsageError("option 'jammer': '" + jammer_name +
+                       "' is not a scripted jammer (chase, random, hover, none)");
+  }
+  Progress progress;
+  options.progress = [&](int64_t done, int64_t total) {
+    progress.update("simulate: " + std::to_string(done) + "/" + std::to_string(total) +
+                    " episodes, " + Progress::duration(progress.elapsed_s()));
+  };
+  std::vector<FinishedEpisode> episodes =
+      evaluate(config, Side::single(collector.get()),
+               jammer ? Side::single(jammer.get()) : Side{}, options);
+  progress.done();
+  MetricSummary summary = summarize(metrics_of(episodes), options.seed);
+  if (vm.count("json"))
+    std::cout << to_json(summary) << "\n";
+  else
+    std::cout << "scenario " << config.name << ", " << config.iot_count << " devices, "
+              << config.traffic_count << " T2 UAVs, collector " << collector_name
+              << (config.has_jammer() ? ", jammer " + jammer_name : "") << "\n"
+              << to_text(summary);
+  return 0;
+}
+
+}  // namespace uavarena::cli

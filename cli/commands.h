@@ -1,0 +1,14 @@
+// Subcommands of the uavarena binary. Each parses its options (cli/options.h), validates,
+// calls the layers below and prints. Each returns the process exit code; bad input throws
+// UsageError or FileError, which main turns into a message and exit code 2.
+#pragma once
+
+namespace uavarena::cli {
+
+int cmd_orca(int argc, char** argv);
+int cmd_simulate(int argc, char** argv);
+int cmd_bench(int argc, char** argv);
+int cmd_train(int argc, char** argv);
+int cmd_eval(int argc, char** argv);
+
+}  // namespace uavarena::cli

@@ -1,0 +1,84 @@
+#include "cli/options.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace uavarena::cli {
+
+bool parse_command_line(int argc, char** argv, const std::string& command,
+                        const std::string& usage, po::options_description& desc,
+                        po::variables_map& vm, po::positional_options_description* positional) {
+  desc.add_options()("help,h", "show this help")("config", po::value<std::string>(),
+                                                 "INI file of config keys ([section] key = value)")(
+      "seed", po::value<std::string>(), "seed of the run (unsigned 64-bit), default 1");
+  try {
+    po::command_line_parser parser(argc, argv);
+    parser.options(desc);
+    if (positional) parser.positional(*positional);
+    po::store(parser.run(), vm);
+    if (vm.count("help")) {
+      std::cout << "usage: uavarena " << command << " " << usage << "\n\n" << desc << "\n";
+      return false;
+    }
+    if (vm.count("config")) {
+      std::string path = vm["config"].as<std::string>();
+      if (!std::filesystem::is_regular_file(path))
+        throw UsageError("config file '" + path + "' does not exist or is not a file");
+      std::ifstream in(path);
+      if (!in) throw UsageError("config file '" + path + "' cannot be read");
+      try {
+        po::store(po::parse_config_file(in, desc, false), vm);
+      } catch (const po::unknown_option& e) {
+        throw UsageError(path + ": unknown config key '" + e.get_option_name() + "'");
+      } catch (const po::error& e) {
+        throw UsageError(path + ": " + e.what());
+      }
+    }
+    po::notify(vm);
+  } catch (const po::unknown_option& e) {
+    throw UsageError("unknown option or config key '" + e.get_option_name() + "' (see --help)");
+  } catch (const po::error& e) {
+    throw UsageError(e.what());
+  }
+  return true;
+}
+
+ScenarioConfig scenario_from(const po::variables_map& vm) {
+  std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : "single";
+  std::optional<ScenarioConfig> preset = scenario_preset(name);
+  if (!preset)
+    throw UsageError("config key 'scenario.name': unknown scenario '" + name +
+                     "' (single, swarm, jammer)");
+  ScenarioConfig config = *preset;
+  apply_keys(vm, scenario_keys(), config);
+  if (auto err = validate(config)) throw UsageError(*err);
+  return config;
+}
+
+uint64_t seed_from(const po::variables_map& vm) {
+  if (!vm.count("seed")) return 1;
+  const std::string text = vm["seed"].as<std::string>();
+  char* end = nullptr;
+  errno = 0;
+  unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+  if (text.empty() || text[0] == '-' || end != text.c_str() + text.size() || errno == ERANGE)
+    throw UsageError("option 'seed': not an unsigned 64-bit integer (got '" + text + "')");
+  return v;
+}
+
+int64_t int_option(const po::variables_map& vm, const std::string& name, int64_t default_value,
+                   int64_t min_value) {
+  if (!vm.count(name)) return default_value;
+  const std::string text = vm[name].as<std::string>();
+  char* end = nullptr;
+  long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || end != text.c_str() + text.size())
+    throw UsageError("option '" + name + "': not an integer (got '" + text + "')");
+  if (v < min_value)
+    throw UsageError("option '" + name + "': must be >= " + std::to_string(min_value) + " (got " +
+                     text + ")");
+  return v;
+}
+
+}  // namespace uavarena::cli

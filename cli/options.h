@@ -1,0 +1,60 @@
+// Command-line and INI parsing shared by every subcommand: `--config FILE.ini` and
+// `--section.key=value` flags for every config key (flags win over the file), `--help`,
+// and errors that name the key or file (UsageError -> exit code 2).
+#pragma once
+
+#include <boost/program_options.hpp>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "arena/config_keys.h"
+#include "arena/scenario_config.h"
+
+namespace uavarena::cli {
+
+namespace po = boost::program_options;
+
+// Bad input from the user: printed as "uavarena CMD: error: MESSAGE", exit code 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Adds one string option per key of `registry` (so every key can be given as a flag).
+template <typename Config>
+void add_key_options(po::options_description& desc, const KeyRegistry<Config>& registry) {
+  for (const auto& key : registry.keys()) {
+    std::string doc = key.doc + (key.unit.empty() ? "" : " [" + key.unit + "]");
+    desc.add_options()(key.name.c_str(), po::value<std::string>(), doc.c_str());
+  }
+}
+
+// Sets every key of `registry` present in `vm`; throws UsageError naming a bad one.
+template <typename Config>
+void apply_keys(const po::variables_map& vm, const KeyRegistry<Config>& registry, Config& config) {
+  for (const auto& key : registry.keys()) {
+    if (!vm.count(key.name)) continue;
+    if (auto err = registry.set(config, key.name, vm[key.name].template as<std::string>()))
+      throw UsageError(*err);
+  }
+}
+
+// Parses argv (after the subcommand) and the --config file into vm. `desc` must already hold
+// the command's own options and key options. Returns false if --help was printed.
+bool parse_command_line(int argc, char** argv, const std::string& command,
+                        const std::string& usage, po::options_description& desc,
+                        po::variables_map& vm, po::positional_options_description* positional =
+                                                   nullptr);
+
+// The scenario: preset of scenario.name, then every scenario key from vm; validated.
+ScenarioConfig scenario_from(const po::variables_map& vm);
+
+// `seed` as an unsigned 64-bit integer (default 1).
+uint64_t seed_from(const po::variables_map& vm);
+
+// Integer option that must be >= min_value; throws UsageError naming it.
+int64_t int_option(const po::variables_map& vm, const std::string& name, int64_t default_value,
+                   int64_t min_value);
+
+}  // namespace uavarena::cli

@@ -1,0 +1,61 @@
+// Progress reporting for long runs: a line rewritten in place on a terminal, plain lines at
+// most every `interval_s` seconds otherwise (logs, CI). Always on stderr.
+#pragma once
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace uavarena::cli {
+
+class Progress {
+ public:
+  explicit Progress(double interval_s = 10.0)
+      : tty_(isatty(STDERR_FILENO)), interval_s_(tty_ ? 0.2 : interval_s), start_(Clock::now()) {}
+
+  double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  // Shows `line` if enough time passed since the last one (or `force`).
+  void update(const std::string& line, bool force = false) {
+    double now = elapsed_s();
+    if (!force && now - last_ < interval_s_) return;
+    last_ = now;
+    if (tty_) {
+      std::fprintf(stderr, "\r\033[K%s", line.c_str());
+    } else {
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+    std::fflush(stderr);
+    shown_ = true;
+  }
+
+  // Ends the in-place line.
+  void done() {
+    if (tty_ && shown_) std::fprintf(stderr, "\n");
+    shown_ = false;
+  }
+
+  // "1m23s" style duration.
+  static std::string duration(double s) {
+    if (!(s >= 0) || s > 1e7) return "?";
+    int total = static_cast<int>(s + 0.5);
+    char buf[32];
+    if (total >= 3600)
+      std::snprintf(buf, sizeof buf, "%dh%02dm", total / 3600, total / 60 % 60);
+    else
+      std::snprintf(buf, sizeof buf, "%dm%02ds", total / 60, total % 60);
+    return buf;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool tty_;
+  double interval_s_;
+  Clock::time_point start_;
+  double last_ = -1e9;
+  bool shown_ = false;
+};
+
+}  // namespace uavarena::cli

@@ -1,0 +1,61 @@
+#include "players/bench_players.h"
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+
+#include "players/blas_info.h"
+#include "players/d3qn.h"
+
+namespace uavarena {
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+template <typename F>
+nlohmann::json time_us(int repeats, int calls, F&& f) {
+  using Clock = std::chrono::steady_clock;
+  f();  // warm-up
+  std::vector<double> us;
+  for (int r = 0; r < repeats; ++r) {
+    auto t = Clock::now();
+    for (int c = 0; c < calls; ++c) f();
+    us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t).count() / calls);
+  }
+  return {{"median", median(us)}, {"unit", "us per call"}, {"repeats", us}};
+}
+
+}  // namespace
+
+nlohmann::json bench_players(int repeats, bool quick, int obs_dim, int num_actions) {
+  D3QNConfig config;
+  config.replay_capacity = 4096;
+  config.learning_starts = 0;
+  D3QNLearner learner(obs_dim, num_actions, config);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<float> obs(64 * static_cast<size_t>(obs_dim));
+  for (float& x : obs) x = u(rng);
+  std::vector<int32_t> actions(64);
+  std::vector<float> rewards(64, 0.1f);
+  std::vector<uint8_t> flags(64, 0);
+  for (int i = 0; i < 16; ++i)
+    learner.add_batch(64, obs.data(), actions.data(), rewards.data(), obs.data(), flags.data(),
+                      flags.data());
+  int calls = quick ? 20 : 200;
+  nlohmann::json out;
+  out["blas"] = loaded_blas();
+  out["obs_dim"] = obs_dim;
+  out["num_actions"] = num_actions;
+  out["hidden"] = config.hidden_sizes;
+  out["act_batch1"] = time_us(repeats, calls, [&] { learner.act_greedy(obs.data(), 1, actions.data()); });
+  out["act_batch64"] = time_us(repeats, calls, [&] { learner.act_greedy(obs.data(), 64, actions.data()); });
+  out["update_batch64"] = time_us(repeats, quick ? 10 : 100, [&] { learner.update(); });
+  return out;
+}
+
+}  // namespace uavarena

@@ -1,0 +1,1032 @@
+#include "players/d3qn.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <ATen/ATen.h>
+#include <c10/core/InferenceMode.h>
+#include <torch/nn/utils/clip_grad.h>
+#include <torch/optim/adam.h>
+#include <torch/serialize.h>
+
+#include "players/atomic_file.h"
+#include "players/blas_info.h"
+
+namespace uavarena {
+namespace {
+
+constexpr const char* kCheckpointFormat = "uavarena-d3qn";
+constexpr int kCheckpointVersion = 1;
+constexpr char kResumeMagic[8] = {'U', 'A', 'V', 'D', '3', 'Q', 'N', 'R'};
+constexpr uint32_t kResumeVersion = 1;
+constexpr size_t kResumeHeaderBytes = 8 + 4 + 8 + 8;
+
+// ---- little binary writer / reader for the replay and resume files ----
+
+template <typename T>
+void put(std::string& out, const T& value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+template <typename T>
+void put_array(std::string& out, const T* data, size_t count) {
+  out.append(reinterpret_cast<const char*>(data), count * sizeof(T));
+}
+void put_section(std::string& out, const std::string& bytes) {
+  put<uint64_t>(out, bytes.size());
+  out += bytes;
+}
+
+void need(const char* data, const char* end, size_t bytes) {
+  if (static_cast<size_t>(end - data) < bytes) throw std::runtime_error("unexpected end of data");
+}
+template <typename T>
+T get(const char*& data, const char* end) {
+  need(data, end, sizeof(T));
+  T value;
+  std::memcpy(&value, data, sizeof(T));
+  data += sizeof(T);
+  return value;
+}
+template <typename T>
+void get_array(const char*& data, const char* end, T* out, size_t count) {
+  need(data, end, count * sizeof(T));
+  std::memcpy(out, data, count * sizeof(T));
+  data += count * sizeof(T);
+}
+std::string get_section(const char*& data, const char* end) {
+  uint64_t size = get<uint64_t>(data, end);
+  need(data, end, size);
+  std::string bytes(data, size);
+  data += size;
+  return bytes;
+}
+
+std::string hex64(uint64_t value) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
+  return text;
+}
+
+std::string first_line(const std::string& text) {
+  return text.substr(0, text.find('\n'));
+}
+
+std::string join(const std::vector<int64_t>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+// ---- networks ----
+
+std::vector<torch::nn::Linear*> layers_of(QNetwork& net) {
+  std::vector<torch::nn::Linear*> layers;
+  for (size_t i = 0; i < net->hidden_sizes().size(); ++i) layers.push_back(&net->trunk(i));
+  layers.push_back(&net->value_head());
+  layers.push_back(&net->advantage_head());
+  return layers;
+}
+
+// Throws std::runtime_error unless every parameter has the shape the architecture implies
+// (torch's archive loader replaces tensors wholesale, whatever their shape).
+void check_shapes(QNetwork& net) {
+  int64_t in = net->obs_dim();
+  std::vector<std::pair<int64_t, int64_t>> expected;
+  for (int64_t h : net->hidden_sizes()) {
+    expected.emplace_back(h, in);
+    in = h;
+  }
+  expected.emplace_back(1, in);
+  expected.emplace_back(net->num_actions(), in);
+  std::vector<torch::nn::Linear*> layers = layers_of(net);
+  for (size_t i = 0; i < layers.size(); ++i) {
+    const auto& w = (*layers[i])->weight;
+    const auto& b = (*layers[i])->bias;
+    auto [out_features, in_features] = expected[i];
+    if (w.dim() != 2 || w.size(0) != out_features || w.size(1) != in_features || b.dim() != 1 ||
+        b.size(0) != out_features || w.scalar_type() != torch::kFloat32 ||
+        b.scalar_type() != torch::kFloat32) {
+      throw std::runtime_error(
+          "layer " + std::to_string(i) + " has shape " + join(w.sizes().vec()) + ", expected [" +
+          std::to_string(out_features) + ", " + std::to_string(in_features) + "] (float32)");
+    }
+  }
+}
+
+// Serialises a module to bytes (torch archive), and back into a fresh network.
+std::string module_bytes(QNetwork& net) {
+  std::ostringstream out;
+  torch::save(net, out);
+  return out.str();
+}
+QNetwork network_from_bytes(const std::string& bytes, int64_t obs_dim, int64_t num_actions,
+                            const std::vector<int64_t>& hidden) {
+  QNetwork net(obs_dim, num_actions, hidden);
+  std::istringstream in(bytes);
+  try {
+    torch::load(net, in);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot load network weights: " + first_line(e.what()));
+  }
+  check_shapes(net);
+  return net;
+}
+
+// Forward pass over caller rows without copying them.
+torch::Tensor forward_rows(QNetwork& net, const float* obs, int64_t count) {
+  torch::Tensor x = torch::from_blob(const_cast<float*>(obs), {count, net->obs_dim()},
+                                     torch::TensorOptions().dtype(torch::kFloat32));
+  return net->forward(x).contiguous();
+}
+
+// Row-wise argmax (ties: lowest index) of q [count, A], for rows whose action is < 0 when
+// only_unset; throws on a non-finite value.
+void argmax_rows(const float* q, int64_t count, int64_t num_actions, int32_t* actions,
+                 bool only_unset, const char* who) {
+  for (int64_t i = 0; i < count; ++i) {
+    if (only_unset && actions[i] >= 0) continue;
+    const float* row = q + i * num_actions;
+    int32_t best = 0;
+    for (int64_t a = 0; a < num_actions; ++a) {
+      if (!std::isfinite(row[a])) {
+        throw std::runtime_error(std::string(who) + ": non-finite Q-value " +
+                                 std::to_string(row[a]) + " (row " + std::to_string(i) +
+                                 ", action " + std::to_string(a) + "): the network has diverged");
+      }
+      if (row[a] > row[best]) best = static_cast<int32_t>(a);
+    }
+    actions[i] = best;
+  }
+}
+
+nlohmann::json rng_json(const std::mt19937_64& rng) {
+  std::ostringstream out;
+  out << rng;
+  return out.str();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- config
+
+void D3QNConfig::validate() const {
+  auto fail = [](const std::string& field, const std::string& rule, double value) {
+    std::ostringstream msg;
+    msg << "D3QNConfig." << field << " must be " << rule << ", got " << value;
+    throw std::invalid_argument(msg.str());
+  };
+  for (int64_t h : hidden_sizes)
+    if (h <= 0) fail("hidden_sizes", "positive", static_cast<double>(h));
+  if (!(learning_rate >= 0)) fail("learning_rate", ">= 0", learning_rate);
+  if (!(adam_epsilon > 0)) fail("adam_epsilon", "> 0", adam_epsilon);
+  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]", gamma);
+  if (batch_size <= 0) fail("batch_size", "> 0", static_cast<double>(batch_size));
+  if (!(huber_delta > 0)) fail("huber_delta", "> 0", huber_delta);
+  if (std::isnan(grad_norm_clip)) fail("grad_norm_clip", "a number", grad_norm_clip);
+  if (replay_capacity < batch_size)
+    fail("replay_capacity", ">= batch_size", static_cast<double>(replay_capacity));
+  if (learning_starts < 0) fail("learning_starts", ">= 0", static_cast<double>(learning_starts));
+  if (train_every <= 0) fail("train_every", "> 0", static_cast<double>(train_every));
+  if (target_update_interval <= 0)
+    fail("target_update_interval", "> 0", static_cast<double>(target_update_interval));
+  if (!(target_tau > 0 && target_tau <= 1)) fail("target_tau", "in (0, 1]", target_tau);
+  if (n_step < 1) fail("n_step", ">= 1", n_step);
+  if (!(per_alpha >= 0)) fail("per_alpha", ">= 0", per_alpha);
+  if (!(per_beta_start >= 0 && per_beta_start <= 1))
+    fail("per_beta_start", "in [0, 1]", per_beta_start);
+  if (per_beta_anneal_steps < 0)
+    fail("per_beta_anneal_steps", ">= 0", static_cast<double>(per_beta_anneal_steps));
+  if (!(per_epsilon > 0)) fail("per_epsilon", "> 0", per_epsilon);
+  if (!(epsilon_start >= 0 && epsilon_start <= 1))
+    fail("epsilon_start", "in [0, 1]", epsilon_start);
+  if (!(epsilon_end >= 0 && epsilon_end <= 1)) fail("epsilon_end", "in [0, 1]", epsilon_end);
+  if (!(epsilon_decay_fraction >= 0))
+    fail("epsilon_decay_fraction", ">= 0", epsilon_decay_fraction);
+  if (epsilon_decay_steps < 0)
+    fail("epsilon_decay_steps", ">= 0", static_cast<double>(epsilon_decay_steps));
+  if (total_env_steps < 0) fail("total_env_steps", ">= 0", static_cast<double>(total_env_steps));
+}
+
+nlohmann::json D3QNConfig::to_json() const {
+  return {{"hidden_sizes", hidden_sizes},
+          {"learning_rate", learning_rate},
+          {"adam_epsilon", adam_epsilon},
+          {"gamma", gamma},
+          {"batch_size", batch_size},
+          {"huber_delta", huber_delta},
+          {"grad_norm_clip", grad_norm_clip},
+          {"replay_capacity", replay_capacity},
+          {"learning_starts", learning_starts},
+          {"train_every", train_every},
+          {"target_update_interval", target_update_interval},
+          {"target_tau", target_tau},
+          {"n_step", n_step},
+          {"prioritized", prioritized},
+          {"per_alpha", per_alpha},
+          {"per_beta_start", per_beta_start},
+          {"per_beta_anneal_steps", per_beta_anneal_steps},
+          {"per_epsilon", per_epsilon},
+          {"epsilon_start", epsilon_start},
+          {"epsilon_end", epsilon_end},
+          {"epsilon_decay_fraction", epsilon_decay_fraction},
+          {"epsilon_decay_steps", epsilon_decay_steps},
+          {"total_env_steps", total_env_steps},
+          {"seed", seed}};
+}
+
+// ---------------------------------------------------------------- network
+
+QNetworkImpl::QNetworkImpl(int64_t obs_dim, int64_t num_actions, std::vector<int64_t> hidden_sizes)
+    : obs_dim_(obs_dim), num_actions_(num_actions), hidden_sizes_(std::move(hidden_sizes)) {
+  if (obs_dim <= 0 || num_actions <= 0)
+    throw std::invalid_argument("QNetwork: obs_dim and num_actions must be positive");
+  int64_t in = obs_dim;
+  for (size_t i = 0; i < hidden_sizes_.size(); ++i) {
+    trunk_.push_back(
+        register_module("trunk" + std::to_string(i), torch::nn::Linear(in, hidden_sizes_[i])));
+    in = hidden_sizes_[i];
+  }
+  value_ = register_module("value", torch::nn::Linear(in, 1));
+  advantage_ = register_module("advantage", torch::nn::Linear(in, num_actions));
+}
+
+std::pair<torch::Tensor, torch::Tensor> QNetworkImpl::streams(const torch::Tensor& obs) {
+  torch::Tensor h = obs;
+  for (auto& layer : trunk_) h = torch::relu(layer->forward(h));
+  return {value_->forward(h), advantage_->forward(h)};
+}
+
+torch::Tensor QNetworkImpl::forward(const torch::Tensor& obs) {
+  auto [v, a] = streams(obs);
+  return v + (a - a.mean(1, /*keepdim=*/true));
+}
+
+void init_q_network(QNetwork& net, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  torch::NoGradGuard no_grad;
+  for (torch::nn::Linear* layer : layers_of(net)) {
+    const float bound = 1.0f / std::sqrt(static_cast<float>((*layer)->weight.size(1)));
+    std::uniform_real_distribution<float> uniform(-bound, bound);
+    for (torch::Tensor* t : {&(*layer)->weight, &(*layer)->bias}) {
+      float* data = t->data_ptr<float>();
+      for (int64_t i = 0; i < t->numel(); ++i) data[i] = uniform(rng);
+    }
+  }
+}
+
+void sync_q_network(QNetwork& to, QNetwork& from, double tau) {
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> dst = to->parameters(), src = from->parameters();
+  if (dst.size() != src.size()) throw std::invalid_argument("sync_q_network: architectures differ");
+  for (size_t i = 0; i < dst.size(); ++i) {
+    if (tau >= 1.0) {
+      dst[i].copy_(src[i]);
+    } else {
+      dst[i].mul_(1.0 - tau).add_(src[i], tau);
+    }
+  }
+}
+
+uint64_t fnv1a64(const std::string& bytes) {
+  uint64_t hash = 0xcbf29ce484222325ULL;
+  for (unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
+// ---------------------------------------------------------------- replay
+
+ReplayBuffer::ReplayBuffer(int64_t capacity, int64_t obs_dim, int n_step, double gamma,
+                           bool prioritized, double per_alpha, double per_epsilon)
+    : capacity_(capacity),
+      obs_dim_(obs_dim),
+      n_step_(n_step),
+      gamma_(gamma),
+      prioritized_(prioritized),
+      alpha_(per_alpha),
+      per_eps_(per_epsilon) {
+  if (capacity <= 0 || obs_dim <= 0 || n_step < 1)
+    throw std::invalid_argument("ReplayBuffer: capacity, obs_dim and n_step must be positive");
+  obs_.assign(static_cast<size_t>(capacity * obs_dim), 0.0f);
+  next_obs_.assign(static_cast<size_t>(capacity * obs_dim), 0.0f);
+  rewards_.assign(capacity, 0.0f);
+  discounts_.assign(capacity, 0.0f);
+  actions_.assign(capacity, 0);
+  terminated_.assign(capacity, 0);
+  if (prioritized_) {
+    tree_size_ = 1;
+    while (tree_size_ < capacity_) tree_size_ *= 2;
+    sum_tree_.assign(2 * tree_size_, 0.0);
+    min_tree_.assign(2 * tree_size_, std::numeric_limits<double>::infinity());
+  }
+}
+
+void ReplayBuffer::set_priority(int64_t slot, double p_alpha) {
+  int64_t i = slot + tree_size_;
+  sum_tree_[i] = p_alpha;
+  min_tree_[i] = p_alpha;
+  for (i /= 2; i >= 1; i /= 2) {
+    sum_tree_[i] = sum_tree_[2 * i] + sum_tree_[2 * i + 1];
+    min_tree_[i] = std::min(min_tree_[2 * i], min_tree_[2 * i + 1]);
+  }
+}
+
+double ReplayBuffer::priority(int64_t slot) const {
+  return prioritized_ ? sum_tree_[slot + tree_size_] : 0.0;
+}
+
+void ReplayBuffer::emit(Stream& s, int first, int count, const float* next_obs, bool terminated) {
+  double ret = 0.0, discount = 1.0;
+  for (int k = 0; k < count; ++k) {
+    ret += discount * s.rewards[(first + k) % n_step_];
+    discount *= gamma_;
+  }
+  const int64_t slot = next_;
+  std::memcpy(&obs_[slot * obs_dim_], &s.obs[static_cast<size_t>(first) * obs_dim_],
+              sizeof(float) * obs_dim_);
+  std::memcpy(&next_obs_[slot * obs_dim_], next_obs, sizeof(float) * obs_dim_);
+  actions_[slot] = s.actions[first];
+  rewards_[slot] = static_cast<float>(ret);
+  discounts_[slot] = static_cast<float>(discount);
+  terminated_[slot] = terminated ? 1 : 0;
+  if (prioritized_) set_priority(slot, std::pow(max_priority_, alpha_));
+  next_ = (next_ + 1) % capacity_;
+  size_ = std::min(size_ + 1, capacity_);
+  ++total_added_;
+}
+
+void ReplayBuffer::add(int stream, const float* obs, int32_t action, float reward,
+                       const float* next_obs, bool terminated, bool episode_ended) {
+  if (stream < 0) throw std::invalid_argument("ReplayBuffer::add: negative stream index");
+  if (static_cast<size_t>(stream) >= streams_.size()) streams_.resize(stream + 1);
+  Stream& s = streams_[stream];
+  if (s.obs.empty()) {
+    s.obs.assign(static_cast<size_t>(n_step_) * obs_dim_, 0.0f);
+    s.actions.assign(n_step_, 0);
+    s.rewards.assign(n_step_, 0.0f);
+  }
+  const int idx = (s.head + s.length) % n_step_;
+  std::memcpy(&s.obs[static_cast<size_t>(idx) * obs_dim_], obs, sizeof(float) * obs_dim_);
+  s.actions[idx] = action;
+  s.rewards[idx] = reward;
+  ++s.length;
+  episode_ended = episode_ended || terminated;
+  if (s.length == n_step_) {
+    emit(s, s.head, s.length, next_obs, terminated);
+    s.head = (s.head + 1) % n_step_;
+    --s.length;
+  }
+  if (episode_ended) {
+    while (s.length > 0) {
+      emit(s, s.head, s.length, next_obs, terminated);
+      s.head = (s.head + 1) % n_step_;
+      --s.length;
+    }
+    s.head = 0;
+  }
+}
+
+ReplayBuffer::Row ReplayBuffer::row(int64_t slot) const {
+  if (slot < 0 || slot >= size_) throw std::out_of_range("ReplayBuffer::row: slot out of range");
+  return {&obs_[slot * obs_dim_],      actions_[slot],         rewards_[slot],
+          &next_obs_[slot * obs_dim_], terminated_[slot] != 0, discounts_[slot]};
+}
+
+void ReplayBuffer::sample_uniform(int64_t batch, std::mt19937_64& rng, int64_t* slots) const {
+  if (size_ == 0) throw std::logic_error("ReplayBuffer: sampling from an empty buffer");
+  std::uniform_int_distribution<int64_t> pick(0, size_ - 1);
+  for (int64_t i = 0; i < batch; ++i) slots[i] = pick(rng);
+}
+
+void ReplayBuffer::sample_prioritized(int64_t batch, double beta, std::mt19937_64& rng,
+                                      int64_t* slots, float* weights) const {
+  if (!prioritized_) throw std::logic_error("ReplayBuffer: not a prioritised buffer");
+  if (size_ == 0) throw std::logic_error("ReplayBuffer: sampling from an empty buffer");
+  const double total = sum_tree_[1];
+  const double segment = total / static_cast<double>(batch);
+  const double n = static_cast<double>(size_);
+  const double max_weight = std::pow(n * min_tree_[1] / total, -beta);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int64_t b = 0; b < batch; ++b) {
+    double prefix = segment * (static_cast<double>(b) + uniform(rng));
+    int64_t i = 1;
+    while (i < tree_size_) {
+      if (prefix < sum_tree_[2 * i]) {
+        i = 2 * i;
+      } else {
+        prefix -= sum_tree_[2 * i];
+        i = 2 * i + 1;
+      }
+    }
+    int64_t slot = std::min(i - tree_size_, size_ - 1);
+    slots[b] = slot;
+    const double p = sum_tree_[slot + tree_size_] / total;
+    weights[b] = static_cast<float>(std::pow(n * p, -beta) / max_weight);
+  }
+}
+
+void ReplayBuffer::update_priorities(const int64_t* slots, const float* abs_td, int64_t count) {
+  if (!prioritized_) return;
+  for (int64_t i = 0; i < count; ++i) {
+    const double p = static_cast<double>(abs_td[i]) + per_eps_;
+    max_priority_ = std::max(max_priority_, p);
+    set_priority(slots[i], std::pow(p, alpha_));
+  }
+}
+
+void ReplayBuffer::gather(const int64_t* slots, int64_t count, float* obs, int64_t* actions,
+                          float* rewards, float* next_obs, float* bootstrap) const {
+  const size_t row_bytes = sizeof(float) * obs_dim_;
+  for (int64_t i = 0; i < count; ++i) {
+    const int64_t s = slots[i];
+    std::memcpy(obs + i * obs_dim_, &obs_[s * obs_dim_], row_bytes);
+    std::memcpy(next_obs + i * obs_dim_, &next_obs_[s * obs_dim_], row_bytes);
+    actions[i] = actions_[s];
+    rewards[i] = rewards_[s];
+    bootstrap[i] = terminated_[s] ? 0.0f : discounts_[s];
+  }
+}
+
+void ReplayBuffer::serialize(std::string& out) const {
+  put<int64_t>(out, capacity_);
+  put<int64_t>(out, obs_dim_);
+  put<int32_t>(out, n_step_);
+  put<uint8_t>(out, prioritized_ ? 1 : 0);
+  put<int64_t>(out, size_);
+  put<int64_t>(out, next_);
+  put<int64_t>(out, total_added_);
+  put_array(out, obs_.data(), static_cast<size_t>(size_ * obs_dim_));
+  put_array(out, next_obs_.data(), static_cast<size_t>(size_ * obs_dim_));
+  put_array(out, actions_.data(), size_);
+  put_array(out, rewards_.data(), size_);
+  put_array(out, discounts_.data(), size_);
+  put_array(out, terminated_.data(), size_);
+  put<uint64_t>(out, streams_.size());
+  for (const Stream& s : streams_) {
+    put<int32_t>(out, s.length);
+    for (int k = 0; k < s.length; ++k) {
+      const int idx = (s.head + k) % n_step_;
+      put_array(out, &s.obs[static_cast<size_t>(idx) * obs_dim_], obs_dim_);
+      put<int32_t>(out, s.actions[idx]);
+      put<float>(out, s.rewards[idx]);
+    }
+  }
+  if (prioritized_) {
+    put_array(out, &sum_tree_[tree_size_], size_);
+    put<double>(out, max_priority_);
+  }
+}
+
+void ReplayBuffer::deserialize(const char*& data, const char* end) {
+  auto check = [](const char* what, int64_t file, int64_t mine) {
+    if (file != mine) {
+      throw std::runtime_error(std::string("replay ") + what + " is " + std::to_string(file) +
+                               " in the file but " + std::to_string(mine) + " in this learner");
+    }
+  };
+  check("capacity", get<int64_t>(data, end), capacity_);
+  check("obs_dim", get<int64_t>(data, end), obs_dim_);
+  check("n_step", get<int32_t>(data, end), n_step_);
+  check("prioritized", get<uint8_t>(data, end), prioritized_ ? 1 : 0);
+  size_ = get<int64_t>(data, end);
+  next_ = get<int64_t>(data, end);
+  total_added_ = get<int64_t>(data, end);
+  if (size_ < 0 || size_ > capacity_ || next_ < 0 || next_ >= capacity_ || total_added_ < size_)
+    throw std::runtime_error("replay counters out of range");
+  get_array(data, end, obs_.data(), static_cast<size_t>(size_ * obs_dim_));
+  get_array(data, end, next_obs_.data(), static_cast<size_t>(size_ * obs_dim_));
+  get_array(data, end, actions_.data(), size_);
+  get_array(data, end, rewards_.data(), size_);
+  get_array(data, end, discounts_.data(), size_);
+  get_array(data, end, terminated_.data(), size_);
+  const uint64_t num_streams = get<uint64_t>(data, end);
+  if (num_streams > (1u << 24)) throw std::runtime_error("replay stream count out of range");
+  streams_.assign(num_streams, Stream{});
+  for (Stream& s : streams_) {
+    s.length = get<int32_t>(data, end);
+    if (s.length < 0 || s.length >= n_step_)
+      throw std::runtime_error("replay pending n-step length out of range");
+    s.obs.assign(static_cast<size_t>(n_step_) * obs_dim_, 0.0f);
+    s.actions.assign(n_step_, 0);
+    s.rewards.assign(n_step_, 0.0f);
+    for (int k = 0; k < s.length; ++k) {
+      get_array(data, end, &s.obs[static_cast<size_t>(k) * obs_dim_], obs_dim_);
+      s.actions[k] = get<int32_t>(data, end);
+      s.rewards[k] = get<float>(data, end);
+    }
+  }
+  if (prioritized_) {
+    std::fill(sum_tree_.begin(), sum_tree_.end(), 0.0);
+    std::fill(min_tree_.begin(), min_tree_.end(), std::numeric_limits<double>::infinity());
+    get_array(data, end, &sum_tree_[tree_size_], size_);
+    for (int64_t i = 0; i < size_; ++i) min_tree_[tree_size_ + i] = sum_tree_[tree_size_ + i];
+    for (int64_t i = tree_size_ - 1; i >= 1; --i) {
+      sum_tree_[i] = sum_tree_[2 * i] + sum_tree_[2 * i + 1];
+      min_tree_[i] = std::min(min_tree_[2 * i], min_tree_[2 * i + 1]);
+    }
+    max_priority_ = get<double>(data, end);
+  }
+}
+
+// ---------------------------------------------------------------- learner
+
+D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config)
+    : obs_dim_(obs_dim), num_actions_(num_actions), config_(std::move(config)) {
+  config_.validate();
+  if (obs_dim <= 0 || num_actions <= 0 || num_actions > std::numeric_limits<int32_t>::max())
+    throw std::invalid_argument("D3QNLearner: obs_dim and num_actions must be positive");
+  // One intra-op thread per learner (process-wide setting; see the header).
+  torch::set_num_threads(1);
+  set_blas_threads(1);
+
+  online_ = QNetwork(obs_dim, num_actions, config_.hidden_sizes);
+  init_q_network(online_, config_.seed);
+  target_ = QNetwork(obs_dim, num_actions, config_.hidden_sizes);
+  sync_q_network(target_, online_, 1.0);
+  for (auto& p : target_->parameters()) p.requires_grad_(false);
+  target_->eval();
+  optimizer_ = std::make_unique<torch::optim::Adam>(
+      online_->parameters(),
+      torch::optim::AdamOptions(config_.learning_rate).eps(config_.adam_epsilon));
+  replay_ = std::make_unique<ReplayBuffer>(config_.replay_capacity, obs_dim, config_.n_step,
+                                           config_.gamma, config_.prioritized, config_.per_alpha,
+                                           config_.per_epsilon);
+  rng_.seed(config_.seed * 0x9E3779B97F4A7C15ULL + 0x5851F42D4C957F2DULL);
+
+  const int64_t b = config_.batch_size;
+  batch_obs_ = torch::zeros({b, obs_dim});
+  batch_next_obs_ = torch::zeros({b, obs_dim});
+  batch_actions_ = torch::zeros({b}, torch::kInt64);
+  batch_rewards_ = torch::zeros({b});
+  batch_bootstrap_ = torch::zeros({b});
+  batch_weights_ = torch::ones({b});
+  batch_slots_.assign(b, 0);
+  batch_abs_td_.assign(b, 0.0f);
+}
+
+D3QNLearner::~D3QNLearner() = default;
+
+void D3QNLearner::act(const float* obs, int count, int32_t* actions, double epsilon,
+                      std::mt19937_64& rng) {
+  if (count <= 0) return;
+  std::uniform_real_distribution<double> coin(0.0, 1.0);
+  std::uniform_int_distribution<int32_t> any_action(0, static_cast<int32_t>(num_actions_ - 1));
+  bool any_greedy = false;
+  for (int i = 0; i < count; ++i) {
+    if (coin(rng) < epsilon) {
+      actions[i] = any_action(rng);
+    } else {
+      actions[i] = -1;
+      any_greedy = true;
+    }
+  }
+  if (!any_greedy) return;
+  c10::InferenceMode guard;
+  torch::Tensor q = forward_rows(online_, obs, count);
+  argmax_rows(q.data_ptr<float>(), count, num_actions_, actions, true, "D3QNLearner::act");
+}
+
+void D3QNLearner::act_greedy(const float* obs, int count, int32_t* actions) {
+  if (count <= 0) return;
+  c10::InferenceMode guard;
+  torch::Tensor q = forward_rows(online_, obs, count);
+  argmax_rows(q.data_ptr<float>(), count, num_actions_, actions, false, "D3QNLearner::act_greedy");
+}
+
+void D3QNLearner::q_values(const float* obs, int count, float* q) {
+  if (count <= 0) return;
+  c10::InferenceMode guard;
+  torch::Tensor out = forward_rows(online_, obs, count);
+  std::memcpy(q, out.data_ptr<float>(), sizeof(float) * count * num_actions_);
+}
+
+void D3QNLearner::add(int env_index, const float* obs, int32_t action, float reward,
+                      const float* next_obs, bool terminated, bool episode_ended) {
+  if (action < 0 || action >= num_actions_) {
+    throw std::invalid_argument("D3QNLearner::add: action " + std::to_string(action) +
+                                " of stream " + std::to_string(env_index) + " is not in [0, " +
+                                std::to_string(num_actions_) + ")");
+  }
+  if (!std::isfinite(reward)) {
+    throw std::runtime_error("D3QNLearner::add: non-finite reward from stream " +
+                             std::to_string(env_index));
+  }
+  replay_->add(env_index, obs, action, reward, next_obs, terminated, episode_ended);
+  ++env_steps_;
+}
+
+void D3QNLearner::add_batch(int count, const float* obs, const int32_t* actions,
+                            const float* rewards, const float* next_obs, const uint8_t* terminated,
+                            const uint8_t* episode_ended) {
+  for (int i = 0; i < count; ++i) {
+    add(i, obs + static_cast<int64_t>(i) * obs_dim_, actions[i], rewards[i],
+        next_obs + static_cast<int64_t>(i) * obs_dim_, terminated[i] != 0, episode_ended[i] != 0);
+  }
+}
+
+int64_t D3QNLearner::updates_due() const {
+  const int64_t start = std::max(config_.learning_starts, config_.batch_size);
+  if (env_steps_ < start || replay_->size() < config_.batch_size) return 0;
+  const int64_t scheduled = (env_steps_ - start) / config_.train_every + 1;
+  return std::max<int64_t>(0, scheduled - updates_);
+}
+
+double D3QNLearner::epsilon_at(int64_t env_step) const {
+  const double decay = config_.epsilon_decay_steps > 0
+                           ? static_cast<double>(config_.epsilon_decay_steps)
+                           : config_.epsilon_decay_fraction * config_.total_env_steps;
+  if (decay <= 0) return config_.epsilon_end;
+  const double frac = std::max(0.0, static_cast<double>(env_step) / decay);
+  if (frac >= 1.0) return config_.epsilon_end;
+  return config_.epsilon_start + frac * (config_.epsilon_end - config_.epsilon_start);
+}
+
+double D3QNLearner::per_beta() const {
+  const int64_t anneal =
+      config_.per_beta_anneal_steps > 0 ? config_.per_beta_anneal_steps : config_.total_env_steps;
+  if (anneal <= 0) return 1.0;
+  const double frac = static_cast<double>(env_steps_) / anneal;
+  if (frac >= 1.0) return 1.0;
+  return config_.per_beta_start + frac * (1.0 - config_.per_beta_start);
+}
+
+torch::Tensor D3QNLearner::td_targets(const torch::Tensor& rewards, const torch::Tensor& next_obs,
+                                      const torch::Tensor& bootstrap) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor best = online_->forward(next_obs).argmax(1, /*keepdim=*/true);
+  torch::Tensor q_next = target_->forward(next_obs).gather(1, best).squeeze(1);
+  return rewards + bootstrap * q_next;
+}
+
+void D3QNLearner::sync_target() {
+  sync_q_network(target_, online_, config_.target_tau);
+}
+
+double D3QNLearner::update() {
+  const int64_t b = config_.batch_size;
+  if (replay_->size() < b) {
+    throw std::logic_error("D3QNLearner::update: replay holds " + std::to_string(replay_->size()) +
+                           " transitions, fewer than batch_size " + std::to_string(b));
+  }
+  if (config_.prioritized) {
+    replay_->sample_prioritized(b, per_beta(), rng_, batch_slots_.data(),
+                                batch_weights_.data_ptr<float>());
+  } else {
+    replay_->sample_uniform(b, rng_, batch_slots_.data());
+  }
+  replay_->gather(batch_slots_.data(), b, batch_obs_.data_ptr<float>(),
+                  batch_actions_.data_ptr<int64_t>(), batch_rewards_.data_ptr<float>(),
+                  batch_next_obs_.data_ptr<float>(), batch_bootstrap_.data_ptr<float>());
+
+  torch::Tensor y = td_targets(batch_rewards_, batch_next_obs_, batch_bootstrap_);
+  torch::Tensor q_all = online_->forward(batch_obs_);
+  torch::Tensor q = q_all.gather(1, batch_actions_.unsqueeze(1)).squeeze(1);
+  torch::Tensor elementwise = at::huber_loss(q, y, at::Reduction::None, config_.huber_delta);
+  torch::Tensor loss =
+      config_.prioritized ? (elementwise * batch_weights_).mean() : elementwise.mean();
+  const double loss_value = loss.item<double>();
+  if (!std::isfinite(loss_value)) {
+    const bool q_ok = torch::isfinite(q_all).all().item<bool>();
+    const bool y_ok = torch::isfinite(y).all().item<bool>();
+    throw std::runtime_error("D3QNLearner::update " + std::to_string(updates_ + 1) +
+                             ": non-finite loss " + std::to_string(loss_value) + " (online Q " +
+                             (q_ok ? "finite" : "NON-FINITE") + ", TD targets " +
+                             (y_ok ? "finite" : "NON-FINITE") +
+                             "); weights left unchanged, resume from the last good checkpoint");
+  }
+  optimizer_->zero_grad();
+  loss.backward();
+  if (config_.grad_norm_clip > 0) {
+    const double norm =
+        torch::nn::utils::clip_grad_norm_(online_->parameters(), config_.grad_norm_clip);
+    if (!std::isfinite(norm)) {
+      optimizer_->zero_grad();
+      throw std::runtime_error("D3QNLearner::update " + std::to_string(updates_ + 1) +
+                               ": non-finite gradient norm; weights left unchanged");
+    }
+  }
+  optimizer_->step();
+
+  if (config_.prioritized) {
+    torch::Tensor abs_td = (q.detach() - y).abs().contiguous();
+    std::memcpy(batch_abs_td_.data(), abs_td.data_ptr<float>(), sizeof(float) * b);
+    replay_->update_priorities(batch_slots_.data(), batch_abs_td_.data(), b);
+  }
+  ++updates_;
+  if (updates_ % config_.target_update_interval == 0) sync_target();
+  return loss_value;
+}
+
+// ---------------------------------------------------------------- checkpoints
+
+CheckpointFiles checkpoint_files(const std::string& path) {
+  auto ends_with = [&](const std::string& suffix) {
+    return path.size() > suffix.size() &&
+           path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (ends_with(".pt")) return {path, path.substr(0, path.size() - 3) + ".json"};
+  if (ends_with(".json")) return {path.substr(0, path.size() - 5) + ".pt", path};
+  std::string dir = path;
+  while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+  return {dir + "/policy.pt", dir + "/policy.json"};
+}
+
+void D3QNLearner::save(const std::string& path, const nlohmann::json& sidecar) {
+  if (!sidecar.is_object())
+    throw std::invalid_argument("D3QNLearner::save: sidecar must be an object");
+  CheckpointFiles files = checkpoint_files(path);
+  std::filesystem::path parent = std::filesystem::path(files.weights).parent_path();
+  if (!parent.empty()) {
+    std::error_code ignored;
+    std::filesystem::create_directories(parent, ignored);  // write_file_atomic reports failures
+  }
+  std::string weights = module_bytes(online_);
+  nlohmann::json out = sidecar;
+  out["format"] = kCheckpointFormat;
+  out["format_version"] = kCheckpointVersion;
+  out["obs_dim"] = obs_dim_;
+  out["num_actions"] = num_actions_;
+  out["hidden_sizes"] = config_.hidden_sizes;
+  out["env_steps"] = env_steps_;
+  out["updates"] = updates_;
+  out["d3qn_config"] = config_.to_json();
+  out["weights_file"] = std::filesystem::path(files.weights).filename().string();
+  out["weights_bytes"] = weights.size();
+  out["weights_fnv1a64"] = hex64(fnv1a64(weights));
+  write_file_atomic(files.weights, weights);
+  write_file_atomic(files.sidecar, out.dump(2) + "\n");
+}
+
+D3QNCheckpoint load_d3qn_checkpoint(const std::string& path, int64_t expected_obs_dim,
+                                    int64_t expected_num_actions) {
+  CheckpointFiles files = checkpoint_files(path);
+  const std::string& sc_path = files.sidecar;
+  nlohmann::json sc;
+  try {
+    sc = nlohmann::json::parse(read_file(sc_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(sc_path + ": not a D3QN checkpoint sidecar (invalid JSON: " + e.what() + ")");
+  }
+  if (!sc.is_object() || !sc.contains("format") || sc["format"] != kCheckpointFormat) {
+    throw FileError(sc_path + ": not a D3QN checkpoint sidecar (no \"format\": \"" +
+                    kCheckpointFormat + "\")");
+  }
+  auto int_field = [&](const char* key) -> int64_t {
+    if (!sc.contains(key) || !sc[key].is_number_integer())
+      throw FileError(sc_path + ": missing or non-integer field \"" + key + "\"");
+    return sc[key].get<int64_t>();
+  };
+  const int64_t version = int_field("format_version");
+  if (version != kCheckpointVersion) {
+    throw FileError(sc_path + ": format_version " + std::to_string(version) +
+                    " is not supported (this build reads " + std::to_string(kCheckpointVersion) +
+                    ")");
+  }
+  const int64_t obs_dim = int_field("obs_dim");
+  const int64_t num_actions = int_field("num_actions");
+  if (obs_dim <= 0 || num_actions <= 0)
+    throw FileError(sc_path + ": obs_dim and num_actions must be positive");
+  if (expected_obs_dim >= 0 && obs_dim != expected_obs_dim) {
+    throw FileError(sc_path + ": obs_dim " + std::to_string(obs_dim) +
+                    " does not match the expected " + std::to_string(expected_obs_dim));
+  }
+  if (expected_num_actions >= 0 && num_actions != expected_num_actions) {
+    throw FileError(sc_path + ": num_actions " + std::to_string(num_actions) +
+                    " does not match the expected " + std::to_string(expected_num_actions));
+  }
+  std::vector<int64_t> hidden;
+  try {
+    hidden = sc.at("hidden_sizes").get<std::vector<int64_t>>();
+  } catch (const nlohmann::json::exception&) {
+    throw FileError(sc_path + ": missing or invalid field \"hidden_sizes\"");
+  }
+  for (int64_t h : hidden)
+    if (h <= 0) throw FileError(sc_path + ": hidden_sizes must be positive");
+  const int64_t expected_bytes = int_field("weights_bytes");
+  if (!sc.contains("weights_fnv1a64") || !sc["weights_fnv1a64"].is_string())
+    throw FileError(sc_path + ": missing field \"weights_fnv1a64\"");
+  const std::string expected_hash = sc["weights_fnv1a64"].get<std::string>();
+
+  const std::string bytes = read_file(files.weights);
+  if (static_cast<int64_t>(bytes.size()) != expected_bytes) {
+    throw FileError(files.weights + ": is " + std::to_string(bytes.size()) + " bytes but " +
+                    sc_path + " records " + std::to_string(expected_bytes) +
+                    " (truncated or replaced)");
+  }
+  const std::string hash = hex64(fnv1a64(bytes));
+  if (hash != expected_hash) {
+    throw FileError(files.weights + ": checksum mismatch (FNV-1a 64 is " + hash + ", " + sc_path +
+                    " records " + expected_hash +
+                    "): corrupt, or not the weights this sidecar describes");
+  }
+  D3QNCheckpoint ckpt;
+  try {
+    ckpt.network = network_from_bytes(bytes, obs_dim, num_actions, hidden);
+  } catch (const std::exception& e) {
+    throw FileError(files.weights + ": " + e.what());
+  }
+  ckpt.network->eval();
+  ckpt.sidecar = std::move(sc);
+  return ckpt;
+}
+
+nlohmann::json D3QNLearner::load(const std::string& path) {
+  D3QNCheckpoint ckpt = load_d3qn_checkpoint(path, obs_dim_, num_actions_);
+  if (ckpt.network->hidden_sizes() != config_.hidden_sizes) {
+    throw FileError(checkpoint_files(path).sidecar + ": hidden_sizes " +
+                    join(ckpt.network->hidden_sizes()) + " do not match the learner's " +
+                    join(config_.hidden_sizes));
+  }
+  sync_q_network(online_, ckpt.network, 1.0);
+  sync_q_network(target_, ckpt.network, 1.0);
+  return ckpt.sidecar;
+}
+
+void D3QNLearner::save_resume(const std::string& path, const nlohmann::json& caller_state) {
+  nlohmann::json header = {{"format", "uavarena-d3qn-resume"},
+                           {"obs_dim", obs_dim_},
+                           {"num_actions", num_actions_},
+                           {"hidden_sizes", config_.hidden_sizes},
+                           {"replay_capacity", config_.replay_capacity},
+                           {"n_step", config_.n_step},
+                           {"prioritized", config_.prioritized},
+                           {"batch_size", config_.batch_size},
+                           {"env_steps", env_steps_},
+                           {"updates", updates_},
+                           {"rng", rng_json(rng_)},
+                           {"d3qn_config", config_.to_json()},
+                           {"caller_state", caller_state}};
+  std::string payload;
+  put_section(payload, header.dump());
+  put_section(payload, module_bytes(online_));
+  put_section(payload, module_bytes(target_));
+  {
+    std::ostringstream out;
+    torch::save(*optimizer_, out);
+    put_section(payload, out.str());
+  }
+  std::string replay;
+  replay_->serialize(replay);
+  put_section(payload, replay);
+
+  std::string file(kResumeMagic, sizeof kResumeMagic);
+  put<uint32_t>(file, kResumeVersion);
+  put<uint64_t>(file, payload.size());
+  put<uint64_t>(file, fnv1a64(payload));
+  file += payload;
+  write_file_atomic(path, file);
+}
+
+nlohmann::json D3QNLearner::load_resume(const std::string& path) {
+  const std::string bytes = read_file(path);
+  if (bytes.size() < kResumeHeaderBytes || std::memcmp(bytes.data(), kResumeMagic, 8) != 0)
+    throw FileError(path + ": not a D3QN resume file (bad magic)");
+  const char* p = bytes.data() + 8;
+  const char* end = bytes.data() + bytes.size();
+  const uint32_t version = get<uint32_t>(p, end);
+  if (version != kResumeVersion) {
+    throw FileError(path + ": resume format version " + std::to_string(version) +
+                    " is not supported (this build reads " + std::to_string(kResumeVersion) + ")");
+  }
+  const uint64_t payload_size = get<uint64_t>(p, end);
+  const uint64_t payload_hash = get<uint64_t>(p, end);
+  if (payload_size != bytes.size() - kResumeHeaderBytes) {
+    throw FileError(path + ": truncated or padded (header says " + std::to_string(payload_size) +
+                    " payload bytes, file has " +
+                    std::to_string(bytes.size() - kResumeHeaderBytes) + ")");
+  }
+  const std::string payload = bytes.substr(kResumeHeaderBytes);
+  if (fnv1a64(payload) != payload_hash) throw FileError(path + ": checksum mismatch (corrupt)");
+
+  try {
+    p = payload.data();
+    end = payload.data() + payload.size();
+    nlohmann::json header = nlohmann::json::parse(get_section(p, end));
+    auto check = [&](const char* key, const nlohmann::json& mine) {
+      if (!header.contains(key) || header[key] != mine) {
+        throw std::runtime_error(std::string(key) + " is " +
+                                 (header.contains(key) ? header[key].dump() : "missing") +
+                                 " in the file but " + mine.dump() + " in this learner");
+      }
+    };
+    check("format", "uavarena-d3qn-resume");
+    check("obs_dim", obs_dim_);
+    check("num_actions", num_actions_);
+    check("hidden_sizes", config_.hidden_sizes);
+    check("replay_capacity", config_.replay_capacity);
+    check("n_step", config_.n_step);
+    check("prioritized", config_.prioritized);
+    check("batch_size", config_.batch_size);
+
+    QNetwork online =
+        network_from_bytes(get_section(p, end), obs_dim_, num_actions_, config_.hidden_sizes);
+    QNetwork target =
+        network_from_bytes(get_section(p, end), obs_dim_, num_actions_, config_.hidden_sizes);
+    for (auto& param : target->parameters()) param.requires_grad_(false);
+    target->eval();
+    auto optimizer = std::make_unique<torch::optim::Adam>(
+        online->parameters(),
+        torch::optim::AdamOptions(config_.learning_rate).eps(config_.adam_epsilon));
+    {
+      std::istringstream in(get_section(p, end));
+      try {
+        torch::load(*optimizer, in);
+      } catch (const std::exception& e) {
+        throw std::runtime_error("cannot load optimizer state: " + first_line(e.what()));
+      }
+    }
+    auto replay = std::make_unique<ReplayBuffer>(config_.replay_capacity, obs_dim_, config_.n_step,
+                                                 config_.gamma, config_.prioritized,
+                                                 config_.per_alpha, config_.per_epsilon);
+    {
+      const std::string section = get_section(p, end);
+      const char* rp = section.data();
+      replay->deserialize(rp, section.data() + section.size());
+      if (rp != section.data() + section.size())
+        throw std::runtime_error("trailing bytes after replay state");
+    }
+    std::mt19937_64 rng;
+    {
+      std::istringstream in(header.at("rng").get<std::string>());
+      in >> rng;
+      if (!in) throw std::runtime_error("invalid rng state");
+    }
+    const int64_t env_steps = header.at("env_steps").get<int64_t>();
+    const int64_t updates = header.at("updates").get<int64_t>();
+    nlohmann::json caller_state = header.value("caller_state", nlohmann::json::object());
+
+    // Commit.
+    online_ = online;
+    target_ = target;
+    optimizer_ = std::move(optimizer);
+    replay_ = std::move(replay);
+    rng_ = rng;
+    env_steps_ = env_steps;
+    updates_ = updates;
+    return caller_state;
+  } catch (const FileError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw FileError(path + ": invalid resume file: " + e.what());
+  }
+}
+
+// ---------------------------------------------------------------- policy
+
+D3QNPolicy::D3QNPolicy(const std::string& path, int64_t expected_obs_dim,
+                       int64_t expected_num_actions)
+    : name_("d3qn:" + path) {
+  D3QNCheckpoint ckpt = load_d3qn_checkpoint(path, expected_obs_dim, expected_num_actions);
+  network_ = ckpt.network;
+  sidecar_ = std::move(ckpt.sidecar);
+  if (sidecar_.contains("observation_spec")) {
+    try {
+      const nlohmann::json& j = sidecar_.at("observation_spec");
+      ObservationSpec spec;
+      spec.max_uavs = j.value("max_uavs", spec.max_uavs);
+      spec.max_devices = j.value("max_devices", spec.max_devices);
+      spec.max_obstacles = j.value("max_obstacles", spec.max_obstacles);
+      spec.jammer_history = j.value("jammer_history", spec.jammer_history);
+      spec.max_peers = j.value("max_peers", spec.max_peers);
+      spec_ = spec;
+    } catch (const nlohmann::json::exception& e) {
+      throw FileError(checkpoint_files(path).sidecar +
+                      ": invalid \"observation_spec\": " + e.what());
+    }
+  }
+}
+
+D3QNPolicy::D3QNPolicy(QNetwork& network, std::string name) : name_(std::move(name)) {
+  network_ = QNetwork(network->obs_dim(), network->num_actions(), network->hidden_sizes());
+  sync_q_network(network_, network, 1.0);
+  for (auto& p : network_->parameters()) p.requires_grad_(false);
+  network_->eval();
+}
+
+void D3QNPolicy::act(const float* observations, int count, int obs_dim, int32_t* actions) {
+  if (obs_dim != network_->obs_dim()) {
+    throw std::invalid_argument(name_ + ": observation has " + std::to_string(obs_dim) +
+                                " floats, the network expects " +
+                                std::to_string(network_->obs_dim()));
+  }
+  if (count <= 0) return;
+  c10::InferenceMode guard;
+  torch::Tensor q = forward_rows(network_, observations, count);
+  argmax_rows(q.data_ptr<float>(), count, network_->num_actions(), actions, false, name_.c_str());
+}
+
+void D3QNPolicy::q_values(const float* observations, int count, float* q) {
+  if (count <= 0) return;
+  c10::InferenceMode guard;
+  torch::Tensor out = forward_rows(network_, observations, count);
+  std::memcpy(q, out.data_ptr<float>(), sizeof(float) * count * network_->num_actions());
+}
+
+}  // namespace uavarena

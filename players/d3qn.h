@@ -1,0 +1,355 @@
+// D3QN: dueling double deep Q-network, the learner both roles (collector, jammer) train with.
+//
+// Pieces, each usable on its own:
+//   D3QNConfig    every hyperparameter, with defaults in the spirit of CleanRL / SB3 / Dopamine.
+//   QNetwork      ReLU MLP trunk, value head V(s), advantage head A(s,a),
+//                 Q(s,a) = V(s) + A(s,a) - mean_a' A(s,a').
+//   ReplayBuffer  fixed-capacity, allocated once; n-step returns assembled per stream;
+//                 optional proportional prioritised replay over a sum-tree.
+//   D3QNLearner   batched epsilon-greedy acting, one gradient step per update() (double-Q
+//                 target, Huber loss, Adam, gradient-norm clipping), hard or Polyak target sync,
+//                 checkpoints (weights + JSON sidecar) and bit-exact resume files.
+//   D3QNPolicy    a loaded checkpoint as a greedy Policy for rollouts, leagues and analysis.
+//
+// Episode ends (see docs/model.md): a *terminated* transition (collision, arrival) has no
+// future, its target is the reward alone; a *truncated* one (deadline reached) still
+// bootstraps from the final observation, because the deadline is a property of the episode
+// cut, and time left is in the observation.
+//
+// Threads: constructing a D3QNLearner calls torch::set_num_threads(1) and limits OpenBLAS to
+// one thread (both are process-wide settings). Each learner then computes on the thread that
+// calls it, so M learners or M rollout threads use M cores and never oversubscribe the
+// machine; this is also what makes update() bit-reproducible.
+//
+// Not thread-safe: one learner is driven by one thread at a time. D3QNPolicy::act may be
+// called from several threads at once (it only reads the network).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/pimpl.h>
+#include <nlohmann/json.hpp>
+
+#include "players/policy.h"
+
+namespace torch::optim {
+class Adam;
+}
+
+namespace uavarena {
+
+// All hyperparameters. Counts of "env steps" count transitions (one per stream per step of
+// the vectorised worlds), so M worlds advance env steps by M per vector step.
+struct D3QNConfig {
+  // Network.
+  std::vector<int64_t> hidden_sizes{256, 256};  // ReLU trunk widths; empty = heads on the input
+  // Optimisation.
+  double learning_rate = 5e-4;   // Adam step size
+  double adam_epsilon = 1e-8;    // Adam denominator epsilon (Dopamine's Rainbow uses 1.5e-4)
+  double gamma = 0.99;           // discount per env step
+  int64_t batch_size = 64;       // transitions per gradient step
+  double huber_delta = 1.0;      // Huber loss: quadratic for |TD error| <= delta, linear beyond
+  double grad_norm_clip = 10.0;  // max global L2 norm of the gradient; <= 0 disables clipping
+  // Replay and update schedule.
+  int64_t replay_capacity = 100000;  // transitions kept; the oldest is overwritten when full
+  int64_t learning_starts = 5000;    // env steps collected before the first update
+  int64_t train_every = 4;           // env steps per gradient update (see updates_due())
+  // Target network: every `target_update_interval` updates, target <- tau*online +
+  // (1-tau)*target. tau = 1 is the classic hard copy; tau < 1 with interval 1 is Polyak.
+  int64_t target_update_interval = 1000;  // updates between target syncs
+  double target_tau = 1.0;                // 1 = hard copy; in (0, 1) = Polyak averaging
+  // n-step returns: R = r_t + gamma r_{t+1} + ... + gamma^{n-1} r_{t+n-1}, bootstrapping
+  // with gamma^n; cut short at episode ends. 1 = ordinary one-step TD.
+  int n_step = 1;
+  // Proportional prioritised replay (Schaul et al. 2016).
+  bool prioritized = false;           // false = uniform sampling
+  double per_alpha = 0.6;             // priority exponent: P(i) ~ (|delta_i| + eps)^alpha
+  double per_beta_start = 0.4;        // importance-sampling exponent, annealed linearly to 1
+  int64_t per_beta_anneal_steps = 0;  // env steps to reach beta = 1; 0 = total_env_steps
+  double per_epsilon = 1e-6;          // added to |TD error| so no priority is zero
+  // Exploration: epsilon decays linearly from start to end over the decay period, then stays.
+  double epsilon_start = 1.0;           // epsilon at env step 0
+  double epsilon_end = 0.05;            // epsilon after the decay period
+  double epsilon_decay_fraction = 0.1;  // decay period as a fraction of total_env_steps ...
+  int64_t epsilon_decay_steps = 0;      // ... or, when > 0, in env steps (takes precedence)
+  int64_t total_env_steps = 1000000;    // training budget; the base of the fractions above
+  // Randomness: network initialisation and replay sampling (acting takes the caller's rng).
+  uint64_t seed = 1;
+
+  // Throws std::invalid_argument naming the first field out of range.
+  void validate() const;
+  // The fields as JSON (for sidecars and logs).
+  nlohmann::json to_json() const;
+};
+
+// Dueling Q-network: obs [B, obs_dim] -> Q [B, num_actions].
+class QNetworkImpl : public torch::nn::Module {
+ public:
+  QNetworkImpl(int64_t obs_dim, int64_t num_actions, std::vector<int64_t> hidden_sizes);
+  torch::Tensor forward(const torch::Tensor& obs);
+  // The two streams before aggregation: V [B, 1] and A [B, num_actions].
+  std::pair<torch::Tensor, torch::Tensor> streams(const torch::Tensor& obs);
+
+  int64_t obs_dim() const { return obs_dim_; }
+  int64_t num_actions() const { return num_actions_; }
+  const std::vector<int64_t>& hidden_sizes() const { return hidden_sizes_; }
+  // Trunk layer i (input side first), the value head (out 1), the advantage head.
+  torch::nn::Linear& trunk(size_t i) { return trunk_.at(i); }
+  torch::nn::Linear& value_head() { return value_; }
+  torch::nn::Linear& advantage_head() { return advantage_; }
+
+ private:
+  int64_t obs_dim_, num_actions_;
+  std::vector<int64_t> hidden_sizes_;
+  std::vector<torch::nn::Linear> trunk_;
+  torch::nn::Linear value_{nullptr}, advantage_{nullptr};
+};
+TORCH_MODULE(QNetwork);
+
+// Initialises every parameter deterministically from `seed` (PyTorch's default Linear init:
+// U(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases) without touching torch's global
+// generator, so two learners built with the same seed are identical in any order or thread.
+void init_q_network(QNetwork& net, uint64_t seed);
+
+// Copies all parameters of `from` into `to` (same architecture). tau = 1 copies exactly;
+// otherwise to <- tau*from + (1-tau)*to.
+void sync_q_network(QNetwork& to, QNetwork& from, double tau);
+
+// FNV-1a 64-bit hash of a byte string (the checkpoint checksum).
+uint64_t fnv1a64(const std::string& bytes);
+
+// Fixed-capacity transition store. Transitions arrive one env step at a time per stream
+// (a world, or a world x agent slot); each stream keeps its last n-1 steps pending until
+// their n-step return is known, and flushes them when the episode ends. Stored rows are
+// (obs, action, return, next_obs, terminated, discount) with discount = gamma^k for the k
+// steps summed into the return; the learner's target is
+//   y = return + (terminated ? 0 : discount) * Q_target(next_obs, argmax_a Q_online(next_obs, a)).
+class ReplayBuffer {
+ public:
+  ReplayBuffer(int64_t capacity, int64_t obs_dim, int n_step, double gamma, bool prioritized,
+               double per_alpha, double per_epsilon);
+
+  // One env step of stream `stream`: obs, action, reward, next_obs (for the final step of an
+  // episode: the final observation, not the auto-reset one), terminated (true terminal: no
+  // bootstrap), episode_ended (terminated or truncated: flush the stream's pending steps).
+  void add(int stream, const float* obs, int32_t action, float reward, const float* next_obs,
+           bool terminated, bool episode_ended);
+
+  int64_t size() const { return size_; }
+  int64_t capacity() const { return capacity_; }
+  int64_t obs_dim() const { return obs_dim_; }
+  int n_step() const { return n_step_; }
+  bool prioritized() const { return prioritized_; }
+  // Rows written so far, including overwritten ones; row i lives at slot i % capacity.
+  int64_t total_added() const { return total_added_; }
+
+  struct Row {
+    const float* obs;
+    int32_t action;
+    float reward;  // the (n-step) discounted return
+    const float* next_obs;
+    bool terminated;
+    float discount;  // gamma^k, k = steps summed into `reward`
+  };
+  Row row(int64_t slot) const;
+
+  // Uniform sampling with replacement: `batch` slots.
+  void sample_uniform(int64_t batch, std::mt19937_64& rng, int64_t* slots) const;
+  // Stratified proportional sampling; also writes importance weights
+  // w_i = (N P(i))^-beta / max_j (N P(j))^-beta (max over the whole buffer).
+  void sample_prioritized(int64_t batch, double beta, std::mt19937_64& rng, int64_t* slots,
+                          float* weights) const;
+  // Sets the priority of each slot to (|td| + eps)^alpha.
+  void update_priorities(const int64_t* slots, const float* abs_td, int64_t count);
+  // Priority^alpha of a slot (0 when prioritized is false).
+  double priority(int64_t slot) const;
+
+  // Copies rows into batch arrays: obs/next_obs [count, obs_dim], bootstrap = discount or 0.
+  void gather(const int64_t* slots, int64_t count, float* obs, int64_t* actions, float* rewards,
+              float* next_obs, float* bootstrap) const;
+
+  // Binary (de)serialisation of the whole state, pending n-step steps and priorities included.
+  void serialize(std::string& out) const;
+  // Reads what serialize wrote; throws std::runtime_error on a mismatch or a short buffer.
+  void deserialize(const char*& data, const char* end);
+
+ private:
+  struct Stream {
+    std::vector<float> obs;  // n_step rows
+    std::vector<int32_t> actions;
+    std::vector<float> rewards;
+    int length = 0;  // pending steps
+    int head = 0;    // ring index of the oldest pending step
+  };
+  void emit(Stream& s, int first, int count, const float* next_obs, bool terminated);
+  void set_priority(int64_t slot, double p_alpha);
+
+  int64_t capacity_, obs_dim_;
+  int n_step_;
+  double gamma_;
+  bool prioritized_;
+  double alpha_, per_eps_;
+  int64_t size_ = 0, next_ = 0, total_added_ = 0;
+  std::vector<float> obs_, next_obs_, rewards_, discounts_;
+  std::vector<int32_t> actions_;
+  std::vector<uint8_t> terminated_;
+  std::vector<Stream> streams_;
+  // Sum-tree and min-tree over priority^alpha: leaves at [tree_size_, 2 tree_size_).
+  int64_t tree_size_ = 0;
+  std::vector<double> sum_tree_, min_tree_;
+  double max_priority_ = 1.0;  // raw |td| + eps; new rows get max_priority_^alpha
+};
+
+class D3QNLearner {
+ public:
+  // Builds online and target networks (identical, initialised from config.seed), Adam, and
+  // the replay buffer (allocated here, once). Sets torch and OpenBLAS to one thread.
+  D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config);
+  ~D3QNLearner();
+  D3QNLearner(const D3QNLearner&) = delete;
+  D3QNLearner& operator=(const D3QNLearner&) = delete;
+
+  // Epsilon-greedy actions for `count` rows of obs_dim floats: one forward pass for the
+  // batch (skipped when every row explores). Each row draws u ~ U[0,1) from rng, and a
+  // uniform action when u < epsilon. Throws std::runtime_error on non-finite Q-values.
+  void act(const float* obs, int count, int32_t* actions, double epsilon, std::mt19937_64& rng);
+  // argmax_a Q(obs, a) per row (ties: lowest index).
+  void act_greedy(const float* obs, int count, int32_t* actions);
+  // Q-values [count, num_actions] of the online network.
+  void q_values(const float* obs, int count, float* q);
+
+  // One transition of stream `env_index` (see ReplayBuffer::add). Counts one env step.
+  void add(int env_index, const float* obs, int32_t action, float reward, const float* next_obs,
+           bool terminated, bool episode_ended);
+  // M transitions, row i from stream i: obs/next_obs [count, obs_dim], the rest [count].
+  void add_batch(int count, const float* obs, const int32_t* actions, const float* rewards,
+                 const float* next_obs, const uint8_t* terminated, const uint8_t* episode_ended);
+
+  // Gradient updates the schedule calls for now: 0 before learning_starts (and before the
+  // buffer holds a batch), then one per train_every env steps. Drive training with
+  //   while (learner.updates_due() > 0) learner.update();
+  int64_t updates_due() const;
+  // One gradient step on a sampled batch; returns the (importance-weighted) Huber loss.
+  // Throws std::runtime_error, leaving the weights untouched, if the loss, Q-values or
+  // gradient norm are non-finite (keep the last good checkpoint). Requires a batch in replay.
+  double update();
+
+  // The TD targets y = r + bootstrap * Q_target(s', argmax_a Q_online(s', a)), shapes [B].
+  torch::Tensor td_targets(const torch::Tensor& rewards, const torch::Tensor& next_obs,
+                           const torch::Tensor& bootstrap);
+  // Copies online into target (tau = 1) or blends (config tau); called by update() on schedule.
+  void sync_target();
+
+  // Linear epsilon schedule at an env step; epsilon() at the current env step.
+  double epsilon_at(int64_t env_step) const;
+  double epsilon() const { return epsilon_at(env_steps_); }
+  // PER importance exponent at the current env step.
+  double per_beta() const;
+
+  int64_t env_steps() const { return env_steps_; }
+  int64_t updates() const { return updates_; }
+  int64_t obs_dim() const { return obs_dim_; }
+  int64_t num_actions() const { return num_actions_; }
+  const D3QNConfig& config() const { return config_; }
+  QNetwork& online() { return online_; }
+  QNetwork& target() { return target_; }
+  ReplayBuffer& replay() { return *replay_; }
+
+  // Checkpoint for acting: weights (torch archive of the online network) and a JSON sidecar.
+  // `path` names the weights file ("run/collector.pt" -> sidecar "run/collector.json") or a
+  // directory ("run" -> run/policy.pt, run/policy.json); see checkpoint_files(). The sidecar
+  // holds the caller's fields (observation layout, action set, scenario ...) plus, overriding
+  // any of the same name: format, format_version, obs_dim, num_actions, hidden_sizes,
+  // env_steps, updates, d3qn_config, weights_file, weights_bytes, weights_fnv1a64.
+  // Both files are written atomically, weights first. Throws FileError.
+  void save(const std::string& path, const nlohmann::json& sidecar = nlohmann::json::object());
+  // Loads checkpoint weights into the online and target networks (a warm start); counters,
+  // optimizer and replay are unchanged. Validates as load_d3qn_checkpoint, and that the
+  // architecture matches this learner. Returns the sidecar. Throws FileError.
+  nlohmann::json load(const std::string& path);
+
+  // Resume file for --resume: both networks, Adam state, counters, the sampling rng, the
+  // whole replay buffer (pending n-step steps and priorities included) and `caller_state`
+  // (e.g. the training loop's own rng and world seeds). Loading it into a learner built
+  // with the same config continues bit-exactly. One file, written atomically, checksummed.
+  void save_resume(const std::string& path,
+                   const nlohmann::json& caller_state = nlohmann::json::object());
+  // Restores a resume file; returns the caller_state. Throws FileError naming the file when
+  // it is missing, truncated, corrupt, or from a learner of another shape or replay layout;
+  // the learner is unchanged then.
+  nlohmann::json load_resume(const std::string& path);
+
+ private:
+  void check_finite_q(const float* q, int64_t count, const char* where) const;
+
+  int64_t obs_dim_, num_actions_;
+  D3QNConfig config_;
+  QNetwork online_{nullptr}, target_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<ReplayBuffer> replay_;
+  std::mt19937_64 rng_;
+  int64_t env_steps_ = 0, updates_ = 0;
+  // Preallocated batch staging, gathered into from replay every update.
+  torch::Tensor batch_obs_, batch_next_obs_, batch_actions_, batch_rewards_, batch_bootstrap_,
+      batch_weights_;
+  std::vector<int64_t> batch_slots_;
+  std::vector<float> batch_abs_td_;
+};
+
+// The two files of a checkpoint. "x.pt" or "x.json" -> {x.pt, x.json}; anything else is a
+// directory -> {dir/policy.pt, dir/policy.json}.
+struct CheckpointFiles {
+  std::string weights;
+  std::string sidecar;
+};
+CheckpointFiles checkpoint_files(const std::string& path);
+
+// A validated checkpoint: the network (eval mode) and its sidecar.
+struct D3QNCheckpoint {
+  QNetwork network{nullptr};
+  nlohmann::json sidecar;
+};
+// Reads and validates a checkpoint: both files exist, the sidecar is a uavarena D3QN sidecar
+// of a known format_version with obs_dim / num_actions / hidden_sizes, the weights file has
+// the size and FNV-1a checksum the sidecar records, and it loads into that architecture.
+// expected_obs_dim / expected_num_actions, when >= 0, must match. Throws FileError whose
+// message names the offending file and the problem.
+D3QNCheckpoint load_d3qn_checkpoint(const std::string& path, int64_t expected_obs_dim = -1,
+                                    int64_t expected_num_actions = -1);
+
+// A checkpoint as a greedy Policy (argmax Q, ties to the lowest index). Name "d3qn:<path>".
+class D3QNPolicy : public Policy {
+ public:
+  // Loads and validates `path` (see load_d3qn_checkpoint); throws FileError.
+  explicit D3QNPolicy(const std::string& path, int64_t expected_obs_dim = -1,
+                      int64_t expected_num_actions = -1);
+  // Wraps a copy of a network (e.g. a learner's online net as a frozen snapshot).
+  D3QNPolicy(QNetwork& network, std::string name);
+
+  std::string name() const override { return name_; }
+  // Throws std::invalid_argument if obs_dim differs from the network's.
+  void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
+  void q_values(const float* observations, int count, float* q);
+  // The sidecar's "observation_spec" object ({"max_uavs", "max_devices", "max_obstacles",
+  // "jammer_history", "max_peers"}; missing keys take ObservationSpec's defaults), if any.
+  std::optional<ObservationSpec> observation_spec() const override { return spec_; }
+
+  int64_t obs_dim() const { return network_->obs_dim(); }
+  int64_t num_actions() const { return network_->num_actions(); }
+  const nlohmann::json& sidecar() const { return sidecar_; }
+
+ private:
+  QNetwork network_{nullptr};
+  nlohmann::json sidecar_;
+  std::string name_;
+  std::optional<ObservationSpec> spec_;
+};
+
+}  // namespace uavarena

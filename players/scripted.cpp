@@ -1,0 +1,136 @@
+#include "players/scripted.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace uavarena {
+namespace {
+
+constexpr double kSpeedScale = 20.0;  // as the observation writer (docs/model.md)
+
+Vec2 read2(const float* p) { return {p[0], p[1]}; }
+
+// Desired velocity toward a point `target` (agent frame, metres), arriving without overshoot.
+Vec2 seek(const Vec2& target, double max_speed, double step_s) {
+  double d = target.norm();
+  if (d < 1e-9) return Vec2::Zero();
+  return target / d * std::min(max_speed, d / step_s);
+}
+
+// Pushes `desired` away from sensed UAVs closer than `range` (surface gap).
+Vec2 repel(const float* obs, const ObservationLayout& layout, const ScenarioConfig& c,
+           double sensing_radius, double max_speed, Vec2 desired) {
+  const ObservationBlock& uavs = layout.block("uavs");
+  const double range = 3.0 * max_speed * c.step_s;
+  for (int k = 0; k < uavs.count; ++k) {
+    const float* s = obs + uavs.offset + k * uavs.width;
+    if (s[0] < 0.5f) break;  // slots are sorted, empties last
+    Vec2 rel = read2(s + 1) * sensing_radius;
+    double gap = s[6] * sensing_radius;
+    if (gap >= range || rel.norm() < 1e-9) continue;
+    desired -= rel.normalized() * max_speed * (range - gap) / range * 1.5;
+  }
+  double n = desired.norm();
+  return n > max_speed ? Vec2(desired * (max_speed / n)) : desired;
+}
+
+}  // namespace
+
+int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame) {
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < set.size(); ++a) {
+    Vec2 v = set.commanded_velocity(a, 0.0, heading_in_frame);
+    double d = (v - desired).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = a;
+    }
+  }
+  return best;
+}
+
+GreedyCollector::GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout)
+    : config_(config), layout_(layout), set_(config.collector, config.step_s) {}
+
+void GreedyCollector::act(const float* observations, int count, int obs_dim, int32_t* actions) {
+  const ScenarioConfig& c = config_;
+  const double L = c.size_m, half = 0.5 * c.size_m, vmax = c.collector.max_speed_mps;
+  const ObservationBlock& self = layout_.block("self");
+  const ObservationBlock& devices = layout_.block("devices");
+  const ObservationBlock& time = layout_.block("time");
+  for (int i = 0; i < count; ++i) {
+    const float* obs = observations + static_cast<size_t>(i) * obs_dim;
+    Vec2 goal(obs[self.offset] * L, 0.0);  // agent frame: the goal lies on the x-axis
+    double heading = std::atan2(obs[self.offset + 6], obs[self.offset + 5]);
+    double time_left = obs[time.offset] * c.deadline_s;
+    Vec2 target = goal;
+    bool hold = false;
+    for (int k = 0; k < devices.count; ++k) {
+      const float* s = obs + devices.offset + k * devices.width;
+      if (s[0] < 0.5f) break;
+      if (s[3] < 0.5f) continue;  // no data left
+      Vec2 dev = read2(s + 1) * half;
+      double detour_s = (dev.norm() + (goal - dev).norm()) / vmax;
+      if (time_left < 1.15 * detour_s + 10.0 * c.step_s) continue;  // cannot afford it
+      target = dev;
+      hold = dev.norm() < 0.5 * vmax * c.step_s;  // above it: hover while it uploads
+      break;
+    }
+    Vec2 desired = hold ? Vec2::Zero() : seek(target, vmax, c.step_s);
+    desired = repel(obs, layout_, c, c.collector.sensing_radius_m, vmax, desired);
+    actions[i] = nearest_action(set_, desired, heading);
+  }
+}
+
+ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout)
+    : config_(config), layout_(layout), set_(config.jammer, config.step_s) {}
+
+void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t* actions) {
+  const ScenarioConfig& c = config_;
+  const double L = c.size_m, half = 0.5 * c.size_m, vmax = c.jammer.max_speed_mps;
+  const ObservationBlock& self = layout_.block("self");
+  const ObservationBlock& trace = layout_.block("collector_trace");
+  const ObservationBlock& time = layout_.block("time");
+  // Stand-off distance: close enough to dominate the link, far enough not to collide.
+  const double standoff = c.collector.radius_m + c.jammer.radius_m + 25.0;
+  for (int i = 0; i < count; ++i) {
+    const float* obs = observations + static_cast<size_t>(i) * obs_dim;
+    Vec2 goal(obs[self.offset] * L, 0.0);
+    double heading = std::atan2(obs[self.offset + 6], obs[self.offset + 5]);
+    double time_left = obs[time.offset] * c.jammer_flight_time_s;
+    Vec2 target = goal;
+    bool going_home = time_left < 1.2 * goal.norm() / vmax + 5.0 * c.step_s;
+    if (!going_home) {
+      for (int k = 0; k < trace.count; ++k) {
+        const float* s = obs + trace.offset + k * trace.width;
+        if (s[0] < 0.5f) continue;
+        Vec2 collector = read2(s + 1) * half;
+        Vec2 vel = read2(s + 3) * kSpeedScale;
+        Vec2 predicted = collector + vel * c.step_s * (k + 1);
+        double d = predicted.norm();
+        target = d > 1e-9 ? Vec2(predicted - predicted / d * standoff) : Vec2::Zero();
+        break;
+      }
+    }
+    Vec2 desired = seek(target, vmax, c.step_s);
+    desired = repel(obs, layout_, c, c.jammer.sensing_radius_m, vmax, desired);
+    actions[i] = nearest_action(set_, desired, heading);
+  }
+}
+
+std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
+                                             const ScenarioConfig& config,
+                                             const ObservationLayout& layout, uint64_t seed) {
+  const KinematicsConfig& k = role == Role::kCollector ? config.collector : config.jammer;
+  if (name == "random")
+    return std::make_unique<RandomPolicy>(VelocitySet(k, config.step_s).size(), seed);
+  if (name == "hover") return std::make_unique<HoverPolicy>();
+  if (role == Role::kCollector && name == "greedy")
+    return std::make_unique<GreedyCollector>(config, layout);
+  if (role == Role::kJammer && name == "chase") return std::make_unique<ChaseJammer>(config, layout);
+  return nullptr;
+}
+
+}  // namespace uavarena

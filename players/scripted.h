@@ -1,0 +1,78 @@
+// Scripted policies. They act on the same observations as learned policies (reading the
+// named layout), so rollouts treat them alike:
+//  - greedy collector: flies to the nearest active device of its group while the deadline
+//    allows the detour, hovers over it until its data is collected, then flies home; a simple
+//    repulsion from sensed UAVs closer than a few seconds of flight.
+//  - chase jammer: flies to a stand-off point next to the collector (last sensed position),
+//    heads for its own destination when its flight time runs short.
+//  - random: uniform actions from a seeded generator.
+//  - hover: action 0 (hover for rotary-wing; slowest straight flight for fixed-wing).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "arena/kinematics.h"
+#include "arena/observation.h"
+#include "arena/rng.h"
+#include "arena/scenario_config.h"
+#include "players/policy.h"
+
+namespace uavarena {
+
+// Picks the action of `set` whose velocity is closest to `desired` (agent frame). For
+// fixed-wing, heading_in_frame is the current heading relative to the agent frame.
+int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame);
+
+class GreedyCollector : public Policy {
+ public:
+  GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout);
+  std::string name() const override { return "greedy"; }
+  void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
+
+ private:
+  ScenarioConfig config_;
+  ObservationLayout layout_;
+  VelocitySet set_;
+};
+
+class ChaseJammer : public Policy {
+ public:
+  ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout);
+  std::string name() const override { return "chase"; }
+  void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
+
+ private:
+  ScenarioConfig config_;
+  ObservationLayout layout_;
+  VelocitySet set_;
+};
+
+class RandomPolicy : public Policy {
+ public:
+  RandomPolicy(int num_actions, uint64_t seed) : num_actions_(num_actions), rng_(seed) {}
+  std::string name() const override { return "random"; }
+  void act(const float*, int count, int, int32_t* actions) override {
+    for (int i = 0; i < count; ++i) actions[i] = static_cast<int32_t>(rng_.index(num_actions_));
+  }
+
+ private:
+  int num_actions_;
+  Rng rng_;
+};
+
+class HoverPolicy : public Policy {
+ public:
+  std::string name() const override { return "hover"; }
+  void act(const float*, int count, int, int32_t* actions) override {
+    for (int i = 0; i < count; ++i) actions[i] = 0;
+  }
+};
+
+// A scripted policy by name ("greedy", "random", "hover" for collectors; "chase", "random",
+// "hover" for the jammer), or null if the name is not a scripted policy for that role.
+std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
+                                             const ScenarioConfig& config,
+                                             const ObservationLayout& layout, uint64_t seed);
+
+}  // namespace uavarena

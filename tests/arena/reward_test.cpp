@@ -1,0 +1,469 @@
+// Reward terms of the collector and the jammer (world.h, docs/model.md "Rewards"): for each
+// term a situation where it fires, its sign (and value where it is simple to work out), that
+// setting its weight to 0 removes exactly that term, and that the per-term breakdown sums to
+// the reward.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "arena/channel.h"
+#include "arena/world.h"
+
+namespace uavarena {
+namespace {
+
+constexpr int32_t kHover = 0;
+
+// Rotary-wing action: speed s (0 = slowest), heading h of H relative to the goal direction.
+int32_t rotary_action(const KinematicsConfig& k, int s, int h) {
+  return 1 + s * k.heading_count + h;
+}
+int32_t fastest_toward_goal(const KinematicsConfig& k) {
+  return rotary_action(k, k.speed_count - 1, 0);
+}
+int32_t fastest_away_from_goal(const KinematicsConfig& k) {
+  return rotary_action(k, k.speed_count - 1, k.heading_count / 2);
+}
+
+ScenarioConfig quiet(const std::string& name) {
+  ScenarioConfig c = *scenario_preset(name);
+  c.traffic_count = 0;
+  return c;
+}
+
+void expect_breakdown_sums(const World& w) {
+  for (int i = 0; i < w.collector_count(); ++i) {
+    double sum = 0;
+    for (double t : w.collector_terms(i)) sum += t;
+    EXPECT_NEAR(sum, w.collector_step(i).reward, 1e-12) << "collector " << i;
+  }
+  double sum = 0;
+  for (double t : w.jammer_terms()) sum += t;
+  EXPECT_NEAR(sum, w.jammer_step().reward, 1e-12) << "jammer";
+}
+
+struct Case {
+  ScenarioConfig config;
+  std::function<void(World&)> setup = [](World&) {};
+  int32_t action = kHover;  // every collector
+  int32_t jammer_action = kHover;
+  int steps = 1;
+  uint64_t seed = 5;
+};
+
+World run(const Case& k) {
+  EXPECT_FALSE(validate(k.config).has_value()) << *validate(k.config);
+  World w(k.config);
+  w.reset(k.seed);
+  k.setup(w);
+  std::vector<int32_t> actions(w.collector_count(), k.action);
+  for (int s = 0; s < k.steps; ++s) {
+    w.step(actions.data(), k.jammer_action);
+    expect_breakdown_sums(w);
+  }
+  return w;
+}
+
+// Runs the case with its weights and with `weight` set to 0. Checks the sign of the term in the
+// first run, that it is exactly 0 in the second and that nothing else changed. Returns the term.
+double expect_collector_term(const Case& base, CollectorTerm term,
+                             double CollectorRewardConfig::*weight, int sign, int collector = 0) {
+  SCOPED_TRACE(collector_term_name(term));
+  World on = run(base);
+  double value = on.collector_terms(collector)[term];
+  if (sign > 0) EXPECT_GT(value, 0.0);
+  if (sign < 0) EXPECT_LT(value, 0.0);
+  Case off_case = base;
+  off_case.config.reward.*weight = 0.0;
+  World off = run(off_case);
+  EXPECT_EQ(off.collector_terms(collector)[term], 0.0);
+  for (int t = 0; t < kCollectorTermCount; ++t)
+    if (t != term)
+      EXPECT_EQ(off.collector_terms(collector)[t], on.collector_terms(collector)[t])
+          << collector_term_name(t);
+  EXPECT_NEAR(off.collector_step(collector).reward, on.collector_step(collector).reward - value,
+              1e-12);
+  return value;
+}
+
+double expect_jammer_term(const Case& base, JammerTerm term, double JammerRewardConfig::*weight,
+                          int sign) {
+  SCOPED_TRACE(jammer_term_name(term));
+  World on = run(base);
+  double value = on.jammer_terms()[term];
+  if (sign > 0) EXPECT_GT(value, 0.0);
+  if (sign < 0) EXPECT_LT(value, 0.0);
+  Case off_case = base;
+  off_case.config.jammer_reward.*weight = 0.0;
+  World off = run(off_case);
+  EXPECT_EQ(off.jammer_terms()[term], 0.0);
+  for (int t = 0; t < kJammerTermCount; ++t)
+    if (t != term) EXPECT_EQ(off.jammer_terms()[t], on.jammer_terms()[t]) << jammer_term_name(t);
+  EXPECT_NEAR(off.jammer_step().reward, on.jammer_step().reward - value, 1e-12);
+  return value;
+}
+
+// Puts every device far from (500, 500) except device 0, which is right below it.
+void device_below(World& w, const Vec2& p) {
+  for (size_t k = 0; k < w.devices().size(); ++k)
+    w.set_device_position_for_test(static_cast<int>(k), k == 0 ? p : Vec2(0, 1000));
+}
+
+// ---- collector terms ---------------------------------------------------------------------------
+
+TEST(CollectorReward, Data) {
+  Case k{quiet("single")};
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    device_below(w, {500, 500});
+  };
+  double value = expect_collector_term(k, kTermData, &CollectorRewardConfig::data, +1);
+  World w = run(k);
+  const Device& d = w.devices()[0];
+  EXPECT_TRUE(d.associated);
+  EXPECT_NEAR(value, k.config.reward.data * (d.initial_bits - d.remaining_bits) /
+                         w.metrics().bits_available,
+              1e-12);
+  // Far from every device: no data.
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    device_below(w, {0, 1000});
+  };
+  EXPECT_EQ(run(k).collector_terms(0)[kTermData], 0.0);
+}
+
+TEST(CollectorReward, Proximity) {
+  Case k{quiet("single")};
+  k.config.traffic_count = 1;
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    w.set_traffic_for_test(0, {530, 500}, {530, 1000}, 10.0);  // ends at (530, 510)
+  };
+  double value = expect_collector_term(k, kTermProximity, &CollectorRewardConfig::proximity, -1);
+  const CollectorRewardConfig& r = k.config.reward;
+  double gap = std::hypot(30.0, 10.0) - 5.0 - 5.0;
+  EXPECT_NEAR(value, -r.proximity * (r.safety_distance_m - gap) / r.safety_distance_m, 1e-9);
+  // Outside the safety distance: nothing.
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    w.set_traffic_for_test(0, {560, 500}, {560, 1000}, 10.0);
+  };
+  EXPECT_EQ(run(k).collector_terms(0)[kTermProximity], 0.0);
+}
+
+TEST(CollectorReward, Collision) {
+  Case k{quiet("single")};
+  k.config.traffic_count = 1;
+  k.action = fastest_toward_goal(k.config.collector);
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {400, 500}, {0, 0}, {900, 500});
+    w.set_traffic_for_test(0, {410, 490}, {410, 1000}, 20.0);
+  };
+  double value = expect_collector_term(k, kTermCollision, &CollectorRewardConfig::collision, -1);
+  EXPECT_EQ(value, -k.config.reward.collision);
+  World w = run(k);
+  EXPECT_EQ(w.collectors()[0].status, UavStatus::kCollided);
+  EXPECT_TRUE(w.collector_step(0).terminated);
+  EXPECT_EQ(w.collector_terms(0)[kTermProximity], 0.0);  // the collision replaces it
+}
+
+TEST(CollectorReward, ObstacleEnteringNoFlyCircle) {
+  Case k{quiet("single")};
+  k.config.nofly_circles = "600 500 50";
+  k.action = fastest_toward_goal(k.config.collector);
+  k.setup = [](World& w) { w.set_collector_for_test(0, {530, 500}, {0, 0}, {900, 500}); };
+  double value = expect_collector_term(k, kTermObstacle, &CollectorRewardConfig::obstacle, -1);
+  EXPECT_EQ(value, -k.config.reward.obstacle);
+  World w = run(k);
+  EXPECT_EQ(w.collectors()[0].status, UavStatus::kHitObstacle);
+  EXPECT_TRUE(w.collector_step(0).terminated);
+  // Hovering outside it: nothing.
+  k.action = kHover;
+  EXPECT_EQ(run(k).collector_terms(0)[kTermObstacle], 0.0);
+}
+
+TEST(CollectorReward, ObstacleLeavingTheArea) {
+  Case k{quiet("single")};
+  k.action = fastest_away_from_goal(k.config.collector);  // goal below, fly up and out
+  k.setup = [](World& w) { w.set_collector_for_test(0, {500, 990}, {0, 0}, {500, 100}); };
+  double value = expect_collector_term(k, kTermObstacle, &CollectorRewardConfig::obstacle, -1);
+  EXPECT_EQ(value, -k.config.reward.obstacle);
+  World w = run(k);
+  EXPECT_EQ(w.collectors()[0].status, UavStatus::kOutOfBounds);
+  EXPECT_TRUE(w.metrics().obstacle);
+}
+
+TEST(CollectorReward, DeadlineInfeasible) {
+  Case k{quiet("single")};
+  k.config.deadline_s = 60;  // about 1270 m to fly at 20 m/s: 64 s, infeasible from the start
+  k.setup = [](World& w) { w.set_collector_for_test(0, {50, 50}, {0, 0}, {950, 950}); };
+  double value = expect_collector_term(k, kTermDeadline, &CollectorRewardConfig::deadline, -1);
+  EXPECT_EQ(value, -k.config.reward.deadline);
+  // With the default 400 s it is feasible.
+  k.config.deadline_s = 400;
+  EXPECT_EQ(run(k).collector_terms(0)[kTermDeadline], 0.0);
+}
+
+TEST(CollectorReward, MissedDeadline) {
+  Case k{quiet("single")};
+  k.config.deadline_s = 3;
+  k.setup = [](World& w) { w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950}); };
+  k.steps = 2;
+  EXPECT_EQ(run(k).collector_terms(0)[kTermMissedDeadline], 0.0);
+  EXPECT_FALSE(run(k).episode_over());
+  k.steps = 3;
+  double value =
+      expect_collector_term(k, kTermMissedDeadline, &CollectorRewardConfig::missed_deadline, -1);
+  EXPECT_EQ(value, -k.config.reward.missed_deadline);
+  World w = run(k);
+  EXPECT_EQ(w.collectors()[0].status, UavStatus::kTimedOut);
+  EXPECT_TRUE(w.collector_step(0).terminated);
+  EXPECT_TRUE(w.metrics().timed_out);
+  EXPECT_FALSE(w.metrics().success);
+}
+
+TEST(CollectorReward, Arrival) {
+  Case k{quiet("single")};
+  k.action = fastest_toward_goal(k.config.collector);  // 20 m, through the goal 15 m ahead
+  k.setup = [](World& w) { w.set_collector_for_test(0, {585, 500}, {0, 0}, {600, 500}); };
+  double value = expect_collector_term(k, kTermArrival, &CollectorRewardConfig::arrival, +1);
+  EXPECT_EQ(value, k.config.reward.arrival);
+  World w = run(k);
+  EXPECT_EQ(w.collectors()[0].status, UavStatus::kArrived);
+  EXPECT_TRUE(w.collector_step(0).terminated);
+  EXPECT_TRUE(w.metrics().success);
+  // Hovering 15 m short of it: not arrived (radius 10 m).
+  k.action = kHover;
+  EXPECT_EQ(run(k).collector_terms(0)[kTermArrival], 0.0);
+}
+
+TEST(CollectorReward, Step) {
+  Case k{quiet("single")};
+  for (int steps : {1, 7}) {
+    k.steps = steps;
+    double value = expect_collector_term(k, kTermStep, &CollectorRewardConfig::step, -1);
+    EXPECT_EQ(value, -k.config.reward.step);
+  }
+}
+
+TEST(CollectorReward, JammerDistance) {
+  Case k{quiet("jammer")};
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    w.set_jammer_for_test({600, 500}, {0, 0}, {900, 100});
+  };
+  double value =
+      expect_collector_term(k, kTermJammerDistance, &CollectorRewardConfig::jammer_distance, -1);
+  const CollectorRewardConfig& r = k.config.reward;
+  EXPECT_NEAR(value, -r.jammer_distance * (r.jammer_range_m - 100.0) / r.jammer_range_m, 1e-9);
+  // Beyond the range: nothing.
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    w.set_jammer_for_test({900, 500}, {0, 0}, {900, 100});
+  };
+  EXPECT_EQ(run(k).collector_terms(0)[kTermJammerDistance], 0.0);
+  // No jammer, no term.
+  Case single{quiet("single")};
+  single.steps = 20;
+  EXPECT_EQ(run(single).collector_terms(0)[kTermJammerDistance], 0.0);
+}
+
+TEST(CollectorReward, PeerDistance) {
+  Case k{quiet("swarm")};
+  // 45 m apart: inside the 60 m peer range, but the 35 m gap is outside the safety distance.
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    w.set_collector_for_test(1, {545, 500}, {0, 0}, {950, 900});
+  };
+  const CollectorRewardConfig& r = k.config.reward;
+  for (int i = 0; i < 2; ++i) {
+    double value =
+        expect_collector_term(k, kTermPeerDistance, &CollectorRewardConfig::peer_distance, -1, i);
+    EXPECT_NEAR(value, -r.peer_distance * (r.peer_range_m - 45.0) / r.peer_range_m, 1e-9);
+    EXPECT_EQ(run(k).collector_terms(i)[kTermProximity], 0.0);
+  }
+  // 100 m apart: nothing.
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    w.set_collector_for_test(1, {600, 500}, {0, 0}, {950, 900});
+  };
+  EXPECT_EQ(run(k).collector_terms(0)[kTermPeerDistance], 0.0);
+}
+
+TEST(CollectorReward, DoneAgentsGetNothing) {
+  Case k{quiet("single")};
+  k.action = fastest_toward_goal(k.config.collector);
+  k.setup = [](World& w) { w.set_collector_for_test(0, {585, 500}, {0, 0}, {600, 500}); };
+  World w = run(k);
+  ASSERT_TRUE(w.episode_over());
+  double reward = w.collector_step(0).reward;
+  int steps = w.step_count();
+  int32_t a = 0;
+  w.step(&a, 0);  // ignored after the end
+  EXPECT_EQ(w.step_count(), steps);
+  EXPECT_EQ(w.collector_step(0).reward, reward);
+}
+
+// ---- jammer terms ------------------------------------------------------------------------------
+
+TEST(JammerReward, Sinr) {
+  Case k{quiet("jammer")};
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    device_below(w, {500, 500});
+    w.set_jammer_for_test({650, 500}, {0, 0}, {900, 100});
+  };
+  double value = expect_jammer_term(k, kJamTermSinr, &JammerRewardConfig::sinr, +1);
+  ChannelModel ch(k.config);
+  double loss_db = 10 * std::log10(1 + ch.jammer_rx_mw(150.0) / ch.noise_mw);
+  EXPECT_NEAR(value, k.config.jammer_reward.sinr * std::min(loss_db / 20, 1.0), 1e-9);
+  // The collector has no decodable device: nothing to jam.
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    device_below(w, {0, 1000});
+    w.set_jammer_for_test({650, 500}, {0, 0}, {900, 100});
+  };
+  EXPECT_EQ(run(k).jammer_terms()[kJamTermSinr], 0.0);
+}
+
+TEST(JammerReward, JammingLowersTheCollectorsSinr) {
+  Case k{quiet("jammer")};
+  auto place = [](double jammer_x) {
+    return [jammer_x](World& w) {
+      w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+      device_below(w, {500, 500});
+      w.set_jammer_for_test({jammer_x, 500}, {0, 0}, {900, 100});
+    };
+  };
+  k.setup = place(990);
+  double far = run(k).collector_sinr_db(0);
+  k.setup = place(650);
+  double near = run(k).collector_sinr_db(0);
+  EXPECT_GT(far, near);
+}
+
+TEST(JammerReward, Distance) {
+  Case k{quiet("jammer")};
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+    w.set_jammer_for_test({800, 900}, {0, 0}, {900, 100});
+  };
+  double value = expect_jammer_term(k, kJamTermDistance, &JammerRewardConfig::distance, -1);
+  EXPECT_NEAR(value, -k.config.jammer_reward.distance * 500.0 / k.config.size_m, 1e-9);
+}
+
+TEST(JammerReward, Collision) {
+  Case k{quiet("jammer")};
+  k.action = fastest_toward_goal(k.config.collector);
+  k.jammer_action = fastest_toward_goal(k.config.jammer);
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
+    w.set_jammer_for_test({510, 490}, {0, 0}, {510, 900});
+  };
+  double value = expect_jammer_term(k, kJamTermCollision, &JammerRewardConfig::collision, -1);
+  EXPECT_EQ(value, -k.config.jammer_reward.collision);
+  World w = run(k);
+  EXPECT_EQ(w.jammer().status, UavStatus::kCollided);
+  EXPECT_TRUE(w.jammer_step().terminated);
+  EXPECT_EQ(w.collector_terms(0)[kTermCollision], -k.config.reward.collision);
+}
+
+TEST(JammerReward, ObstacleLeavingTheArea) {
+  Case k{quiet("jammer")};
+  k.jammer_action = fastest_away_from_goal(k.config.jammer);
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
+    w.set_jammer_for_test({500, 990}, {0, 0}, {500, 100});
+  };
+  double value = expect_jammer_term(k, kJamTermObstacle, &JammerRewardConfig::obstacle, -1);
+  EXPECT_EQ(value, -k.config.jammer_reward.obstacle);
+  World w = run(k);
+  EXPECT_EQ(w.jammer().status, UavStatus::kOutOfBounds);
+  EXPECT_FALSE(w.jammer_active());
+  EXPECT_FALSE(w.episode_over());  // the collector goes on
+}
+
+TEST(JammerReward, ObstacleEnteringNoFlyCircle) {
+  Case k{quiet("jammer")};
+  k.config.nofly_circles = "700 700 40";
+  k.jammer_action = fastest_toward_goal(k.config.jammer);
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
+    w.set_jammer_for_test({640, 700}, {0, 0}, {900, 700});
+  };
+  double value = expect_jammer_term(k, kJamTermObstacle, &JammerRewardConfig::obstacle, -1);
+  EXPECT_EQ(value, -k.config.jammer_reward.obstacle);
+  EXPECT_EQ(run(k).jammer().status, UavStatus::kHitObstacle);
+}
+
+TEST(JammerReward, MissedDeadline) {
+  Case k{quiet("jammer")};
+  k.config.jammer_flight_time_s = 3;
+  k.setup = [](World& w) { w.set_jammer_for_test({600, 600}, {0, 0}, {900, 100}); };
+  k.steps = 2;
+  EXPECT_EQ(run(k).jammer_terms()[kJamTermMissedDeadline], 0.0);
+  k.steps = 3;
+  double value =
+      expect_jammer_term(k, kJamTermMissedDeadline, &JammerRewardConfig::missed_deadline, -1);
+  EXPECT_EQ(value, -k.config.jammer_reward.missed_deadline);
+  World w = run(k);
+  EXPECT_EQ(w.jammer().status, UavStatus::kTimedOut);
+  EXPECT_TRUE(w.jammer_step().terminated);
+}
+
+TEST(JammerReward, Arrival) {
+  Case k{quiet("jammer")};
+  k.jammer_action = fastest_toward_goal(k.config.jammer);
+  k.setup = [](World& w) { w.set_jammer_for_test({585, 700}, {0, 0}, {600, 700}); };
+  double value = expect_jammer_term(k, kJamTermArrival, &JammerRewardConfig::arrival, +1);
+  EXPECT_EQ(value, k.config.jammer_reward.arrival);
+  World w = run(k);
+  EXPECT_EQ(w.jammer().status, UavStatus::kArrived);
+  // The episode goes on for the collector; the jammer no longer acts.
+  int32_t a = kHover;
+  w.step(&a, 0);
+  EXPECT_FALSE(w.jammer_step().acted);
+  EXPECT_EQ(w.jammer_step().reward, 0.0);
+}
+
+TEST(JammerReward, Step) {
+  Case k{quiet("jammer")};
+  EXPECT_EQ(run(k).jammer_terms()[kJamTermStep], 0.0);  // default weight 0
+  k.config.jammer_reward.step = 0.1;
+  double value = expect_jammer_term(k, kJamTermStep, &JammerRewardConfig::step, -1);
+  EXPECT_EQ(value, -0.1);
+}
+
+TEST(JammerReward, NothingWithoutAJammer) {
+  Case k{quiet("single")};
+  k.steps = 10;
+  World w = run(k);
+  for (double t : w.jammer_terms()) EXPECT_EQ(t, 0.0);
+  EXPECT_FALSE(w.jammer_step().acted);
+}
+
+// ---- breakdown over random play ----------------------------------------------------------------
+
+TEST(Reward, BreakdownSumsOverRandomEpisodes) {
+  for (const char* name : {"single", "swarm", "jammer"}) {
+    ScenarioConfig c = *scenario_preset(name);
+    c.nofly_circles = "500 500 60";
+    World w(c);
+    Rng rng(99);
+    std::vector<int32_t> actions(w.collector_count());
+    for (int episode = 0; episode < 4; ++episode) {
+      w.reset(1000 + episode);
+      while (!w.episode_over()) {
+        for (int32_t& a : actions) a = static_cast<int32_t>(rng.index(w.collector_actions().size()));
+        w.step(actions.data(), static_cast<int32_t>(rng.index(w.jammer_actions().size())));
+        expect_breakdown_sums(w);
+        if (::testing::Test::HasFailure()) return;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uavarena

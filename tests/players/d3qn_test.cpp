@@ -1,0 +1,763 @@
+// D3QN learner: hand-computed checks of each piece, checkpoints and their failure modes,
+// bit-exact resume, and a learning check on a tiny chain MDP.
+#include "players/d3qn.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <torch/torch.h>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "players/atomic_file.h"
+
+namespace uavarena {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh, empty directory per test.
+std::string temp_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  fs::path dir = fs::temp_directory_path() /
+                 ("uavarena_d3qn_" + std::to_string(::getpid()) + "_" + info->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+void set_linear(torch::nn::Linear& layer, std::vector<float> weight, std::vector<float> bias) {
+  torch::NoGradGuard no_grad;
+  ASSERT_EQ(layer->weight.numel(), static_cast<int64_t>(weight.size()));
+  ASSERT_EQ(layer->bias.numel(), static_cast<int64_t>(bias.size()));
+  std::copy(weight.begin(), weight.end(), layer->weight.data_ptr<float>());
+  std::copy(bias.begin(), bias.end(), layer->bias.data_ptr<float>());
+}
+
+bool same_parameters(QNetwork& a, QNetwork& b) {
+  auto pa = a->parameters(), pb = b->parameters();
+  if (pa.size() != pb.size()) return false;
+  for (size_t i = 0; i < pa.size(); ++i)
+    if (!torch::equal(pa[i], pb[i])) return false;
+  return true;
+}
+
+std::vector<torch::Tensor> snapshot(QNetwork& net) {
+  std::vector<torch::Tensor> out;
+  for (auto& p : net->parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
+D3QNConfig small_config() {
+  D3QNConfig c;
+  c.hidden_sizes = {16, 16};
+  c.batch_size = 8;
+  c.replay_capacity = 256;
+  c.learning_starts = 16;
+  c.train_every = 1;
+  c.learning_rate = 1e-3;
+  c.total_env_steps = 1000;
+  return c;
+}
+
+void fill_random(D3QNLearner& learner, int transitions, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> normal;
+  std::uniform_int_distribution<int32_t> action(0, static_cast<int32_t>(learner.num_actions()) - 1);
+  std::vector<float> obs(learner.obs_dim()), next(learner.obs_dim());
+  for (int t = 0; t < transitions; ++t) {
+    for (auto& x : obs) x = normal(rng);
+    for (auto& x : next) x = normal(rng);
+    learner.add(t % 3, obs.data(), action(rng), normal(rng), next.data(), t % 7 == 6, t % 5 == 4);
+  }
+}
+
+// ---------------------------------------------------------------- network pieces
+
+TEST(D3QN, DuelingAggregationMatchesHandComputation) {
+  QNetwork net(2, 3, std::vector<int64_t>{2});
+  set_linear(net->trunk(0), {1, 0, 0, -1}, {0, 0.5f});                // h = relu([x0, 0.5 - x1])
+  set_linear(net->value_head(), {1, 2}, {0.5f});                      // V = h0 + 2 h1 + 0.5
+  set_linear(net->advantage_head(), {1, 0, 0, 1, 1, 1}, {0, 0, -1});  // A = [h0, h1, h0+h1-1]
+  torch::Tensor x = torch::tensor({2.0f, 0.25f, -1.0f, 1.0f}).reshape({2, 2});
+  torch::Tensor q = net->forward(x);
+  // Row 0: h = [2, 0.25], V = 3, A = [2, 0.25, 1.25], mean 7/6.
+  // Row 1: h = [0, 0] (both clipped), V = 0.5, A = [0, 0, -1], mean -1/3.
+  const float expected[2][3] = {{3 + 2 - 7.0f / 6, 3 + 0.25f - 7.0f / 6, 3 + 1.25f - 7.0f / 6},
+                                {0.5f + 1.0f / 3, 0.5f + 1.0f / 3, 0.5f - 1 + 1.0f / 3}};
+  for (int r = 0; r < 2; ++r)
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(q[r][a].item<float>(), expected[r][a], 1e-6) << r << a;
+  auto [v, adv] = net->streams(x);
+  EXPECT_NEAR(v[0][0].item<float>(), 3.0f, 1e-6);
+  EXPECT_NEAR(adv[1][2].item<float>(), -1.0f, 1e-6);
+  // The advantages of each row have mean zero after aggregation: mean_a Q = V.
+  EXPECT_NEAR(q.mean(1)[0].item<float>(), 3.0f, 1e-6);
+}
+
+TEST(D3QN, InitialisationIsDeterministicPerSeed) {
+  const std::vector<int64_t> hidden{4};
+  QNetwork a(5, 3, hidden), b(5, 3, hidden), c(5, 3, hidden);
+  init_q_network(a, 7);
+  init_q_network(b, 7);
+  init_q_network(c, 8);
+  EXPECT_TRUE(same_parameters(a, b));
+  EXPECT_FALSE(same_parameters(a, c));
+  // Default Linear bound 1/sqrt(fan_in).
+  EXPECT_LE(a->trunk(0)->weight.abs().max().item<float>(), 1.0f / std::sqrt(5.0f));
+}
+
+// Online: V = 0, A = [x, 2x] -> Q = [-x/2, x/2]. Target: V = 10, A = [3x, -x] -> Q = 10 + [2x,
+// -2x].
+void set_hand_networks(D3QNLearner& learner) {
+  set_linear(learner.online()->value_head(), {0}, {0});
+  set_linear(learner.online()->advantage_head(), {1, 2}, {0, 0});
+  set_linear(learner.target()->value_head(), {0}, {10});
+  set_linear(learner.target()->advantage_head(), {3, -1}, {0, 0});
+}
+
+D3QNConfig hand_config() {
+  D3QNConfig c;
+  c.hidden_sizes = {};
+  c.gamma = 0.9;
+  c.batch_size = 1;
+  c.replay_capacity = 1;
+  c.learning_starts = 0;
+  c.learning_rate = 0.0;  // update() computes the loss but leaves the weights alone
+  c.target_update_interval = 1000000;
+  return c;
+}
+
+TEST(D3QN, DoubleQTargetUsesOnlineArgmaxAndTargetValue) {
+  D3QNLearner learner(1, 2, hand_config());
+  set_hand_networks(learner);
+  // At s' = 1: online Q = [-0.5, 0.5] picks action 1; target Q = [12, 8]. Double-Q evaluates
+  // action 1 with the target net (8), not the target's own max (12).
+  torch::Tensor y =
+      learner.td_targets(torch::tensor({1.0f, 1.0f}), torch::tensor({1.0f, 1.0f}).reshape({2, 1}),
+                         torch::tensor({0.9f, 0.0f}));
+  EXPECT_NEAR(y[0].item<float>(), 1.0f + 0.9f * 8.0f, 1e-5);
+  EXPECT_NEAR(y[1].item<float>(), 1.0f, 1e-6);  // bootstrap 0: reward only
+  // At s' = -1: online prefers action 0, target Q = [8, 12] -> 8 again.
+  y = learner.td_targets(torch::tensor({0.0f}), torch::tensor({-1.0f}).reshape({1, 1}),
+                         torch::tensor({1.0f}));
+  EXPECT_NEAR(y[0].item<float>(), 8.0f, 1e-5);
+}
+
+TEST(D3QN, TerminatedDoesNotBootstrapTruncatedDoes) {
+  const float s = 2.0f, s_next = 1.0f;
+  // q(s=2, a=0) = -1 (online); r = 1. Huber delta 1: loss = |td| - 0.5 for |td| > 1.
+  {
+    D3QNLearner learner(1, 2, hand_config());
+    set_hand_networks(learner);
+    learner.add(0, &s, 0, 1.0f, &s_next, /*terminated=*/true, /*episode_ended=*/true);
+    ASSERT_EQ(learner.replay().size(), 1);
+    EXPECT_TRUE(learner.replay().row(0).terminated);
+    // y = r = 1, td = -2.
+    EXPECT_NEAR(learner.update(), 2.0 - 0.5, 1e-5);
+  }
+  {
+    D3QNLearner learner(1, 2, hand_config());
+    set_hand_networks(learner);
+    learner.add(0, &s, 0, 1.0f, &s_next, /*terminated=*/false, /*episode_ended=*/true);
+    ASSERT_EQ(learner.replay().size(), 1);
+    EXPECT_FALSE(learner.replay().row(0).terminated);
+    EXPECT_FLOAT_EQ(learner.replay().row(0).discount, 0.9f);
+    // Deadline: y = 1 + 0.9 * 8 = 8.2, td = -9.2.
+    EXPECT_NEAR(learner.update(), 9.2 - 0.5, 1e-5);
+  }
+  {
+    // Small TD error: the quadratic branch, 0.5 td^2. r = -0.5 terminal: td = -1 - (-0.5).
+    D3QNLearner learner(1, 2, hand_config());
+    set_hand_networks(learner);
+    learner.add(0, &s, 0, -0.5f, &s_next, true, true);
+    EXPECT_NEAR(learner.update(), 0.5 * 0.25, 1e-6);
+  }
+}
+
+TEST(D3QN, NStepReturnsByHand) {
+  ReplayBuffer buffer(16, 1, /*n_step=*/3, /*gamma=*/0.5, false, 0.6, 1e-6);
+  auto add = [&](int stream, float obs, float reward, float next, bool term, bool ended) {
+    buffer.add(stream, &obs, static_cast<int32_t>(obs), reward, &next, term, ended);
+  };
+  add(0, 0, 1, 1, false, false);
+  add(1, 10, 10, 11, false, false);
+  add(0, 1, 2, 2, false, false);
+  EXPECT_EQ(buffer.size(), 0);      // nothing complete yet
+  add(1, 11, 20, 12, false, true);  // stream 1 truncated: flush, bootstrapping
+  EXPECT_EQ(buffer.size(), 2);
+  add(0, 2, 3, 3, false, false);  // stream 0 has 3 steps: emit its first
+  EXPECT_EQ(buffer.size(), 3);
+  add(0, 3, 4, 4, true, true);  // stream 0 terminates: emit and flush
+  ASSERT_EQ(buffer.size(), 6);
+  struct Expected {
+    float obs, ret, next;
+    bool terminated;
+    float discount;
+  };
+  const Expected expected[] = {
+      {10, 10 + 0.5f * 20, 12, false, 0.25f},           // truncated stream, 2 steps
+      {11, 20, 12, false, 0.5f},                        // truncated stream, 1 step
+      {0, 1 + 0.5f * 2 + 0.25f * 3, 3, false, 0.125f},  // full 3-step return
+      {1, 2 + 0.5f * 3 + 0.25f * 4, 4, true, 0.125f},   // reaches the terminal step
+      {2, 3 + 0.5f * 4, 4, true, 0.25f},                // flushed
+      {3, 4, 4, true, 0.5f},                            // flushed
+  };
+  for (int i = 0; i < 6; ++i) {
+    ReplayBuffer::Row row = buffer.row(i);
+    EXPECT_EQ(row.obs[0], expected[i].obs) << i;
+    EXPECT_EQ(row.action, static_cast<int32_t>(expected[i].obs)) << i;
+    EXPECT_FLOAT_EQ(row.reward, expected[i].ret) << i;
+    EXPECT_EQ(row.next_obs[0], expected[i].next) << i;
+    EXPECT_EQ(row.terminated, expected[i].terminated) << i;
+    EXPECT_FLOAT_EQ(row.discount, expected[i].discount) << i;
+  }
+  // The learner's bootstrap factor: 0 when terminated, gamma^k otherwise.
+  int64_t slots[2] = {0, 3};
+  float obs[2], rewards[2], next[2], bootstrap[2];
+  int64_t actions[2];
+  buffer.gather(slots, 2, obs, actions, rewards, next, bootstrap);
+  EXPECT_FLOAT_EQ(bootstrap[0], 0.25f);
+  EXPECT_FLOAT_EQ(bootstrap[1], 0.0f);
+  // After auto-reset the stream starts empty: a new episode's first step emits nothing.
+  add(0, 100, 1, 101, false, false);
+  EXPECT_EQ(buffer.size(), 6);
+}
+
+TEST(D3QN, OneStepReplayWrapsAround) {
+  ReplayBuffer buffer(3, 1, 1, 0.99, false, 0.6, 1e-6);
+  for (int t = 0; t < 5; ++t) {
+    float obs = static_cast<float>(t), next = obs + 1;
+    buffer.add(0, &obs, 0, 1.0f, &next, false, false);
+  }
+  EXPECT_EQ(buffer.size(), 3);
+  EXPECT_EQ(buffer.total_added(), 5);
+  EXPECT_EQ(buffer.row(0).obs[0], 3.0f);  // slots 0, 1 overwritten by steps 3, 4
+  EXPECT_EQ(buffer.row(1).obs[0], 4.0f);
+  EXPECT_EQ(buffer.row(2).obs[0], 2.0f);
+  EXPECT_FLOAT_EQ(buffer.row(2).discount, 0.99f);
+}
+
+TEST(D3QN, PrioritizedSamplingIsProportionalWithImportanceWeights) {
+  ReplayBuffer buffer(4, 1, 1, 0.99, /*prioritized=*/true, /*alpha=*/1.0, /*eps=*/1e-6);
+  for (int t = 0; t < 4; ++t) {
+    float obs = static_cast<float>(t);
+    buffer.add(0, &obs, 0, 0.0f, &obs, false, false);
+    EXPECT_DOUBLE_EQ(buffer.priority(t), 1.0);  // new rows get the max priority
+  }
+  int64_t slots[4] = {0, 1, 2, 3};
+  float td[4] = {1, 2, 3, 4};
+  buffer.update_priorities(slots, td, 4);
+  std::mt19937_64 rng(3);
+  std::vector<int> counts(4, 0);
+  int64_t batch_slots[10];
+  float weights[10];
+  for (int round = 0; round < 2000; ++round) {
+    buffer.sample_prioritized(10, /*beta=*/1.0, rng, batch_slots, weights);
+    for (int b = 0; b < 10; ++b) {
+      ++counts[batch_slots[b]];
+      // beta = 1: w_i = p_min / p_i.
+      EXPECT_NEAR(weights[b], (1 + 1e-6) / (td[batch_slots[b]] + 1e-6), 1e-5);
+    }
+  }
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(counts[i] / 20000.0, td[i] / 10.0, 0.01) << i;
+}
+
+// ---------------------------------------------------------------- schedules
+
+TEST(D3QN, TargetSyncHardEveryNUpdates) {
+  D3QNConfig c = small_config();
+  c.target_update_interval = 3;
+  c.target_tau = 1.0;
+  D3QNLearner learner(4, 3, c);
+  EXPECT_TRUE(same_parameters(learner.online(), learner.target()));
+  fill_random(learner, 64, 1);
+  auto initial_target = snapshot(learner.target());
+  for (int u = 1; u <= 2; ++u) {
+    learner.update();
+    EXPECT_FALSE(same_parameters(learner.online(), learner.target())) << u;
+    auto now = learner.target()->parameters();
+    for (size_t i = 0; i < now.size(); ++i) EXPECT_TRUE(torch::equal(now[i], initial_target[i]));
+  }
+  learner.update();
+  EXPECT_TRUE(same_parameters(learner.online(), learner.target()));
+}
+
+TEST(D3QN, TargetSyncPolyak) {
+  D3QNConfig c = small_config();
+  c.target_update_interval = 1;
+  c.target_tau = 0.25;
+  D3QNLearner learner(4, 3, c);
+  fill_random(learner, 64, 2);
+  for (int u = 0; u < 3; ++u) {
+    auto before = snapshot(learner.target());
+    learner.update();
+    auto online = learner.online()->parameters();
+    auto target = learner.target()->parameters();
+    for (size_t i = 0; i < target.size(); ++i) {
+      torch::Tensor expected = 0.75 * before[i] + 0.25 * online[i].detach();
+      EXPECT_TRUE(torch::allclose(target[i], expected, 1e-6, 1e-7)) << u << " " << i;
+    }
+    EXPECT_FALSE(same_parameters(learner.online(), learner.target()));
+  }
+}
+
+TEST(D3QN, EpsilonScheduleIsLinearThenConstant) {
+  D3QNConfig c = small_config();
+  c.epsilon_start = 1.0;
+  c.epsilon_end = 0.05;
+  c.total_env_steps = 1000;
+  c.epsilon_decay_fraction = 0.1;  // 100 steps
+  {
+    D3QNLearner learner(2, 2, c);
+    EXPECT_DOUBLE_EQ(learner.epsilon_at(0), 1.0);
+    EXPECT_DOUBLE_EQ(learner.epsilon_at(50), 0.525);
+    EXPECT_DOUBLE_EQ(learner.epsilon_at(100), 0.05);
+    EXPECT_DOUBLE_EQ(learner.epsilon_at(999), 0.05);
+    EXPECT_DOUBLE_EQ(learner.epsilon(), 1.0);
+  }
+  c.epsilon_decay_steps = 200;  // takes precedence over the fraction
+  {
+    D3QNLearner learner(2, 2, c);
+    EXPECT_DOUBLE_EQ(learner.epsilon_at(100), 0.525);
+    EXPECT_DOUBLE_EQ(learner.epsilon_at(200), 0.05);
+  }
+  c.epsilon_decay_steps = 0;
+  c.epsilon_decay_fraction = 0;
+  {
+    D3QNLearner learner(2, 2, c);
+    EXPECT_DOUBLE_EQ(learner.epsilon_at(0), 0.05);
+  }
+}
+
+TEST(D3QN, UpdatesDueFollowLearningStartsAndTrainEvery) {
+  D3QNConfig c = small_config();
+  c.learning_starts = 10;
+  c.train_every = 4;
+  c.batch_size = 2;
+  D3QNLearner learner(2, 2, c);
+  fill_random(learner, 9, 3);
+  EXPECT_EQ(learner.updates_due(), 0);
+  fill_random(learner, 1, 4);
+  EXPECT_EQ(learner.updates_due(), 1);
+  learner.update();
+  EXPECT_EQ(learner.updates_due(), 0);
+  fill_random(learner, 3, 5);
+  EXPECT_EQ(learner.updates_due(), 0);
+  fill_random(learner, 1, 6);
+  EXPECT_EQ(learner.updates(), 1);
+  EXPECT_EQ(learner.updates_due(), 1);
+  EXPECT_EQ(learner.env_steps(), 14);
+}
+
+TEST(D3QN, EpsilonGreedyActing) {
+  D3QNLearner learner(3, 5, small_config());
+  std::vector<float> obs(64 * 3);
+  std::mt19937_64 data(9);
+  std::normal_distribution<float> normal;
+  for (auto& x : obs) x = normal(data);
+  std::vector<int32_t> greedy(64), acted(64);
+  learner.act_greedy(obs.data(), 64, greedy.data());
+  std::mt19937_64 rng(1);
+  learner.act(obs.data(), 64, acted.data(), 0.0, rng);
+  EXPECT_EQ(acted, greedy);
+  learner.act(obs.data(), 64, acted.data(), 1.0, rng);
+  int differ = 0;
+  for (int i = 0; i < 64; ++i) {
+    EXPECT_GE(acted[i], 0);
+    EXPECT_LT(acted[i], 5);
+    differ += acted[i] != greedy[i];
+  }
+  EXPECT_GT(differ, 20);
+  // Greedy matches argmax of q_values.
+  std::vector<float> q(64 * 5);
+  learner.q_values(obs.data(), 64, q.data());
+  for (int i = 0; i < 64; ++i) {
+    int best = static_cast<int>(std::max_element(&q[i * 5], &q[i * 5 + 5]) - &q[i * 5]);
+    EXPECT_EQ(greedy[i], best);
+  }
+}
+
+TEST(D3QN, NonFiniteNetworkThrows) {
+  D3QNLearner learner(4, 3, small_config());
+  fill_random(learner, 32, 7);
+  learner.update();
+  {
+    torch::NoGradGuard no_grad;
+    learner.online()->trunk(0)->weight[0][0] = std::numeric_limits<float>::quiet_NaN();
+  }
+  EXPECT_THROW(learner.update(), std::runtime_error);
+  std::vector<float> obs(4, 1.0f);
+  int32_t action;
+  EXPECT_THROW(learner.act_greedy(obs.data(), 1, &action), std::runtime_error);
+  EXPECT_EQ(learner.updates(), 1);
+}
+
+TEST(D3QN, ConfigValidationNamesTheField) {
+  D3QNConfig c;
+  c.gamma = 1.5;
+  try {
+    c.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gamma"), std::string::npos);
+  }
+}
+
+// ---------------------------------------------------------------- checkpoints
+
+TEST(D3QN, CheckpointRoundTripGivesSameQValues) {
+  const std::string dir = temp_dir();
+  D3QNLearner learner(5, 4, small_config());
+  fill_random(learner, 64, 11);
+  for (int u = 0; u < 5; ++u) learner.update();
+  nlohmann::json caller = {{"observation_layout", {{"own", 3}, {"time_left", 2}}},
+                           {"action_set", "test"},
+                           {"observation_spec", {{"max_uavs", 4}, {"max_devices", 10}}}};
+  const std::string path = dir + "/collector.pt";
+  learner.save(path, caller);
+  ASSERT_TRUE(fs::exists(dir + "/collector.json"));
+
+  std::vector<float> obs(16 * 5);
+  std::mt19937_64 data(5);
+  std::normal_distribution<float> normal;
+  for (auto& x : obs) x = normal(data);
+  std::vector<float> q_learner(16 * 4), q_policy(16 * 4), q_loaded(16 * 4);
+  learner.q_values(obs.data(), 16, q_learner.data());
+
+  D3QNPolicy policy(path, 5, 4);
+  EXPECT_EQ(policy.name(), "d3qn:" + path);
+  policy.q_values(obs.data(), 16, q_policy.data());
+  EXPECT_EQ(q_policy, q_learner);
+  std::vector<int32_t> a_policy(16), a_learner(16);
+  policy.act(obs.data(), 16, 5, a_policy.data());
+  learner.act_greedy(obs.data(), 16, a_learner.data());
+  EXPECT_EQ(a_policy, a_learner);
+  EXPECT_THROW(policy.act(obs.data(), 16, 6, a_policy.data()), std::invalid_argument);
+
+  const nlohmann::json& sc = policy.sidecar();
+  EXPECT_EQ(sc["action_set"], "test");
+  EXPECT_EQ(sc["obs_dim"], 5);
+  EXPECT_EQ(sc["num_actions"], 4);
+  EXPECT_EQ(sc["hidden_sizes"], nlohmann::json({16, 16}));
+  EXPECT_EQ(sc["updates"], 5);
+  EXPECT_EQ(sc["format_version"], 1);
+  EXPECT_EQ(sc["weights_fnv1a64"].get<std::string>().size(), 16u);
+  ASSERT_TRUE(policy.observation_spec().has_value());
+  EXPECT_EQ(policy.observation_spec()->max_uavs, 4);
+  EXPECT_EQ(policy.observation_spec()->max_devices, 10);
+  EXPECT_EQ(policy.observation_spec()->max_peers, ObservationSpec{}.max_peers);
+
+  // Warm start of another learner, and the directory form of the path.
+  D3QNLearner other(5, 4, [] {
+    D3QNConfig c = small_config();
+    c.seed = 99;
+    return c;
+  }());
+  other.load(path);
+  other.q_values(obs.data(), 16, q_loaded.data());
+  EXPECT_EQ(q_loaded, q_learner);
+  EXPECT_TRUE(same_parameters(other.online(), other.target()));
+  learner.save(dir + "/run");
+  EXPECT_TRUE(fs::exists(dir + "/run/policy.pt"));
+  D3QNPolicy from_dir(dir + "/run");
+  EXPECT_FALSE(from_dir.observation_spec().has_value());
+  from_dir.q_values(obs.data(), 16, q_loaded.data());
+  EXPECT_EQ(q_loaded, q_learner);
+
+  // A snapshot policy is a copy: later training does not move it.
+  D3QNPolicy snapshot_policy(learner.online(), "snapshot");
+  learner.update();
+  snapshot_policy.q_values(obs.data(), 16, q_loaded.data());
+  EXPECT_EQ(q_loaded, q_learner);
+}
+
+// Expects `f` to throw FileError whose message contains each of `needles`.
+template <typename F>
+void expect_file_error(F f, std::vector<std::string> needles) {
+  try {
+    f();
+    ADD_FAILURE() << "no FileError thrown";
+  } catch (const FileError& e) {
+    for (const auto& n : needles)
+      EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what() << " lacks " << n;
+  }
+}
+
+TEST(D3QN, BadCheckpointsGiveFileErrorNamingTheFile) {
+  const std::string dir = temp_dir();
+  D3QNLearner learner(5, 4, small_config());
+  const std::string pt = dir + "/c.pt", js = dir + "/c.json";
+  learner.save(pt);
+  const std::string weights = read_file(pt), sidecar = read_file(js);
+
+  // Missing.
+  expect_file_error([&] { D3QNPolicy p(dir + "/missing.pt"); }, {"missing.json"});
+  // Truncated weights.
+  write_file_atomic(pt, weights.substr(0, weights.size() / 2));
+  expect_file_error([&] { D3QNPolicy p(pt); }, {pt, "truncated"});
+  // Same size, other bytes (flipped byte): checksum.
+  std::string flipped = weights;
+  flipped[flipped.size() / 2] ^= 0x5a;
+  write_file_atomic(pt, flipped);
+  expect_file_error([&] { D3QNPolicy p(pt); }, {pt, "checksum"});
+  // Foreign weights whose sidecar was made to match: the archive itself is rejected.
+  std::mt19937_64 rng(1);
+  std::string junk(300, '\0');
+  for (auto& ch : junk) ch = static_cast<char>(rng());
+  write_file_atomic(pt, junk);
+  {
+    nlohmann::json sc = nlohmann::json::parse(sidecar);
+    sc["weights_bytes"] = junk.size();
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a64(junk)));
+    sc["weights_fnv1a64"] = hex;
+    write_file_atomic(js, sc.dump());
+    expect_file_error([&] { D3QNPolicy p(pt); }, {pt, "cannot load"});
+  }
+  write_file_atomic(pt, weights);
+  // Random bytes as sidecar; a JSON file that is not a sidecar; an unknown version.
+  write_file_atomic(js, junk);
+  expect_file_error([&] { D3QNPolicy p(pt); }, {js, "JSON"});
+  write_file_atomic(js, "{\"hello\": 1}");
+  expect_file_error([&] { D3QNPolicy p(pt); }, {js, "not a D3QN checkpoint"});
+  {
+    nlohmann::json sc = nlohmann::json::parse(sidecar);
+    sc["format_version"] = 99;
+    write_file_atomic(js, sc.dump());
+    expect_file_error([&] { D3QNPolicy p(pt); }, {js, "format_version 99"});
+  }
+  write_file_atomic(js, sidecar);
+  // Wrong dimensions.
+  expect_file_error([&] { D3QNPolicy p(pt, 6, 4); }, {js, "obs_dim 5", "expected 6"});
+  expect_file_error([&] { D3QNPolicy p(pt, 5, 81); }, {js, "num_actions 4"});
+  {
+    D3QNLearner wrong(6, 4, small_config());
+    expect_file_error([&] { wrong.load(pt); }, {js, "obs_dim"});
+    D3QNConfig c = small_config();
+    c.hidden_sizes = {16};
+    D3QNLearner narrower(5, 4, c);
+    expect_file_error([&] { narrower.load(pt); }, {js, "hidden_sizes"});
+  }
+  // A sidecar lying about the architecture: the weights do not fit it.
+  {
+    nlohmann::json sc = nlohmann::json::parse(sidecar);
+    sc["hidden_sizes"] = {16, 8};
+    write_file_atomic(js, sc.dump());
+    expect_file_error([&] { D3QNPolicy p(pt); }, {pt});
+  }
+  write_file_atomic(js, sidecar);
+  D3QNPolicy ok(pt);  // restored files load again
+  EXPECT_EQ(ok.num_actions(), 4);
+}
+
+TEST(D3QN, BadResumeFilesGiveFileErrorAndLeaveTheLearnerAlone) {
+  const std::string dir = temp_dir();
+  D3QNLearner learner(5, 4, small_config());
+  fill_random(learner, 40, 3);
+  const std::string path = dir + "/resume.bin";
+  learner.save_resume(path, {{"loop", 1}});
+  const std::string bytes = read_file(path);
+
+  D3QNLearner fresh(5, 4, small_config());
+  write_file_atomic(path, bytes.substr(0, bytes.size() - 10));
+  expect_file_error([&] { fresh.load_resume(path); }, {path, "truncated"});
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 1;
+  write_file_atomic(path, flipped);
+  expect_file_error([&] { fresh.load_resume(path); }, {path, "checksum"});
+  write_file_atomic(path, "garbage that is long enough to have a header.....");
+  expect_file_error([&] { fresh.load_resume(path); }, {path, "magic"});
+  expect_file_error([&] { fresh.load_resume(dir + "/none.bin"); }, {"none.bin"});
+  write_file_atomic(path, bytes);
+  D3QNConfig c = small_config();
+  c.replay_capacity = 512;
+  D3QNLearner other_replay(5, 4, c);
+  expect_file_error([&] { other_replay.load_resume(path); }, {path, "replay_capacity"});
+  D3QNLearner other_dims(6, 4, small_config());
+  expect_file_error([&] { other_dims.load_resume(path); }, {path, "obs_dim"});
+  EXPECT_EQ(fresh.env_steps(), 0);
+  EXPECT_EQ(fresh.replay().size(), 0);
+  EXPECT_EQ(fresh.load_resume(path)["loop"], 1);
+  EXPECT_EQ(fresh.env_steps(), 40);
+}
+
+// ---------------------------------------------------------------- chain MDP
+
+// A 1-D chain: positions 0..7, start at 0, actions left/right (0 stays at the wall at 0).
+// Reaching 7 gives +1 and terminates; every step costs 0.01; the deadline truncates at 16.
+struct Chain {
+  static constexpr int kLength = 8, kDeadline = 16, kObsDim = kLength + 1;
+  int pos = 0, t = 0;
+  void observe(float* o) const {
+    for (int i = 0; i < kLength; ++i) o[i] = i == pos ? 1.0f : 0.0f;
+    o[kLength] = 1.0f - static_cast<float>(t) / kDeadline;
+  }
+  float step(int32_t action, bool& terminated, bool& truncated) {
+    pos = std::max(0, pos + (action == 1 ? 1 : -1));
+    ++t;
+    terminated = pos == kLength - 1;
+    truncated = !terminated && t >= kDeadline;
+    return (terminated ? 1.0f : 0.0f) - 0.01f;
+  }
+};
+
+struct ChainLoop {
+  std::vector<Chain> worlds;
+  std::mt19937_64 rng;
+  explicit ChainLoop(int m, uint64_t seed) : worlds(m), rng(seed) {}
+
+  nlohmann::json state() const {
+    nlohmann::json w = nlohmann::json::array();
+    for (const Chain& c : worlds) w.push_back({c.pos, c.t});
+    std::ostringstream r;
+    r << rng;
+    return {{"worlds", w}, {"rng", r.str()}};
+  }
+  void restore(const nlohmann::json& s) {
+    worlds.assign(s["worlds"].size(), Chain{});
+    for (size_t i = 0; i < worlds.size(); ++i) {
+      worlds[i].pos = s["worlds"][i][0];
+      worlds[i].t = s["worlds"][i][1];
+    }
+    std::istringstream r(s["rng"].get<std::string>());
+    r >> rng;
+  }
+
+  // Steps all worlds `steps` times with the learner, adding transitions and training.
+  void run(D3QNLearner& learner, int steps) {
+    const int m = static_cast<int>(worlds.size());
+    std::vector<float> obs(m * Chain::kObsDim), next(m * Chain::kObsDim), rewards(m);
+    std::vector<int32_t> actions(m);
+    std::vector<uint8_t> terminated(m), ended(m);
+    for (int s = 0; s < steps; ++s) {
+      for (int i = 0; i < m; ++i) worlds[i].observe(&obs[i * Chain::kObsDim]);
+      learner.act(obs.data(), m, actions.data(), learner.epsilon(), rng);
+      for (int i = 0; i < m; ++i) {
+        bool term, trunc;
+        rewards[i] = worlds[i].step(actions[i], term, trunc);
+        worlds[i].observe(&next[i * Chain::kObsDim]);  // the final observation, pre-reset
+        terminated[i] = term;
+        ended[i] = term || trunc;
+        if (ended[i]) worlds[i] = Chain{};  // auto-reset
+      }
+      learner.add_batch(m, obs.data(), actions.data(), rewards.data(), next.data(),
+                        terminated.data(), ended.data());
+      while (learner.updates_due() > 0) learner.update();
+    }
+  }
+};
+
+D3QNConfig chain_config() {
+  D3QNConfig c;
+  c.hidden_sizes = {32, 32};
+  c.learning_rate = 1e-3;
+  c.gamma = 0.95;
+  c.batch_size = 32;
+  c.replay_capacity = 4000;
+  c.learning_starts = 200;
+  c.train_every = 2;
+  c.target_update_interval = 100;
+  c.total_env_steps = 6000;
+  c.epsilon_decay_fraction = 0.5;
+  c.seed = 3;
+  return c;
+}
+
+std::string replay_bytes(ReplayBuffer& r) {
+  std::string out;
+  r.serialize(out);
+  return out;
+}
+
+void expect_resume_is_bit_exact(D3QNConfig config, int k) {
+  const std::string dir = temp_dir();
+  D3QNLearner straight(Chain::kObsDim, 2, config);
+  ChainLoop loop_a(4, 17);
+  loop_a.run(straight, 2 * k);
+
+  D3QNLearner first(Chain::kObsDim, 2, config);
+  ChainLoop loop_b(4, 17);
+  loop_b.run(first, k);
+  ASSERT_GT(first.updates(), 50);
+  const std::string path = dir + "/resume.bin";
+  first.save_resume(path, loop_b.state());
+
+  D3QNLearner resumed(Chain::kObsDim, 2, config);
+  ChainLoop loop_c(1, 0);
+  loop_c.restore(resumed.load_resume(path));
+  EXPECT_EQ(resumed.updates(), first.updates());
+  loop_c.run(resumed, k);
+
+  EXPECT_EQ(resumed.env_steps(), straight.env_steps());
+  EXPECT_EQ(resumed.updates(), straight.updates());
+  EXPECT_TRUE(same_parameters(resumed.online(), straight.online()));
+  EXPECT_TRUE(same_parameters(resumed.target(), straight.target()));
+  EXPECT_EQ(replay_bytes(resumed.replay()), replay_bytes(straight.replay()));
+  EXPECT_EQ(loop_c.state(), loop_a.state());
+}
+
+TEST(D3QN, ResumeIsBitExactUniformOneStepPolyak) {
+  D3QNConfig c = chain_config();
+  c.target_tau = 0.05;
+  c.target_update_interval = 1;
+  expect_resume_is_bit_exact(c, 150);
+}
+
+TEST(D3QN, ResumeIsBitExactPrioritizedNStepHard) {
+  D3QNConfig c = chain_config();
+  c.prioritized = true;
+  c.n_step = 3;
+  c.target_update_interval = 20;
+  expect_resume_is_bit_exact(c, 150);
+}
+
+double greedy_return(D3QNLearner& learner) {
+  Chain chain;
+  float obs[Chain::kObsDim];
+  double ret = 0;
+  for (;;) {
+    chain.observe(obs);
+    int32_t action;
+    learner.act_greedy(obs, 1, &action);
+    bool term, trunc;
+    ret += chain.step(action, term, trunc);
+    if (term || trunc) return ret;
+  }
+}
+
+TEST(D3QN, BeatsRandomOnTheChain) {
+  const auto start = std::chrono::steady_clock::now();
+  // Random policy's mean return.
+  std::mt19937_64 rng(5);
+  double random_total = 0;
+  const int episodes = 2000;
+  for (int e = 0; e < episodes; ++e) {
+    Chain chain;
+    bool term = false, trunc = false;
+    while (!term && !trunc)
+      random_total += chain.step(static_cast<int32_t>(rng() % 2), term, trunc);
+  }
+  const double random_mean = random_total / episodes;
+
+  D3QNConfig c = chain_config();
+  c.n_step = 3;
+  D3QNLearner learner(Chain::kObsDim, 2, c);
+  ChainLoop loop(4, 1);
+  loop.run(learner, static_cast<int>(c.total_env_steps / 4));
+  const double learned = greedy_return(learner);
+  const double optimal = 1.0 - 0.01 * (Chain::kLength - 1);
+  EXPECT_NEAR(learned, optimal, 1e-5) << "random mean " << random_mean;
+  EXPECT_LT(random_mean, 0.3);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 15.0);
+  std::cout << "chain: learned " << learned << ", random " << random_mean << ", "
+            << learner.updates() << " updates in " << seconds << " s\n";
+}
+
+}  // namespace
+}  // namespace uavarena
