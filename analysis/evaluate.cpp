@@ -6,7 +6,8 @@ namespace uavarena {
 
 std::vector<FinishedEpisode> evaluate(const ScenarioConfig& config, const Side& collector,
                                       const Side& jammer, const EvalOptions& options) {
-  int worlds = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(options.worlds, options.episodes)));
+  int worlds =
+      static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(options.worlds, options.episodes)));
   VecWorld env(config, worlds, options.threads, collector_spec(config), jammer_spec(config));
   Rollout rollout(env, collector, jammer);
   rollout.reset(options.seed, options.episodes);
@@ -18,8 +19,9 @@ std::vector<FinishedEpisode> evaluate(const ScenarioConfig& config, const Side& 
     out.insert(out.end(), env.finished().begin(), env.finished().end());
     if (options.progress) options.progress(static_cast<int64_t>(out.size()), options.episodes);
   }
-  std::sort(out.begin(), out.end(),
-            [](const FinishedEpisode& a, const FinishedEpisode& b) { return a.episode < b.episode; });
+  std::sort(out.begin(), out.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
+    return a.episode < b.episode;
+  });
   return out;
 }
 

@@ -41,7 +41,8 @@ MetricSummary summarize(const std::vector<EpisodeMetrics>& episodes, uint64_t bo
     s.apl = sample_mean(apl);
     s.apl_ci = bootstrap_mean_interval(apl, bootstrap_seed + 2);
   }
-  s.mean_sinr_db = assoc_steps > 0 ? sinr_sum / assoc_steps : std::numeric_limits<double>::quiet_NaN();
+  s.mean_sinr_db =
+      assoc_steps > 0 ? sinr_sum / assoc_steps : std::numeric_limits<double>::quiet_NaN();
   s.mean_return = ret / s.episodes;
   return s;
 }
@@ -62,7 +63,8 @@ std::string to_json(const MetricSummary& s) {
   j["score_ci"] = pair(s.score_ci);
   j["obstacle_rate"] = s.obstacle_rate;
   j["timeout_rate"] = s.timeout_rate;
-  j["mean_sinr_db"] = std::isnan(s.mean_sinr_db) ? nlohmann::json(nullptr) : nlohmann::json(s.mean_sinr_db);
+  j["mean_sinr_db"] =
+      std::isnan(s.mean_sinr_db) ? nlohmann::json(nullptr) : nlohmann::json(s.mean_sinr_db);
   j["mean_return"] = s.mean_return;
   return j.dump();
 }

@@ -50,7 +50,8 @@ double ChannelModel::device_rx_dbm_fast(double horizontal_m) const {
 }
 
 double ChannelModel::jammer_rx_mw(double distance_m) const {
-  return dbm_to_mw(config_->jammer_tx_power_dbm - free_space_loss_db(distance_m, config_->carrier_hz));
+  return dbm_to_mw(config_->jammer_tx_power_dbm -
+                   free_space_loss_db(distance_m, config_->carrier_hz));
 }
 
 double ChannelModel::rate_bps(double sinr_linear) const {

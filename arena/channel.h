@@ -12,8 +12,12 @@ namespace uavarena {
 
 constexpr double kSpeedOfLight = 299792458.0;
 
-inline double dbm_to_mw(double dbm) { return std::pow(10.0, dbm / 10.0); }
-inline double mw_to_dbm(double mw) { return 10.0 * std::log10(mw); }
+inline double dbm_to_mw(double dbm) {
+  return std::pow(10.0, dbm / 10.0);
+}
+inline double mw_to_dbm(double mw) {
+  return 10.0 * std::log10(mw);
+}
 
 // Free-space path loss 20 log10(4 pi f d / c), in dB; d in metres (clamped to >= 1 m).
 double free_space_loss_db(double distance_m, double carrier_hz);
@@ -49,7 +53,7 @@ struct ChannelModel {
   double threshold_linear;
 
  private:
-  const ScenarioConfig* config_;  // owned by whoever owns this model; outlives it
+  const ScenarioConfig* config_;      // owned by whoever owns this model; outlives it
   std::vector<double> rx_table_dbm_;  // rx_table_dbm_[k] = device_rx_dbm(k metres)
 };
 

@@ -45,8 +45,7 @@ inline bool swept_hits_polygon(const Polygon& poly, const Vec2& p0, const Vec2& 
   if (point_in_convex_polygon(poly, p0) || point_in_convex_polygon(poly, p1)) return true;
   size_t n = poly.vertices.size();
   for (size_t i = 0; i < n; ++i)
-    if (segment_distance_sq(p0, p1, poly.vertices[i], poly.vertices[(i + 1) % n]) <
-        radius * radius)
+    if (segment_distance_sq(p0, p1, poly.vertices[i], poly.vertices[(i + 1) % n]) < radius * radius)
       return true;
   return false;
 }

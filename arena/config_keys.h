@@ -82,6 +82,7 @@ class KeyRegistry {
   }
   static std::string format(int v) { return std::to_string(v); }
   static std::string format(long long v) { return std::to_string(v); }
+  static std::string format(long v) { return std::to_string(v); }
   static std::string format(bool v) { return v ? "true" : "false"; }
   static std::string format(const std::string& v) { return v; }
 
@@ -100,6 +101,21 @@ class KeyRegistry {
     out = v;
     return std::nullopt;
   }
+  static std::optional<std::string> parse(const std::string& text, long& out) {
+    long long v = 0;
+    if (auto err = parse(text, v)) return err;
+    out = static_cast<long>(v);
+    return std::nullopt;
+  }
+  static std::optional<std::string> parse(const std::string& text, unsigned long& out) {
+    if (!text.empty() && text[0] == '-') return "must not be negative";
+    char* end = nullptr;
+    unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+    if (text.empty() || end != text.c_str() + text.size()) return "not an unsigned integer";
+    out = static_cast<unsigned long>(v);
+    return std::nullopt;
+  }
+  static std::string format(unsigned long v) { return std::to_string(v); }
   static std::optional<std::string> parse(const std::string& text, int& out) {
     long long v = 0;
     if (auto err = parse(text, v)) return err;

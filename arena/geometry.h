@@ -10,9 +10,13 @@ namespace uavarena {
 using Vec2 = Eigen::Vector2d;
 
 // z-component of the 3-D cross product of (a, 0) and (b, 0); RVO2 calls it det.
-inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline double cross(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
-inline double square(double x) { return x * x; }
+inline double square(double x) {
+  return x * x;
+}
 
 // Rotates v by +angle (radians, counterclockwise).
 inline Vec2 rotate(const Vec2& v, double angle) {

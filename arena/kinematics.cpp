@@ -31,8 +31,8 @@ VelocitySet::VelocitySet(const KinematicsConfig& k, double step_s)
 }
 
 Vec2 VelocitySet::commanded_velocity(int action, double frame_angle, double heading) const {
-  double direction =
-      airframe_ == Airframe::kRotaryWing ? frame_angle + angles_[action] : heading + angles_[action];
+  double direction = airframe_ == Airframe::kRotaryWing ? frame_angle + angles_[action]
+                                                        : heading + angles_[action];
   return speeds_[action] * Vec2(std::cos(direction), std::sin(direction));
 }
 

@@ -8,8 +8,7 @@ namespace uavarena {
 ObservationLayout::ObservationLayout(Role role, const ObservationSpec& spec)
     : role_(role), spec_(spec) {
   add("self", 1,
-      {"goal_distance", "vx", "vy", "radius", "max_speed", "heading_cos", "heading_sin",
-       "speed"});
+      {"goal_distance", "vx", "vy", "radius", "max_speed", "heading_cos", "heading_sin", "speed"});
   add("uavs", spec.max_uavs, {"mask", "px", "py", "vx", "vy", "radius", "gap"});
   if (role == Role::kCollector) {
     add("devices", spec.max_devices,
@@ -20,8 +19,7 @@ ObservationLayout::ObservationLayout(Role role, const ObservationSpec& spec)
     add("peers", spec.max_peers,
         {"mask", "px", "py", "vx", "vy", "radius", "goal_px", "goal_py", "data_left"});
   } else {
-    add("collector_trace", spec.jammer_history,
-        {"mask", "px", "py", "vx", "vy", "associated"});
+    add("collector_trace", spec.jammer_history, {"mask", "px", "py", "vx", "vy", "associated"});
     add("devices", spec.max_devices, {"mask", "px", "py", "active", "associated"});
     add("obstacles", spec.max_obstacles, {"mask", "px", "py"});
     add("time", 1, {"time_left", "slack", "collector_data_left"});

@@ -11,7 +11,7 @@ namespace {
 constexpr double kEpsilon = 1e-5;
 
 // Above this many agents, kAuto searches neighbours with the grid.
-constexpr std::size_t kBruteForceMaxAgents = 24;
+constexpr std::size_t kBruteForceMaxAgents = 40;
 
 // Grid cell edge as a fraction of the largest neighbor_dist.
 constexpr double kCellPerNeighborDist = 0.5;
@@ -25,10 +25,14 @@ inline Vec2 divide(const Vec2& v, double s) {
   return Vec2(v.x() * inv, v.y() * inv);
 }
 
-inline Vec2 normalize(const Vec2& v) { return divide(v, std::sqrt(v.squaredNorm())); }
+inline Vec2 normalize(const Vec2& v) {
+  return divide(v, std::sqrt(v.squaredNorm()));
+}
 
 // Positive when c is on the left of the directed line from a to b.
-inline double left_of(const Vec2& a, const Vec2& b, const Vec2& c) { return cross(a - c, b - a); }
+inline double left_of(const Vec2& a, const Vec2& b, const Vec2& c) {
+  return cross(a - c, b - a);
+}
 
 // Squared distance from c to the segment [a, b], computed as RVO2 does: the end points are
 // taken exactly, so two edges sharing a vertex tie exactly when that vertex is nearest.
@@ -82,7 +86,8 @@ bool linear_program1(const OrcaLine* lines, int line_no, double radius, const Ve
 
   if (direction_opt) {
     // Optimise direction: take the end point of the interval farthest along opt_velocity.
-    result = line.point + (opt_velocity.dot(line.direction) > 0.0 ? t_right : t_left) * line.direction;
+    result =
+        line.point + (opt_velocity.dot(line.direction) > 0.0 ? t_right : t_left) * line.direction;
   } else {
     // Optimise closest point: project opt_velocity and clamp to the interval.
     const double t = line.direction.dot(opt_velocity - line.point);
@@ -145,9 +150,9 @@ void linear_program3(const OrcaLine* lines, int num_lines, int num_obstacle_line
         if (lines[i].direction.dot(lines[j].direction) > 0.0) continue;  // same direction
         line.point = 0.5 * (lines[i].point + lines[j].point);            // opposite
       } else {
-        line.point = lines[i].point + (cross(lines[j].direction, lines[i].point - lines[j].point) /
-                                       determinant) *
-                                          lines[i].direction;
+        line.point = lines[i].point +
+                     (cross(lines[j].direction, lines[i].point - lines[j].point) / determinant) *
+                         lines[i].direction;
       }
       line.direction = normalize(lines[j].direction - lines[i].direction);
       projected[num_projected++] = line;
@@ -268,8 +273,8 @@ int OrcaSimulator::build_obstacle_tree(std::vector<int>& edges) {
   std::size_t best_left = count, best_right = count;
   for (std::size_t i = 0; i < count; ++i) {
     std::size_t left = 0, right = 0;
-    const auto best_key = std::make_pair(std::max(best_left, best_right),
-                                         std::min(best_left, best_right));
+    const auto best_key =
+        std::make_pair(std::max(best_left, best_right), std::min(best_left, best_right));
     for (std::size_t j = 0; j < count; ++j) {
       if (i == j) continue;
       const int s = side(edges[i], edges[j], nullptr);
@@ -514,7 +519,7 @@ void OrcaSimulator::build_grid() {
     nx = std::floor(width / cell) + 1.0;
     ny = std::floor(height / cell) + 1.0;
   }
-  if (!(nx * ny <= capacity)) nx = ny = 1.0;
+  if (!(nx * ny <= capacity)) return;  // absurd extent (overflow): brute force this step
 
   grid_min_x_ = min_x;
   grid_min_y_ = min_y;
@@ -616,7 +621,8 @@ void OrcaSimulator::find_agent_neighbors_grid(int i) {
       const int j = ids[k];
       if (j == i) continue;
       insert_agent_neighbor<true>(j, dist_sq, range_sq);
-      if (num_agent_neighbors_ == current_capacity_) limit = buffer[num_agent_neighbors_ - 1].dist_sq;
+      if (num_agent_neighbors_ == current_capacity_)
+        limit = buffer[num_agent_neighbors_ - 1].dist_sq;
     }
   }
 }
@@ -681,16 +687,14 @@ void OrcaSimulator::compute_lines(int i, double dt) {
     if (s < 0.0 && dist_sq1 <= radius_sq) {
       // Left vertex; ignored if non-convex.
       if (obstacle1->convex) {
-        add_line(Vec2::Zero(),
-                 normalize(Vec2(-relative_position1.y(), relative_position1.x())));
+        add_line(Vec2::Zero(), normalize(Vec2(-relative_position1.y(), relative_position1.x())));
       }
       continue;
     }
     if (s > 1.0 && dist_sq2 <= radius_sq) {
       // Right vertex; ignored if non-convex or if the next edge will take care of it.
       if (obstacle2->convex && cross(relative_position2, obstacle2->unit_dir) >= 0.0) {
-        add_line(Vec2::Zero(),
-                 normalize(Vec2(-relative_position2.y(), relative_position2.x())));
+        add_line(Vec2::Zero(), normalize(Vec2(-relative_position2.y(), relative_position2.x())));
       }
       continue;
     }
@@ -747,9 +751,9 @@ void OrcaSimulator::compute_lines(int i, double dt) {
     const Vec2 right_cutoff = inv_time_horizon_obst * (obstacle2->point - position);
     const Vec2 cutoff_vector = right_cutoff - left_cutoff;
     const bool single_vertex = obstacle1 == obstacle2;
-    const double t = single_vertex ? 0.5
-                                   : (velocity - left_cutoff).dot(cutoff_vector) /
-                                         cutoff_vector.squaredNorm();
+    const double t =
+        single_vertex ? 0.5
+                      : (velocity - left_cutoff).dot(cutoff_vector) / cutoff_vector.squaredNorm();
     const double t_left = (velocity - left_cutoff).dot(left_leg_direction);
     const double t_right = (velocity - right_cutoff).dot(right_leg_direction);
     const double cutoff_offset = radius * inv_time_horizon_obst;

@@ -46,28 +46,36 @@ struct OrcaLine {
   Vec2 direction = Vec2::UnitX();
 };
 
-// How agent neighbours are searched. All modes give identical neighbour lists.
+// How agent neighbours are searched. Every mode finds the same neighbours, the
+// max_neighbors nearest closer than neighbor_dist, sorted by distance. They differ only in
+// the order of exactly equidistant neighbours (which can change the last bits of a result):
+// kAuto, kBruteForce and kGrid put them in id order, so a step depends on the agents' state
+// alone; kKdTree puts them in the order of RVO2's k-d tree, which depends on the order the
+// tree left from the previous step, and reproduces RVO2 to the bit (the reference files,
+// symmetric circle case included).
 enum class OrcaNeighborSearch {
-  kAuto,        // brute force for a few agents, uniform grid above
-  kBruteForce,  // every pair
-  kGrid,        // uniform grid rebuilt every step
-  kKdTree,      // RVO2's agent k-d tree rebuilt every step
+  kAuto,        // kBruteForce up to 40 agents, kGrid above (the default)
+  kBruteForce,  // every pair, O(N^2)
+  kGrid,        // uniform grid over the agents, rebuilt every step
+  kKdTree,      // RVO2's agent k-d tree, rebuilt every step
 };
 
-// A set of ORCA agents and polygon obstacles, stepped together.
+// A set of ORCA agents and polygon obstacles, stepped together. Agent ids passed to the
+// accessors must be below num_agents(). Copying a simulator copies its whole state.
 class OrcaSimulator {
  public:
   // Adds a polygon obstacle whose vertices are listed counterclockwise (the obstacle is the
   // inside; clockwise vertices make the outside the obstacle, as in RVO2). Two vertices make
-  // a segment, obstacle from both sides. Returns false, adding nothing, for fewer than two.
+  // a segment, obstacle from both sides. Consecutive vertices must differ. Returns false,
+  // adding nothing, for fewer than two vertices.
   bool add_obstacle(const std::vector<Vec2>& ccw_vertices);
 
   // Adds an agent and returns its id: 0, 1, 2, ... in the order of addition.
   std::size_t add_agent(const OrcaAgent& agent);
 
-  // Builds the obstacle tree and sizes every buffer used by a step. Called by the first
-  // step after obstacles or agents were added if not called before; call it yourself to
-  // keep that step free of allocations too. Calling it again is harmless.
+  // Builds the obstacle tree and sizes every buffer used by a step. The first step after
+  // add_obstacle() calls it if you did not; call it yourself to keep that step free of
+  // allocations too. Calling it again is harmless.
   void prepare();
 
   // Number of agents.
@@ -134,31 +142,32 @@ class OrcaSimulator {
     int left = -1;
     int right = -1;
   };
-  struct Neighbor {
-    double dist_sq;
-    int index;
-  };
-
-  void build_obstacles();
-  int build_obstacle_tree(std::vector<int>& edges);
-  void query_obstacle_tree(int node, const Vec2& position, double range_sq);
-  void insert_obstacle_neighbor(int vertex, const Vec2& position, double range_sq);
   // Node of the agent k-d tree over tree_order_[begin, end) (RVO2's AgentTreeNode).
   struct AgentNode {
     int begin, end, left, right;
     double min_x, max_x, min_y, max_y;
   };
-  void build_agent_tree(int begin, int end, int node);
-  void query_agent_tree(int i, int node, double range_sq);
+  // An agent or obstacle edge found near the agent being stepped.
+  struct Neighbor {
+    double dist_sq;
+    int index;
+  };
+
+  void grow_buffers();
+  void build_obstacles();
+  int build_obstacle_tree(std::vector<int>& edges);
+  void query_obstacle_tree(int node, const Vec2& position, double range_sq);
+  void insert_obstacle_neighbor(int vertex, const Vec2& position, double range_sq);
+  void build_neighbor_search();
   void build_grid();
+  void build_agent_tree(int begin, int end, int node);
   void find_agent_neighbors(int i);
   void find_agent_neighbors_brute(int i);
   void find_agent_neighbors_grid(int i);
+  void query_agent_tree(int i, int node, double range_sq);
   template <bool kTiesById>
   void insert_agent_neighbor(int j, double dist_sq, double range_sq);
   void compute_lines(int i, double dt);
-  void grow_buffers();
-  void build_neighbor_search();
 
   std::vector<OrcaAgent> agents_;
   std::vector<Vec2> new_velocities_;

@@ -24,7 +24,7 @@ class Parser {
       if (!statement(line_no, text.substr(begin, end - begin))) return failure();
       begin = end + 1;
     }
-    const char* missing = !seen_header_         ? "the 'orca-scenario 1' header"
+    const char* missing = !seen_header_          ? "the 'orca-scenario 1' header"
                           : time_step_line_ == 0 ? "a 'time_step' statement"
                           : steps_line_ == 0     ? "a 'steps' statement"
                                                  : nullptr;
@@ -116,9 +116,10 @@ class Parser {
   bool agent() {
     const std::size_t values = tokens_.size() - 1;
     if (values != 9 && values != 13) {
-      return fail("agent expects 9 or 13 values (X Y VX VY R MAXV PREFV GX GY [ND MN TH THO]), "
-                  "got " +
-                  std::to_string(values));
+      return fail(
+          "agent expects 9 or 13 values (X Y VX VY R MAXV PREFV GX GY [ND MN TH THO]), "
+          "got " +
+          std::to_string(values));
     }
     double v[9];
     for (int i = 0; i < 9; ++i) {
@@ -328,14 +329,17 @@ void run_orca_scenario(const OrcaScenario& scenario,
 void write_orca_csv(const OrcaScenario& scenario, std::ostream& out, OrcaNeighborSearch search) {
   out << "step,agent,x,y,vx,vy\n";
   char row[160];
-  run_orca_scenario(scenario, [&](int step, const OrcaSimulator& simulator) {
-    for (std::size_t i = 0; i < simulator.num_agents(); ++i) {
-      const OrcaAgent& a = simulator.agent(i);
-      std::snprintf(row, sizeof row, "%d,%zu,%.9g,%.9g,%.9g,%.9g\n", step, i, a.position.x(),
-                    a.position.y(), a.velocity.x(), a.velocity.y());
-      out << row;
-    }
-  }, search);
+  run_orca_scenario(
+      scenario,
+      [&](int step, const OrcaSimulator& simulator) {
+        for (std::size_t i = 0; i < simulator.num_agents(); ++i) {
+          const OrcaAgent& a = simulator.agent(i);
+          std::snprintf(row, sizeof row, "%d,%zu,%.9g,%.9g,%.9g,%.9g\n", step, i, a.position.x(),
+                        a.position.y(), a.velocity.x(), a.velocity.y());
+          out << row;
+        }
+      },
+      search);
 }
 
 }  // namespace uavarena

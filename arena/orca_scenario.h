@@ -21,7 +21,8 @@ struct OrcaScenarioAgent {
   double pref_speed = 0.0;   // m/s: the preferred velocity's largest magnitude
 };
 
-// A parsed `.scn` file.
+// A parsed `.scn` file. Agents without the four trailing fields take them from the
+// `defaults` statement in effect at their line.
 struct OrcaScenario {
   double time_step = 0.0;  // s, > 0
   int steps = 0;           // steps to run, >= 0

@@ -7,7 +7,8 @@ namespace uavarena {
 namespace {
 
 #define UAVARENA_KEY(reg, key, field, unit, doc) \
-  reg.add(key, +[](ScenarioConfig& c) -> auto& { return c.field; }, unit, doc)
+  reg.add(                                       \
+      key, +[](ScenarioConfig & c) -> auto& { return c.field; }, unit, doc)
 
 KeyRegistry<ScenarioConfig> make_keys() {
   KeyRegistry<ScenarioConfig> r;
@@ -24,20 +25,20 @@ KeyRegistry<ScenarioConfig> make_keys() {
                "arrived when this close to the destination");
 
   UAVARENA_KEY(r, "collector.count", collector_count, "", "number of collectors (swarm: K)");
-#define UAVARENA_KINEMATICS_KEYS(prefix, member)                                              \
-  UAVARENA_KEY(r, prefix ".airframe", member.airframe, "", "rotary (holonomic) | fixed");     \
-  UAVARENA_KEY(r, prefix ".radius_m", member.radius_m, "m", "body radius");                   \
-  UAVARENA_KEY(r, prefix ".max_speed_mps", member.max_speed_mps, "m/s", "maximum speed");     \
-  UAVARENA_KEY(r, prefix ".min_speed_mps", member.min_speed_mps, "m/s",                       \
-               "minimum speed (fixed-wing only)");                                            \
+#define UAVARENA_KINEMATICS_KEYS(prefix, member)                                                \
+  UAVARENA_KEY(r, prefix ".airframe", member.airframe, "", "rotary (holonomic) | fixed");       \
+  UAVARENA_KEY(r, prefix ".radius_m", member.radius_m, "m", "body radius");                     \
+  UAVARENA_KEY(r, prefix ".max_speed_mps", member.max_speed_mps, "m/s", "maximum speed");       \
+  UAVARENA_KEY(r, prefix ".min_speed_mps", member.min_speed_mps, "m/s",                         \
+               "minimum speed (fixed-wing only)");                                              \
   UAVARENA_KEY(r, prefix ".speed_count", member.speed_count, "", "speeds in the velocity set"); \
-  UAVARENA_KEY(r, prefix ".heading_count", member.heading_count, "",                          \
-               "headings in the velocity set");                                               \
-  UAVARENA_KEY(r, prefix ".max_turn_rate_dps", member.max_turn_rate_dps, "deg/s",             \
-               "fixed-wing turn-rate limit");                                                 \
-  UAVARENA_KEY(r, prefix ".max_accel_mps2", member.max_accel_mps2, "m/s^2",                   \
-               "acceleration limit, 0 = none");                                               \
-  UAVARENA_KEY(r, prefix ".sensing_radius_m", member.sensing_radius_m, "m",                   \
+  UAVARENA_KEY(r, prefix ".heading_count", member.heading_count, "",                            \
+               "headings in the velocity set");                                                 \
+  UAVARENA_KEY(r, prefix ".max_turn_rate_dps", member.max_turn_rate_dps, "deg/s",               \
+               "fixed-wing turn-rate limit");                                                   \
+  UAVARENA_KEY(r, prefix ".max_accel_mps2", member.max_accel_mps2, "m/s^2",                     \
+               "acceleration limit, 0 = none");                                                 \
+  UAVARENA_KEY(r, prefix ".sensing_radius_m", member.sensing_radius_m, "m",                     \
                "UAVs closer than this are sensed")
   UAVARENA_KINEMATICS_KEYS("collector", collector);
 
@@ -47,7 +48,8 @@ KeyRegistry<ScenarioConfig> make_keys() {
                "lowest T2 preferred speed");
   UAVARENA_KEY(r, "traffic.max_speed_mps", traffic_max_speed_mps, "m/s",
                "highest T2 preferred speed");
-  UAVARENA_KEY(r, "traffic.neighbor_dist_m", traffic_neighbor_dist_m, "m", "ORCA neighbour distance");
+  UAVARENA_KEY(r, "traffic.neighbor_dist_m", traffic_neighbor_dist_m, "m",
+               "ORCA neighbour distance");
   UAVARENA_KEY(r, "traffic.max_neighbors", traffic_max_neighbors, "", "ORCA max neighbours");
   UAVARENA_KEY(r, "traffic.time_horizon_s", traffic_time_horizon_s, "s", "ORCA time horizon");
   UAVARENA_KEY(r, "traffic.time_horizon_obst_s", traffic_time_horizon_obst_s, "s",
@@ -86,8 +88,7 @@ KeyRegistry<ScenarioConfig> make_keys() {
 
   UAVARENA_KEY(r, "obstacles.polygons", obstacles_polygons, "m",
                "buildings: 'x1 y1 x2 y2 ...; ...' convex, counterclockwise");
-  UAVARENA_KEY(r, "obstacles.nofly_circles", nofly_circles, "m",
-               "no-fly zones: 'cx cy r; ...'");
+  UAVARENA_KEY(r, "obstacles.nofly_circles", nofly_circles, "m", "no-fly zones: 'cx cy r; ...'");
 
   UAVARENA_KEY(r, "obs.max_uavs", obs_max_uavs, "", "K nearest sensed UAVs in a state");
   UAVARENA_KEY(r, "obs.max_devices", obs_max_devices, "", "device slots in a collector state");
@@ -206,13 +207,21 @@ std::vector<Polygon> parse_polygons(const std::string& text, std::string* error)
       err = "polygon vertices must be counterclockwise";
       return;
     }
+    // Convex: every vertex on the left of (or on) every edge. Checking only consecutive
+    // turns would accept self-intersecting polygons such as a pentagram, whose turns all go
+    // left; the collision and observation code assume a convex polygon.
     for (size_t i = 0; i < n; ++i) {
       const Vec2& a = p.vertices[i];
       const Vec2& b = p.vertices[(i + 1) % n];
-      const Vec2& c = p.vertices[(i + 2) % n];
-      if (cross(b - a, c - b) < 0) {
-        err = "polygon must be convex";
+      if (a == b) {
+        err = "polygon has a repeated vertex (zero-length edge)";
         return;
+      }
+      for (size_t j = 0; j < n; ++j) {
+        if (cross(b - a, p.vertices[j] - a) < 0) {
+          err = "polygon must be convex";
+          return;
+        }
       }
     }
     out.push_back(std::move(p));
@@ -264,8 +273,7 @@ std::optional<std::string> validate_kinematics(const KinematicsConfig& k, const 
     return e;
   if ((e = check(k.max_accel_mps2 >= 0, who + ".max_accel_mps2", "must be >= 0 (0 = none)")))
     return e;
-  if ((e = check(k.sensing_radius_m > 0, who + ".sensing_radius_m", "must be positive")))
-    return e;
+  if ((e = check(k.sensing_radius_m > 0, who + ".sensing_radius_m", "must be positive"))) return e;
   if (k.airframe == "fixed") {
     if ((e = check(k.min_speed_mps > 0 && k.min_speed_mps <= k.max_speed_mps,
                    who + ".min_speed_mps", "fixed-wing needs 0 < min speed <= max speed")))
@@ -281,6 +289,15 @@ std::optional<std::string> validate_kinematics(const KinematicsConfig& k, const 
 
 std::optional<std::string> validate(const ScenarioConfig& c) {
   std::optional<std::string> e;
+  // Every value must parse back through its key. The parser rejects NaN and infinities, but
+  // they can reach a config without it (code, the reward-weight tuner), and most checks below
+  // (x > 0, x <= limit) let an infinity through and several fields have no check at all.
+  ScenarioConfig scratch = c;
+  for (const auto& key : scenario_keys().keys()) {
+    std::string text = key.get(c);
+    if (auto err = key.set(scratch, text))
+      return "config key '" + key.name + "': " + *err + " (got '" + text + "')";
+  }
   if ((e = check(c.name == "single" || c.name == "swarm" || c.name == "jammer", "scenario.name",
                  "unknown scenario '" + c.name + "' (single, swarm, jammer)")))
     return e;
@@ -291,8 +308,8 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
     return e;
   if ((e = check(c.deadline_s / c.step_s <= 1e6, "world.deadline_s", "more than 1e6 steps")))
     return e;
-  if ((e = check(c.departure_size_m > 0 && c.departure_size_m <= c.size_m,
-                 "world.departure_size_m", "departure area must lie inside the world")))
+  if ((e = check(c.departure_size_m > 0 && c.departure_size_m <= c.size_m, "world.departure_size_m",
+                 "departure area must lie inside the world")))
     return e;
   if ((e = check(c.landing_size_m > 0 && c.landing_size_m <= c.size_m, "world.landing_size_m",
                  "landing area must lie inside the world")))
@@ -305,6 +322,13 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
                  "scenario '" + c.name + "' has exactly one collector (use scenario.name=swarm)")))
     return e;
   if ((e = validate_kinematics(c.collector, "collector"))) return e;
+  // Collectors start and land at least one radius inside their squares.
+  if ((e = check(c.departure_size_m >= 2 * c.collector.radius_m, "world.departure_size_m",
+                 "departure area must be at least one collector across (2 x collector.radius_m)")))
+    return e;
+  if ((e = check(c.landing_size_m >= 2 * c.collector.radius_m, "world.landing_size_m",
+                 "landing area must be at least one collector across (2 x collector.radius_m)")))
+    return e;
   if ((e = check(c.traffic_count >= 0 && c.traffic_count <= 10000, "traffic.count",
                  "must be in 0..10000")))
     return e;
@@ -316,8 +340,7 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
     return e;
   if ((e = check(c.traffic_neighbor_dist_m > 0, "traffic.neighbor_dist_m", "must be positive")))
     return e;
-  if ((e = check(c.traffic_max_neighbors >= 0, "traffic.max_neighbors", "must be >= 0")))
-    return e;
+  if ((e = check(c.traffic_max_neighbors >= 0, "traffic.max_neighbors", "must be >= 0"))) return e;
   if ((e = check(c.traffic_time_horizon_s > 0, "traffic.time_horizon_s", "must be positive")))
     return e;
   if ((e = check(c.traffic_time_horizon_obst_s > 0, "traffic.time_horizon_obst_s",
@@ -340,11 +363,10 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
   if ((e = check(c.los_a > 0, "channel.los_a", "must be positive"))) return e;
   if ((e = check(c.los_b > 0, "channel.los_b", "must be positive"))) return e;
   if ((e = validate_kinematics(c.jammer, "jammer"))) return e;
-  if ((e = check(c.jammer_flight_time_s > 0, "jammer.flight_time_s", "must be positive")))
-    return e;
-  if ((e = check(c.jammer_start_min_distance_m >= 0 &&
-                     c.jammer_start_min_distance_m < c.size_m * 1.4,
-                 "jammer.start_min_distance_m", "must be in [0, world diagonal)")))
+  if ((e = check(c.jammer_flight_time_s > 0, "jammer.flight_time_s", "must be positive"))) return e;
+  if ((e = check(
+           c.jammer_start_min_distance_m >= 0 && c.jammer_start_min_distance_m < c.size_m * 1.4,
+           "jammer.start_min_distance_m", "must be in [0, world diagonal)")))
     return e;
   if ((e = check(c.obs_max_uavs >= 0 && c.obs_max_uavs <= 64, "obs.max_uavs", "must be in 0..64")))
     return e;

@@ -20,9 +20,9 @@ struct KinematicsConfig {
   std::string airframe = "rotary";  // "rotary" (holonomic) or "fixed" (unicycle)
   double radius_m = 5.0;
   double max_speed_mps = 20.0;
-  double min_speed_mps = 8.0;  // fixed-wing only: it cannot hover
-  int speed_count = 5;         // S speeds (exponentially spaced for rotary-wing)
-  int heading_count = 16;      // H headings
+  double min_speed_mps = 8.0;       // fixed-wing only: it cannot hover
+  int speed_count = 5;              // S speeds (exponentially spaced for rotary-wing)
+  int heading_count = 16;           // H headings
   double max_turn_rate_dps = 45.0;  // fixed-wing: headings span +-rate*step around the current
   double max_accel_mps2 = 0.0;      // 0 = no acceleration limit
   double sensing_radius_m = 200.0;
@@ -45,26 +45,26 @@ struct Polygon {
 
 // Weights of the collector's reward terms. 0 removes a term.
 struct CollectorRewardConfig {
-  double data = 10.0;           // x fraction of all available bits collected this step
-  double proximity = 0.5;       // x (safety - d) / safety per step, inside the safety distance
+  double data = 10.0;      // x fraction of all available bits collected this step
+  double proximity = 0.5;  // x (safety - d) / safety per step, inside the safety distance
   double safety_distance_m = 30.0;
-  double collision = 10.0;      // once, on a collision with a UAV
-  double obstacle = 10.0;       // once, on entering an obstacle / no-fly zone / leaving area
-  double deadline = 0.05;       // per step while the deadline is infeasible (see model.md)
-  double deadline_margin = 1.2;  // infeasible when time left < margin * time to fly home
+  double collision = 10.0;        // once, on a collision with a UAV
+  double obstacle = 10.0;         // once, on entering an obstacle / no-fly zone / leaving area
+  double deadline = 0.05;         // per step while the deadline is infeasible (see model.md)
+  double deadline_margin = 1.2;   // infeasible when time left < margin * time to fly home
   double missed_deadline = 10.0;  // once, when the deadline passes before arrival
-  double arrival = 10.0;        // once, on arrival
-  double step = 0.01;           // per step
-  double jammer_distance = 0.2;  // x (range - d) / range per step, inside the jammer range
+  double arrival = 10.0;          // once, on arrival
+  double step = 0.01;             // per step
+  double jammer_distance = 0.2;   // x (range - d) / range per step, inside the jammer range
   double jammer_range_m = 250.0;
-  double peer_distance = 0.5;   // x (range - d) / range per step, nearest other collector
+  double peer_distance = 0.5;  // x (range - d) / range per step, nearest other collector
   double peer_range_m = 60.0;
 };
 
 // Weights of the jammer's reward terms.
 struct JammerRewardConfig {
-  double sinr = 1.0;        // x SINR loss it causes at the collector (dB) / 20, capped at 1
-  double distance = 0.2;    // x -(d to collector) / world size, per step
+  double sinr = 1.0;      // x SINR loss it causes at the collector (dB) / 20, capped at 1
+  double distance = 0.2;  // x -(d to collector) / world size, per step
   double collision = 10.0;
   double obstacle = 10.0;
   double missed_deadline = 5.0;
@@ -79,7 +79,7 @@ struct ScenarioConfig {
   double size_m = 1000.0;
   double altitude_m = 100.0;
   double step_s = 1.0;
-  double deadline_s = 300.0;  // recalibrated from 400 s: docs/decisions.md
+  double deadline_s = 300.0;        // recalibrated from 400 s: docs/decisions.md
   double departure_size_m = 100.0;  // square at the (0, 0) corner
   double landing_size_m = 100.0;    // square at the (size, size) corner
   double arrival_radius_m = 10.0;
@@ -121,7 +121,7 @@ struct ScenarioConfig {
   // jammer (present when name == "jammer")
   KinematicsConfig jammer;
   double jammer_tx_power_dbm = -10.0;
-  double jammer_flight_time_s = 300.0;  // = the deadline
+  double jammer_flight_time_s = 300.0;         // = the deadline
   double jammer_start_min_distance_m = 300.0;  // from the collector's departure corner
 
   // obstacles and no-fly zones (fixed; from configs such as configs/urban.ini)
@@ -129,11 +129,11 @@ struct ScenarioConfig {
   std::string nofly_circles;       // "cx cy r; cx cy r"
 
   // observation layout
-  int obs_max_uavs = 6;       // K nearest sensed UAVs
-  int obs_max_devices = 40;   // device slots (fixed so one policy serves 10..40 devices)
-  int obs_jammer_history = 0; // tau: jammer's last tau positions in the collector state
-  int obs_max_peers = 0;      // nearby collectors' full vectors (swarm)
-  int jammer_obs_history = 4; // tau of the jammer's own state (collector history)
+  int obs_max_uavs = 6;        // K nearest sensed UAVs
+  int obs_max_devices = 40;    // device slots (fixed so one policy serves 10..40 devices)
+  int obs_jammer_history = 0;  // tau: jammer's last tau positions in the collector state
+  int obs_max_peers = 0;       // nearby collectors' full vectors (swarm)
+  int jammer_obs_history = 4;  // tau of the jammer's own state (collector history)
 
   CollectorRewardConfig reward;
   JammerRewardConfig jammer_reward;

@@ -24,7 +24,8 @@ class ThreadPool {
 
   template <typename F>
   void parallel_for(int n, F& f) {
-    parallel_for(n, [](void* c, int b, int e) { (*static_cast<F*>(c))(b, e); }, &f);
+    parallel_for(
+        n, [](void* c, int b, int e) { (*static_cast<F*>(c))(b, e); }, &f);
   }
 
  private:

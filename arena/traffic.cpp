@@ -14,7 +14,8 @@ void Traffic::build(const ScenarioConfig& c, const std::vector<Polygon>& polygon
     const int n = 16;
     double r = circle.radius_m / std::cos(M_PI / n);
     for (int k = 0; k < n; ++k)
-      ring.push_back(circle.center + r * Vec2(std::cos(2 * M_PI * k / n), std::sin(2 * M_PI * k / n)));
+      ring.push_back(circle.center +
+                     r * Vec2(std::cos(2 * M_PI * k / n), std::sin(2 * M_PI * k / n)));
     sim_.add_obstacle(ring);
   }
   OrcaAgent agent;
@@ -44,10 +45,14 @@ Vec2 Traffic::random_boundary_point(Rng& rng, int avoid_side, int* side) const {
   *side = s;
   double t = rng.uniform(0.0, size_m_);
   switch (s) {
-    case 0: return {t, 0.0};
-    case 1: return {size_m_, t};
-    case 2: return {t, size_m_};
-    default: return {0.0, t};
+    case 0:
+      return {t, 0.0};
+    case 1:
+      return {size_m_, t};
+    case 2:
+      return {t, size_m_};
+    default:
+      return {0.0, t};
   }
 }
 

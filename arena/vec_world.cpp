@@ -1,19 +1,34 @@
 #include "arena/vec_world.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace uavarena {
 
 VecWorld::VecWorld(const ScenarioConfig& config, int num_worlds, int threads,
                    const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec)
-    : collectors_per_world_(config.collector_count),
-      jammer_(config.has_jammer()),
+    : VecWorld(std::vector<ScenarioConfig>(std::max(1, num_worlds), config), threads,
+               collector_spec, jammer_spec) {}
+
+VecWorld::VecWorld(const std::vector<ScenarioConfig>& configs, int threads,
+                   const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec)
+    : collectors_per_world_(configs.at(0).collector_count),
+      jammer_(configs.at(0).has_jammer()),
       collector_layout_(Role::kCollector, collector_spec),
       jammer_layout_(Role::kJammer, jammer_spec),
-      pool_(std::max(1, std::min(threads, num_worlds))) {
+      pool_(std::max(1, std::min(threads, static_cast<int>(configs.size())))) {
+  const int num_worlds = static_cast<int>(configs.size());
   worlds_.reserve(num_worlds);
-  World prototype(config);
-  for (int w = 0; w < num_worlds; ++w) worlds_.push_back(prototype);
+  for (int w = 0; w < num_worlds; ++w) {
+    if (configs[w].collector_count != collectors_per_world_ || configs[w].name != configs[0].name)
+      throw std::invalid_argument(
+          "VecWorld: every world needs the same scenario and collector count");
+    // Worlds with the same config share its immutable part.
+    if (w > 0 && scenario_keys().to_ini(configs[w]) == scenario_keys().to_ini(configs[w - 1]))
+      worlds_.push_back(worlds_.back());
+    else
+      worlds_.emplace_back(configs[w]);
+  }
   const size_t rows = static_cast<size_t>(num_worlds) * collectors_per_world_;
   collector_obs_.assign(rows * collector_layout_.size(), 0.0f);
   collector_next_obs_.assign(rows * collector_layout_.size(), 0.0f);
@@ -119,7 +134,8 @@ void VecWorld::step(const int32_t* collector_actions, const int32_t* jammer_acti
   finished_.clear();
   for (int w = 0; w < num_worlds(); ++w)
     if (ended_[w])
-      finished_.push_back({w, episode_[w], derive_seed(base_seed_, static_cast<uint64_t>(episode_[w])),
+      finished_.push_back({w, episode_[w],
+                           derive_seed(base_seed_, static_cast<uint64_t>(episode_[w])),
                            worlds_[w].metrics()});
   auto restart = [this](int begin, int end) {
     for (int w = begin; w < end; ++w)

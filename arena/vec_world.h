@@ -29,6 +29,10 @@ class VecWorld {
   // Observations are written in the given layouts (a checkpoint's, or the config's).
   VecWorld(const ScenarioConfig& config, int num_worlds, int threads,
            const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec);
+  // One world per config (e.g. different device counts for domain randomisation); every
+  // config must have the same scenario name and collector count.
+  VecWorld(const std::vector<ScenarioConfig>& configs, int threads,
+           const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec);
 
   // Starts episodes 0..M-1 (fewer if episode_limit < M). episode_limit < 0: unlimited.
   void reset(uint64_t base_seed, int64_t episode_limit = -1);
@@ -67,7 +71,9 @@ class VecWorld {
   // Episode number currently running in world w (or -1 if idle).
   int64_t episode_of(int w) const { return episode_[w]; }
   // Seed of the episode running in world w.
-  uint64_t seed_of(int w) const { return derive_seed(base_seed_, static_cast<uint64_t>(episode_[w])); }
+  uint64_t seed_of(int w) const {
+    return derive_seed(base_seed_, static_cast<uint64_t>(episode_[w]));
+  }
   bool all_idle() const;
 
   const World& world(int w) const { return worlds_[w]; }

@@ -97,6 +97,7 @@ World::World(const ScenarioConfig& config) : shared_(std::make_shared<const Shar
   collector_history_.assign(kMaxHistory, CollectorTrace{Vec2::Zero(), Vec2::Zero(), false, false});
   scratch_.reserve(static_cast<size_t>(c.traffic_count + k + 1 + c.iot_count) +
                    shared_->polygons.size() + shared_->circles.size());
+  keep_clear_.reserve(static_cast<size_t>(k) + 1);
 }
 
 void World::place_layout(Rng& rng) {
@@ -113,8 +114,8 @@ void World::place_layout(Rng& rng) {
         clear = clear && (u.position - collectors_[j].position).norm() > 4 * c.collector.radius_m;
       if (clear) break;
     }
-    u.goal = uniform_in_square(rng, c.size_m - c.landing_size_m + margin,
-                               c.landing_size_m - 2 * margin);
+    u.goal =
+        uniform_in_square(rng, c.size_m - c.landing_size_m + margin, c.landing_size_m - 2 * margin);
     u.heading = frame_angle_of(u);
   }
   // Devices: uniform in the area, outside obstacles and no-fly zones.
@@ -164,7 +165,8 @@ void World::reset(uint64_t seed) {
   std::fill(group_bits_available_.begin(), group_bits_available_.end(), 0.0);
   for (const Device& d : devices_) group_bits_available_[d.group] += d.initial_bits;
 
-  std::vector<Vec2> keep_clear;
+  std::vector<Vec2>& keep_clear = keep_clear_;
+  keep_clear.clear();
   for (const UavState& u : collectors_) keep_clear.push_back(u.position);
   jammer_ = UavState();
   if (has_jammer()) {
@@ -205,7 +207,8 @@ void World::move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2
   previous = uav.position;
   if (action < 0 || action >= set.size()) action = 0;  // out-of-range actions hover / hold
   uav.velocity = set.next_velocity(action, uav.velocity, frame_angle_of(uav), uav.heading);
-  if (uav.velocity.squaredNorm() > 1e-12) uav.heading = std::atan2(uav.velocity.y(), uav.velocity.x());
+  if (uav.velocity.squaredNorm() > 1e-12)
+    uav.heading = std::atan2(uav.velocity.y(), uav.velocity.x());
   uav.position += uav.velocity * c.step_s;
   uav.path_length_m += (uav.position - previous).norm();
 }
@@ -284,7 +287,8 @@ double World::nearest_uav_gap(int i) const {
   for (int t = 0; t < traffic_.count(); ++t)
     gap = std::min(gap, (traffic_.position(t) - u.position).norm() - r - traffic_.radius());
   if (jammer_active())
-    gap = std::min(gap, (jammer_.position - u.position).norm() - r - shared_->config.jammer.radius_m);
+    gap =
+        std::min(gap, (jammer_.position - u.position).norm() - r - shared_->config.jammer.radius_m);
   for (int j = 0; j < collector_count(); ++j)
     if (j != i && collectors_[j].flying())
       gap = std::min(gap, (collectors_[j].position - u.position).norm() - 2 * r);
@@ -302,7 +306,8 @@ void World::compute_collector_rewards() {
     st.acted = was_flying_[i];
     if (!st.acted) continue;
     const UavState& u = collectors_[i];
-    if (group_bits_available_[i] > 0) terms[kTermData] = w.data * step_bits_[i] / group_bits_available_[i];
+    if (group_bits_available_[i] > 0)
+      terms[kTermData] = w.data * step_bits_[i] / group_bits_available_[i];
     if (u.status != UavStatus::kCollided && !is_obstacle_status(u.status)) {
       double gap = nearest_uav_gap(i);
       if (gap < w.safety_distance_m)
@@ -326,7 +331,8 @@ void World::compute_collector_rewards() {
     }
     double peer = kInf;
     for (int j = 0; j < collector_count(); ++j)
-      if (j != i && was_flying_[j]) peer = std::min(peer, (collectors_[j].position - u.position).norm());
+      if (j != i && was_flying_[j])
+        peer = std::min(peer, (collectors_[j].position - u.position).norm());
     if (peer < w.peer_range_m)
       terms[kTermPeerDistance] = -w.peer_distance * (w.peer_range_m - peer) / w.peer_range_m;
     for (double t : terms) st.reward += t;
@@ -358,7 +364,8 @@ void World::compute_jammer_reward() {
   }
   if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
   if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
-  if (jammer_.status == UavStatus::kTimedOut) jammer_terms_[kJamTermMissedDeadline] = -w.missed_deadline;
+  if (jammer_.status == UavStatus::kTimedOut)
+    jammer_terms_[kJamTermMissedDeadline] = -w.missed_deadline;
   if (jammer_.status == UavStatus::kArrived) jammer_terms_[kJamTermArrival] = w.arrival;
   jammer_terms_[kJamTermStep] = -w.step;
   for (double t : jammer_terms_) jammer_step_.reward += t;
@@ -388,7 +395,8 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
                collector_previous_[i]);
   }
   jammer_step_.acted = jammer_active();
-  if (jammer_step_.acted) move_uav(jammer_, shared_->jammer_velocities, jammer_action, jammer_previous_);
+  if (jammer_step_.acted)
+    move_uav(jammer_, shared_->jammer_velocities, jammer_action, jammer_previous_);
   traffic_.step(c.step_s);
   time_s_ += c.step_s;
   ++step_count_;
@@ -424,8 +432,8 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
   }
   if (jammer_step_.acted) {
     for (int t = 0; t < traffic_.count(); ++t)
-      if (min_distance_during_step(jammer_previous_, jammer_.position, traffic_.previous_position(t),
-                                   traffic_.position(t)) < rj + rt)
+      if (min_distance_during_step(jammer_previous_, jammer_.position,
+                                   traffic_.previous_position(t), traffic_.position(t)) < rj + rt)
         set_status(jammer_, UavStatus::kCollided);
     if (hits_obstacle(jammer_previous_, jammer_.position, rj))
       set_status(jammer_, UavStatus::kHitObstacle);
@@ -580,16 +588,16 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
   // time
   double time_left = c.deadline_s - time_s_;
   p[0] = static_cast<float>(time_left / c.deadline_s);
-  p[1] = static_cast<float>(
-      (time_left - (u.goal - u.position).norm() / c.collector.max_speed_mps) / c.deadline_s);
+  p[1] = static_cast<float>((time_left - (u.goal - u.position).norm() / c.collector.max_speed_mps) /
+                            c.deadline_s);
   p[2] = static_cast<float>(group_bits_available_[i] > 0 ? group_left / group_bits_available_[i]
-                                                          : 0.0);
+                                                         : 0.0);
   p += ObservationLayout::kTimeWidth;
 
   // jammer trace: newest first
-  for (int k = 0; k < spec.jammer_history; ++k) {
+  for (int k = 0; k < spec.jammer_history && k < kMaxHistory; ++k) {
     int slot = (history_head_ - k + kMaxHistory) % kMaxHistory;
-    if (!has_jammer() || !jammer_history_valid_[slot] || k >= kMaxHistory) continue;
+    if (!has_jammer() || !jammer_history_valid_[slot]) continue;
     float* s = p + k * ObservationLayout::kJammerTraceWidth;
     s[0] = 1.0f;
     put_frame(s + 1, jammer_history_[slot] - u.position, ca, sa, half);
@@ -686,26 +694,40 @@ void World::write_jammer_observation(const ObservationLayout& layout, float* out
   }
   p += spec.max_devices * ObservationLayout::kJammerDeviceWidth;
 
+  // obstacles and no-fly zones, as for the collector (entering either costs the jammer too)
   scratch_.clear();
   const int np = static_cast<int>(shared_->polygons.size());
   for (int k = 0; k < np; ++k) {
     double d = (closest_point_on_polygon(shared_->polygons[k], u.position) - u.position).norm();
     if (d <= R) scratch_.emplace_back(d, k);
   }
+  for (int k = 0; k < static_cast<int>(shared_->circles.size()); ++k) {
+    const Circle& z = shared_->circles[k];
+    double d = std::max(0.0, (z.center - u.position).norm() - z.radius_m);
+    if (d <= R) scratch_.emplace_back(d, np + k);
+  }
   std::sort(scratch_.begin(), scratch_.end());
   for (int k = 0; k < spec.max_obstacles && k < static_cast<int>(scratch_.size()); ++k) {
+    int id = scratch_[k].second;
+    Vec2 q;
+    if (id < np) {
+      q = closest_point_on_polygon(shared_->polygons[id], u.position);
+    } else {
+      const Circle& z = shared_->circles[id - np];
+      Vec2 dir = u.position - z.center;
+      double n = dir.norm();
+      q = n > 0 ? Vec2(z.center + dir * (z.radius_m / n)) : z.center;
+    }
     float* s = p + k * ObservationLayout::kObstacleWidth;
     s[0] = 1.0f;
-    put_frame(s + 1, closest_point_on_polygon(shared_->polygons[scratch_[k].second], u.position) -
-                         u.position,
-              ca, sa, R);
+    put_frame(s + 1, q - u.position, ca, sa, R);
   }
   p += spec.max_obstacles * ObservationLayout::kObstacleWidth;
 
   double time_left = c.jammer_flight_time_s - time_s_;
   p[0] = static_cast<float>(time_left / c.jammer_flight_time_s);
-  p[1] = static_cast<float>(
-      (time_left - (u.goal - u.position).norm() / c.jammer.max_speed_mps) / c.jammer_flight_time_s);
+  p[1] = static_cast<float>((time_left - (u.goal - u.position).norm() / c.jammer.max_speed_mps) /
+                            c.jammer_flight_time_s);
   p[2] = static_cast<float>(metrics_.bits_available > 0 ? left / metrics_.bits_available : 0.0);
 }
 
@@ -734,8 +756,8 @@ void World::set_collector_for_test(int i, const Vec2& position, const Vec2& velo
   u.velocity = velocity;
   u.goal = goal;
   u.status = UavStatus::kFlying;
-  u.heading = velocity.squaredNorm() > 1e-12 ? std::atan2(velocity.y(), velocity.x())
-                                              : frame_angle_of(u);
+  u.heading =
+      velocity.squaredNorm() > 1e-12 ? std::atan2(velocity.y(), velocity.x()) : frame_angle_of(u);
   collector_previous_[i] = position;
   update_device_rx();
 }
@@ -747,7 +769,7 @@ void World::set_jammer_for_test(const Vec2& position, const Vec2& velocity, cons
   jammer_.goal = goal;
   jammer_.status = UavStatus::kFlying;
   jammer_.heading = velocity.squaredNorm() > 1e-12 ? std::atan2(velocity.y(), velocity.x())
-                                                    : frame_angle_of(jammer_);
+                                                   : frame_angle_of(jammer_);
   jammer_previous_ = position;
 }
 

@@ -53,7 +53,14 @@ enum JammerTerm : int {
 const char* collector_term_name(int term);
 const char* jammer_term_name(int term);
 
-enum class UavStatus : uint8_t { kFlying, kArrived, kCollided, kHitObstacle, kOutOfBounds, kTimedOut };
+enum class UavStatus : uint8_t {
+  kFlying,
+  kArrived,
+  kCollided,
+  kHitObstacle,
+  kOutOfBounds,
+  kTimedOut
+};
 
 // A controlled UAV (collector or jammer).
 struct UavState {
@@ -70,7 +77,7 @@ struct Device {
   Vec2 position = Vec2::Zero();
   double initial_bits = 0;
   double remaining_bits = 0;
-  int group = 0;  // the collector that serves it
+  int group = 0;            // the collector that serves it
   bool associated = false;  // served during the last step
   double rx_dbm = -300;     // received power at its collector during the last step
   bool active() const { return remaining_bits > 0; }
@@ -214,8 +221,24 @@ class World {
   };
   std::vector<CollectorTrace> collector_history_;
   int history_head_ = 0;
+  // A scratch buffer whose copies keep the capacity (not the contents), so that a copied
+  // world does not allocate in step() or the observation writers either.
+  template <typename T>
+  struct ScratchVector : std::vector<T> {
+    ScratchVector() = default;
+    ScratchVector(const ScratchVector& o) : std::vector<T>() { this->reserve(o.capacity()); }
+    ScratchVector& operator=(const ScratchVector& o) {
+      this->clear();
+      this->reserve(o.capacity());
+      return *this;
+    }
+    ScratchVector(ScratchVector&&) = default;
+    ScratchVector& operator=(ScratchVector&&) = default;
+  };
   // Scratch for observation writing (sorting), sized at construction.
-  mutable std::vector<std::pair<double, int>> scratch_;
+  mutable ScratchVector<std::pair<double, int>> scratch_;
+  // Scratch of reset(): positions T2 traffic must start clear of.
+  ScratchVector<Vec2> keep_clear_;
   Rng fading_rng_;
   EpisodeMetrics metrics_;
   double time_s_ = 0;

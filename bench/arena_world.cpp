@@ -22,7 +22,9 @@ using uavarena::ScenarioConfig;
 using uavarena::VecWorld;
 using uavarena::World;
 
-ScenarioConfig single() { return *uavarena::scenario_preset("single"); }
+ScenarioConfig single() {
+  return *uavarena::scenario_preset("single");
+}
 
 void BM_WorldStep(benchmark::State& state) {
   const ScenarioConfig c = single();
@@ -35,7 +37,7 @@ void BM_WorldStep(benchmark::State& state) {
   world.reset(seed);
   for (auto _ : state) {
     if (world.episode_over()) {
-      state.PauseTiming();
+      state.PauseTiming();  // resets are not steps (VecWorld below includes them)
       world.reset(++seed);
       state.ResumeTiming();
     }
@@ -46,6 +48,8 @@ void BM_WorldStep(benchmark::State& state) {
   }
   state.counters["steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_episode"] =
+      static_cast<double>(state.iterations()) / static_cast<double>(seed + 1);
 }
 BENCHMARK(BM_WorldStep);
 
@@ -67,8 +71,8 @@ void BM_VecWorldStep(benchmark::State& state) {
     round = (round + 1) % kRounds;
     benchmark::DoNotOptimize(vec.collector_obs());
   }
-  state.counters["steps_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * M, benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * M, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_VecWorldStep)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime();
 

@@ -144,7 +144,8 @@ int cmd_bench(int argc, char** argv) {
   out["vec64_1thread"] = v1;
   out["vec64_2threads"] = v2;
   out["vec_speedup_2_over_1"] = v2["median"].get<double>() / v1["median"].get<double>();
-  for (int n : {10, 100, 1000}) out["orca_" + std::to_string(n) + "_agents"] = bench_orca(n, repeats);
+  for (int n : {10, 100, 1000})
+    out["orca_" + std::to_string(n) + "_agents"] = bench_orca(n, repeats);
   if (!vm.count("skip-players")) out["players"] = bench_players(repeats, quick);
   std::cout << out.dump(2) << "\n";
   return 0;

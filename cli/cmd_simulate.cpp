@@ -37,14 +37,15 @@ int cmd_simulate(int argc, char** argv) {
   ObservationLayout collector_layout(Role::kCollector, collector_spec(config));
   ObservationLayout jammer_layout(Role::kJammer, jammer_spec(config));
   std::string collector_name = vm["collector"].as<std::string>();
-  std::unique_ptr<Policy> collector =
-      make_scripted_policy(collector_name, Role::kCollector, config, collector_layout, options.seed);
+  std::unique_ptr<Policy> collector = make_scripted_policy(collector_name, Role::kCollector, config,
+                                                           collector_layout, options.seed);
   if (!collector)
     throw UsageError("option 'collector': '" + collector_name +
                      "' is not a scripted collector (greedy, random, hover)");
   std::unique_ptr<Policy> jammer;
   if (jammer_name != "none") {
-    jammer = make_scripted_policy(jammer_name, Role::kJammer, config, jammer_layout, options.seed + 1);
+    jammer =
+        make_scripted_policy(jammer_name, Role::kJammer, config, jammer_layout, options.seed + 1);
     if (!jammer)
       throw UsageError("option 'jammer': '" + jammer_name +
                        "' is not a scripted jammer (chase, random, hover, none)");
@@ -54,9 +55,8 @@ int cmd_simulate(int argc, char** argv) {
     progress.update("simulate: " + std::to_string(done) + "/" + std::to_string(total) +
                     " episodes, " + Progress::duration(progress.elapsed_s()));
   };
-  std::vector<FinishedEpisode> episodes =
-      evaluate(config, Side::single(collector.get()),
-               jammer ? Side::single(jammer.get()) : Side{}, options);
+  std::vector<FinishedEpisode> episodes = evaluate(
+      config, Side::single(collector.get()), jammer ? Side::single(jammer.get()) : Side{}, options);
   progress.done();
   MetricSummary summary = summarize(metrics_of(episodes), options.seed);
   if (vm.count("json"))

@@ -18,13 +18,16 @@ struct Command {
 const Command kCommands[] = {
     {"orca", uavarena::cli::cmd_orca, "step an ORCA conformance case (.scn) and print its CSV"},
     {"simulate", uavarena::cli::cmd_simulate, "run episodes with scripted policies; metrics"},
+    {"train", uavarena::cli::cmd_train, "train a D3QN policy for a role and scenario"},
+    {"eval", uavarena::cli::cmd_eval, "evaluate a collector against a jammer (or none)"},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
 };
 
 void print_usage(std::ostream& out) {
   out << "usage: uavarena COMMAND [--config FILE.ini] [--section.key=value ...] [options]\n\n"
          "commands:\n";
-  for (const Command& c : kCommands) out << "  " << c.name << std::string(10 - std::strlen(c.name), ' ') << c.summary << "\n";
+  for (const Command& c : kCommands)
+    out << "  " << c.name << std::string(10 - std::strlen(c.name), ' ') << c.summary << "\n";
   out << "\n'uavarena COMMAND --help' lists a command's options and every config key.\n";
 }
 

@@ -6,9 +6,9 @@
 
 namespace uavarena::cli {
 
-bool parse_command_line(int argc, char** argv, const std::string& command,
-                        const std::string& usage, po::options_description& desc,
-                        po::variables_map& vm, po::positional_options_description* positional) {
+bool parse_command_line(int argc, char** argv, const std::string& command, const std::string& usage,
+                        po::options_description& desc, po::variables_map& vm,
+                        po::positional_options_description* positional) {
   desc.add_options()("help,h", "show this help")("config", po::value<std::string>(),
                                                  "INI file of config keys ([section] key = value)")(
       "seed", po::value<std::string>(), "seed of the run (unsigned 64-bit), default 1");

@@ -42,10 +42,9 @@ void apply_keys(const po::variables_map& vm, const KeyRegistry<Config>& registry
 
 // Parses argv (after the subcommand) and the --config file into vm. `desc` must already hold
 // the command's own options and key options. Returns false if --help was printed.
-bool parse_command_line(int argc, char** argv, const std::string& command,
-                        const std::string& usage, po::options_description& desc,
-                        po::variables_map& vm, po::positional_options_description* positional =
-                                                   nullptr);
+bool parse_command_line(int argc, char** argv, const std::string& command, const std::string& usage,
+                        po::options_description& desc, po::variables_map& vm,
+                        po::positional_options_description* positional = nullptr);
 
 // The scenario: preset of scenario.name, then every scenario key from vm; validated.
 ScenarioConfig scenario_from(const po::variables_map& vm);

@@ -52,8 +52,10 @@ nlohmann::json bench_players(int repeats, bool quick, int obs_dim, int num_actio
   out["obs_dim"] = obs_dim;
   out["num_actions"] = num_actions;
   out["hidden"] = config.hidden_sizes;
-  out["act_batch1"] = time_us(repeats, calls, [&] { learner.act_greedy(obs.data(), 1, actions.data()); });
-  out["act_batch64"] = time_us(repeats, calls, [&] { learner.act_greedy(obs.data(), 64, actions.data()); });
+  out["act_batch1"] =
+      time_us(repeats, calls, [&] { learner.act_greedy(obs.data(), 1, actions.data()); });
+  out["act_batch64"] =
+      time_us(repeats, calls, [&] { learner.act_greedy(obs.data(), 64, actions.data()); });
   out["update_batch64"] = time_us(repeats, quick ? 10 : 100, [&] { learner.update(); });
   return out;
 }

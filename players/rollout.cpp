@@ -16,7 +16,8 @@ double seconds_since(Clock::time_point t) {
 void normalise(Side& side) {
   double total = std::accumulate(side.weights.begin(), side.weights.end(), 0.0);
   if (side.weights.size() != side.members.size() || total <= 0) {
-    side.weights.assign(side.members.size(), side.members.empty() ? 0.0 : 1.0 / side.members.size());
+    side.weights.assign(side.members.size(),
+                        side.members.empty() ? 0.0 : 1.0 / side.members.size());
     return;
   }
   for (double& w : side.weights) w /= total;
@@ -156,8 +157,9 @@ std::vector<FinishedEpisode> Rollout::run_to_end() {
     step();
     out.insert(out.end(), env_.finished().begin(), env_.finished().end());
   }
-  std::sort(out.begin(), out.end(),
-            [](const FinishedEpisode& a, const FinishedEpisode& b) { return a.episode < b.episode; });
+  std::sort(out.begin(), out.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
+    return a.episode < b.episode;
+  });
   return out;
 }
 

@@ -9,7 +9,9 @@ namespace {
 
 constexpr double kSpeedScale = 20.0;  // as the observation writer (docs/model.md)
 
-Vec2 read2(const float* p) { return {p[0], p[1]}; }
+Vec2 read2(const float* p) {
+  return {p[0], p[1]};
+}
 
 // Desired velocity toward a point `target` (agent frame, metres), arriving without overshoot.
 Vec2 seek(const Vec2& target, double max_speed, double step_s) {
@@ -129,7 +131,8 @@ std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
   if (name == "hover") return std::make_unique<HoverPolicy>();
   if (role == Role::kCollector && name == "greedy")
     return std::make_unique<GreedyCollector>(config, layout);
-  if (role == Role::kJammer && name == "chase") return std::make_unique<ChaseJammer>(config, layout);
+  if (role == Role::kJammer && name == "chase")
+    return std::make_unique<ChaseJammer>(config, layout);
   return nullptr;
 }
 

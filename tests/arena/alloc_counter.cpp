@@ -40,16 +40,24 @@ void* allocate(std::size_t size, std::size_t alignment, bool nothrow) {
 
 }  // namespace
 
-std::size_t allocation_count() { return g_allocations.load(std::memory_order_relaxed); }
+std::size_t allocation_count() {
+  return g_allocations.load(std::memory_order_relaxed);
+}
 
-std::size_t thread_allocation_count() { return t_allocations; }
+std::size_t thread_allocation_count() {
+  return t_allocations;
+}
 
 }  // namespace uavarena::test
 
 using uavarena::test::allocate;
 
-void* operator new(std::size_t size) { return allocate(size, 0, false); }
-void* operator new[](std::size_t size) { return allocate(size, 0, false); }
+void* operator new(std::size_t size) {
+  return allocate(size, 0, false);
+}
+void* operator new[](std::size_t size) {
+  return allocate(size, 0, false);
+}
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   return allocate(size, 0, true);
 }
@@ -69,15 +77,39 @@ void* operator new[](std::size_t size, std::align_val_t alignment, const std::no
   return allocate(size, static_cast<std::size_t>(alignment), true);
 }
 
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept {
+  std::free(p);
+}

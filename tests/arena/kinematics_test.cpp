@@ -12,7 +12,9 @@
 namespace uavarena {
 namespace {
 
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+double wrap(double a) {
+  return std::atan2(std::sin(a), std::cos(a));
+}
 
 TEST(VelocitySet, RotaryDefaultIsCrowdNavsEightyOne) {
   KinematicsConfig k;
@@ -53,9 +55,10 @@ TEST(VelocitySet, RotarySpeedsExponentiallySpacedUpToMax) {
     if (s > 0) {
       EXPECT_GT(speeds[s], speeds[s - 1]);
       // Exponential spacing: the gaps grow by the constant factor exp(1/S).
-      if (s > 1)
+      if (s > 1) {
         EXPECT_NEAR((speeds[s] - speeds[s - 1]) / (speeds[s - 1] - speeds[s - 2]),
                     std::exp(1.0 / S), 1e-9);
+      }
     }
   }
 }

@@ -19,7 +19,9 @@ int32_t fastest_toward_goal(const KinematicsConfig& k) {
 }
 
 // Vector v in the frame whose x-axis has angle a, divided by scale (as the writer does).
-Vec2 in_frame(const Vec2& v, double a, double scale) { return rotate(v, -a) / scale; }
+Vec2 in_frame(const Vec2& v, double a, double scale) {
+  return rotate(v, -a) / scale;
+}
 
 double frame_angle(const Vec2& position, const Vec2& goal) {
   Vec2 d = goal - position;
@@ -52,9 +54,9 @@ TEST(ObservationLayout, CollectorBlocksByName) {
     const char* name;
     int offset, count, width;
   };
-  const Expect expected[] = {{"self", 0, 1, 8},        {"uavs", 8, 6, 7},
-                             {"devices", 50, 40, 7},   {"obstacles", 330, 2, 3},
-                             {"time", 336, 1, 3},      {"jammer_trace", 339, 0, 3},
+  const Expect expected[] = {{"self", 0, 1, 8},      {"uavs", 8, 6, 7},
+                             {"devices", 50, 40, 7}, {"obstacles", 330, 2, 3},
+                             {"time", 336, 1, 3},    {"jammer_trace", 339, 0, 3},
                              {"peers", 339, 0, 9}};
   ASSERT_EQ(l.blocks().size(), std::size(expected));
   for (size_t b = 0; b < std::size(expected); ++b) {
@@ -322,6 +324,48 @@ TEST(ObservationSlots, NoJammerMeansZeroJammerObservation) {
   World w = busy_world(c, 13);
   for (float v : jammer_obs(w, jl)) EXPECT_EQ(v, 0.0f);
   EXPECT_EQ(mask_count(collector_obs(w, 0, cl), cl, "jammer_trace"), 0);
+}
+
+TEST(ObservationSlots, ObstaclesAndNoFlyZonesNearestFirstForBothRoles) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.traffic_count = 0;
+  c.obstacles_polygons = "600 450 700 450 700 550 600 550";  // a building east of (500, 500)
+  c.nofly_circles = "500 400 30; 100 900 20";                // a zone south, one far away
+  ASSERT_FALSE(validate(c).has_value());
+  World w(c);
+  w.reset(1);
+  w.set_collector_for_test(0, {500, 500}, Vec2::Zero(), {900, 500});  // frame angle 0
+  w.set_jammer_for_test({500, 500}, Vec2::Zero(), {900, 500});
+  ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
+  for (int role = 0; role < 2; ++role) {
+    SCOPED_TRACE(role == 0 ? "collector" : "jammer");
+    const ObservationLayout& l = role == 0 ? cl : jl;
+    std::vector<float> o = role == 0 ? collector_obs(w, 0, cl) : jammer_obs(w, jl);
+    const double R = role == 0 ? c.collector.sensing_radius_m : c.jammer.sensing_radius_m;
+    // The zone's edge is 70 m away, the building's 100 m: zone first.
+    EXPECT_EQ(at(o, l, "obstacles", 0, "mask"), 1.0f);
+    EXPECT_NEAR(at(o, l, "obstacles", 0, "px"), 0.0, 1e-6);
+    EXPECT_NEAR(at(o, l, "obstacles", 0, "py"), -70.0 / R, 1e-6);
+    EXPECT_EQ(at(o, l, "obstacles", 1, "mask"), 1.0f);
+    EXPECT_NEAR(at(o, l, "obstacles", 1, "px"), 100.0 / R, 1e-6);
+    EXPECT_NEAR(at(o, l, "obstacles", 1, "py"), 0.0, 1e-6);
+  }
+}
+
+TEST(ObservationSlots, LongHistoryLayoutsAreSafe) {
+  // A layout (from a checkpoint) may ask for more history than the world keeps (64): the
+  // records beyond it stay empty.
+  ScenarioConfig c = *scenario_preset("jammer");
+  World w = busy_world(c, 14);
+  ObservationSpec cs = collector_spec(c), js = jammer_spec(c);
+  cs.jammer_history = 100;
+  js.jammer_history = 100;
+  ObservationLayout cl(Role::kCollector, cs), jl(Role::kJammer, js);
+  std::vector<float> o = collector_obs(w, 0, cl), j = jammer_obs(w, jl);
+  EXPECT_EQ(mask_count(o, cl, "jammer_trace"), 5);  // reset + 4 steps
+  EXPECT_LE(mask_count(j, jl, "collector_trace"), 5);
+  const ObservationBlock& b = cl.block("jammer_trace");
+  for (int k = 64 * b.width; k < b.count * b.width; ++k) EXPECT_EQ(o[b.offset + k], 0.0f);
 }
 
 // ---- traces ------------------------------------------------------------------------------------

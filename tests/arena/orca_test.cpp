@@ -202,6 +202,25 @@ TEST(OrcaNeighbors, GridAndBruteForceGiveIdenticalLists) {
   }
 }
 
+TEST(OrcaNeighbors, GridHandlesFarApartAgents) {
+  OrcaSimulator brute = random_crowd(200, 9, false);
+  OrcaAgent far;
+  for (double x : {1e6, -1e9, 3e12}) {
+    far.position = Vec2(x, -x);
+    brute.add_agent(far);
+    far.position = Vec2(x + 1.0, -x);
+    brute.add_agent(far);
+  }
+  OrcaSimulator grid = brute;
+  brute.set_neighbor_search(OrcaNeighborSearch::kBruteForce);
+  grid.set_neighbor_search(OrcaNeighborSearch::kGrid);
+  for (std::size_t i = 0; i < brute.num_agents(); ++i) {
+    EXPECT_EQ(grid.agent_neighbor_ids(i), brute.agent_neighbor_ids(i)) << "agent " << i;
+  }
+  EXPECT_EQ(grid.agent_neighbor_ids(brute.num_agents() - 1),
+            std::vector<std::size_t>{brute.num_agents() - 2});
+}
+
 TEST(OrcaNeighbors, NeighborsAreTheNearestWithinRange) {
   OrcaSimulator simulator = random_crowd(200, 3, false);
   for (std::size_t i = 0; i < simulator.num_agents(); ++i) {
@@ -250,6 +269,24 @@ TEST(OrcaSimulator, AloneAgentTakesPreferredVelocityWithinMaxSpeed) {
   simulator.set_pref_velocity(0, Vec2(30.0, 40.0));
   simulator.step(0.5);
   EXPECT_NEAR(simulator.agent(0).velocity.norm(), 2.0, 1e-12);
+}
+
+TEST(OrcaSimulator, OrcaLinesListObstacleLinesFirst) {
+  OrcaSimulator simulator;
+  simulator.add_obstacle({Vec2(-1, 3), Vec2(1, 3), Vec2(1, 4), Vec2(-1, 4)});
+  OrcaAgent a;
+  a.velocity = Vec2(0, 1);
+  simulator.add_agent(a);
+  a.position = Vec2(4, 0);
+  a.velocity = Vec2(-1, 0);
+  simulator.add_agent(a);
+  simulator.prepare();
+  const std::vector<OrcaLine> lines = simulator.orca_lines(0, 0.1);
+  ASSERT_EQ(lines.size(), 2u);  // the square's facing edge, then agent 1
+  EXPECT_EQ(simulator.agent_neighbor_ids(0), std::vector<std::size_t>{1});
+  // The obstacle line forbids continuing at 1 m/s into the square 2 m ahead (horizon 10 s
+  // allows about 0.1 m/s); the current velocity violates it.
+  EXPECT_GT(cross(lines[0].direction, lines[0].point - Vec2(0, 1)), 0.0);
 }
 
 TEST(OrcaSimulator, HeadOnAgentsPassWithoutOverlap) {

@@ -73,16 +73,21 @@ double expect_collector_term(const Case& base, CollectorTerm term,
   SCOPED_TRACE(collector_term_name(term));
   World on = run(base);
   double value = on.collector_terms(collector)[term];
-  if (sign > 0) EXPECT_GT(value, 0.0);
-  if (sign < 0) EXPECT_LT(value, 0.0);
+  if (sign > 0) {
+    EXPECT_GT(value, 0.0);
+  }
+  if (sign < 0) {
+    EXPECT_LT(value, 0.0);
+  }
   Case off_case = base;
   off_case.config.reward.*weight = 0.0;
   World off = run(off_case);
   EXPECT_EQ(off.collector_terms(collector)[term], 0.0);
   for (int t = 0; t < kCollectorTermCount; ++t)
-    if (t != term)
+    if (t != term) {
       EXPECT_EQ(off.collector_terms(collector)[t], on.collector_terms(collector)[t])
           << collector_term_name(t);
+    }
   EXPECT_NEAR(off.collector_step(collector).reward, on.collector_step(collector).reward - value,
               1e-12);
   return value;
@@ -93,14 +98,20 @@ double expect_jammer_term(const Case& base, JammerTerm term, double JammerReward
   SCOPED_TRACE(jammer_term_name(term));
   World on = run(base);
   double value = on.jammer_terms()[term];
-  if (sign > 0) EXPECT_GT(value, 0.0);
-  if (sign < 0) EXPECT_LT(value, 0.0);
+  if (sign > 0) {
+    EXPECT_GT(value, 0.0);
+  }
+  if (sign < 0) {
+    EXPECT_LT(value, 0.0);
+  }
   Case off_case = base;
   off_case.config.jammer_reward.*weight = 0.0;
   World off = run(off_case);
   EXPECT_EQ(off.jammer_terms()[term], 0.0);
   for (int t = 0; t < kJammerTermCount; ++t)
-    if (t != term) EXPECT_EQ(off.jammer_terms()[t], on.jammer_terms()[t]) << jammer_term_name(t);
+    if (t != term) {
+      EXPECT_EQ(off.jammer_terms()[t], on.jammer_terms()[t]) << jammer_term_name(t);
+    }
   EXPECT_NEAR(off.jammer_step().reward, on.jammer_step().reward - value, 1e-12);
   return value;
 }
@@ -123,9 +134,10 @@ TEST(CollectorReward, Data) {
   World w = run(k);
   const Device& d = w.devices()[0];
   EXPECT_TRUE(d.associated);
-  EXPECT_NEAR(value, k.config.reward.data * (d.initial_bits - d.remaining_bits) /
-                         w.metrics().bits_available,
-              1e-12);
+  EXPECT_NEAR(
+      value,
+      k.config.reward.data * (d.initial_bits - d.remaining_bits) / w.metrics().bits_available,
+      1e-12);
   // Far from every device: no data.
   k.setup = [](World& w) {
     w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
@@ -456,7 +468,8 @@ TEST(Reward, BreakdownSumsOverRandomEpisodes) {
     for (int episode = 0; episode < 4; ++episode) {
       w.reset(1000 + episode);
       while (!w.episode_over()) {
-        for (int32_t& a : actions) a = static_cast<int32_t>(rng.index(w.collector_actions().size()));
+        for (int32_t& a : actions)
+          a = static_cast<int32_t>(rng.index(w.collector_actions().size()));
         w.step(actions.data(), static_cast<int32_t>(rng.index(w.jammer_actions().size())));
         expect_breakdown_sums(w);
         if (::testing::Test::HasFailure()) return;

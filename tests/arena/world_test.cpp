@@ -34,7 +34,9 @@ struct Fnv1a {
   }
 };
 
-ScenarioConfig preset(const char* name) { return *scenario_preset(name); }
+ScenarioConfig preset(const char* name) {
+  return *scenario_preset(name);
+}
 
 // ---- golden hashes -----------------------------------------------------------------------------
 
@@ -92,10 +94,10 @@ uint64_t vec_world_hash(const ScenarioConfig& c, int threads, int steps = 1000) 
 // observation layout, random streams, episode numbering); then recompute them (the failure
 // message prints the new value), check that the change was intended, and paste them here. A
 // change without a simulation change means determinism is broken.
-constexpr uint64_t kGoldenVecSingle = 0x0ULL;
-constexpr uint64_t kGoldenVecSwarm = 0x0ULL;
-constexpr uint64_t kGoldenVecJammer = 0x0ULL;
-constexpr uint64_t kGoldenScripted = 0x0ULL;
+constexpr uint64_t kGoldenVecSingle = 0x27b765fed36b3588ULL;
+constexpr uint64_t kGoldenVecSwarm = 0xaa34194254fe8d5bULL;
+constexpr uint64_t kGoldenVecJammer = 0xd64b7a3aea17c17bULL;
+constexpr uint64_t kGoldenScripted = 0xe4bb16d6890b5e88ULL;
 
 TEST(Determinism, VecWorldGoldenHashSameRunToRunAndAcrossThreads) {
   struct Case {
@@ -278,14 +280,20 @@ void random_simulation(const ScenarioConfig& c, int total_steps, uint64_t seed) 
         double sum = 0;
         for (double t : w.collector_terms(i)) sum += t;
         ASSERT_NEAR(sum, st.reward, 1e-9);
-        if (st.acted) EXPECT_EQ(st.terminated, !u.flying());
-        if (!st.acted) EXPECT_EQ(st.reward, 0.0);
+        if (st.acted) {
+          EXPECT_EQ(st.terminated, !u.flying());
+        }
+        if (!st.acted) {
+          EXPECT_EQ(st.reward, 0.0);
+        }
         ASSERT_LE(u.velocity.norm(), c.collector.max_speed_mps + 1e-9);
         w.write_collector_observation(i, cl, co.data());
         ASSERT_TRUE(all_finite(co)) << "collector " << i;
       }
       EXPECT_EQ(w.episode_over(), !any_flying);
-      if (w.step_count() == max_steps) EXPECT_TRUE(w.episode_over());
+      if (w.step_count() == max_steps) {
+        EXPECT_TRUE(w.episode_over());
+      }
       if (w.has_jammer()) {
         expect_in_bounds(w.jammer(), c.size_m, "jammer");
         ASSERT_TRUE(std::isfinite(w.jammer_step().reward));
@@ -311,9 +319,12 @@ void random_simulation(const ScenarioConfig& c, int total_steps, uint64_t seed) 
     EXPECT_GE(m.path_length_m, 0.0);
     EXPECT_EQ(m.steps, w.step_count());
     bool all_arrived = true;
-    for (const UavState& u : w.collectors()) all_arrived = all_arrived && u.status == UavStatus::kArrived;
+    for (const UavState& u : w.collectors())
+      all_arrived = all_arrived && u.status == UavStatus::kArrived;
     EXPECT_EQ(m.success, all_arrived);
-    if (m.success) EXPECT_FALSE(m.collision || m.obstacle || m.timed_out);
+    if (m.success) {
+      EXPECT_FALSE(m.collision || m.obstacle || m.timed_out);
+    }
     EXPECT_GE(m.mission_score(), 0.0);
     EXPECT_LE(m.mission_score(), 1.0 + 1e-12);
     arrivals += m.success;
@@ -321,11 +332,14 @@ void random_simulation(const ScenarioConfig& c, int total_steps, uint64_t seed) 
   }
   // The three policies reach both kinds of ending (the run covers long episodes too).
   EXPECT_GT(timeouts, 0) << "episodes " << episodes;
-  if (w.collector_actions().airframe() == Airframe::kRotaryWing && c.collector_count == 1)
+  if (w.collector_actions().airframe() == Airframe::kRotaryWing && c.collector_count == 1) {
     EXPECT_GT(arrivals, 0) << "episodes " << episodes;
+  }
 }
 
-TEST(RandomSimulation, Single) { random_simulation(preset("single"), 6000, 1); }
+TEST(RandomSimulation, Single) {
+  random_simulation(preset("single"), 6000, 1);
+}
 
 TEST(RandomSimulation, SwarmOneToSixCollectors) {
   for (int k = 1; k <= 6; ++k) {
@@ -336,7 +350,9 @@ TEST(RandomSimulation, SwarmOneToSixCollectors) {
   }
 }
 
-TEST(RandomSimulation, Jammer) { random_simulation(preset("jammer"), 6000, 2); }
+TEST(RandomSimulation, Jammer) {
+  random_simulation(preset("jammer"), 6000, 2);
+}
 
 TEST(RandomSimulation, FixedWing) {
   ScenarioConfig c = preset("jammer");
@@ -360,7 +376,7 @@ TEST(RandomSimulation, UrbanObstaclesFadingAndAccelerationLimit) {
 TEST(RandomSimulation, ShortStepsAndOddDeadline) {
   ScenarioConfig c = preset("single");
   c.step_s = 0.3;
-  c.deadline_s = 50.0;  // not a multiple of the step
+  c.deadline_s = 100.1;  // not a multiple of the step
   random_simulation(c, 3000, 5);
 }
 
@@ -444,8 +460,7 @@ size_t world_step_allocations(const ScenarioConfig& c, int steps) {
     int32_t j = static_cast<int32_t>(rng.index(w.jammer_actions().size()));
     const size_t before = test::thread_allocation_count();
     w.step(actions.data(), j);
-    for (int i = 0; i < w.collector_count(); ++i)
-      w.write_collector_observation(i, cl, co.data());
+    for (int i = 0; i < w.collector_count(); ++i) w.write_collector_observation(i, cl, co.data());
     w.write_jammer_observation(jl, jo.data());
     allocations += test::thread_allocation_count() - before;
   }
@@ -489,6 +504,35 @@ size_t vec_world_step_allocations(const ScenarioConfig& c, int threads, int step
   return allocations;
 }
 
+TEST(Allocation, SwarmVecWorldAllocatesOnlyInAutoReset) {
+  // Known limitation: a swarm episode's reset groups the devices with kmeans(), which returns
+  // its result in fresh vectors (arena/kmeans.h has no workspace form), so VecWorld::step
+  // allocates in the steps where a swarm world auto-resets, and in no other step.
+  ScenarioConfig c = preset("swarm");
+  const int M = 8;
+  VecWorld v(c, M, 2, collector_spec(c), jammer_spec(c));
+  v.reset(11);
+  std::vector<int32_t> ca(static_cast<size_t>(M) * v.collectors_per_world());
+  Rng rng(5);
+  size_t quiet_allocations = 0;
+  int quiet_steps = 0, reset_steps = 0;
+  for (int s = 0; s < 500; ++s) {
+    for (int32_t& a : ca) a = static_cast<int32_t>(rng.index(81));
+    const size_t before = test::allocation_count();
+    v.step(ca.data(), nullptr);
+    const size_t n = test::allocation_count() - before;
+    if (v.finished().empty()) {
+      quiet_allocations += n;
+      ++quiet_steps;
+    } else {
+      ++reset_steps;
+    }
+  }
+  EXPECT_EQ(quiet_allocations, 0u);
+  EXPECT_GT(quiet_steps, 0);
+  EXPECT_GT(reset_steps, 0);
+}
+
 TEST(Allocation, VecWorldStepAllocatesNothing) {
   for (const char* name : {"single", "jammer"}) {
     for (int threads : {1, 2}) {
@@ -497,6 +541,28 @@ TEST(Allocation, VecWorldStepAllocatesNothing) {
           << name << ", " << threads << " threads";
       EXPECT_GT(finished, 0) << "auto-reset must have been exercised";
     }
+  }
+}
+
+TEST(Allocation, CopiedWorldStepsWithoutAllocating) {
+  // A copy made mid-episode (tree search, lookahead, VecWorld's copies of its prototype).
+  for (const char* name : {"single", "swarm", "jammer"}) {
+    ScenarioConfig c = preset(name);
+    ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
+    std::vector<float> co(cl.size()), jo(jl.size());
+    World original(c);
+    original.reset(3);
+    std::vector<int32_t> hover(original.collector_count(), 0);
+    for (int s = 0; s < 5; ++s) original.step(hover.data(), 0);
+    World copy = original;
+    const size_t before = test::thread_allocation_count();
+    for (int s = 0; s < 50 && !copy.episode_over(); ++s) {
+      copy.step(hover.data(), 0);
+      for (int i = 0; i < copy.collector_count(); ++i)
+        copy.write_collector_observation(i, cl, co.data());
+      copy.write_jammer_observation(jl, jo.data());
+    }
+    EXPECT_EQ(test::thread_allocation_count() - before, 0u) << name;
   }
 }
 

@@ -20,15 +20,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh, empty directory per test.
-std::string temp_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path dir = fs::temp_directory_path() /
-                 ("uavarena_d3qn_" + std::to_string(::getpid()) + "_" + info->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+// A fresh, empty directory per test, removed when the test ends.
+struct TempDir {
+  std::string path;
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path = (fs::temp_directory_path() /
+            ("uavarena_d3qn_" + std::to_string(::getpid()) + "_" + info->name()))
+               .string();
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+};
 
 void set_linear(torch::nn::Linear& layer, std::vector<float> weight, std::vector<float> bias) {
   torch::NoGradGuard no_grad;
@@ -410,7 +417,8 @@ TEST(D3QN, ConfigValidationNamesTheField) {
 // ---------------------------------------------------------------- checkpoints
 
 TEST(D3QN, CheckpointRoundTripGivesSameQValues) {
-  const std::string dir = temp_dir();
+  TempDir temp;
+  const std::string& dir = temp.path;
   D3QNLearner learner(5, 4, small_config());
   fill_random(learner, 64, 11);
   for (int u = 0; u < 5; ++u) learner.update();
@@ -488,7 +496,8 @@ void expect_file_error(F f, std::vector<std::string> needles) {
 }
 
 TEST(D3QN, BadCheckpointsGiveFileErrorNamingTheFile) {
-  const std::string dir = temp_dir();
+  TempDir temp;
+  const std::string& dir = temp.path;
   D3QNLearner learner(5, 4, small_config());
   const std::string pt = dir + "/c.pt", js = dir + "/c.json";
   learner.save(pt);
@@ -555,7 +564,8 @@ TEST(D3QN, BadCheckpointsGiveFileErrorNamingTheFile) {
 }
 
 TEST(D3QN, BadResumeFilesGiveFileErrorAndLeaveTheLearnerAlone) {
-  const std::string dir = temp_dir();
+  TempDir temp;
+  const std::string& dir = temp.path;
   D3QNLearner learner(5, 4, small_config());
   fill_random(learner, 40, 3);
   const std::string path = dir + "/resume.bin";
@@ -674,7 +684,8 @@ std::string replay_bytes(ReplayBuffer& r) {
 }
 
 void expect_resume_is_bit_exact(D3QNConfig config, int k) {
-  const std::string dir = temp_dir();
+  TempDir temp;
+  const std::string& dir = temp.path;
   D3QNLearner straight(Chain::kObsDim, 2, config);
   ChainLoop loop_a(4, 17);
   loop_a.run(straight, 2 * k);

@@ -1,0 +1,80 @@
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "analysis/evaluate.h"
+#include "analysis/metrics.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "cli/policies.h"
+#include "cli/progress.h"
+#include "players/atomic_file.h"
+
+namespace uavarena::cli {
+
+int cmd_eval(int argc, char** argv) {
+  po::options_description desc("eval options");
+  desc.add_options()("collector", po::value<std::string>(),
+                     "collector policy or mixture (checkpoint path or scripted name; required)")(
+      "jammer", po::value<std::string>(),
+      "jammer policy or mixture, or none (default: chase in the jammer scenario, else none)")(
+      "episodes", po::value<std::string>(), "episodes (default 1000)")(
+      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
+      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+      "episodes-csv", po::value<std::string>(), "write per-episode results to this CSV")(
+      "json", "print one JSON object");
+  po::options_description keys("scenario config keys");
+  add_key_options(keys, scenario_keys());
+  desc.add(keys);
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "eval", "--collector POLICY [--jammer POLICY|none]", desc,
+                          vm))
+    return 0;
+  if (!vm.count("collector")) throw UsageError("missing --collector POLICY");
+  ScenarioConfig config = scenario_from(vm);
+  std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
+                                               : (config.has_jammer() ? "chase" : "none");
+  if (jammer_text == "none" && config.has_jammer()) config.name = "single";
+  if (jammer_text != "none" && !config.has_jammer())
+    throw UsageError("--jammer " + jammer_text + " needs scenario.name=jammer");
+  EvalOptions options;
+  options.episodes = int_option(vm, "episodes", 1000, 1);
+  options.worlds = static_cast<int>(int_option(vm, "worlds", 16, 1));
+  options.threads = static_cast<int>(int_option(vm, "threads", 1, 1));
+  options.seed = seed_from(vm);
+  PolicySide collector =
+      parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, options.seed);
+  if (collector.side.members.empty()) throw UsageError("--collector cannot be none");
+  PolicySide jammer = parse_policy_side(jammer_text, Role::kJammer, config, options.seed + 7);
+  Progress progress;
+  options.progress = [&](int64_t done, int64_t total) {
+    progress.update("eval: " + std::to_string(done) + "/" + std::to_string(total) + " episodes, " +
+                    Progress::duration(progress.elapsed_s()));
+  };
+  std::vector<FinishedEpisode> episodes = evaluate(config, collector.side, jammer.side, options);
+  progress.done();
+  if (vm.count("episodes-csv")) {
+    std::ostringstream csv;
+    csv << "episode,seed,success,collision,obstacle,timed_out,bits_collected,bits_available,"
+           "path_length_m,steps,mean_sinr_db\n";
+    for (const FinishedEpisode& e : episodes) {
+      const EpisodeMetrics& m = e.metrics;
+      csv << e.episode << "," << e.seed << "," << m.success << "," << m.collision << ","
+          << m.obstacle << "," << m.timed_out << "," << m.bits_collected << "," << m.bits_available
+          << "," << m.path_length_m << "," << m.steps << ","
+          << (m.associated_steps ? m.sinr_db_sum / m.associated_steps : 0.0) << "\n";
+    }
+    write_file_atomic(vm["episodes-csv"].as<std::string>(), csv.str());
+  }
+  MetricSummary summary = summarize(metrics_of(episodes), options.seed);
+  if (vm.count("json")) {
+    std::cout << to_json(summary) << "\n";
+  } else {
+    std::cout << "collector " << collector.description << ", jammer " << jammer_text << ", "
+              << config.iot_count << " devices\n"
+              << to_text(summary);
+  }
+  return 0;
+}
+
+}  // namespace uavarena::cli

@@ -1,0 +1,91 @@
+#include <iostream>
+
+#include "analysis/evaluate.h"
+#include "analysis/metrics.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "cli/policies.h"
+#include "cli/progress.h"
+#include "players/trainer.h"
+
+namespace uavarena::cli {
+
+int cmd_train(int argc, char** argv) {
+  po::options_description desc("train options");
+  desc.add_options()("out", po::value<std::string>(), "output directory (required)")(
+      "resume", "continue the run in --out from its last checkpoint")(
+      "role", po::value<std::string>(), "collector | jammer (same as train.role)")(
+      "collector", po::value<std::string>(),
+      "collector policy or mixture the jammer trains against (jammer role)")(
+      "jammer", po::value<std::string>(),
+      "jammer policy or mixture the collector trains against (jammer scenario; default chase)");
+  po::options_description scenario("scenario config keys");
+  add_key_options(scenario, scenario_keys());
+  po::options_description training("training config keys");
+  add_key_options(training, train_keys());
+  desc.add(scenario).add(training);
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "train", "--out DIR [options]", desc, vm)) return 0;
+  if (!vm.count("out")) throw UsageError("missing --out DIR");
+  const std::string out = vm["out"].as<std::string>();
+  ScenarioConfig config = scenario_from(vm);
+  TrainConfig train;
+  apply_keys(vm, train_keys(), train);
+  if (vm.count("role")) train.role = vm["role"].as<std::string>();
+  if (auto err = validate(train)) throw UsageError(*err);
+  const uint64_t seed = seed_from(vm);
+  const bool jammer_role = train.role == "jammer";
+  if (jammer_role && !config.has_jammer())
+    throw UsageError("train.role=jammer needs scenario.name=jammer");
+
+  PolicySide opponents;
+  if (jammer_role) {
+    if (!vm.count("collector")) throw UsageError("train.role=jammer needs --collector POLICY");
+    opponents =
+        parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, seed);
+  } else if (config.has_jammer()) {
+    std::string j = vm.count("jammer") ? vm["jammer"].as<std::string>() : "chase";
+    opponents = parse_policy_side(j, Role::kJammer, config, seed);
+  }
+
+  // Held-out evaluation episodes: a seed stream training never uses.
+  EvalOptions eval;
+  eval.episodes = train.eval_episodes;
+  eval.seed = derive_seed(seed, 0xE7A1);
+  eval.worlds = 16;
+  TrainEvaluator evaluator = [&](Policy& greedy) {
+    Side mine = Side::single(&greedy);
+    auto episodes = evaluate(config, jammer_role ? opponents.side : mine,
+                             jammer_role ? mine : opponents.side, eval);
+    MetricSummary s = summarize(metrics_of(episodes), eval.seed);
+    nlohmann::json j = nlohmann::json::parse(to_json(s));
+    if (jammer_role) j["score"] = 1.0 - s.score;  // the jammer's view of the mission score
+    return j;
+  };
+
+  Trainer trainer(config, train, opponents.side, out, seed, evaluator);
+  Progress progress;
+  trainer.run(vm.count("resume") > 0, [&](const TrainProgress& p) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "train %s: %lld/%lld steps, %lld episodes, %.0f steps/s, SR %.3f DR %.3f (last "
+                  "100), eps %.3f, loss %.4f, ETA %s",
+                  train.role.c_str(), p.steps, p.total_steps, p.episodes, p.steps_per_s,
+                  p.recent_sr, p.recent_dr, p.epsilon, p.last_loss,
+                  Progress::duration(p.eta_s).c_str());
+    progress.update(line);
+  });
+  progress.done();
+  const TrainTimes& t = trainer.times();
+  double total = std::max(t.total_s, 1e-9);
+  std::printf(
+      "time: arena %.1fs (%.1f%%), acting %.1fs (%.1f%%), replay %.1fs (%.1f%%), "
+      "gradient updates %.1fs (%.1f%%), evaluation %.1fs, checkpoints %.1fs, total %.1fs\n",
+      t.arena_s, 100 * t.arena_s / total, t.acting_s, 100 * t.acting_s / total, t.replay_s,
+      100 * t.replay_s / total, t.update_s, 100 * t.update_s / total, t.eval_s, t.checkpoint_s,
+      t.total_s);
+  std::printf("wrote %s/policy.pt, train.csv, eval.csv, summary.json\n", out.c_str());
+  return 0;
+}
+
+}  // namespace uavarena::cli

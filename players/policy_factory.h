@@ -1,0 +1,29 @@
+// Policies named on the command line: a scripted name (greedy, chase, random, hover) or a
+// checkpoint path. A checkpoint is checked against the role and scenario it is asked to play
+// (role, action-set size, and that its observation layout can be built there); a mismatch is
+// a FileError naming the file and the problem.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "arena/scenario_config.h"
+#include "players/policy.h"
+
+namespace uavarena {
+
+// The sidecar fields uavarena adds to every checkpoint.
+nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
+                                  const ScenarioConfig& scenario);
+
+// The observation layout a checkpoint's sidecar names.
+ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::string& path);
+
+// Loads a scripted policy or a checkpoint for `role` in `scenario`.
+std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,
+                                    const ScenarioConfig& scenario, uint64_t seed);
+
+bool is_scripted_name(const std::string& name);
+
+}  // namespace uavarena

@@ -1,0 +1,361 @@
+#include "players/trainer.h"
+
+#include <chrono>
+#include <deque>
+#include <filesystem>
+#include <sstream>
+
+#include "players/atomic_file.h"
+#include "players/policy_factory.h"
+
+namespace uavarena {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+#define UAVARENA_TRAIN_KEY(reg, key, field, unit, doc) \
+  reg.add(                                             \
+      key, +[](TrainConfig & c) -> auto& { return c.field; }, unit, doc)
+
+KeyRegistry<TrainConfig> make_train_keys() {
+  KeyRegistry<TrainConfig> r;
+  UAVARENA_TRAIN_KEY(r, "train.role", role, "", "collector | jammer");
+  UAVARENA_TRAIN_KEY(r, "train.total_steps", total_steps, "", "learner transitions to train for");
+  UAVARENA_TRAIN_KEY(r, "train.worlds", worlds, "", "worlds stepped together");
+  UAVARENA_TRAIN_KEY(r, "train.threads", threads, "", "threads over worlds");
+  UAVARENA_TRAIN_KEY(r, "train.checkpoint_every", checkpoint_every, "",
+                     "learner steps per segment (checkpoint; episodes in flight are cut)");
+  UAVARENA_TRAIN_KEY(r, "train.eval_every", eval_every, "",
+                     "learner steps between evaluations (a multiple of checkpoint_every)");
+  UAVARENA_TRAIN_KEY(r, "train.eval_episodes", eval_episodes, "", "episodes per evaluation");
+  UAVARENA_TRAIN_KEY(r, "train.iot_counts", iot_counts, "",
+                     "device counts the worlds cycle through, e.g. 10,20,30,40 (empty: iot.count)");
+  UAVARENA_TRAIN_KEY(r, "train.hidden", hidden, "", "hidden layer widths, e.g. 256,256");
+  UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
+  UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
+  UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
+  UAVARENA_TRAIN_KEY(r, "d3qn.batch_size", d3qn.batch_size, "", "transitions per update");
+  UAVARENA_TRAIN_KEY(r, "d3qn.huber_delta", d3qn.huber_delta, "", "Huber loss delta");
+  UAVARENA_TRAIN_KEY(r, "d3qn.grad_norm_clip", d3qn.grad_norm_clip, "",
+                     "gradient-norm clip, <= 0 off");
+  UAVARENA_TRAIN_KEY(r, "d3qn.replay_capacity", d3qn.replay_capacity, "", "replay size");
+  UAVARENA_TRAIN_KEY(r, "d3qn.learning_starts", d3qn.learning_starts, "", "steps before updates");
+  UAVARENA_TRAIN_KEY(r, "d3qn.train_every", d3qn.train_every, "", "learner steps per update");
+  UAVARENA_TRAIN_KEY(r, "d3qn.target_update_interval", d3qn.target_update_interval, "",
+                     "updates between target syncs");
+  UAVARENA_TRAIN_KEY(r, "d3qn.target_tau", d3qn.target_tau, "", "1 = hard sync, (0,1) = Polyak");
+  UAVARENA_TRAIN_KEY(r, "d3qn.n_step", d3qn.n_step, "", "n-step returns");
+  UAVARENA_TRAIN_KEY(r, "d3qn.prioritized", d3qn.prioritized, "", "prioritised replay");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_start", d3qn.epsilon_start, "", "exploration at step 0");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_end", d3qn.epsilon_end, "", "exploration after decay");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_fraction", d3qn.epsilon_decay_fraction, "",
+                     "decay period as a fraction of train.total_steps");
+  return r;
+}
+#undef UAVARENA_TRAIN_KEY
+
+std::vector<int64_t> parse_int_list(const std::string& text) {
+  std::vector<int64_t> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    long long v = std::strtoll(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0') return {};
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::string rng_state(const std::mt19937_64& rng) {
+  std::ostringstream o;
+  o << rng;
+  return o.str();
+}
+
+}  // namespace
+
+const KeyRegistry<TrainConfig>& train_keys() {
+  static const KeyRegistry<TrainConfig> keys = make_train_keys();
+  return keys;
+}
+
+std::optional<std::string> validate(const TrainConfig& c) {
+  auto bad = [](const std::string& key, const std::string& what) {
+    return std::optional<std::string>("config key '" + key + "': " + what);
+  };
+  if (c.role != "collector" && c.role != "jammer")
+    return bad("train.role", "must be collector or jammer");
+  if (c.total_steps < 1) return bad("train.total_steps", "must be positive");
+  if (c.worlds < 1 || c.worlds > 4096) return bad("train.worlds", "must be in 1..4096");
+  if (c.threads < 1 || c.threads > 256) return bad("train.threads", "must be in 1..256");
+  if (c.checkpoint_every < 1) return bad("train.checkpoint_every", "must be positive");
+  if (c.eval_every < c.checkpoint_every || c.eval_every % c.checkpoint_every != 0)
+    return bad("train.eval_every", "must be a positive multiple of train.checkpoint_every");
+  if (c.eval_episodes < 1) return bad("train.eval_episodes", "must be positive");
+  if (!c.iot_counts.empty()) {
+    std::vector<int64_t> counts = parse_int_list(c.iot_counts);
+    if (counts.empty())
+      return bad("train.iot_counts", "must be a comma-separated list of integers");
+    for (int64_t n : counts)
+      if (n < 0) return bad("train.iot_counts", "device counts must be >= 0");
+  }
+  std::vector<int64_t> hidden = parse_int_list(c.hidden);
+  if (hidden.empty() && !c.hidden.empty())
+    return bad("train.hidden", "must be a comma-separated list of widths");
+  for (int64_t h : hidden)
+    if (h < 1 || h > 8192) return bad("train.hidden", "widths must be in 1..8192");
+  try {
+    D3QNConfig d = c.d3qn;
+    d.hidden_sizes = hidden;
+    d.total_env_steps = c.total_steps;
+    d.validate();
+  } catch (const std::exception& e) {
+    return std::string("d3qn config: ") + e.what();
+  }
+  return std::nullopt;
+}
+
+// The learner as a rollout policy: epsilon-greedy while training.
+class Trainer::LearnerPolicy : public Policy {
+ public:
+  LearnerPolicy(D3QNLearner& learner, std::mt19937_64& rng, ObservationSpec spec)
+      : learner_(learner), rng_(rng), spec_(spec) {}
+  std::string name() const override { return "learner"; }
+  void act(const float* obs, int count, int, int32_t* actions) override {
+    if (greedy_)
+      learner_.act_greedy(obs, count, actions);
+    else
+      learner_.act(obs, count, actions, learner_.epsilon(), rng_);
+  }
+  std::optional<ObservationSpec> observation_spec() const override { return spec_; }
+  void set_greedy(bool g) { greedy_ = g; }
+
+ private:
+  D3QNLearner& learner_;
+  std::mt19937_64& rng_;
+  ObservationSpec spec_;
+  bool greedy_ = false;
+};
+
+Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side opponents,
+                 std::string out_dir, uint64_t seed, TrainEvaluator evaluator)
+    : scenario_(scenario),
+      config_(config),
+      opponents_(std::move(opponents)),
+      out_dir_(std::move(out_dir)),
+      seed_(seed),
+      evaluator_(std::move(evaluator)),
+      role_(config.role == "jammer" ? Role::kJammer : Role::kCollector),
+      layout_(role_, role_ == Role::kJammer ? jammer_spec(scenario) : collector_spec(scenario)),
+      explore_rng_(derive_seed(seed, 77)) {
+  D3QNConfig d = config_.d3qn;
+  d.hidden_sizes = parse_int_list(config_.hidden);
+  d.total_env_steps = config_.total_steps;
+  d.seed = derive_seed(seed, 1);
+  const KinematicsConfig& k = role_ == Role::kCollector ? scenario.collector : scenario.jammer;
+  learner_ =
+      std::make_unique<D3QNLearner>(layout_.size(), VelocitySet(k, scenario.step_s).size(), d);
+  policy_ = std::make_unique<LearnerPolicy>(*learner_, explore_rng_, layout_.spec());
+}
+
+Trainer::~Trainer() = default;
+
+void Trainer::checkpoint() {
+  auto t = Clock::now();
+  const std::string train_csv = out_dir_ + "/train.csv";
+  if (!pending_train_lines_.empty()) {
+    pending_train_lines_.pop_back();  // append_line_durable adds the final newline
+    append_line_durable(train_csv, pending_train_lines_);
+    pending_train_lines_.clear();
+  }
+  learner_->save(out_dir_ + "/policy.pt", checkpoint_sidecar(role_, layout_.spec(), scenario_));
+  nlohmann::json state = {{"segment", segment_},
+                          {"episodes", episodes_},
+                          {"train_csv_lines", train_csv_lines_},
+                          {"eval_csv_lines", eval_csv_lines_},
+                          {"wall_s", previous_wall_s_ + times_.total_s},
+                          {"explore_rng", rng_state(explore_rng_)},
+                          {"last_loss", last_loss_},
+                          {"last_eval", last_eval_}};
+  learner_->save_resume(out_dir_ + "/resume.bin", state);
+  times_.checkpoint_s += since(t);
+}
+
+void Trainer::evaluate_now() {
+  if (!evaluator_) return;
+  auto t = Clock::now();
+  policy_->set_greedy(true);
+  last_eval_ = evaluator_(*policy_);
+  policy_->set_greedy(false);
+  times_.eval_s += since(t);
+  std::ostringstream line;
+  line.precision(6);
+  line << learner_->env_steps() << "," << previous_wall_s_ + times_.total_s << ","
+       << last_eval_.value("sr", 0.0) << "," << last_eval_.value("dr", 0.0) << ","
+       << last_eval_.value("cr", 0.0) << "," << last_eval_.value("apl", 0.0) << ","
+       << last_eval_.value("score", 0.0);
+  append_line_durable(out_dir_ + "/eval.csv", line.str());
+  ++eval_csv_lines_;
+}
+
+void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& progress) {
+  ensure_writable_dir(out_dir_);
+  const std::string train_csv = out_dir_ + "/train.csv", eval_csv = out_dir_ + "/eval.csv";
+  const std::string resume_file = out_dir_ + "/resume.bin";
+  if (resume) {
+    nlohmann::json state = learner_->load_resume(resume_file);
+    try {
+      segment_ = state.at("segment").get<long long>();
+      episodes_ = state.at("episodes").get<long long>();
+      train_csv_lines_ = state.at("train_csv_lines").get<long long>();
+      eval_csv_lines_ = state.at("eval_csv_lines").get<long long>();
+      previous_wall_s_ = state.at("wall_s").get<double>();
+      last_loss_ = state.at("last_loss").get<double>();
+      last_eval_ = state.at("last_eval");
+      std::istringstream in(state.at("explore_rng").get<std::string>());
+      in >> explore_rng_;
+    } catch (const std::exception& e) {
+      throw FileError(resume_file + ": loop state is incomplete (" + e.what() + ")");
+    }
+    // Drop log records written after the checkpoint (a kill between the two writes).
+    auto keep_lines = [](const std::string& path, long long records) {
+      std::string text = std::filesystem::exists(path) ? read_file(path) : "";
+      size_t end = 0;
+      for (long long line = 0; line <= records; ++line) {  // the header, then the records
+        size_t nl = text.find('\n', end);
+        if (nl == std::string::npos)
+          throw FileError(path + ": has fewer records than resume.bin says");
+        end = nl + 1;
+      }
+      if (end != text.size()) write_file_atomic(path, text.substr(0, end));
+    };
+    keep_lines(train_csv, train_csv_lines_);  // +1 for the header
+    keep_lines(eval_csv, eval_csv_lines_);
+  } else {
+    if (std::filesystem::exists(resume_file))
+      throw FileError(out_dir_ +
+                      ": already holds a training run (resume.bin); use --resume or another --out");
+    write_file_atomic(train_csv, "episode,steps,return,success,dr,collision,length,epsilon,loss\n");
+    write_file_atomic(eval_csv, "steps,wall_s,sr,dr,cr,apl,score\n");
+  }
+  write_file_atomic(out_dir_ + "/config.ini", scenario_keys().to_ini(scenario_) + "\n" +
+                                                  train_keys().to_ini(config_) +
+                                                  "\nseed = " + std::to_string(seed_) + "\n");
+
+  // Worlds: one config per world, cycling through the device counts asked for.
+  std::vector<ScenarioConfig> configs(config_.worlds, scenario_);
+  std::vector<int64_t> counts = parse_int_list(config_.iot_counts);
+  for (int w = 0; w < config_.worlds && !counts.empty(); ++w)
+    configs[w].iot_count = static_cast<int>(counts[w % counts.size()]);
+  VecWorld env(configs, config_.threads, collector_spec(scenario_), jammer_spec(scenario_));
+  Side mine = Side::single(policy_.get());
+  Rollout rollout(env, role_ == Role::kCollector ? mine : opponents_,
+                  role_ == Role::kJammer ? mine : opponents_);
+  rollout.keep_transitions(true);
+
+  const bool collector = role_ == Role::kCollector;
+  const int rows = collector ? env.num_worlds() * env.collectors_per_world() : env.num_worlds();
+  const int D = layout_.size();
+  std::vector<uint8_t> ended(rows);
+  std::deque<std::pair<bool, double>> recent;  // (success, DR) of the last 100 episodes
+  auto start = Clock::now();
+  const long long start_steps = learner_->env_steps();
+  double updates_s = 0, replay_s = 0;
+
+  while (learner_->env_steps() < config_.total_steps) {
+    const long long segment_end =
+        std::min<long long>((segment_ + 1) * config_.checkpoint_every, config_.total_steps);
+    rollout.reset(derive_seed(seed_, static_cast<uint64_t>(segment_)));
+    for (;;) {
+      const std::vector<uint8_t>& live = collector ? env.collector_live() : env.jammer_live();
+      long long live_rows = 0;
+      for (uint8_t l : live) live_rows += l;
+      const bool cut = learner_->env_steps() + live_rows >= segment_end;
+      rollout.step();
+      auto t = Clock::now();
+      const std::vector<uint8_t>& acted = collector ? env.collector_acted() : env.jammer_acted();
+      const std::vector<uint8_t>& term =
+          collector ? env.collector_terminated() : env.jammer_terminated();
+      const std::vector<uint8_t>& trunc =
+          collector ? env.collector_truncated() : env.jammer_truncated();
+      const std::vector<float>& reward = collector ? env.collector_rewards() : env.jammer_rewards();
+      const float* obs =
+          collector ? rollout.last_collector_obs().data() : rollout.last_jammer_obs().data();
+      const float* next = collector ? env.collector_next_obs() : env.jammer_next_obs();
+      const std::vector<int32_t>& actions =
+          collector ? rollout.collector_actions() : rollout.jammer_actions();
+      for (int r = 0; r < rows; ++r) {
+        if (!acted[r]) continue;
+        bool episode_ended = term[r] || trunc[r] || cut;
+        learner_->add(r, obs + static_cast<size_t>(r) * D, actions[r], reward[r],
+                      next + static_cast<size_t>(r) * D, term[r], episode_ended);
+      }
+      replay_s += since(t);
+      t = Clock::now();
+      while (learner_->updates_due() > 0) last_loss_ = learner_->update();
+      updates_s += since(t);
+      for (const FinishedEpisode& f : env.finished()) {
+        const EpisodeMetrics& m = f.metrics;
+        double dr = m.bits_available > 0 ? m.bits_collected / m.bits_available : 1.0;
+        recent.emplace_back(m.success, dr);
+        if (recent.size() > 100) recent.pop_front();
+        std::ostringstream line;
+        line.precision(6);
+        line << episodes_++ << "," << learner_->env_steps() << ","
+             << (collector ? m.return_collector : m.return_jammer) << "," << m.success << "," << dr
+             << "," << m.collision << "," << m.steps << "," << learner_->epsilon() << ","
+             << last_loss_ << "\n";
+        pending_train_lines_ += line.str();
+        ++train_csv_lines_;
+      }
+      times_.total_s = since(start);
+      if (progress) {
+        double sr = 0, drs = 0;
+        int succ = 0;
+        for (auto& [s, d] : recent) {
+          sr += s;
+          if (s) drs += d, ++succ;
+        }
+        long long done = learner_->env_steps() - start_steps;
+        double rate = done / std::max(1e-9, times_.total_s);
+        progress(
+            {learner_->env_steps(), config_.total_steps, episodes_, rate,
+             recent.empty() ? 0 : sr / recent.size(), succ ? drs / succ : 0, learner_->epsilon(),
+             (config_.total_steps - learner_->env_steps()) / std::max(rate, 1e-9), last_loss_});
+      }
+      if (cut) break;
+    }
+    ++segment_;
+    times_.arena_s = rollout.times().arena_s;
+    times_.acting_s = rollout.times().acting_s;
+    times_.replay_s = replay_s;
+    times_.update_s = updates_s;
+    if (segment_ % (config_.eval_every / config_.checkpoint_every) == 0 ||
+        learner_->env_steps() >= config_.total_steps)
+      evaluate_now();
+    times_.total_s = since(start);
+    checkpoint();
+  }
+  times_.total_s = since(start);
+  nlohmann::json summary = {{"role", config_.role},
+                            {"steps", learner_->env_steps()},
+                            {"updates", learner_->updates()},
+                            {"episodes", episodes_},
+                            {"wall_s", previous_wall_s_ + times_.total_s},
+                            {"final_eval", last_eval_},
+                            {"time_breakdown_s",
+                             {{"arena", times_.arena_s},
+                              {"acting", times_.acting_s},
+                              {"replay", times_.replay_s},
+                              {"gradient_updates", times_.update_s},
+                              {"evaluation", times_.eval_s},
+                              {"checkpoints", times_.checkpoint_s},
+                              {"this_session_total", times_.total_s}}}};
+  write_file_atomic(out_dir_ + "/summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace uavarena
