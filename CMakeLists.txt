@@ -56,6 +56,8 @@ if(UAVARENA_WITH_TORCH)
   file(GLOB PLAYERS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/players/*.cpp)
   add_library(uavarena_players STATIC ${PLAYERS_SOURCES})
   target_link_libraries(uavarena_players PUBLIC uavarena_arena ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
+  # LibTorch's headers are not ours to warn about.
+  target_include_directories(uavarena_players SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 
   file(GLOB LEAGUE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/league/*.cpp)
   add_library(uavarena_league STATIC ${LEAGUE_SOURCES})
@@ -75,7 +77,9 @@ if(UAVARENA_WITH_TORCH)
       add_executable(${layer}_tests ${LAYER_TESTS})
       target_link_libraries(${layer}_tests PRIVATE uavarena_analysis GTest::gtest_main)
       target_compile_definitions(${layer}_tests PRIVATE UAVARENA_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
-      gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 120)
+      # One ctest per binary: each process loads LibTorch (about a second), so one process
+      # per test case would cost more than the tests themselves.
+      add_test(NAME ${layer}_tests COMMAND ${layer}_tests)
     endif()
   endforeach()
 

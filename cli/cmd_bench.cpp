@@ -84,7 +84,7 @@ nlohmann::json bench_vec(const ScenarioConfig& config, int threads, int worlds, 
 nlohmann::json bench_orca(int n, int repeats) {
   OrcaSimulator sim;
   Rng rng(5);
-  double side = 20.0 * std::sqrt(static_cast<double>(n));
+  double side = 10.0 * std::sqrt(static_cast<double>(n));  // 100 m^2 per agent
   std::vector<Vec2> goals;
   for (int i = 0; i < n; ++i) {
     OrcaAgent a;
