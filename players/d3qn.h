@@ -11,10 +11,10 @@
 //                 checkpoints (weights + JSON sidecar) and bit-exact resume files.
 //   D3QNPolicy    a loaded checkpoint as a greedy Policy for rollouts, leagues and analysis.
 //
-// Episode ends (see docs/model.md): a *terminated* transition (collision, arrival) has no
-// future, its target is the reward alone; a *truncated* one (deadline reached) still
-// bootstraps from the final observation, because the deadline is a property of the episode
-// cut, and time left is in the observation.
+// Episode ends (see docs/model.md): a *terminated* transition (collision, arrival, and the
+// deadline, because time left is in the observation) has no future, its target is the
+// reward alone; a *truncated* one (cut from outside the agent's MDP: a training segment
+// boundary, the jammer when the collector's episode ends) still bootstraps.
 //
 // Threads: constructing a D3QNLearner calls torch::set_num_threads(1) and limits OpenBLAS to
 // one thread (both are process-wide settings). Each learner then computes on the thread that
