@@ -45,7 +45,7 @@ struct Polygon {
 
 // Weights of the collector's reward terms. 0 removes a term.
 struct CollectorRewardConfig {
-  double data = 10.0;      // x fraction of all available bits collected this step
+  double data = 10.0;      // x fraction of its group's bits collected this step
   double proximity = 0.5;  // x (safety - d) / safety per step, inside the safety distance
   double safety_distance_m = 30.0;
   double collision = 10.0;        // once, on a collision with a UAV
