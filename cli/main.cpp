@@ -20,6 +20,8 @@ const Command kCommands[] = {
     {"simulate", uavarena::cli::cmd_simulate, "run episodes with scripted policies; metrics"},
     {"train", uavarena::cli::cmd_train, "train a D3QN policy for a role and scenario"},
     {"eval", uavarena::cli::cmd_eval, "evaluate a collector against a jammer (or none)"},
+    {"h2h", uavarena::cli::cmd_h2h, "head-to-head payoff matrix of collectors x jammers (CSV)"},
+    {"league", uavarena::cli::cmd_league, "run or resume a league (alternating training vs pools)"},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
 };
 

@@ -1,0 +1,144 @@
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "analysis/evaluate.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "cli/progress.h"
+#include "league/league.h"
+#include "players/atomic_file.h"
+#include "players/policy_factory.h"
+
+namespace uavarena::cli {
+namespace {
+
+const char* kH2hUsage =
+    "--collectors A,B,... --jammers X,Y,... [--episodes E] [--seed S] [--out FILE.csv]\n\n"
+    "Head-to-head payoff matrix: every collector against every jammer, E episodes per cell,\n"
+    "the same episode seeds in every cell (common random numbers). Each entry is a\n"
+    "checkpoint path or a scripted name (collectors: greedy, random, hover; jammers: chase,\n"
+    "random, hover, or none = no jammer). The scenario defaults to the jammer scenario.\n\n"
+    "Output (stdout, and FILE.csv with --out), CSV with one header row:\n"
+    "  collector,<jammer 1>,...,<jammer n>,se:<jammer 1>,...,se:<jammer n>\n"
+    "then one row per collector: its name, the n means of the payoff (mission score =\n"
+    "success x DR, or success with --metric sr) against each jammer, then the n standard\n"
+    "errors of those means (sample standard deviation / sqrt(E)). Names containing commas or\n"
+    "quotes are quoted. This is also the format of a league's payoff.csv.";
+
+std::vector<std::string> split_list(const std::string& text, const std::string& option) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (item.empty())
+      throw UsageError("option '" + option + "': empty entry in '" + text + "'");
+    else
+      out.push_back(item);
+  if (out.empty()) throw UsageError("option '" + option + "': no policies given");
+  return out;
+}
+
+}  // namespace
+
+int cmd_h2h(int argc, char** argv) {
+  po::options_description desc("h2h options");
+  desc.add_options()("collectors", po::value<std::string>(),
+                     "comma-separated collectors (checkpoints or scripted names; required)")(
+      "jammers", po::value<std::string>(),
+      "comma-separated jammers (checkpoints, scripted names or none; required)")(
+      "episodes", po::value<std::string>(), "episodes per cell (default 100)")(
+      "metric", po::value<std::string>(), "score (success x DR, default) | sr (success)")(
+      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
+      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+      "out", po::value<std::string>(), "also write the CSV to this file");
+  po::options_description keys("scenario config keys");
+  add_key_options(keys, scenario_keys());
+  desc.add(keys);
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "h2h", kH2hUsage, desc, vm)) return 0;
+  if (!vm.count("collectors")) throw UsageError("missing --collectors A,B,...");
+  if (!vm.count("jammers")) throw UsageError("missing --jammers X,Y,...");
+  std::vector<std::string> collectors = split_list(vm["collectors"].as<std::string>(), "collectors");
+  std::vector<std::string> jammers = split_list(vm["jammers"].as<std::string>(), "jammers");
+  const std::string metric = vm.count("metric") ? vm["metric"].as<std::string>() : "score";
+  if (metric != "score" && metric != "sr")
+    throw UsageError("option 'metric': must be score or sr (got '" + metric + "')");
+
+  std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : "jammer";
+  std::optional<ScenarioConfig> preset = scenario_preset(name);
+  if (!preset)
+    throw UsageError("config key 'scenario.name': unknown scenario '" + name +
+                     "' (single, swarm, jammer)");
+  ScenarioConfig config = *preset;
+  apply_keys(vm, scenario_keys(), config);
+  if (auto err = validate(config)) throw UsageError(*err);
+  ScenarioConfig no_jammer = config;
+  no_jammer.name = "single";  // the jammer scenario without its jammer (as `eval --jammer none`)
+  for (const std::string& j : jammers)
+    if (j != "none" && !config.has_jammer())
+      throw UsageError("--jammers " + j + " needs scenario.name=jammer");
+
+  if (vm.count("out")) {
+    std::filesystem::path parent = std::filesystem::path(vm["out"].as<std::string>()).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      throw UsageError("option 'out': directory '" + parent.string() + "' does not exist");
+  }
+  EvalOptions options;
+  options.episodes = int_option(vm, "episodes", 100, 1);
+  options.worlds = static_cast<int>(int_option(vm, "worlds", 16, 1));
+  options.threads = static_cast<int>(int_option(vm, "threads", 1, 1));
+  options.seed = seed_from(vm);
+  auto policy_seed = [&](Role role, size_t index) {
+    return derive_seed(options.seed, 0x4000 + 2 * index + (role == Role::kJammer));
+  };
+  // Loads every policy once up front, so a bad entry fails before any evaluation.
+  for (size_t i = 0; i < collectors.size(); ++i)
+    load_policy(collectors[i], Role::kCollector, config, policy_seed(Role::kCollector, i));
+  for (size_t j = 0; j < jammers.size(); ++j)
+    if (jammers[j] != "none")
+      load_policy(jammers[j], Role::kJammer, config, policy_seed(Role::kJammer, j));
+
+  const size_t R = collectors.size(), C = jammers.size();
+  std::vector<std::vector<double>> mean(R, std::vector<double>(C)), se = mean;
+  Progress progress;
+  for (size_t i = 0; i < R; ++i)
+    for (size_t j = 0; j < C; ++j) {
+      const bool none = jammers[j] == "none";
+      const ScenarioConfig& cell_config = none ? no_jammer : config;
+      // Fresh policies per cell: a scripted random policy then plays every cell alike.
+      std::unique_ptr<Policy> c = load_policy(collectors[i], Role::kCollector, cell_config,
+                                              policy_seed(Role::kCollector, i));
+      std::unique_ptr<Policy> jp =
+          none ? nullptr
+               : load_policy(jammers[j], Role::kJammer, config, policy_seed(Role::kJammer, j));
+      const size_t cell = i * C + j + 1;
+      options.progress = [&](int64_t done, int64_t total) {
+        progress.update("h2h cell " + std::to_string(cell) + "/" + std::to_string(R * C) + " (" +
+                            collectors[i] + " vs " + jammers[j] + "): " + std::to_string(done) +
+                            "/" + std::to_string(total) + " episodes, " +
+                            Progress::duration(progress.elapsed_s()),
+                        done == total);
+      };
+      std::vector<FinishedEpisode> episodes =
+          evaluate(cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()),
+                   options);
+      const double n = static_cast<double>(episodes.size());
+      double sum = 0, ss = 0;
+      std::vector<double> v;
+      for (const FinishedEpisode& e : episodes)
+        v.push_back(metric == "sr" ? (e.metrics.success ? 1.0 : 0.0) : e.metrics.mission_score());
+      for (double x : v) sum += x;
+      mean[i][j] = sum / n;
+      for (double x : v) ss += (x - mean[i][j]) * (x - mean[i][j]);
+      se[i][j] = n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0;
+    }
+  progress.done();
+  const std::string csv = payoff_csv(collectors, jammers, mean, se);
+  if (vm.count("out")) write_file_atomic(vm["out"].as<std::string>(), csv);
+  std::cout << csv;
+  return 0;
+}
+
+}  // namespace uavarena::cli

@@ -1,0 +1,156 @@
+#include <cstdio>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "cli/progress.h"
+#include "league/league.h"
+#include "players/atomic_file.h"
+
+namespace uavarena::cli {
+namespace {
+
+const char* kLeagueUsage =
+    "--config FILE.ini --out DIR [--resume] [--section.key=value ...]\n\n"
+    "Alternates collector and jammer D3QN training against pools of past opponents (see\n"
+    "league/league.h). Generation 0 is league.initial_collector vs league.initial_jammer;\n"
+    "each generation g >= 1 trains a new collector against the jammer meta-strategy and a\n"
+    "new jammer against the collector meta-strategy (both from the payoff matrix after\n"
+    "generation g-1), then evaluates only the new row and column, league.eval_episodes\n"
+    "episodes per cell with the same seeds in every cell.\n\n"
+    "The scenario is the jammer scenario (scenario.name defaults to jammer here).\n"
+    "train.* and d3qn.* keys set the hyperparameters of every training; the budgets are\n"
+    "league.collector_steps and league.jammer_steps (train.role and train.total_steps are\n"
+    "set by the league).\n\n"
+    "DIR receives manifest.json (the whole state), payoff.csv (means, then standard errors\n"
+    "in columns se:<jammer>), meta/gen_NNN.json, policies/<id>.pt (+ .json) and league.log.\n"
+    "--resume continues a killed league from DIR/manifest.json (config from the manifest;\n"
+    "league.generations may be raised to extend a finished league).";
+
+std::string weight_text(const std::vector<double>& w, const std::vector<PoolMember>& pool) {
+  std::string out;
+  for (size_t i = 0; i < w.size() && i < pool.size(); ++i) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s%s:%.3f", out.empty() ? "" : " ", pool[i].id.c_str(), w[i]);
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace
+
+int cmd_league(int argc, char** argv) {
+  po::options_description desc("league options");
+  desc.add_options()("out", po::value<std::string>(), "league directory (required)")(
+      "resume", "continue the league in --out from its manifest.json");
+  po::options_description scenario("scenario config keys");
+  add_key_options(scenario, scenario_keys());
+  po::options_description training("training config keys (every training of the league)");
+  add_key_options(training, train_keys());
+  po::options_description league("league config keys");
+  add_key_options(league, league_keys());
+  desc.add(league).add(training).add(scenario);
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "league", kLeagueUsage, desc, vm)) return 0;
+  if (!vm.count("out")) throw UsageError("missing --out DIR");
+  const std::string out = vm["out"].as<std::string>();
+  const bool resume = vm.count("resume") > 0;
+  for (const char* key : {"train.role", "train.total_steps"})
+    if (vm.count(key))
+      throw UsageError(std::string("config key '") + key +
+                       "' is set by the league; use league.collector_steps and "
+                       "league.jammer_steps for the training budgets");
+
+  LeagueSettings settings;
+  if (resume) {
+    // The manifest's config, with the keys given here on top (run_league checks that only
+    // keys that may change on resume do).
+    settings = load_league(out).settings;
+    apply_keys(vm, scenario_keys(), settings.scenario);
+    if (vm.count("seed")) settings.seed = seed_from(vm);
+  } else {
+    std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : "jammer";
+    if (name != "jammer")
+      throw UsageError("config key 'scenario.name': a league needs the jammer scenario (got '" +
+                       name + "')");
+    settings.scenario = *scenario_preset("jammer");
+    apply_keys(vm, scenario_keys(), settings.scenario);
+    settings.seed = seed_from(vm);
+  }
+  apply_keys(vm, train_keys(), settings.train);
+  apply_keys(vm, league_keys(), settings.league);
+  if (auto err = validate(settings)) throw UsageError(*err);
+
+  const int G = settings.league.generations;
+  Progress progress;
+  LeagueHooks hooks;
+  hooks.on_log = [&](const std::string& line) {
+    progress.done();
+    std::fprintf(stderr, "league: %s\n", line.c_str());
+    std::fflush(stderr);
+  };
+  hooks.on_train_progress = [&](const std::string& id, const TrainProgress& p) {
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "league gen %s/%d: train %s: %lld/%lld steps, %.0f steps/s, SR %.3f DR %.3f "
+                  "(last 100), eps %.3f, ETA %s",
+                  id.substr(1).c_str(), G, id.c_str(), p.steps, p.total_steps, p.steps_per_s,
+                  p.recent_sr, p.recent_dr, p.epsilon, Progress::duration(p.eta_s).c_str());
+    progress.update(line);
+  };
+  hooks.on_eval_progress = [&](int row, int col, int64_t done, int64_t total) {
+    char line[200];
+    std::snprintf(line, sizeof line, "league gen %d/%d: eval c%d vs j%d: %lld/%lld episodes",
+                  std::max(row, col), G, row, col, static_cast<long long>(done),
+                  static_cast<long long>(total));
+    progress.update(line, done == total);
+  };
+
+  LeagueState state = run_league(settings, out, resume, hooks);
+  progress.done();
+
+  const bool have_meta = !state.generations.empty();
+  const GenerationRecord* last = have_meta ? &state.generations.back() : nullptr;
+  std::printf("%-10s %-5s %10s %-7s %12s %8s %8s\n", "pool", "id", "generation", "parent",
+              "budget", "warm", "weight");
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    const std::vector<PoolMember>& pool =
+        role == Role::kCollector ? state.collectors : state.jammers;
+    for (size_t i = 0; i < pool.size(); ++i) {
+      const PoolMember& m = pool[i];
+      double w = last ? (role == Role::kCollector ? last->collectors : last->jammers)[i] : 0.0;
+      std::string what = m.scripted.empty() ? std::to_string(m.budget_steps) : m.scripted;
+      std::printf("%-10s %-5s %10d %-7s %12s %8s %8.4f\n",
+                  role == Role::kCollector ? "collector" : "jammer", m.id.c_str(), m.generation,
+                  m.parent.empty() ? "-" : m.parent.c_str(), what.c_str(),
+                  m.warm_started ? "yes" : "no", w);
+    }
+  }
+  if (last) {
+    std::printf("\npayoff (mean %s over %lld episodes per cell; rows collectors, columns jammers):\n",
+                settings.league.payoff.c_str(), settings.league.eval_episodes);
+    std::printf("%6s", "");
+    for (const PoolMember& j : state.jammers) std::printf(" %8s", j.id.c_str());
+    std::printf("\n");
+    for (size_t i = 0; i < state.collectors.size(); ++i) {
+      std::printf("%6s", state.collectors[i].id.c_str());
+      for (const PayoffCell& c : state.payoff[i]) std::printf(" %8.4f", c.mean);
+      std::printf("\n");
+    }
+    std::printf("\nfinal meta-strategies (%s, generation %d):\n  collectors %s\n  jammers    %s\n",
+                last->meta_solver.c_str(), last->generation,
+                weight_text(last->collectors, state.collectors).c_str(),
+                weight_text(last->jammers, state.jammers).c_str());
+    std::printf("Nash value %.4f (Nash: collectors %s; jammers %s), NashConv of the meta-strategies "
+                "%.4f\n",
+                last->nash.value, weight_text(last->nash.row, state.collectors).c_str(),
+                weight_text(last->nash.col, state.jammers).c_str(), last->nash_conv);
+  }
+  if (!state.complete())
+    std::printf("league stopped at generation %d of %d (league.generations)\n",
+                state.progress->generation, G);
+  std::printf("wrote %s/manifest.json, payoff.csv, meta/, policies/, league.log\n", out.c_str());
+  return 0;
+}
+
+}  // namespace uavarena::cli

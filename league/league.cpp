@@ -1,0 +1,1016 @@
+#include "league/league.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "arena/rng.h"
+#include "arena/vec_world.h"
+#include "players/atomic_file.h"
+#include "players/d3qn.h"
+#include "players/policy_factory.h"
+#include "players/rollout.h"
+
+namespace uavarena {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+constexpr int kManifestVersion = 1;
+constexpr const char* kManifestFormat = "uavarena-league";
+
+#define UAVARENA_LEAGUE_KEY(reg, key, field, unit, doc) \
+  reg.add(                                              \
+      key, +[](LeagueConfig & c) -> auto& { return c.field; }, unit, doc)
+
+KeyRegistry<LeagueConfig> make_league_keys() {
+  KeyRegistry<LeagueConfig> r;
+  UAVARENA_LEAGUE_KEY(r, "league.generations", generations, "",
+                      "generations after generation 0 (each adds a collector and a jammer)");
+  UAVARENA_LEAGUE_KEY(r, "league.meta_solver", meta_solver, "",
+                      "uniform | nash | pfsp_hard | pfsp_var | latest");
+  UAVARENA_LEAGUE_KEY(r, "league.pfsp_p", pfsp_p, "", "exponent p of pfsp_hard, (1 - x)^p");
+  UAVARENA_LEAGUE_KEY(r, "league.payoff", payoff, "",
+                      "payoff of a cell: score (success x DR) | sr (success)");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_episodes", eval_episodes, "", "episodes E per payoff cell");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_seed", eval_seed, "",
+                      "seed of the evaluation episodes, the same in every cell; 0: from seed");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_worlds", eval_worlds, "", "worlds stepped together (eval)");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_threads", eval_threads, "", "threads over worlds (eval)");
+  UAVARENA_LEAGUE_KEY(r, "league.collector_steps", collector_steps, "",
+                      "training budget of each new collector (learner steps)");
+  UAVARENA_LEAGUE_KEY(r, "league.jammer_steps", jammer_steps, "",
+                      "training budget of each new jammer (learner steps)");
+  UAVARENA_LEAGUE_KEY(r, "league.warm_start", warm_start, "",
+                      "parent (weights of the highest-weight member of the role) | scratch");
+  UAVARENA_LEAGUE_KEY(r, "league.initial_collector", initial_collector, "",
+                      "generation-0 collector: scripted name or checkpoint (a naive collector)");
+  UAVARENA_LEAGUE_KEY(r, "league.initial_jammer", initial_jammer, "",
+                      "generation-0 jammer: scripted name or checkpoint");
+  return r;
+}
+#undef UAVARENA_LEAGUE_KEY
+
+const char* role_name(Role r) {
+  return r == Role::kCollector ? "collector" : "jammer";
+}
+
+std::string member_id(Role role, int generation) {
+  return (role == Role::kCollector ? "c" : "j") + std::to_string(generation);
+}
+
+std::string manifest_path(const std::string& dir) {
+  return dir + "/manifest.json";
+}
+
+std::string trim(const std::string& s) {
+  size_t b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  size_t e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// ---- JSON (de)serialisation -----------------------------------------------------------------
+
+json optional_string(const std::string& s) {
+  return s.empty() ? json(nullptr) : json(s);
+}
+
+json member_json(const PoolMember& m) {
+  return {{"id", m.id},
+          {"role", role_name(m.role)},
+          {"generation", m.generation},
+          {"parent", optional_string(m.parent)},
+          {"warm_started", m.warm_started},
+          {"budget_steps", m.budget_steps},
+          {"checkpoint", optional_string(m.checkpoint)},
+          {"scripted", optional_string(m.scripted)},
+          {"source", optional_string(m.source)}};
+}
+
+json cell_json(const CellResult& c) {
+  return {{"row", c.row}, {"col", c.col}, {"mean", c.mean}, {"se", c.se}};
+}
+
+// Field access with messages that name manifest.json and the field.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& what) const { throw FileError(file_ + ": " + what); }
+
+  const json& at(const json& obj, const std::string& key, const std::string& where) const {
+    if (!obj.is_object()) fail("'" + where + "' is not an object");
+    auto it = obj.find(key);
+    if (it == obj.end()) fail("missing field '" + name(where, key) + "'");
+    return *it;
+  }
+  long long integer(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_number_integer()) fail("field '" + name(where, key) + "' must be an integer");
+    return v.get<long long>();
+  }
+  uint64_t unsigned_integer(const json& obj, const std::string& key,
+                            const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_number_unsigned())
+      fail("field '" + name(where, key) + "' must be an unsigned integer");
+    return v.get<uint64_t>();
+  }
+  double number(const json& v, const std::string& what) const {
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      fail("'" + what + "' must be a finite number");
+    return v.get<double>();
+  }
+  double number(const json& obj, const std::string& key, const std::string& where) const {
+    return number(at(obj, key, where), name(where, key));
+  }
+  std::string string(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_string()) fail("field '" + name(where, key) + "' must be a string");
+    return v.get<std::string>();
+  }
+  // A string or null (returned as "").
+  std::string nullable_string(const json& obj, const std::string& key,
+                              const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (v.is_null()) return "";
+    if (!v.is_string() || v.get<std::string>().empty())
+      fail("field '" + name(where, key) + "' must be a non-empty string or null");
+    return v.get<std::string>();
+  }
+  bool boolean(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_boolean()) fail("field '" + name(where, key) + "' must be true or false");
+    return v.get<bool>();
+  }
+  const json& array(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_array()) fail("field '" + name(where, key) + "' must be an array");
+    return v;
+  }
+  std::vector<double> numbers(const json& obj, const std::string& key, const std::string& where,
+                              size_t size) const {
+    const json& a = array(obj, key, where);
+    if (a.size() != size)
+      fail("field '" + name(where, key) + "' has " + std::to_string(a.size()) +
+           " entries, expected " + std::to_string(size));
+    std::vector<double> out;
+    for (size_t i = 0; i < a.size(); ++i)
+      out.push_back(number(a[i], name(where, key) + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+  std::vector<double> probabilities(const json& obj, const std::string& key,
+                                    const std::string& where, size_t size) const {
+    std::vector<double> p = numbers(obj, key, where, size);
+    double sum = 0;
+    for (double x : p) {
+      if (x < 0) fail("field '" + name(where, key) + "' has a negative probability");
+      sum += x;
+    }
+    if (std::abs(sum - 1.0) > 1e-6) fail("field '" + name(where, key) + "' does not sum to 1");
+    return p;
+  }
+  // A size x size matrix of finite numbers.
+  std::vector<std::vector<double>> matrix(const json& obj, const std::string& key,
+                                          const std::string& where, size_t rows,
+                                          size_t cols) const {
+    const json& a = array(obj, key, where);
+    const std::string n = name(where, key);
+    if (a.size() != rows)
+      fail("payoff matrix '" + n + "' has " + std::to_string(a.size()) + " rows but the pool has " +
+           std::to_string(rows) + " collectors");
+    std::vector<std::vector<double>> out;
+    for (size_t i = 0; i < rows; ++i) {
+      if (!a[i].is_array()) fail("row " + std::to_string(i) + " of '" + n + "' is not an array");
+      if (a[i].size() != cols)
+        fail("payoff matrix '" + n + "' row " + std::to_string(i) + " has " +
+             std::to_string(a[i].size()) + " columns but the pool has " + std::to_string(cols) +
+             " jammers");
+      std::vector<double> row;
+      for (size_t j = 0; j < cols; ++j)
+        row.push_back(number(a[i][j], n + "[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
+      out.push_back(std::move(row));
+    }
+    return out;
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  static std::string name(const std::string& where, const std::string& key) {
+    return where.empty() ? key : where + "." + key;
+  }
+  std::string file_;
+};
+
+PoolMember read_member(const Reader& r, const json& j, const std::string& where, Role role,
+                       const std::string& dir) {
+  PoolMember m;
+  m.id = r.string(j, "id", where);
+  if (m.id.empty()) r.fail("field '" + where + ".id' is empty");
+  std::string role_text = r.string(j, "role", where);
+  if (role_text != role_name(role))
+    r.fail("member " + m.id + " has role '" + role_text + "' but is in the " + role_name(role) +
+           " pool");
+  m.role = role;
+  long long g = r.integer(j, "generation", where);
+  if (g < 0) r.fail("member " + m.id + " has a negative generation (" + std::to_string(g) + ")");
+  if (g > 1000000) r.fail("member " + m.id + " has an implausible generation");
+  m.generation = static_cast<int>(g);
+  if (m.id != member_id(role, m.generation))
+    r.fail("member " + m.id + " of generation " + std::to_string(g) + " should be called " +
+           member_id(role, m.generation));
+  m.parent = r.nullable_string(j, "parent", where);
+  m.warm_started = r.boolean(j, "warm_started", where);
+  m.budget_steps = r.integer(j, "budget_steps", where);
+  if (m.budget_steps < 0) r.fail("member " + m.id + " has a negative budget_steps");
+  m.checkpoint = r.nullable_string(j, "checkpoint", where);
+  m.scripted = r.nullable_string(j, "scripted", where);
+  m.source = r.nullable_string(j, "source", where);
+  if (m.checkpoint.empty() == m.scripted.empty())
+    r.fail("member " + m.id + " must have exactly one of 'checkpoint' and 'scripted'");
+  if (!m.scripted.empty() && !is_scripted_name(m.scripted))
+    r.fail("member " + m.id + " names an unknown scripted policy '" + m.scripted + "'");
+  if (!m.checkpoint.empty()) {
+    fs::path p(m.checkpoint);
+    if (p.is_absolute() || m.checkpoint.find("..") != std::string::npos)
+      r.fail("member " + m.id + "'s checkpoint '" + m.checkpoint +
+             "' must be a path inside the league directory");
+    CheckpointFiles files = checkpoint_files(dir + "/" + m.checkpoint);
+    for (const std::string& f : {files.weights, files.sidecar})
+      if (!fs::is_regular_file(f))
+        r.fail("member " + m.id + "'s checkpoint file " + f + " is missing");
+  }
+  return m;
+}
+
+std::string now_utc() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string fmt(double v, int precision = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
+  return buf;
+}
+
+// ---- running ---------------------------------------------------------------------------------
+
+class Runner {
+ public:
+  Runner(LeagueState& state, std::string dir, const LeagueHooks& hooks)
+      : s_(state), dir_(std::move(dir)), hooks_(hooks) {}
+
+  void run();
+  void save() { write_file_atomic(manifest_path(dir_), to_json(s_).dump(1) + "\n"); }
+  void log(const std::string& line) {
+    append_line_durable(dir_ + "/league.log", now_utc() + " " + line);
+    if (hooks_.on_log) hooks_.on_log(line);
+  }
+  void phase(const LeagueEvent& e) {
+    if (hooks_.on_phase) hooks_.on_phase(e);
+  }
+  void write_derived_files();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  const ScenarioConfig& scenario() const { return s_.settings.scenario; }
+  uint64_t member_seed(const PoolMember& m) const {
+    return derive_seed(s_.settings.seed, 0x5000 + 2 * m.generation + (m.role == Role::kJammer));
+  }
+  std::unique_ptr<Policy> load(const PoolMember& m) const {
+    return load_policy(m.scripted.empty() ? dir_ + "/" + m.checkpoint : m.scripted, m.role,
+                       scenario(), member_seed(m));
+  }
+  const PoolMember& member(Role role, int index) const;
+  PoolMember initial_member(Role role);
+  PoolMember train_member(Role role, int generation);
+  CellResult evaluate_cell(int row, int col);
+  void commit(int generation);
+  void remove_resume_file(const PoolMember& m) {
+    std::error_code ignored;
+    fs::remove(dir_ + "/policies/" + m.id + ".run/resume.bin", ignored);
+  }
+
+  LeagueState& s_;
+  std::string dir_;
+  const LeagueHooks& hooks_;
+};
+
+const PoolMember& Runner::member(Role role, int index) const {
+  const std::vector<PoolMember>& pool = role == Role::kCollector ? s_.collectors : s_.jammers;
+  if (index < static_cast<int>(pool.size())) return pool[index];
+  const std::optional<PoolMember>& m =
+      role == Role::kCollector ? s_.progress->collector : s_.progress->jammer;
+  return *m;
+}
+
+void copy_checkpoint(const std::string& from, const std::string& to_weights) {
+  CheckpointFiles src = checkpoint_files(from), dst = checkpoint_files(to_weights);
+  std::string weights = read_file(src.weights);
+  json sidecar;
+  try {
+    sidecar = json::parse(read_file(src.sidecar));
+  } catch (const json::exception& e) {
+    throw FileError(src.sidecar + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  sidecar["weights_file"] = fs::path(dst.weights).filename().string();
+  write_file_atomic(dst.weights, weights);
+  write_file_atomic(dst.sidecar, sidecar.dump(2) + "\n");
+}
+
+PoolMember Runner::initial_member(Role role) {
+  const LeagueConfig& L = s_.settings.league;
+  PoolMember m;
+  m.id = member_id(role, 0);
+  m.role = role;
+  m.generation = 0;
+  m.source = role == Role::kCollector ? L.initial_collector : L.initial_jammer;
+  if (is_scripted_name(m.source)) {
+    m.scripted = m.source;
+    load(m);  // checks that it can play the role
+  } else {
+    load_policy(m.source, role, scenario(), member_seed(m));  // validates the checkpoint
+    m.checkpoint = "policies/" + m.id + ".pt";
+    copy_checkpoint(m.source, dir_ + "/" + m.checkpoint);
+  }
+  log("gen 0: " + m.id + " = " + (m.scripted.empty() ? "checkpoint " : "scripted ") + m.source);
+  return m;
+}
+
+PoolMember Runner::train_member(Role role, int g) {
+  const LeagueSettings& S = s_.settings;
+  const GenerationRecord& meta = s_.generations.at(g - 1);
+  const bool collector = role == Role::kCollector;
+  const Role other = collector ? Role::kJammer : Role::kCollector;
+  const std::vector<double>& opp_w = collector ? meta.jammers : meta.collectors;
+  const std::vector<double>& own_w = collector ? meta.collectors : meta.jammers;
+
+  PoolMember m;
+  m.id = member_id(role, g);
+  m.role = role;
+  m.generation = g;
+  m.budget_steps = collector ? S.league.collector_steps : S.league.jammer_steps;
+
+  // Opponents: the other pool's meta-strategy, members with positive weight.
+  std::vector<std::unique_ptr<Policy>> owned;
+  Side opponents;
+  std::string against;
+  for (size_t i = 0; i < opp_w.size(); ++i) {
+    if (!(opp_w[i] > 0)) continue;
+    const PoolMember& o = member(other, static_cast<int>(i));
+    owned.push_back(load(o));
+    opponents.members.push_back(owned.back().get());
+    opponents.weights.push_back(opp_w[i]);
+    against += (against.empty() ? "" : " ") + o.id + ":" + fmt(opp_w[i], 3);
+  }
+
+  // Parent: the same-role member with the highest weight (ties to the newest).
+  const PoolMember* parent = nullptr;
+  if (S.league.warm_start == "parent") {
+    size_t best = 0;
+    for (size_t i = 1; i < own_w.size(); ++i)
+      if (own_w[i] >= own_w[best] - 1e-12) best = i;
+    parent = &member(role, static_cast<int>(best));
+    m.parent = parent->id;
+  }
+
+  TrainConfig t = S.train;
+  t.role = role_name(role);
+  t.total_steps = m.budget_steps;
+  t.eval_every = t.checkpoint_every;  // no periodic evaluation: the league evaluates
+  const std::string run_dir = dir_ + "/policies/" + m.id + ".run";
+  const bool resume = fs::exists(run_dir + "/resume.bin");
+  const uint64_t seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));
+  Trainer trainer(scenario(), t, opponents, run_dir, seed, TrainEvaluator());
+
+  std::string warm_note = "from scratch";
+  if (parent && !parent->checkpoint.empty()) {
+    // Warm start only when the architectures agree (a naive collector may read another
+    // observation layout, or have other hidden widths).
+    const std::string path = dir_ + "/" + parent->checkpoint;
+    const std::string sidecar_path = checkpoint_files(path).sidecar;
+    json sidecar;
+    try {
+      sidecar = json::parse(read_file(sidecar_path));
+    } catch (const json::exception& e) {
+      throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
+    }
+    D3QNLearner& learner = trainer.learner();
+    bool same = sidecar.is_object() && sidecar.value("obs_dim", -1LL) == learner.obs_dim() &&
+                sidecar.value("num_actions", -1LL) == learner.num_actions() &&
+                sidecar.contains("hidden_sizes") &&
+                sidecar["hidden_sizes"] == json(learner.config().hidden_sizes);
+    if (same) {
+      if (!resume) learner.load(path);  // a resumed run restores its own weights
+      m.warm_started = true;
+      warm_note = "warm start from " + parent->id;
+    } else {
+      warm_note = "from scratch (" + parent->id + " has another architecture)";
+    }
+  } else if (parent) {
+    warm_note = "from scratch (" + parent->id + " is scripted)";
+  }
+  log("gen " + std::to_string(g) + ": training " + m.id + " for " +
+      std::to_string(m.budget_steps) + " steps, " + warm_note + ", against " + against +
+      (resume ? " (resuming " + m.id + ".run)" : ""));
+  auto start = Clock::now();
+  trainer.run(resume, [&](const TrainProgress& p) {
+    if (hooks_.on_train_progress) hooks_.on_train_progress(m.id, p);
+  });
+  m.checkpoint = "policies/" + m.id + ".pt";
+  copy_checkpoint(run_dir + "/policy.pt", dir_ + "/" + m.checkpoint);
+  log("gen " + std::to_string(g) + ": trained " + m.id + " in " +
+      fmt(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s");
+  return m;
+}
+
+CellResult Runner::evaluate_cell(int row, int col) {
+  const LeagueSettings& S = s_.settings;
+  const PoolMember& cm = member(Role::kCollector, row);
+  const PoolMember& jm = member(Role::kJammer, col);
+  std::unique_ptr<Policy> c = load(cm), j = load(jm);
+  const int64_t E = S.league.eval_episodes;
+  const int worlds = static_cast<int>(std::min<int64_t>(S.league.eval_worlds, E));
+  VecWorld env(scenario(), worlds, S.league.eval_threads, collector_spec(scenario()),
+               jammer_spec(scenario()));
+  Rollout rollout(env, Side::single(c.get()), Side::single(j.get()));
+  rollout.reset(effective_eval_seed(S), E);
+  std::vector<double> value(E, 0.0);
+  int64_t done = 0;
+  while (!env.all_idle()) {
+    rollout.step();
+    for (const FinishedEpisode& f : env.finished()) {
+      value.at(f.episode) =
+          S.league.payoff == "sr" ? (f.metrics.success ? 1.0 : 0.0) : f.metrics.mission_score();
+      ++done;
+    }
+    if (!env.finished().empty() && hooks_.on_eval_progress)
+      hooks_.on_eval_progress(row, col, done, E);
+  }
+  if (done != E) throw std::logic_error("league: evaluation finished " + std::to_string(done) +
+                                        " of " + std::to_string(E) + " episodes");
+  double sum = 0;
+  for (double v : value) sum += v;  // in episode order: independent of worlds and threads
+  CellResult r;
+  r.row = row;
+  r.col = col;
+  r.mean = sum / E;
+  double ss = 0;
+  for (double v : value) ss += (v - r.mean) * (v - r.mean);
+  r.se = E > 1 ? std::sqrt(ss / (E - 1) / E) : 0.0;
+  return r;
+}
+
+GenerationRecord make_record(const LeagueState& s, int generation) {
+  std::vector<std::vector<double>> a = s.mean_matrix();
+  GenerationRecord r;
+  r.generation = generation;
+  r.meta_solver = s.settings.league.meta_solver;
+  MetaStrategies meta =
+      compute_meta_strategies(parse_meta_solver(r.meta_solver), a, s.settings.league.pfsp_p);
+  r.collectors = meta.collectors;
+  r.jammers = meta.jammers;
+  r.nash = solve_zero_sum_nash(a);
+  r.nash_conv = nash_conv(a, r.collectors, r.jammers);
+  return r;
+}
+
+void Runner::write_derived_files() {
+  std::vector<std::string> rows, cols;
+  for (const PoolMember& m : s_.collectors) rows.push_back(m.id);
+  for (const PoolMember& m : s_.jammers) cols.push_back(m.id);
+  std::vector<std::vector<double>> se(rows.size(), std::vector<double>(cols.size()));
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (size_t j = 0; j < cols.size(); ++j) se[i][j] = s_.payoff[i][j].se;
+  write_file_atomic(dir_ + "/payoff.csv", payoff_csv(rows, cols, s_.mean_matrix(), se));
+  for (const GenerationRecord& r : s_.generations) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/meta/gen_%03d.json", r.generation);
+    write_file_atomic(dir_ + name, to_json(r, s_).dump(2) + "\n");
+  }
+}
+
+void Runner::commit(int g) {
+  LeagueProgress& p = *s_.progress;
+  const size_t n = s_.collectors.size() + 1;
+  std::map<std::pair<int, int>, CellResult> cells;
+  for (const CellResult& c : p.cells) cells[{c.row, c.col}] = c;
+  s_.collectors.push_back(*p.collector);
+  s_.jammers.push_back(*p.jammer);
+  for (auto& row : s_.payoff) row.emplace_back();
+  s_.payoff.emplace_back(n);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < n; ++j) {
+      if (i != n - 1 && j != n - 1) continue;
+      const CellResult& c = cells.at({static_cast<int>(i), static_cast<int>(j)});
+      s_.payoff[i][j] = PayoffCell{c.mean, c.se, g};
+    }
+  s_.generations.push_back(make_record(s_, g));
+  fs::create_directories(dir_ + "/meta");
+  write_derived_files();
+  s_.progress.reset();
+  if (g < s_.settings.league.generations) s_.progress = LeagueProgress{g + 1, {}, {}, {}};
+  save();
+  const GenerationRecord& r = s_.generations.back();
+  std::string weights;
+  for (size_t i = 0; i < n; ++i)
+    weights += " " + s_.collectors[i].id + ":" + fmt(r.collectors[i], 3);
+  for (size_t j = 0; j < n; ++j) weights += " " + s_.jammers[j].id + ":" + fmt(r.jammers[j], 3);
+  log("gen " + std::to_string(g) + ": done; " + r.meta_solver + " meta-strategies" + weights +
+      "; Nash value " + fmt(r.nash.value) + ", NashConv " + fmt(r.nash_conv));
+  LeagueEvent e;
+  e.kind = LeagueEvent::Kind::kGenerationDone;
+  e.generation = g;
+  phase(e);
+}
+
+void Runner::run() {
+  const int G = s_.settings.league.generations;
+  if (!s_.progress && static_cast<int>(s_.collectors.size()) <= G) {
+    s_.progress = LeagueProgress{static_cast<int>(s_.collectors.size()), {}, {}, {}};
+    save();
+  }
+  for (const PoolMember& m : s_.collectors) remove_resume_file(m);
+  for (const PoolMember& m : s_.jammers) remove_resume_file(m);
+  while (s_.progress && s_.progress->generation <= G) {
+    const int g = s_.progress->generation;
+    for (Role role : {Role::kCollector, Role::kJammer}) {
+      std::optional<PoolMember>& slot =
+          role == Role::kCollector ? s_.progress->collector : s_.progress->jammer;
+      if (!slot) {
+        slot = g == 0 ? initial_member(role) : train_member(role, g);
+        save();
+        LeagueEvent e;
+        e.kind = LeagueEvent::Kind::kMemberReady;
+        e.generation = g;
+        e.member = slot->id;
+        phase(e);
+      }
+      remove_resume_file(*slot);
+    }
+    // The new row (g, 0..g), then the new column (0..g-1, g).
+    std::vector<std::pair<int, int>> todo;
+    for (int j = 0; j <= g; ++j) todo.emplace_back(g, j);
+    for (int i = 0; i < g; ++i) todo.emplace_back(i, g);
+    for (auto [row, col] : todo) {
+      bool done = false;
+      for (const CellResult& c : s_.progress->cells) done |= c.row == row && c.col == col;
+      if (done) continue;
+      auto start = Clock::now();
+      CellResult c = evaluate_cell(row, col);
+      s_.progress->cells.push_back(c);
+      save();
+      log("gen " + std::to_string(g) + ": " + member(Role::kCollector, row).id + " vs " +
+          member(Role::kJammer, col).id + ": " + fmt(c.mean) + " +- " + fmt(c.se) + " (" +
+          std::to_string(s_.settings.league.eval_episodes) + " episodes, " +
+          fmt(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s)");
+      LeagueEvent e;
+      e.kind = LeagueEvent::Kind::kCellDone;
+      e.generation = g;
+      e.row = row;
+      e.col = col;
+      e.mean = c.mean;
+      e.se = c.se;
+      phase(e);
+    }
+    commit(g);
+  }
+  write_derived_files();
+}
+
+// The "section.key" of line `index` of an INI text written by to_ini.
+std::string ini_key_at(const std::vector<std::string>& lines, size_t index) {
+  std::string section;
+  for (size_t i = 0; i <= index && i < lines.size(); ++i)
+    if (!lines[i].empty() && lines[i][0] == '[') section = lines[i].substr(1, lines[i].size() - 2);
+  const std::string& l = lines[index];
+  std::string key = trim(l.substr(0, l.find('=')));
+  return section.empty() ? key : section + "." + key;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+}  // namespace
+
+const KeyRegistry<LeagueConfig>& league_keys() {
+  static const KeyRegistry<LeagueConfig> keys = make_league_keys();
+  return keys;
+}
+
+std::optional<std::string> validate(const LeagueConfig& c) {
+  auto bad = [](const std::string& key, const std::string& what) {
+    return std::optional<std::string>("config key '" + key + "': " + what);
+  };
+  if (c.generations < 0 || c.generations > 10000)
+    return bad("league.generations", "must be in 0..10000");
+  try {
+    parse_meta_solver(c.meta_solver);
+  } catch (const std::invalid_argument& e) {
+    return bad("league.meta_solver", e.what());
+  }
+  if (!(c.pfsp_p > 0)) return bad("league.pfsp_p", "must be positive");
+  if (c.payoff != "score" && c.payoff != "sr") return bad("league.payoff", "must be score or sr");
+  if (c.eval_episodes < 1 || c.eval_episodes > 100000000)
+    return bad("league.eval_episodes", "must be positive");
+  if (c.eval_worlds < 1 || c.eval_worlds > 4096) return bad("league.eval_worlds", "must be in 1..4096");
+  if (c.eval_threads < 1 || c.eval_threads > 256)
+    return bad("league.eval_threads", "must be in 1..256");
+  if (c.collector_steps < 1) return bad("league.collector_steps", "must be positive");
+  if (c.jammer_steps < 1) return bad("league.jammer_steps", "must be positive");
+  if (c.warm_start != "parent" && c.warm_start != "scratch")
+    return bad("league.warm_start", "must be parent or scratch");
+  if (c.initial_collector.empty() || c.initial_collector == "none")
+    return bad("league.initial_collector", "must name a policy (scripted name or checkpoint)");
+  if (c.initial_jammer.empty() || c.initial_jammer == "none")
+    return bad("league.initial_jammer", "must name a policy (scripted name or checkpoint)");
+  return std::nullopt;
+}
+
+std::optional<std::string> validate(const LeagueSettings& s) {
+  if (auto err = validate(s.scenario)) return err;
+  if (!s.scenario.has_jammer())
+    return std::string("config key 'scenario.name': a league needs the jammer scenario (got '") +
+           s.scenario.name + "')";
+  if (auto err = validate(s.league)) return err;
+  for (const char* role : {"collector", "jammer"}) {
+    TrainConfig t = s.train;
+    t.role = role;
+    t.total_steps = t.role == "collector" ? s.league.collector_steps : s.league.jammer_steps;
+    t.eval_every = t.checkpoint_every;
+    if (auto err = validate(t)) return err;
+  }
+  return std::nullopt;
+}
+
+uint64_t effective_eval_seed(const LeagueSettings& s) {
+  return s.league.eval_seed != 0 ? s.league.eval_seed : derive_seed(s.seed, 0xE7A1);
+}
+
+std::string to_ini(const LeagueSettings& s) {
+  return "seed = " + std::to_string(s.seed) + "\n\n" + scenario_keys().to_ini(s.scenario) + "\n" +
+         train_keys().to_ini(s.train) + "\n" + league_keys().to_ini(s.league);
+}
+
+LeagueSettings settings_from_ini(const std::string& text, const std::string& source) {
+  std::vector<std::pair<std::string, std::string>> entries;  // (section.key, value)
+  std::string section;
+  int number = 0;
+  for (const std::string& raw : split_lines(text)) {
+    ++number;
+    std::string line = trim(raw);
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      if (line.back() != ']')
+        throw FileError(source + ": line " + std::to_string(number) + ": bad section header");
+      section = trim(line.substr(1, line.size() - 2));
+      continue;
+    }
+    size_t eq = line.find('=');
+    if (eq == std::string::npos)
+      throw FileError(source + ": line " + std::to_string(number) + ": expected 'key = value'");
+    std::string key = trim(line.substr(0, eq));
+    entries.emplace_back(section.empty() ? key : section + "." + key, trim(line.substr(eq + 1)));
+  }
+  LeagueSettings s;
+  std::string name = "single";
+  for (auto& [k, v] : entries)
+    if (k == "scenario.name") name = v;
+  std::optional<ScenarioConfig> preset = scenario_preset(name);
+  if (!preset) throw FileError(source + ": config key 'scenario.name': unknown scenario '" + name + "'");
+  s.scenario = *preset;
+  for (auto& [k, v] : entries) {
+    std::optional<std::string> err;
+    if (k == "seed") {
+      char* end = nullptr;
+      errno = 0;
+      unsigned long long seed = std::strtoull(v.c_str(), &end, 10);
+      if (v.empty() || v[0] == '-' || *end != '\0' || errno == ERANGE)
+        err = "config key 'seed': not an unsigned 64-bit integer (got '" + v + "')";
+      s.seed = seed;
+    } else if (scenario_keys().find(k)) {
+      err = scenario_keys().set(s.scenario, k, v);
+    } else if (train_keys().find(k)) {
+      err = train_keys().set(s.train, k, v);
+    } else if (league_keys().find(k)) {
+      err = league_keys().set(s.league, k, v);
+    } else {
+      err = "unknown config key '" + k + "'";
+    }
+    if (err) throw FileError(source + ": " + *err);
+  }
+  return s;
+}
+
+std::vector<std::vector<double>> LeagueState::mean_matrix() const {
+  std::vector<std::vector<double>> a;
+  for (const auto& row : payoff) {
+    a.emplace_back();
+    for (const PayoffCell& c : row) a.back().push_back(c.mean);
+  }
+  return a;
+}
+
+json to_json(const GenerationRecord& r, const LeagueState& s) {
+  json cids = json::array(), jids = json::array();
+  for (size_t i = 0; i < r.collectors.size() && i < s.collectors.size(); ++i)
+    cids.push_back(s.collectors[i].id);
+  for (size_t j = 0; j < r.jammers.size() && j < s.jammers.size(); ++j)
+    jids.push_back(s.jammers[j].id);
+  return {{"generation", r.generation},
+          {"meta_solver", r.meta_solver},
+          {"collector_ids", cids},
+          {"jammer_ids", jids},
+          {"collectors", r.collectors},
+          {"jammers", r.jammers},
+          {"nash_value", r.nash.value},
+          {"nash", {{"collectors", r.nash.row}, {"jammers", r.nash.col}}},
+          {"nash_conv", r.nash_conv}};
+}
+
+json to_json(const LeagueState& s) {
+  json pools = {{"collector", json::array()}, {"jammer", json::array()}};
+  for (const PoolMember& m : s.collectors) pools["collector"].push_back(member_json(m));
+  for (const PoolMember& m : s.jammers) pools["jammer"].push_back(member_json(m));
+  json rows = json::array(), cols = json::array(), mean = json::array(), se = json::array(),
+       gen = json::array();
+  for (const PoolMember& m : s.collectors) rows.push_back(m.id);
+  for (const PoolMember& m : s.jammers) cols.push_back(m.id);
+  for (const auto& row : s.payoff) {
+    json m = json::array(), e = json::array(), g = json::array();
+    for (const PayoffCell& c : row) {
+      m.push_back(c.mean);
+      e.push_back(c.se);
+      g.push_back(c.generation);
+    }
+    mean.push_back(m);
+    se.push_back(e);
+    gen.push_back(g);
+  }
+  json generations = json::array();
+  for (const GenerationRecord& r : s.generations) generations.push_back(to_json(r, s));
+  json progress = nullptr;
+  if (s.progress) {
+    const LeagueProgress& p = *s.progress;
+    json cells = json::array();
+    for (const CellResult& c : p.cells) cells.push_back(cell_json(c));
+    progress = {{"generation", p.generation},
+                {"collector", p.collector ? member_json(*p.collector) : json(nullptr)},
+                {"jammer", p.jammer ? member_json(*p.jammer) : json(nullptr)},
+                {"cells", cells}};
+  }
+  return {{"format", kManifestFormat},
+          {"version", kManifestVersion},
+          {"config_ini", to_ini(s.settings)},
+          {"seed", s.settings.seed},
+          {"pools", pools},
+          {"payoff",
+           {{"metric", s.settings.league.payoff},
+            {"episodes", s.settings.league.eval_episodes},
+            {"eval_seed", effective_eval_seed(s.settings)},
+            {"rows", rows},
+            {"cols", cols},
+            {"mean", mean},
+            {"se", se},
+            {"generation", gen}}},
+          {"generations", generations},
+          {"progress", progress}};
+}
+
+LeagueState load_league(const std::string& dir) {
+  const std::string path = manifest_path(dir);
+  Reader r(path);
+  if (!fs::exists(path)) r.fail("missing (is " + dir + " a league directory?)");
+  json j;
+  try {
+    j = json::parse(read_file(path));
+  } catch (const json::parse_error& e) {
+    r.fail("not valid JSON (truncated or edited?): " + std::string(e.what()));
+  }
+  if (!j.is_object()) r.fail("not a JSON object");
+  if (r.string(j, "format", "") != kManifestFormat)
+    r.fail("field 'format' is not '" + std::string(kManifestFormat) + "'");
+  long long version = r.integer(j, "version", "");
+  if (version != kManifestVersion)
+    r.fail("version " + std::to_string(version) + " is not supported (this build reads " +
+           std::to_string(kManifestVersion) + ")");
+
+  LeagueState s;
+  s.settings = settings_from_ini(r.string(j, "config_ini", ""), path + " (config_ini)");
+  if (auto err = validate(s.settings)) r.fail("config_ini: " + *err);
+  if (r.unsigned_integer(j, "seed", "") != s.settings.seed)
+    r.fail("field 'seed' differs from the seed in config_ini");
+
+  const json& pools = r.at(j, "pools", "");
+  std::set<std::string> ids;
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    const std::string where = std::string("pools.") + role_name(role);
+    const json& a = r.array(pools, role_name(role), "pools");
+    std::vector<PoolMember>& pool = role == Role::kCollector ? s.collectors : s.jammers;
+    for (size_t i = 0; i < a.size(); ++i) {
+      PoolMember m = read_member(r, a[i], where + "[" + std::to_string(i) + "]", role, dir);
+      if (m.generation != static_cast<int>(i))
+        r.fail("member " + m.id + " is at position " + std::to_string(i) + " of " + where +
+               " but has generation " + std::to_string(m.generation));
+      if (!m.parent.empty()) {
+        bool earlier = false;
+        for (const PoolMember& p : pool) earlier |= p.id == m.parent;
+        if (!earlier) r.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
+                             role_name(role) + " in the pool");
+      }
+      if (!ids.insert(m.id).second) r.fail("member " + m.id + " appears twice");
+      pool.push_back(std::move(m));
+    }
+  }
+  if (s.collectors.size() != s.jammers.size())
+    r.fail("the pools have " + std::to_string(s.collectors.size()) + " collectors but " +
+           std::to_string(s.jammers.size()) + " jammers (each generation adds one of each)");
+  const size_t n = s.collectors.size();
+
+  const json& payoff = r.at(j, "payoff", "");
+  if (r.string(payoff, "metric", "payoff") != s.settings.league.payoff)
+    r.fail("field 'payoff.metric' differs from league.payoff in config_ini");
+  if (r.integer(payoff, "episodes", "payoff") != s.settings.league.eval_episodes)
+    r.fail("field 'payoff.episodes' differs from league.eval_episodes in config_ini");
+  if (r.unsigned_integer(payoff, "eval_seed", "payoff") != effective_eval_seed(s.settings))
+    r.fail("field 'payoff.eval_seed' differs from the config's evaluation seed");
+  for (const char* key : {"rows", "cols"}) {
+    const json& ids_json = r.array(payoff, key, "payoff");
+    const std::vector<PoolMember>& pool = std::string(key) == "rows" ? s.collectors : s.jammers;
+    if (ids_json.size() != pool.size())
+      r.fail("payoff matrix has " + std::to_string(ids_json.size()) + " " + key +
+             " but the pool has " + std::to_string(pool.size()) + " members");
+    for (size_t i = 0; i < pool.size(); ++i)
+      if (ids_json[i] != pool[i].id)
+        r.fail(std::string("payoff.") + key + "[" + std::to_string(i) + "] is not " + pool[i].id);
+  }
+  auto mean = r.matrix(payoff, "mean", "payoff", n, n);
+  auto se = r.matrix(payoff, "se", "payoff", n, n);
+  auto gen = r.matrix(payoff, "generation", "payoff", n, n);
+  s.payoff.assign(n, std::vector<PayoffCell>(n));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < n; ++k) {
+      if (se[i][k] < 0) r.fail("payoff.se[" + std::to_string(i) + "][" + std::to_string(k) + "] is negative");
+      if (gen[i][k] != static_cast<double>(std::max(i, k)))
+        r.fail("payoff.generation[" + std::to_string(i) + "][" + std::to_string(k) +
+               "] should be " + std::to_string(std::max(i, k)));
+      s.payoff[i][k] = PayoffCell{mean[i][k], se[i][k], static_cast<int>(std::max(i, k))};
+    }
+
+  const json& gens = r.array(j, "generations", "");
+  if (gens.size() != n)
+    r.fail("field 'generations' has " + std::to_string(gens.size()) +
+           " records but the pools hold " + std::to_string(n) + " generations");
+  for (size_t g = 0; g < n; ++g) {
+    const std::string where = "generations[" + std::to_string(g) + "]";
+    const json& rec = gens[g];
+    GenerationRecord out;
+    long long gg = r.integer(rec, "generation", where);
+    if (gg != static_cast<long long>(g))
+      r.fail("field '" + where + ".generation' is " + std::to_string(gg) + ", expected " +
+             std::to_string(g));
+    out.generation = static_cast<int>(g);
+    out.meta_solver = r.string(rec, "meta_solver", where);
+    try {
+      parse_meta_solver(out.meta_solver);
+    } catch (const std::invalid_argument& e) {
+      r.fail("field '" + where + ".meta_solver': " + e.what());
+    }
+    out.collectors = r.probabilities(rec, "collectors", where, g + 1);
+    out.jammers = r.probabilities(rec, "jammers", where, g + 1);
+    out.nash.value = r.number(rec, "nash_value", where);
+    const json& nash = r.at(rec, "nash", where);
+    out.nash.row = r.probabilities(nash, "collectors", where + ".nash", g + 1);
+    out.nash.col = r.probabilities(nash, "jammers", where + ".nash", g + 1);
+    out.nash_conv = r.number(rec, "nash_conv", where);
+    s.generations.push_back(std::move(out));
+  }
+
+  const json& progress = r.at(j, "progress", "");
+  if (!progress.is_null()) {
+    LeagueProgress p;
+    long long g = r.integer(progress, "generation", "progress");
+    if (g != static_cast<long long>(n))
+      r.fail("field 'progress.generation' is " + std::to_string(g) + " but the pools hold " +
+             std::to_string(n) + " generations (expected " + std::to_string(n) + ")");
+    p.generation = static_cast<int>(g);
+    for (Role role : {Role::kCollector, Role::kJammer}) {
+      const json& m = r.at(progress, role_name(role), "progress");
+      if (m.is_null()) continue;
+      PoolMember member =
+          read_member(r, m, std::string("progress.") + role_name(role), role, dir);
+      if (member.generation != p.generation)
+        r.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
+      if (!ids.insert(member.id).second) r.fail("member " + member.id + " appears twice");
+      (role == Role::kCollector ? p.collector : p.jammer) = member;
+    }
+    const json& cells = r.array(progress, "cells", "progress");
+    std::set<std::pair<long long, long long>> seen;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      const std::string where = "progress.cells[" + std::to_string(c) + "]";
+      CellResult cell;
+      long long row = r.integer(cells[c], "row", where), col = r.integer(cells[c], "col", where);
+      if (row < 0 || col < 0 || row > g || col > g || (row != g && col != g))
+        r.fail(where + " (" + std::to_string(row) + ", " + std::to_string(col) +
+               ") is not a cell of generation " + std::to_string(g) + "'s new row or column");
+      if (!p.collector || !p.jammer)
+        r.fail(where + " is evaluated but generation " + std::to_string(g) +
+               "'s members are not ready");
+      if (!seen.insert({row, col}).second) r.fail(where + " evaluates a cell twice");
+      cell.row = static_cast<int>(row);
+      cell.col = static_cast<int>(col);
+      cell.mean = r.number(cells[c], "mean", where);
+      cell.se = r.number(cells[c], "se", where);
+      if (cell.se < 0) r.fail("field '" + where + ".se' is negative");
+      p.cells.push_back(cell);
+    }
+    s.progress = std::move(p);
+  } else if (n == 0) {
+    r.fail("field 'progress' is null but the pools are empty");
+  }
+  return s;
+}
+
+std::string payoff_csv(const std::vector<std::string>& rows, const std::vector<std::string>& cols,
+                       const std::vector<std::vector<double>>& mean,
+                       const std::vector<std::vector<double>>& se) {
+  auto field = [](const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
+  std::ostringstream o;
+  o << "collector";
+  for (const std::string& c : cols) o << "," << field(c);
+  for (const std::string& c : cols) o << "," << field("se:" + c);
+  o << "\n";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    o << field(rows[i]);
+    for (size_t j = 0; j < cols.size(); ++j) o << "," << fmt(mean[i][j], 6);
+    for (size_t j = 0; j < cols.size(); ++j) o << "," << fmt(se[i][j], 6);
+    o << "\n";
+  }
+  return o.str();
+}
+
+LeagueState run_league(const LeagueSettings& settings, const std::string& dir, bool resume,
+                       const LeagueHooks& hooks) {
+  if (auto err = validate(settings)) throw std::invalid_argument(*err);
+  LeagueState state;
+  if (resume) {
+    state = load_league(dir);
+    LeagueSettings merged = state.settings;
+    merged.league.generations = settings.league.generations;
+    merged.train.threads = settings.train.threads;
+    merged.league.eval_threads = settings.league.eval_threads;
+    std::vector<std::string> have = split_lines(to_ini(merged)), want = split_lines(to_ini(settings));
+    for (size_t i = 0; i < std::max(have.size(), want.size()); ++i) {
+      if (i < have.size() && i < want.size() && have[i] == want[i]) continue;
+      size_t k = std::min(i, std::min(have.size(), want.size()) - 1);
+      throw FileError(manifest_path(dir) + ": the league was made with '" + ini_key_at(have, k) +
+                      " = " + trim(have[k].substr(have[k].find('=') + 1)) + "' but '" +
+                      trim(want[k].substr(want[k].find('=') + 1)) +
+                      "' was given (only league.generations, train.threads and "
+                      "league.eval_threads may change on resume)");
+    }
+    state.settings = merged;
+  } else {
+    if (fs::exists(manifest_path(dir)))
+      throw FileError(dir + ": already holds a league (manifest.json); use --resume or another --out");
+    ensure_writable_dir(dir);
+    if (fs::exists(dir + "/policies") && !fs::is_empty(dir + "/policies"))
+      throw FileError(dir + "/policies: holds files but there is no manifest.json; use an empty --out");
+    state.settings = settings;
+    state.progress = LeagueProgress{};
+  }
+  fs::create_directories(dir + "/policies");
+  Runner runner(state, dir, hooks);
+  runner.save();  // the (possibly new) config and progress, before any work
+  runner.log(resume ? "resuming league in " + dir : "new league in " + dir);
+  runner.run();
+  return state;
+}
+
+}  // namespace uavarena

@@ -1,0 +1,287 @@
+// The league end to end on a tiny world: only new cells are evaluated, a league killed at
+// any phase (or mid-training) and resumed ends with the same manifest, bit for bit, as an
+// uninterrupted one, and a corrupt or edited manifest is refused with a message naming it.
+#include "league/league.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+
+#include "players/atomic_file.h"
+
+namespace uavarena {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct Killed {};  // not a std::exception: nothing in the league may swallow it
+
+template <typename Config>
+void set_key(const KeyRegistry<Config>& keys, Config& c, const std::string& key,
+             const std::string& value) {
+  auto err = keys.set(c, key, value);
+  ASSERT_FALSE(err) << *err;
+}
+
+LeagueSettings tiny_settings() {
+  LeagueSettings s;
+  s.scenario = *scenario_preset("jammer");
+  for (auto [k, v] : std::map<std::string, std::string>{{"world.size_m", "400"},
+                                                        {"world.deadline_s", "80"},
+                                                        {"traffic.count", "2"},
+                                                        {"iot.count", "3"},
+                                                        {"obs.max_devices", "4"},
+                                                        {"jammer.start_min_distance_m", "150"},
+                                                        {"jammer.flight_time_s", "80"}})
+    set_key(scenario_keys(), s.scenario, k, v);
+  for (auto [k, v] : std::map<std::string, std::string>{{"train.worlds", "4"},
+                                                        {"train.hidden", "16"},
+                                                        {"train.checkpoint_every", "400"},
+                                                        {"d3qn.learning_starts", "200"},
+                                                        {"d3qn.replay_capacity", "2000"},
+                                                        {"d3qn.batch_size", "16"},
+                                                        {"d3qn.target_update_interval", "50"}})
+    set_key(train_keys(), s.train, k, v);
+  for (auto [k, v] : std::map<std::string, std::string>{{"league.generations", "2"},
+                                                        {"league.eval_episodes", "6"},
+                                                        {"league.eval_worlds", "6"},
+                                                        {"league.collector_steps", "1000"},
+                                                        {"league.jammer_steps", "1000"}})
+    set_key(league_keys(), s.league, k, v);
+  s.seed = 7;
+  return s;
+}
+
+std::string fresh_dir(const std::string& name) {
+  std::string dir = ::testing::TempDir() + "uavarena_league_test_" + name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string cell_key(const LeagueEvent& e) {
+  return std::to_string(e.row) + "," + std::to_string(e.col);
+}
+
+// The uninterrupted league, run once for the whole file.
+class LeagueTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    baseline_dir_ = fresh_dir("baseline");
+    LeagueHooks hooks;
+    hooks.on_phase = [](const LeagueEvent& e) {
+      ++phases_;
+      if (e.kind == LeagueEvent::Kind::kCellDone) cells_by_generation_[e.generation].push_back(cell_key(e));
+    };
+    state_ = new LeagueState(run_league(tiny_settings(), baseline_dir_, false, hooks));
+    manifest_ = read_file(baseline_dir_ + "/manifest.json");
+  }
+  static void TearDownTestSuite() {
+    delete state_;
+    state_ = nullptr;
+  }
+
+  // Copies the finished baseline league (to corrupt it).
+  static std::string copy_baseline(const std::string& name) {
+    std::string dir = fresh_dir(name);
+    fs::copy(baseline_dir_, dir, fs::copy_options::recursive);
+    return dir;
+  }
+
+  static std::string baseline_dir_;
+  static std::string manifest_;
+  static LeagueState* state_;
+  static int phases_;
+  static std::map<int, std::vector<std::string>> cells_by_generation_;
+};
+std::string LeagueTest::baseline_dir_;
+std::string LeagueTest::manifest_;
+LeagueState* LeagueTest::state_ = nullptr;
+int LeagueTest::phases_ = 0;
+std::map<int, std::vector<std::string>> LeagueTest::cells_by_generation_;
+
+TEST_F(LeagueTest, RunsEndToEndAndEvaluatesOnlyNewCells) {
+  const LeagueState& s = *state_;
+  ASSERT_TRUE(s.complete());
+  ASSERT_EQ(s.collectors.size(), 3u);
+  ASSERT_EQ(s.jammers.size(), 3u);
+  EXPECT_EQ(s.collectors[0].scripted, "greedy");
+  EXPECT_EQ(s.jammers[0].scripted, "chase");
+  for (int g = 1; g <= 2; ++g) {
+    EXPECT_EQ(s.collectors[g].checkpoint, "policies/c" + std::to_string(g) + ".pt");
+    EXPECT_EQ(s.collectors[g].budget_steps, 1000);
+    EXPECT_FALSE(s.collectors[g].parent.empty());
+    EXPECT_TRUE(fs::exists(baseline_dir_ + "/policies/j" + std::to_string(g) + ".json"));
+    // A parent that is a checkpoint of the same architecture is a warm start.
+    const std::string& parent = s.jammers[g].parent;
+    EXPECT_EQ(s.jammers[g].warm_started, parent != "j0") << parent;
+  }
+  // Generation g evaluates exactly its new row and column: 2g + 1 cells, in this order.
+  std::map<int, std::vector<std::string>> want = {
+      {0, {"0,0"}}, {1, {"1,0", "1,1", "0,1"}}, {2, {"2,0", "2,1", "2,2", "0,2", "1,2"}}};
+  EXPECT_EQ(cells_by_generation_, want);
+  EXPECT_EQ(phases_, 4 + 6 + 8);  // members, cells, commit per generation
+  for (size_t i = 0; i < 3; ++i)
+    for (size_t j = 0; j < 3; ++j) {
+      EXPECT_EQ(s.payoff[i][j].generation, static_cast<int>(std::max(i, j)));
+      EXPECT_GE(s.payoff[i][j].mean, 0.0);
+      EXPECT_LE(s.payoff[i][j].mean, 1.0);
+      EXPECT_GE(s.payoff[i][j].se, 0.0);
+    }
+  ASSERT_EQ(s.generations.size(), 3u);
+  for (const GenerationRecord& r : s.generations) {
+    EXPECT_EQ(r.collectors.size(), static_cast<size_t>(r.generation + 1));
+    EXPECT_EQ(r.jammers.size(), static_cast<size_t>(r.generation + 1));
+  }
+  const GenerationRecord& last = s.generations.back();
+  EXPECT_NEAR(nash_conv(s.mean_matrix(), last.nash.row, last.nash.col), 0.0, 1e-9);
+  EXPECT_NEAR(last.nash_conv, nash_conv(s.mean_matrix(), last.collectors, last.jammers), 1e-12);
+  for (const char* f : {"/payoff.csv", "/meta/gen_000.json", "/meta/gen_002.json", "/league.log"})
+    EXPECT_TRUE(fs::exists(baseline_dir_ + f)) << f;
+  std::string csv = read_file(baseline_dir_ + "/payoff.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "collector,j0,j1,j2,se:j0,se:j1,se:j2");
+  // No resume files are kept once a member is frozen.
+  EXPECT_FALSE(fs::exists(baseline_dir_ + "/policies/c1.run/resume.bin"));
+  // The manifest reads back to the same state.
+  EXPECT_EQ(to_json(load_league(baseline_dir_)).dump(1) + "\n", manifest_);
+}
+
+TEST_F(LeagueTest, SettingsRoundTripThroughIni) {
+  LeagueSettings s = tiny_settings();
+  EXPECT_EQ(to_ini(settings_from_ini(to_ini(s), "test")), to_ini(s));
+  EXPECT_THROW(settings_from_ini("[league]\nno_such_key = 1\n", "test"), FileError);
+}
+
+// Kills the league after the phases listed (counted from the start of each process), resumes
+// each time, and compares the final manifest with the uninterrupted run's.
+TEST_F(LeagueTest, KillAndResumeAtPhasesGivesTheSameManifest) {
+  const std::string dir = fresh_dir("kill_phases");
+  std::multiset<std::string> cells;  // every cell evaluation over all processes
+  const std::vector<int> kills = {1, 3, 4, 2, 5};  // phase 1, 4, 8, 10, 15 of 18 overall
+  bool resume = false;
+  for (size_t attempt = 0; attempt <= kills.size(); ++attempt) {
+    int phases = 0;
+    LeagueHooks hooks;
+    hooks.on_phase = [&](const LeagueEvent& e) {
+      if (e.kind == LeagueEvent::Kind::kCellDone) cells.insert(cell_key(e));
+      if (attempt < kills.size() && ++phases == kills[attempt]) throw Killed{};
+    };
+    if (attempt < kills.size()) {
+      EXPECT_THROW(run_league(tiny_settings(), dir, resume, hooks), Killed) << attempt;
+    } else {
+      run_league(tiny_settings(), dir, resume, hooks);
+    }
+    resume = true;
+  }
+  EXPECT_EQ(read_file(dir + "/manifest.json"), manifest_);
+  EXPECT_EQ(cells.size(), 9u);  // each of the 3 x 3 cells once: none evaluated twice
+  EXPECT_EQ(std::set<std::string>(cells.begin(), cells.end()).size(), 9u);
+}
+
+// Kills mid-training: after a Trainer checkpoint (resumes the Trainer) and before the first
+// one (restarts the training).
+TEST_F(LeagueTest, KillMidTrainingResumesTheTrainer) {
+  const std::string dir = fresh_dir("kill_training");
+  struct Kill {
+    std::string member;
+    long long at_step;
+  };
+  const std::vector<Kill> kills = {{"c1", 700}, {"j2", 100}, {"j2", 900}};
+  bool resume = false;
+  for (size_t attempt = 0; attempt <= kills.size(); ++attempt) {
+    LeagueHooks hooks;
+    hooks.on_train_progress = [&](const std::string& id, const TrainProgress& p) {
+      if (attempt < kills.size() && id == kills[attempt].member && p.steps >= kills[attempt].at_step)
+        throw Killed{};
+    };
+    if (attempt < kills.size()) {
+      EXPECT_THROW(run_league(tiny_settings(), dir, resume, hooks), Killed) << attempt;
+      if (kills[attempt].at_step > 400)
+        EXPECT_TRUE(fs::exists(dir + "/policies/" + kills[attempt].member + ".run/resume.bin"));
+    } else {
+      run_league(tiny_settings(), dir, resume, hooks);
+    }
+    resume = true;
+  }
+  EXPECT_EQ(read_file(dir + "/manifest.json"), manifest_);
+}
+
+TEST_F(LeagueTest, RefusesToOverwriteAndChecksSettingsOnResume) {
+  const std::string dir = copy_baseline("refuse");
+  try {
+    run_league(tiny_settings(), dir, false);
+    FAIL() << "overwrote a league";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
+  }
+  LeagueSettings changed = tiny_settings();
+  changed.league.eval_episodes = 7;
+  try {
+    run_league(changed, dir, true);
+    FAIL() << "resumed with other settings";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("league.eval_episodes"), std::string::npos) << e.what();
+  }
+  // A finished league resumed with the same settings does nothing and changes nothing.
+  int phases = 0;
+  LeagueHooks hooks;
+  hooks.on_phase = [&](const LeagueEvent&) { ++phases; };
+  run_league(tiny_settings(), dir, true, hooks);
+  EXPECT_EQ(phases, 0);
+  EXPECT_EQ(read_file(dir + "/manifest.json"), manifest_);
+}
+
+// Each corruption of a copy of the finished league must give a FileError naming
+// manifest.json and containing `expect`.
+void expect_refused(const std::string& dir, const std::string& expect) {
+  try {
+    load_league(dir);
+    ADD_FAILURE() << "accepted a manifest that should fail with '" << expect << "'";
+  } catch (const FileError& e) {
+    std::string what = e.what();
+    EXPECT_NE(what.find("manifest.json"), std::string::npos) << what;
+    EXPECT_NE(what.find(expect), std::string::npos) << what;
+  }
+  // The CLI path (run_league with resume) refuses it the same way.
+  EXPECT_THROW(run_league(tiny_settings(), dir, true), FileError);
+}
+
+TEST_F(LeagueTest, CorruptOrEditedManifestsAreRefused) {
+  auto edit = [&](const std::string& name, const std::function<void(json&)>& change) {
+    std::string dir = copy_baseline(name);
+    json j = json::parse(manifest_);
+    change(j);
+    write_file_atomic(dir + "/manifest.json", j.dump(1));
+    return dir;
+  };
+  {
+    std::string dir = copy_baseline("truncated");
+    write_file_atomic(dir + "/manifest.json", manifest_.substr(0, manifest_.size() / 2));
+    expect_refused(dir, "not valid JSON");
+  }
+  expect_refused(edit("matrix_rows", [](json& j) { j["payoff"]["mean"].erase(2); }),
+                 "has 2 rows but the pool has 3 collectors");
+  expect_refused(edit("matrix_cols", [](json& j) { j["payoff"]["se"][1].erase(0); }),
+                 "row 1 has 2 columns");
+  expect_refused(edit("missing_field", [](json& j) { j.erase("pools"); }),
+                 "missing field 'pools'");
+  expect_refused(edit("negative_generation",
+                      [](json& j) { j["pools"]["jammer"][1]["generation"] = -1; }),
+                 "negative generation");
+  expect_refused(edit("pool_sizes", [](json& j) { j["pools"]["jammer"].erase(2); }),
+                 "3 collectors but 2 jammers");
+  expect_refused(edit("version", [](json& j) { j["version"] = 99; }), "version 99");
+  expect_refused(edit("bad_config", [](json& j) { j["config_ini"] = "[league]\nfoo = 1\n"; }),
+                 "unknown config key 'league.foo'");
+  {
+    std::string dir = copy_baseline("missing_checkpoint");
+    fs::remove(dir + "/policies/c1.pt");
+    expect_refused(dir, "c1's checkpoint file");
+  }
+}
+
+}  // namespace
+}  // namespace uavarena
