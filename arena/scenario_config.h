@@ -118,8 +118,13 @@ struct ScenarioConfig {
   double nlos_excess_db = 20.0;
   bool rayleigh_fading = false;
 
-  // jammer (present when name == "jammer")
-  KinematicsConfig jammer;
+  // jammer (present when name == "jammer"). Slower than the collector by default, so that
+  // evasion is possible at all (docs/decisions.md, "Jammer speed").
+  KinematicsConfig jammer = [] {
+    KinematicsConfig k;
+    k.max_speed_mps = 12.0;
+    return k;
+  }();
   double jammer_tx_power_dbm = -10.0;
   double jammer_flight_time_s = 300.0;         // = the deadline
   double jammer_start_min_distance_m = 300.0;  // from the collector's departure corner

@@ -9,6 +9,7 @@
 #include "cli/progress.h"
 #include "league/league.h"
 #include "players/atomic_file.h"
+#include "players/d3qn.h"
 #include "players/policy_factory.h"
 
 namespace uavarena::cli {
@@ -60,7 +61,8 @@ int cmd_h2h(int argc, char** argv) {
   if (!parse_command_line(argc, argv, "h2h", kH2hUsage, desc, vm)) return 0;
   if (!vm.count("collectors")) throw UsageError("missing --collectors A,B,...");
   if (!vm.count("jammers")) throw UsageError("missing --jammers X,Y,...");
-  std::vector<std::string> collectors = split_list(vm["collectors"].as<std::string>(), "collectors");
+  std::vector<std::string> collectors =
+      split_list(vm["collectors"].as<std::string>(), "collectors");
   std::vector<std::string> jammers = split_list(vm["jammers"].as<std::string>(), "jammers");
   const std::string metric = vm.count("metric") ? vm["metric"].as<std::string>() : "score";
   if (metric != "score" && metric != "sr")
@@ -93,6 +95,13 @@ int cmd_h2h(int argc, char** argv) {
   auto policy_seed = [&](Role role, size_t index) {
     return derive_seed(options.seed, 0x4000 + 2 * index + (role == Role::kJammer));
   };
+  for (const std::vector<std::string>* list : {&collectors, &jammers})
+    for (const std::string& p : *list)
+      if ((list == &collectors || p != "none") && !is_scripted_name(p) &&
+          !std::filesystem::exists(checkpoint_files(p).weights))
+        throw UsageError("policy '" + p +
+                         "' is neither a scripted name nor a checkpoint (no file " +
+                         checkpoint_files(p).weights + ")");
   // Loads every policy once up front, so a bad entry fails before any evaluation.
   for (size_t i = 0; i < collectors.size(); ++i)
     load_policy(collectors[i], Role::kCollector, config, policy_seed(Role::kCollector, i));
@@ -121,9 +130,8 @@ int cmd_h2h(int argc, char** argv) {
                             Progress::duration(progress.elapsed_s()),
                         done == total);
       };
-      std::vector<FinishedEpisode> episodes =
-          evaluate(cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()),
-                   options);
+      std::vector<FinishedEpisode> episodes = evaluate(
+          cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()), options);
       const double n = static_cast<double>(episodes.size());
       double sum = 0, ss = 0;
       std::vector<double> v;

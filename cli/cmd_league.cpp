@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -99,10 +100,12 @@ int cmd_league(int argc, char** argv) {
     progress.update(line);
   };
   hooks.on_eval_progress = [&](int row, int col, int64_t done, int64_t total) {
+    // Generation g evaluates its new row (g, 0..g), then its new column (0..g-1, g).
+    const int g = std::max(row, col), k = row == g ? col + 1 : g + 2 + row;
     char line[200];
-    std::snprintf(line, sizeof line, "league gen %d/%d: eval c%d vs j%d: %lld/%lld episodes",
-                  std::max(row, col), G, row, col, static_cast<long long>(done),
-                  static_cast<long long>(total));
+    std::snprintf(line, sizeof line,
+                  "league gen %d/%d: eval cell %d/%d, c%d vs j%d: %lld/%lld episodes", g, G, k,
+                  2 * g + 1, row, col, static_cast<long long>(done), static_cast<long long>(total));
     progress.update(line, done == total);
   };
 
@@ -111,24 +114,25 @@ int cmd_league(int argc, char** argv) {
 
   const bool have_meta = !state.generations.empty();
   const GenerationRecord* last = have_meta ? &state.generations.back() : nullptr;
-  std::printf("%-10s %-5s %10s %-7s %12s %8s %8s\n", "pool", "id", "generation", "parent",
-              "budget", "warm", "weight");
+  std::printf("%-10s %-5s %10s %-7s %10s %5s %8s  %s\n", "pool", "id", "generation", "parent",
+              "budget", "warm", "weight", "policy");
   for (Role role : {Role::kCollector, Role::kJammer}) {
     const std::vector<PoolMember>& pool =
         role == Role::kCollector ? state.collectors : state.jammers;
     for (size_t i = 0; i < pool.size(); ++i) {
       const PoolMember& m = pool[i];
       double w = last ? (role == Role::kCollector ? last->collectors : last->jammers)[i] : 0.0;
-      std::string what = m.scripted.empty() ? std::to_string(m.budget_steps) : m.scripted;
-      std::printf("%-10s %-5s %10d %-7s %12s %8s %8.4f\n",
+      std::string policy = m.scripted.empty() ? m.checkpoint : "scripted " + m.scripted;
+      std::printf("%-10s %-5s %10d %-7s %10lld %5s %8.4f  %s\n",
                   role == Role::kCollector ? "collector" : "jammer", m.id.c_str(), m.generation,
-                  m.parent.empty() ? "-" : m.parent.c_str(), what.c_str(),
-                  m.warm_started ? "yes" : "no", w);
+                  m.parent.empty() ? "-" : m.parent.c_str(), m.budget_steps,
+                  m.warm_started ? "yes" : "no", w, policy.c_str());
     }
   }
   if (last) {
-    std::printf("\npayoff (mean %s over %lld episodes per cell; rows collectors, columns jammers):\n",
-                settings.league.payoff.c_str(), settings.league.eval_episodes);
+    std::printf(
+        "\npayoff (mean %s over %lld episodes per cell; rows collectors, columns jammers):\n",
+        settings.league.payoff.c_str(), settings.league.eval_episodes);
     std::printf("%6s", "");
     for (const PoolMember& j : state.jammers) std::printf(" %8s", j.id.c_str());
     std::printf("\n");
@@ -141,10 +145,11 @@ int cmd_league(int argc, char** argv) {
                 last->meta_solver.c_str(), last->generation,
                 weight_text(last->collectors, state.collectors).c_str(),
                 weight_text(last->jammers, state.jammers).c_str());
-    std::printf("Nash value %.4f (Nash: collectors %s; jammers %s), NashConv of the meta-strategies "
-                "%.4f\n",
-                last->nash.value, weight_text(last->nash.row, state.collectors).c_str(),
-                weight_text(last->nash.col, state.jammers).c_str(), last->nash_conv);
+    std::printf(
+        "Nash value %.4f (Nash: collectors %s; jammers %s), NashConv of the meta-strategies "
+        "%.4f\n",
+        last->nash.value, weight_text(last->nash.row, state.collectors).c_str(),
+        weight_text(last->nash.col, state.jammers).c_str(), last->nash_conv);
   }
   if (!state.complete())
     std::printf("league stopped at generation %d of %d (league.generations)\n",

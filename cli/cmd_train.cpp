@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <iostream>
 
 #include "analysis/evaluate.h"
@@ -28,6 +29,8 @@ int cmd_train(int argc, char** argv) {
   if (!parse_command_line(argc, argv, "train", "--out DIR [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out DIR");
   const std::string out = vm["out"].as<std::string>();
+  if (vm.count("resume") && !std::filesystem::exists(out + "/resume.bin"))
+    throw UsageError("--resume: '" + out + "' holds no training run to resume (no resume.bin)");
   ScenarioConfig config = scenario_from(vm);
   TrainConfig train;
   apply_keys(vm, train_keys(), train);

@@ -10,6 +10,7 @@ int cmd_simulate(int argc, char** argv);
 int cmd_bench(int argc, char** argv);
 int cmd_train(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
+int cmd_trajectory(int argc, char** argv);
 int cmd_h2h(int argc, char** argv);
 int cmd_league(int argc, char** argv);
 

@@ -22,6 +22,7 @@ const Command kCommands[] = {
     {"eval", uavarena::cli::cmd_eval, "evaluate a collector against a jammer (or none)"},
     {"h2h", uavarena::cli::cmd_h2h, "head-to-head payoff matrix of collectors x jammers (CSV)"},
     {"league", uavarena::cli::cmd_league, "run or resume a league (alternating training vs pools)"},
+    {"trajectory", uavarena::cli::cmd_trajectory, "draw one episode's trajectories (gnuplot PNG)"},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
 };
 
@@ -29,7 +30,7 @@ void print_usage(std::ostream& out) {
   out << "usage: uavarena COMMAND [--config FILE.ini] [--section.key=value ...] [options]\n\n"
          "commands:\n";
   for (const Command& c : kCommands)
-    out << "  " << c.name << std::string(10 - std::strlen(c.name), ' ') << c.summary << "\n";
+    out << "  " << c.name << std::string(12 - std::strlen(c.name), ' ') << c.summary << "\n";
   out << "\n'uavarena COMMAND --help' lists a command's options and every config key.\n";
 }
 

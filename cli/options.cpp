@@ -1,5 +1,6 @@
 #include "cli/options.h"
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -72,9 +73,11 @@ int64_t int_option(const po::variables_map& vm, const std::string& name, int64_t
   if (!vm.count(name)) return default_value;
   const std::string text = vm[name].as<std::string>();
   char* end = nullptr;
+  errno = 0;
   long long v = std::strtoll(text.c_str(), &end, 10);
   if (text.empty() || end != text.c_str() + text.size())
     throw UsageError("option '" + name + "': not an integer (got '" + text + "')");
+  if (errno == ERANGE) throw UsageError("option '" + name + "': out of range (got " + text + ")");
   if (v < min_value)
     throw UsageError("option '" + name + "': must be >= " + std::to_string(min_value) + " (got " +
                      text + ")");

@@ -198,7 +198,8 @@ class Reader {
              " jammers");
       std::vector<double> row;
       for (size_t j = 0; j < cols; ++j)
-        row.push_back(number(a[i][j], n + "[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
+        row.push_back(
+            number(a[i][j], n + "[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
       out.push_back(std::move(row));
     }
     return out;
@@ -380,16 +381,6 @@ PoolMember Runner::train_member(Role role, int g) {
     against += (against.empty() ? "" : " ") + o.id + ":" + fmt(opp_w[i], 3);
   }
 
-  // Parent: the same-role member with the highest weight (ties to the newest).
-  const PoolMember* parent = nullptr;
-  if (S.league.warm_start == "parent") {
-    size_t best = 0;
-    for (size_t i = 1; i < own_w.size(); ++i)
-      if (own_w[i] >= own_w[best] - 1e-12) best = i;
-    parent = &member(role, static_cast<int>(best));
-    m.parent = parent->id;
-  }
-
   TrainConfig t = S.train;
   t.role = role_name(role);
   t.total_steps = m.budget_steps;
@@ -398,36 +389,46 @@ PoolMember Runner::train_member(Role role, int g) {
   const bool resume = fs::exists(run_dir + "/resume.bin");
   const uint64_t seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));
   Trainer trainer(scenario(), t, opponents, run_dir, seed, TrainEvaluator());
+  D3QNLearner& learner = trainer.learner();
 
+  // Parent: the same-role member with the highest meta-strategy weight among those whose
+  // weights the learner can take (checkpoints of the same architecture: a naive collector
+  // may read another observation layout or have other widths); ties go to the newest. When
+  // no member qualifies (generation 1 after scripted initial members), the highest-weight
+  // member is recorded as the parent and the training starts from scratch.
   std::string warm_note = "from scratch";
-  if (parent && !parent->checkpoint.empty()) {
-    // Warm start only when the architectures agree (a naive collector may read another
-    // observation layout, or have other hidden widths).
-    const std::string path = dir_ + "/" + parent->checkpoint;
-    const std::string sidecar_path = checkpoint_files(path).sidecar;
-    json sidecar;
-    try {
-      sidecar = json::parse(read_file(sidecar_path));
-    } catch (const json::exception& e) {
-      throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
+  if (S.league.warm_start == "parent") {
+    auto compatible = [&](const PoolMember& p) {
+      if (p.checkpoint.empty()) return false;
+      const std::string sidecar_path = checkpoint_files(dir_ + "/" + p.checkpoint).sidecar;
+      json sidecar;
+      try {
+        sidecar = json::parse(read_file(sidecar_path));
+      } catch (const json::exception& e) {
+        throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
+      }
+      return sidecar.is_object() && sidecar.value("obs_dim", -1LL) == learner.obs_dim() &&
+             sidecar.value("num_actions", -1LL) == learner.num_actions() &&
+             sidecar.contains("hidden_sizes") &&
+             sidecar["hidden_sizes"] == json(learner.config().hidden_sizes);
+    };
+    int best = -1, best_any = 0;
+    for (int i = 0; i < static_cast<int>(own_w.size()); ++i) {
+      if (own_w[i] >= own_w[best_any] - 1e-12) best_any = i;
+      if (compatible(member(role, i)) && (best < 0 || own_w[i] >= own_w[best] - 1e-12)) best = i;
     }
-    D3QNLearner& learner = trainer.learner();
-    bool same = sidecar.is_object() && sidecar.value("obs_dim", -1LL) == learner.obs_dim() &&
-                sidecar.value("num_actions", -1LL) == learner.num_actions() &&
-                sidecar.contains("hidden_sizes") &&
-                sidecar["hidden_sizes"] == json(learner.config().hidden_sizes);
-    if (same) {
-      if (!resume) learner.load(path);  // a resumed run restores its own weights
+    const PoolMember& parent = member(role, best >= 0 ? best : best_any);
+    m.parent = parent.id;
+    if (best >= 0) {
+      if (!resume) learner.load(dir_ + "/" + parent.checkpoint);  // resume restores its own
       m.warm_started = true;
-      warm_note = "warm start from " + parent->id;
+      warm_note = "warm start from " + parent.id + " (weight " + fmt(own_w[best], 3) + ")";
     } else {
-      warm_note = "from scratch (" + parent->id + " has another architecture)";
+      warm_note = "from scratch (no checkpoint of this architecture to start from)";
     }
-  } else if (parent) {
-    warm_note = "from scratch (" + parent->id + " is scripted)";
   }
-  log("gen " + std::to_string(g) + ": training " + m.id + " for " +
-      std::to_string(m.budget_steps) + " steps, " + warm_note + ", against " + against +
+  log("gen " + std::to_string(g) + ": training " + m.id + " for " + std::to_string(m.budget_steps) +
+      " steps, " + warm_note + ", against " + against +
       (resume ? " (resuming " + m.id + ".run)" : ""));
   auto start = Clock::now();
   trainer.run(resume, [&](const TrainProgress& p) {
@@ -463,8 +464,9 @@ CellResult Runner::evaluate_cell(int row, int col) {
     if (!env.finished().empty() && hooks_.on_eval_progress)
       hooks_.on_eval_progress(row, col, done, E);
   }
-  if (done != E) throw std::logic_error("league: evaluation finished " + std::to_string(done) +
-                                        " of " + std::to_string(E) + " episodes");
+  if (done != E)
+    throw std::logic_error("league: evaluation finished " + std::to_string(done) + " of " +
+                           std::to_string(E) + " episodes");
   double sum = 0;
   for (double v : value) sum += v;  // in episode order: independent of worlds and threads
   CellResult r;
@@ -634,7 +636,8 @@ std::optional<std::string> validate(const LeagueConfig& c) {
   if (c.payoff != "score" && c.payoff != "sr") return bad("league.payoff", "must be score or sr");
   if (c.eval_episodes < 1 || c.eval_episodes > 100000000)
     return bad("league.eval_episodes", "must be positive");
-  if (c.eval_worlds < 1 || c.eval_worlds > 4096) return bad("league.eval_worlds", "must be in 1..4096");
+  if (c.eval_worlds < 1 || c.eval_worlds > 4096)
+    return bad("league.eval_worlds", "must be in 1..4096");
   if (c.eval_threads < 1 || c.eval_threads > 256)
     return bad("league.eval_threads", "must be in 1..256");
   if (c.collector_steps < 1) return bad("league.collector_steps", "must be positive");
@@ -698,7 +701,8 @@ LeagueSettings settings_from_ini(const std::string& text, const std::string& sou
   for (auto& [k, v] : entries)
     if (k == "scenario.name") name = v;
   std::optional<ScenarioConfig> preset = scenario_preset(name);
-  if (!preset) throw FileError(source + ": config key 'scenario.name': unknown scenario '" + name + "'");
+  if (!preset)
+    throw FileError(source + ": config key 'scenario.name': unknown scenario '" + name + "'");
   s.scenario = *preset;
   for (auto& [k, v] : entries) {
     std::optional<std::string> err;
@@ -738,15 +742,12 @@ json to_json(const GenerationRecord& r, const LeagueState& s) {
     cids.push_back(s.collectors[i].id);
   for (size_t j = 0; j < r.jammers.size() && j < s.jammers.size(); ++j)
     jids.push_back(s.jammers[j].id);
-  return {{"generation", r.generation},
-          {"meta_solver", r.meta_solver},
-          {"collector_ids", cids},
-          {"jammer_ids", jids},
-          {"collectors", r.collectors},
-          {"jammers", r.jammers},
-          {"nash_value", r.nash.value},
-          {"nash", {{"collectors", r.nash.row}, {"jammers", r.nash.col}}},
-          {"nash_conv", r.nash_conv}};
+  return {
+      {"generation", r.generation}, {"meta_solver", r.meta_solver},
+      {"collector_ids", cids},      {"jammer_ids", jids},
+      {"collectors", r.collectors}, {"jammers", r.jammers},
+      {"nash_value", r.nash.value}, {"nash", {{"collectors", r.nash.row}, {"jammers", r.nash.col}}},
+      {"nash_conv", r.nash_conv}};
 }
 
 json to_json(const LeagueState& s) {
@@ -836,8 +837,9 @@ LeagueState load_league(const std::string& dir) {
       if (!m.parent.empty()) {
         bool earlier = false;
         for (const PoolMember& p : pool) earlier |= p.id == m.parent;
-        if (!earlier) r.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
-                             role_name(role) + " in the pool");
+        if (!earlier)
+          r.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
+                 role_name(role) + " in the pool");
       }
       if (!ids.insert(m.id).second) r.fail("member " + m.id + " appears twice");
       pool.push_back(std::move(m));
@@ -871,7 +873,8 @@ LeagueState load_league(const std::string& dir) {
   s.payoff.assign(n, std::vector<PayoffCell>(n));
   for (size_t i = 0; i < n; ++i)
     for (size_t k = 0; k < n; ++k) {
-      if (se[i][k] < 0) r.fail("payoff.se[" + std::to_string(i) + "][" + std::to_string(k) + "] is negative");
+      if (se[i][k] < 0)
+        r.fail("payoff.se[" + std::to_string(i) + "][" + std::to_string(k) + "] is negative");
       if (gen[i][k] != static_cast<double>(std::max(i, k)))
         r.fail("payoff.generation[" + std::to_string(i) + "][" + std::to_string(k) +
                "] should be " + std::to_string(std::max(i, k)));
@@ -918,8 +921,7 @@ LeagueState load_league(const std::string& dir) {
     for (Role role : {Role::kCollector, Role::kJammer}) {
       const json& m = r.at(progress, role_name(role), "progress");
       if (m.is_null()) continue;
-      PoolMember member =
-          read_member(r, m, std::string("progress.") + role_name(role), role, dir);
+      PoolMember member = read_member(r, m, std::string("progress.") + role_name(role), role, dir);
       if (member.generation != p.generation)
         r.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
       if (!ids.insert(member.id).second) r.fail("member " + member.id + " appears twice");
@@ -985,7 +987,8 @@ LeagueState run_league(const LeagueSettings& settings, const std::string& dir, b
     merged.league.generations = settings.league.generations;
     merged.train.threads = settings.train.threads;
     merged.league.eval_threads = settings.league.eval_threads;
-    std::vector<std::string> have = split_lines(to_ini(merged)), want = split_lines(to_ini(settings));
+    std::vector<std::string> have = split_lines(to_ini(merged)),
+                             want = split_lines(to_ini(settings));
     for (size_t i = 0; i < std::max(have.size(), want.size()); ++i) {
       if (i < have.size() && i < want.size() && have[i] == want[i]) continue;
       size_t k = std::min(i, std::min(have.size(), want.size()) - 1);
@@ -998,10 +1001,12 @@ LeagueState run_league(const LeagueSettings& settings, const std::string& dir, b
     state.settings = merged;
   } else {
     if (fs::exists(manifest_path(dir)))
-      throw FileError(dir + ": already holds a league (manifest.json); use --resume or another --out");
+      throw FileError(dir +
+                      ": already holds a league (manifest.json); use --resume or another --out");
     ensure_writable_dir(dir);
     if (fs::exists(dir + "/policies") && !fs::is_empty(dir + "/policies"))
-      throw FileError(dir + "/policies: holds files but there is no manifest.json; use an empty --out");
+      throw FileError(dir +
+                      "/policies: holds files but there is no manifest.json; use an empty --out");
     state.settings = settings;
     state.progress = LeagueProgress{};
   }

@@ -10,7 +10,8 @@
 //      episode) and a new jammer against the collector meta-strategy -- both from the same
 //      matrix, so the two trainings are independent of each other;
 //      warm start from the parent (the same-role member with the highest meta-strategy
-//      weight; ties to the newest) or from scratch;
+//      weight among the checkpoints of the learner's architecture; ties to the newest) or
+//      from scratch (league.warm_start = scratch, or no such member yet);
 //   3. only the new row and the new column are evaluated: E episodes per cell with the same
 //      evaluation seed in every cell (common random numbers); mean and standard error kept;
 //   4. the new members join the pools and the manifest is rewritten atomically.
@@ -65,19 +66,19 @@
 namespace uavarena {
 
 struct LeagueConfig {
-  int generations = 6;                      // generations after generation 0
-  std::string meta_solver = "nash";         // uniform | nash | pfsp_hard | pfsp_var | latest
-  double pfsp_p = 2.0;                      // exponent of pfsp_hard
-  std::string payoff = "score";             // score (success x DR) | sr (success)
-  long long eval_episodes = 100;            // E episodes per payoff cell
-  unsigned long eval_seed = 0;              // seed of the evaluation episodes; 0: from seed
-  int eval_worlds = 16;                     // worlds stepped together while evaluating
-  int eval_threads = 1;                     // threads over worlds while evaluating
-  long long collector_steps = 200000;       // training budget of each new collector
-  long long jammer_steps = 200000;          // training budget of each new jammer
-  std::string warm_start = "parent";        // parent | scratch
-  std::string initial_collector = "greedy"; // generation 0: scripted name or checkpoint
-  std::string initial_jammer = "chase";     // generation 0: scripted name or checkpoint
+  int generations = 6;                       // generations after generation 0
+  std::string meta_solver = "nash";          // uniform | nash | pfsp_hard | pfsp_var | latest
+  double pfsp_p = 2.0;                       // exponent of pfsp_hard
+  std::string payoff = "score";              // score (success x DR) | sr (success)
+  long long eval_episodes = 100;             // E episodes per payoff cell
+  unsigned long eval_seed = 0;               // seed of the evaluation episodes; 0: from seed
+  int eval_worlds = 16;                      // worlds stepped together while evaluating
+  int eval_threads = 1;                      // threads over worlds while evaluating
+  long long collector_steps = 200000;        // training budget of each new collector
+  long long jammer_steps = 200000;           // training budget of each new jammer
+  std::string warm_start = "parent";         // parent | scratch
+  std::string initial_collector = "greedy";  // generation 0: scripted name or checkpoint
+  std::string initial_jammer = "chase";      // generation 0: scripted name or checkpoint
 };
 
 const KeyRegistry<LeagueConfig>& league_keys();
@@ -110,7 +111,7 @@ struct PoolMember {
   std::string id;  // "c0", "j3", ...
   Role role = Role::kCollector;
   int generation = 0;
-  std::string parent;  // the same-role member it descends from; empty: none
+  std::string parent;  // the same-role member it descends from (warm start); empty: none
   bool warm_started = false;
   long long budget_steps = 0;  // training steps (0 for initial members)
   std::string checkpoint;      // relative to the league dir; empty for scripted members

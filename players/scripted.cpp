@@ -105,6 +105,20 @@ void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t
     Vec2 target = goal;
     bool going_home = time_left < 1.2 * goal.norm() / vmax + 5.0 * c.step_s;
     if (!going_home) {
+      // Not sensed: the device being served betrays where the collector is; failing that,
+      // wait near the nearest device that still has data.
+      const ObservationBlock& devices = layout_.block("devices");
+      int fallback = -1;
+      for (int k = 0; k < devices.count; ++k) {
+        const float* s = obs + devices.offset + k * devices.width;
+        if (s[0] < 0.5f) break;
+        if (s[4] > 0.5f) {
+          fallback = k;
+          break;
+        }
+        if (fallback < 0 && s[3] > 0.5f) fallback = k;
+      }
+      if (fallback >= 0) target = read2(obs + devices.offset + fallback * devices.width + 1) * half;
       for (int k = 0; k < trace.count; ++k) {
         const float* s = obs + trace.offset + k * trace.width;
         if (s[0] < 0.5f) continue;

@@ -3,8 +3,9 @@
 //  - greedy collector: flies to the nearest active device of its group while the deadline
 //    allows the detour, hovers over it until its data is collected, then flies home; a simple
 //    repulsion from sensed UAVs closer than a few seconds of flight.
-//  - chase jammer: flies to a stand-off point next to the collector (last sensed position),
-//    heads for its own destination when its flight time runs short.
+//  - chase jammer: flies to a stand-off point next to the collector (last sensed position);
+//    when it does not sense the collector, to the device being served (or the nearest one
+//    with data left); heads for its own destination when its flight time runs short.
 //  - random: uniform actions from a seeded generator.
 //  - hover: action 0 (hover for rotary-wing; slowest straight flight for fixed-wing).
 #pragma once

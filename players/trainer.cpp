@@ -34,6 +34,12 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "train.iot_counts", iot_counts, "",
                      "device counts the worlds cycle through, e.g. 10,20,30,40 (empty: iot.count)");
   UAVARENA_TRAIN_KEY(r, "train.hidden", hidden, "", "hidden layer widths, e.g. 256,256");
+  UAVARENA_TRAIN_KEY(r, "train.demo_policy", demo_policy, "",
+                     "scripted policy acting during the first demo_steps: a name, or auto (greedy "
+                     "for collectors, chase for jammers); empty: none");
+  UAVARENA_TRAIN_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
+  UAVARENA_TRAIN_KEY(r, "train.demo_noise", demo_noise, "",
+                     "probability of a random action during demonstrations");
   UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
   UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
   UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
@@ -96,6 +102,10 @@ std::optional<std::string> validate(const TrainConfig& c) {
   if (c.eval_every < c.checkpoint_every || c.eval_every % c.checkpoint_every != 0)
     return bad("train.eval_every", "must be a positive multiple of train.checkpoint_every");
   if (c.eval_episodes < 1) return bad("train.eval_episodes", "must be positive");
+  if (c.demo_steps < 0) return bad("train.demo_steps", "must be >= 0");
+  if (!(c.demo_noise >= 0 && c.demo_noise <= 1)) return bad("train.demo_noise", "must be in [0, 1]");
+  if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy))
+    return bad("train.demo_policy", "must be auto or a scripted policy (greedy, chase, random, hover)");
   if (!c.iot_counts.empty()) {
     std::vector<int64_t> counts = parse_int_list(c.iot_counts);
     if (counts.empty())
@@ -119,26 +129,40 @@ std::optional<std::string> validate(const TrainConfig& c) {
   return std::nullopt;
 }
 
-// The learner as a rollout policy: epsilon-greedy while training.
+// The learner as a rollout policy: epsilon-greedy while training, or a demonstrator with
+// noise during the demonstration phase.
 class Trainer::LearnerPolicy : public Policy {
  public:
   LearnerPolicy(D3QNLearner& learner, std::mt19937_64& rng, ObservationSpec spec)
       : learner_(learner), rng_(rng), spec_(spec) {}
   std::string name() const override { return "learner"; }
-  void act(const float* obs, int count, int, int32_t* actions) override {
-    if (greedy_)
+  void act(const float* obs, int count, int obs_dim, int32_t* actions) override {
+    if (greedy_) {
       learner_.act_greedy(obs, count, actions);
-    else
+    } else if (demonstrator_ && learner_.env_steps() < demo_steps_) {
+      demonstrator_->act(obs, count, obs_dim, actions);
+      // The same noise as epsilon-greedy, at the demonstration noise level.
+      for (int i = 0; i < count; ++i)
+        if (static_cast<double>(rng_() >> 11) * 0x1.0p-53 < demo_noise_)
+          actions[i] = static_cast<int32_t>(rng_() % static_cast<uint64_t>(learner_.num_actions()));
+    } else {
       learner_.act(obs, count, actions, learner_.epsilon(), rng_);
+    }
   }
   std::optional<ObservationSpec> observation_spec() const override { return spec_; }
   void set_greedy(bool g) { greedy_ = g; }
+  void set_demonstrator(Policy* p, long long steps, double noise) {
+    demonstrator_ = p, demo_steps_ = steps, demo_noise_ = noise;
+  }
 
  private:
   D3QNLearner& learner_;
   std::mt19937_64& rng_;
   ObservationSpec spec_;
   bool greedy_ = false;
+  Policy* demonstrator_ = nullptr;
+  long long demo_steps_ = 0;
+  double demo_noise_ = 0;
 };
 
 Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side opponents,
@@ -160,6 +184,12 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
   learner_ =
       std::make_unique<D3QNLearner>(layout_.size(), VelocitySet(k, scenario.step_s).size(), d);
   policy_ = std::make_unique<LearnerPolicy>(*learner_, explore_rng_, layout_.spec());
+  if (!config_.demo_policy.empty() && config_.demo_steps > 0) {
+    std::string name = config_.demo_policy;
+    if (name == "auto") name = role_ == Role::kCollector ? "greedy" : "chase";
+    demonstrator_ = load_policy(name, role_, scenario_, derive_seed(seed, 78));
+    policy_->set_demonstrator(demonstrator_.get(), config_.demo_steps, config_.demo_noise);
+  }
 }
 
 Trainer::~Trainer() = default;

@@ -32,6 +32,12 @@ struct TrainConfig {
   int eval_episodes = 100;
   std::string iot_counts;  // "10,20,30,40": worlds cycle through these device counts
   std::string hidden = "256,256";
+  // Warm start from demonstrations: for the first demo_steps learner steps the behaviour
+  // policy is this scripted policy (with demo_noise random actions) instead of the learner;
+  // the learner learns from those transitions off-policy. Empty: no demonstrations.
+  std::string demo_policy;
+  long long demo_steps = 0;
+  double demo_noise = 0.2;
   D3QNConfig d3qn;
 };
 
@@ -87,6 +93,7 @@ class Trainer {
   ObservationLayout layout_;
   std::unique_ptr<D3QNLearner> learner_;
   std::unique_ptr<LearnerPolicy> policy_;
+  std::unique_ptr<Policy> demonstrator_;
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
   long long episodes_ = 0;

@@ -47,6 +47,7 @@ LeagueSettings tiny_settings() {
                                                         {"d3qn.target_update_interval", "50"}})
     set_key(train_keys(), s.train, k, v);
   for (auto [k, v] : std::map<std::string, std::string>{{"league.generations", "2"},
+                                                        {"league.meta_solver", "uniform"},
                                                         {"league.eval_episodes", "6"},
                                                         {"league.eval_worlds", "6"},
                                                         {"league.collector_steps", "1000"},
@@ -74,7 +75,8 @@ class LeagueTest : public ::testing::Test {
     LeagueHooks hooks;
     hooks.on_phase = [](const LeagueEvent& e) {
       ++phases_;
-      if (e.kind == LeagueEvent::Kind::kCellDone) cells_by_generation_[e.generation].push_back(cell_key(e));
+      if (e.kind == LeagueEvent::Kind::kCellDone)
+        cells_by_generation_[e.generation].push_back(cell_key(e));
     };
     state_ = new LeagueState(run_league(tiny_settings(), baseline_dir_, false, hooks));
     manifest_ = read_file(baseline_dir_ + "/manifest.json");
@@ -115,10 +117,15 @@ TEST_F(LeagueTest, RunsEndToEndAndEvaluatesOnlyNewCells) {
     EXPECT_EQ(s.collectors[g].budget_steps, 1000);
     EXPECT_FALSE(s.collectors[g].parent.empty());
     EXPECT_TRUE(fs::exists(baseline_dir_ + "/policies/j" + std::to_string(g) + ".json"));
-    // A parent that is a checkpoint of the same architecture is a warm start.
-    const std::string& parent = s.jammers[g].parent;
-    EXPECT_EQ(s.jammers[g].warm_started, parent != "j0") << parent;
   }
+  // Uniform meta-strategies: the parent is the newest member (ties go to the newest); a
+  // checkpoint parent of the same architecture is a warm start, a scripted one is not.
+  EXPECT_EQ(s.collectors[1].parent, "c0");
+  EXPECT_FALSE(s.collectors[1].warm_started);
+  EXPECT_EQ(s.collectors[2].parent, "c1");
+  EXPECT_TRUE(s.collectors[2].warm_started);
+  EXPECT_EQ(s.jammers[2].parent, "j1");
+  EXPECT_TRUE(s.jammers[2].warm_started);
   // Generation g evaluates exactly its new row and column: 2g + 1 cells, in this order.
   std::map<int, std::vector<std::string>> want = {
       {0, {"0,0"}}, {1, {"1,0", "1,1", "0,1"}}, {2, {"2,0", "2,1", "2,2", "0,2", "1,2"}}};
@@ -159,7 +166,7 @@ TEST_F(LeagueTest, SettingsRoundTripThroughIni) {
 // each time, and compares the final manifest with the uninterrupted run's.
 TEST_F(LeagueTest, KillAndResumeAtPhasesGivesTheSameManifest) {
   const std::string dir = fresh_dir("kill_phases");
-  std::multiset<std::string> cells;  // every cell evaluation over all processes
+  std::multiset<std::string> cells;                // every cell evaluation over all processes
   const std::vector<int> kills = {1, 3, 4, 2, 5};  // phase 1, 4, 8, 10, 15 of 18 overall
   bool resume = false;
   for (size_t attempt = 0; attempt <= kills.size(); ++attempt) {
@@ -194,13 +201,15 @@ TEST_F(LeagueTest, KillMidTrainingResumesTheTrainer) {
   for (size_t attempt = 0; attempt <= kills.size(); ++attempt) {
     LeagueHooks hooks;
     hooks.on_train_progress = [&](const std::string& id, const TrainProgress& p) {
-      if (attempt < kills.size() && id == kills[attempt].member && p.steps >= kills[attempt].at_step)
+      if (attempt < kills.size() && id == kills[attempt].member &&
+          p.steps >= kills[attempt].at_step)
         throw Killed{};
     };
     if (attempt < kills.size()) {
       EXPECT_THROW(run_league(tiny_settings(), dir, resume, hooks), Killed) << attempt;
-      if (kills[attempt].at_step > 400)
+      if (kills[attempt].at_step > 400) {
         EXPECT_TRUE(fs::exists(dir + "/policies/" + kills[attempt].member + ".run/resume.bin"));
+      }
     } else {
       run_league(tiny_settings(), dir, resume, hooks);
     }
@@ -232,6 +241,27 @@ TEST_F(LeagueTest, RefusesToOverwriteAndChecksSettingsOnResume) {
   run_league(tiny_settings(), dir, true, hooks);
   EXPECT_EQ(phases, 0);
   EXPECT_EQ(read_file(dir + "/manifest.json"), manifest_);
+}
+
+TEST_F(LeagueTest, InitialCollectorFromACheckpointIsCopiedIntoTheLeague) {
+  const std::string dir = fresh_dir("initial_checkpoint");
+  LeagueSettings s = tiny_settings();
+  s.league.generations = 0;
+  s.league.initial_collector = baseline_dir_ + "/policies/c2.pt";
+  LeagueState state = run_league(s, dir, false);
+  ASSERT_EQ(state.collectors.size(), 1u);
+  EXPECT_EQ(state.collectors[0].checkpoint, "policies/c0.pt");
+  EXPECT_EQ(state.collectors[0].source, s.league.initial_collector);
+  EXPECT_EQ(read_file(dir + "/policies/c0.pt"), read_file(baseline_dir_ + "/policies/c2.pt"));
+  // The same checkpoint scores the same against the same jammer: common random numbers.
+  EXPECT_EQ(state.payoff[0][0].mean, state_->payoff[2][0].mean);
+  // Extending the finished league by a generation on resume.
+  s.league.generations = 1;
+  state = run_league(s, dir, true);
+  EXPECT_TRUE(state.complete());
+  EXPECT_EQ(state.collectors.size(), 2u);
+  EXPECT_TRUE(state.collectors[1].warm_started);  // from c0, a checkpoint
+  EXPECT_EQ(load_league(dir).payoff.size(), 2u);
 }
 
 // Each corruption of a copy of the finished league must give a FileError naming
@@ -266,11 +296,10 @@ TEST_F(LeagueTest, CorruptOrEditedManifestsAreRefused) {
                  "has 2 rows but the pool has 3 collectors");
   expect_refused(edit("matrix_cols", [](json& j) { j["payoff"]["se"][1].erase(0); }),
                  "row 1 has 2 columns");
-  expect_refused(edit("missing_field", [](json& j) { j.erase("pools"); }),
-                 "missing field 'pools'");
-  expect_refused(edit("negative_generation",
-                      [](json& j) { j["pools"]["jammer"][1]["generation"] = -1; }),
-                 "negative generation");
+  expect_refused(edit("missing_field", [](json& j) { j.erase("pools"); }), "missing field 'pools'");
+  expect_refused(
+      edit("negative_generation", [](json& j) { j["pools"]["jammer"][1]["generation"] = -1; }),
+      "negative generation");
   expect_refused(edit("pool_sizes", [](json& j) { j["pools"]["jammer"].erase(2); }),
                  "3 collectors but 2 jammers");
   expect_refused(edit("version", [](json& j) { j["version"] = 99; }), "version 99");

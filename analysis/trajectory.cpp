@@ -1,0 +1,89 @@
+#include "analysis/trajectory.h"
+
+#include <cstdlib>
+#include <sstream>
+
+#include "players/atomic_file.h"
+
+namespace uavarena {
+
+Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector,
+                             const Side& jammer, uint64_t seed, int64_t episode) {
+  Trajectory t;
+  t.config = config;
+  // One world playing exactly `episode`: a VecWorld of episode+1 worlds would, but a single
+  // world with the episode's seed is the same episode (seeds depend only on the number).
+  VecWorld env(config, 1, 1, collector_spec(config), jammer_spec(config));
+  Rollout rollout(env, collector, jammer);
+  rollout.reset(seed, -1);
+  // Skip to the requested episode number: world 0 of 1 plays 0, 1, 2, ...
+  while (env.episode_of(0) < episode) rollout.step();
+  const World& w = env.world(0);
+  t.devices = w.devices();
+  t.collectors.assign(w.collector_count(), {});
+  t.traffic.assign(w.traffic().count(), {});
+  auto record = [&] {
+    for (int i = 0; i < w.collector_count(); ++i) t.collectors[i].push_back(w.collectors()[i].position);
+    if (w.has_jammer()) t.jammer.push_back(w.jammer().position);
+    for (int i = 0; i < w.traffic().count(); ++i) t.traffic[i].push_back(w.traffic().position(i));
+  };
+  record();
+  for (;;) {
+    rollout.step();
+    if (!env.finished().empty()) {
+      t.metrics = env.finished().front().metrics;
+      break;
+    }
+    record();
+  }
+  return t;
+}
+
+std::string plot_trajectory(const Trajectory& t, const std::string& prefix, const std::string& title) {
+  const ScenarioConfig& c = t.config;
+  std::ostringstream dev, col, jam, tra;
+  for (const Device& d : t.devices) dev << d.position.x() << " " << d.position.y() << " " << d.group << "\n";
+  for (size_t i = 0; i < t.collectors.size(); ++i) {
+    for (const Vec2& p : t.collectors[i]) col << p.x() << " " << p.y() << " " << i << "\n";
+    col << "\n\n";
+  }
+  for (const Vec2& p : t.jammer) jam << p.x() << " " << p.y() << "\n";
+  for (const auto& path : t.traffic) {
+    for (size_t k = 0; k < path.size(); ++k) {
+      // Break the line where a T2 UAV jumps to a new route start (it teleports).
+      if (k > 0 && (path[k] - path[k - 1]).norm() > 3 * c.traffic_max_speed_mps * c.step_s) tra << "\n";
+      tra << path[k].x() << " " << path[k].y() << "\n";
+    }
+    tra << "\n";
+  }
+  write_file_atomic(prefix + "_devices.dat", dev.str());
+  write_file_atomic(prefix + "_collectors.dat", col.str());
+  write_file_atomic(prefix + "_jammer.dat", jam.str());
+  write_file_atomic(prefix + "_traffic.dat", tra.str());
+  const double L = c.size_m, dep = c.departure_size_m, land = c.landing_size_m;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 760,760 font 'sans,10'\n"
+     << "set output '" << prefix << ".png'\n"
+     << "set title \"" << title << "\\nsuccess " << t.metrics.success << ", DR "
+     << (t.metrics.bits_available > 0 ? t.metrics.bits_collected / t.metrics.bits_available : 0)
+     << ", path " << static_cast<int>(t.metrics.path_length_m) << " m\"\n"
+     << "set xrange [0:" << L << "]\nset yrange [0:" << L << "]\nset size square\n"
+     << "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset key outside bottom center horizontal\n"
+     << "set object 1 rect from 0,0 to " << dep << "," << dep
+     << " fc rgb '#9ecae1' fs solid 0.6 noborder behind\n"
+     << "set object 2 rect from " << L - land << "," << L - land << " to " << L << "," << L
+     << " fc rgb '#a1d99b' fs solid 0.6 noborder behind\n"
+     << "set palette defined (0 '#08306b', 1 '#e6550d', 2 '#31a354', 3 '#756bb1', 4 '#636363')\n"
+     << "set cbrange [0:4]\nunset colorbox\n"
+     << "plot '" << prefix << "_traffic.dat' with linespoints dt 2 lc rgb '#444444' pt 7 ps 0.2 title 'T2 UAVs', \\\n"
+     << "     '" << prefix << "_collectors.dat' using 1:2:3 with linespoints lw 2 pt 7 ps 0.3 lc palette title 'collectors', \\\n";
+  if (!t.jammer.empty())
+    gp << "     '" << prefix << "_jammer.dat' with linespoints lw 2 pt 7 ps 0.3 lc rgb '#de2d26' title 'jammer', \\\n";
+  gp << "     '" << prefix << "_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices'\n";
+  write_file_atomic(prefix + ".gp", gp.str());
+  std::string cmd = "gnuplot '" + prefix + ".gp' 2>&1";
+  if (std::system(cmd.c_str()) != 0) throw FileError(prefix + ".gp: gnuplot failed");
+  return prefix + ".png";
+}
+
+}  // namespace uavarena

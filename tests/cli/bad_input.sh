@@ -1,0 +1,174 @@
+#!/bin/bash
+# Bad input on the command line: every case must exit with code 2 and print a message that
+# names the offending key, file or line; a failing `train` writes nothing; `train` refuses an
+# --out that already holds a run (without --resume) and leaves it untouched; --help exits 0.
+#   bash tests/cli/bad_input.sh UAVARENA_BINARY SOURCE_DIR
+# The binary needs about a second to start (LibTorch), so the cases run a few at a time in
+# the background and are checked afterwards, in the order they are listed.
+set -u
+
+BIN=${1:?usage: bad_input.sh UAVARENA_BINARY SOURCE_DIR}
+SRC=${2:?usage: bad_input.sh UAVARENA_BINARY SOURCE_DIR}
+PARALLEL=${UAVARENA_TEST_PARALLEL:-3}
+T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_bad_input.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+mkdir -p "$T/cases"
+
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+
+NAMES=() RCS=() PATTERNS=() COMMANDS=()
+
+throttle() {
+  while (($(jobs -rp | wc -l) >= PARALLEL)); do wait -n; done
+}
+
+# expect NAME RC PATTERNS ARGS...: runs `uavarena ARGS...` in the background; later checks
+# the exit code is RC and the output (stdout + stderr) holds every '|'-separated PATTERN.
+expect() {
+  local name=$1 rc=$2 patterns=$3
+  shift 3
+  NAMES+=("$name") RCS+=("$rc") PATTERNS+=("$patterns") COMMANDS+=("$*")
+  throttle
+  ("$BIN" "$@" >"$T/cases/$name.out" 2>&1
+    echo $? >"$T/cases/$name.rc") &
+}
+
+check_all() {
+  wait
+  local i name rc pattern
+  for i in "${!NAMES[@]}"; do
+    name=${NAMES[$i]}
+    rc=$(cat "$T/cases/$name.rc" 2>/dev/null || echo missing)
+    if [[ $rc != "${RCS[$i]}" ]]; then
+      fail "$name: 'uavarena ${COMMANDS[$i]}' exited $rc, expected ${RCS[$i]}; output:
+$(head -c 2000 "$T/cases/$name.out")"
+    fi
+    IFS='|' read -r -a pats <<<"${PATTERNS[$i]}"
+    for pattern in "${pats[@]}"; do
+      grep -qF -- "$pattern" "$T/cases/$name.out" ||
+        fail "$name: output of 'uavarena ${COMMANDS[$i]}' does not name '$pattern'; output:
+$(head -c 2000 "$T/cases/$name.out")"
+    done
+  done
+  NAMES=() RCS=() PATTERNS=() COMMANDS=()
+}
+
+start=$SECONDS
+TINY=(--train.total_steps=600 --train.checkpoint_every=300 --train.eval_every=300
+  --train.eval_episodes=2 --train.hidden=16 --d3qn.learning_starts=100 --d3qn.batch_size=8)
+
+# --- Fixtures: a tiny collector run and a tiny jammer run (in parallel). ---
+"$BIN" train --out "$T/run" "${TINY[@]}" >"$T/train_run.log" 2>&1 &
+p1=$!
+"$BIN" train --out "$T/jam" --scenario.name=jammer --train.role=jammer --collector greedy \
+  "${TINY[@]}" >"$T/train_jam.log" 2>&1 &
+p2=$!
+wait $p1 || fail "tiny collector training failed: $(tail -5 "$T/train_run.log")"
+wait $p2 || fail "tiny jammer training failed: $(tail -5 "$T/train_jam.log")"
+for f in policy.pt policy.json resume.bin train.csv; do
+  [[ -s $T/run/$f ]] || fail "tiny training did not write $T/run/$f"
+done
+
+printf '[foo]\nbar = 1\n' >"$T/unknown.ini"
+cp -r "$T/run" "$T/truncated"
+head -c 1000 "$T/run/policy.pt" >"$T/truncated/policy.pt"
+cp -r "$T/run" "$T/foreign_weights"
+head -c "$(stat -c %s "$T/run/policy.pt")" /dev/urandom >"$T/foreign_weights/policy.pt"
+cp -r "$T/run" "$T/foreign_sidecar"
+head -c 3000 /dev/urandom >"$T/foreign_sidecar/policy.json"
+head -c 4096 /dev/urandom >"$T/random.pt"
+cp "$T/random.pt" "$T/random.json"
+SCN=$SRC/tests/data/orca/crossing_1.scn
+[[ -f $SCN ]] || fail "missing $SCN"
+sed '5s/.*/agent 1 2 three/' "$SCN" >"$T/bad_line.scn"
+printf 'orca-scenario 1\ntime_step 0.25\nsteps 10\nbogus 1 2 3\n' >"$T/bad_keyword.scn"
+
+# --- Config keys. Unknown keys (flag and INI file) on every command; each bad value on one
+# of the four commands that take scenario keys, in turn, so each command is seen to validate
+# (UAVARENA_TEST_FULL=1: every value on every command; the binary's start-up, about a
+# second of CPU per case, is what keeps the default run short). ---
+FULL=${UAVARENA_TEST_FULL:-0}
+VALUE_CASES=(
+  "negative-iot-count|iot.count|--iot.count=-1"
+  "nan-step|world.step_s|--world.step_s=nan"
+  "zero-radius|collector.radius_m|--collector.radius_m=0"
+  "departure-outside|world.departure_size_m|--world.departure_size_m=5000"
+  "unknown-scenario|scenario.name|--scenario.name=nosuch"
+  "not-a-number|traffic.count|--traffic.count=many"
+)
+i=0
+for cmd in simulate eval train bench; do
+  extra=()
+  [[ $cmd == eval ]] && extra=(--collector greedy)
+  [[ $cmd == train ]] && extra=(--out "$T/never_$cmd" "${TINY[@]}")
+  expect "$cmd-unknown-flag" 2 "foo.bar" $cmd "${extra[@]}" --foo.bar=1
+  expect "$cmd-unknown-ini-key" 2 "foo.bar|$T/unknown.ini" $cmd "${extra[@]}" \
+    --config "$T/unknown.ini"
+  j=0
+  for c in "${VALUE_CASES[@]}"; do
+    IFS='|' read -r name pattern arg <<<"$c"
+    if [[ $FULL == 1 || $((j % 4)) == "$i" ]]; then
+      expect "$cmd-$name" 2 "$pattern" $cmd "${extra[@]}" "$arg"
+    fi
+    j=$((j + 1))
+  done
+  i=$((i + 1))
+done
+expect orca-unknown-flag 2 "foo.bar" orca --foo.bar=1 "$SCN"
+expect orca-unknown-ini-key 2 "foo.bar|$T/unknown.ini" orca --config "$T/unknown.ini" "$SCN"
+expect simulate-missing-ini 2 "$T/none.ini" simulate --config "$T/none.ini"
+[[ $FULL == 1 ]] && expect help 0 "simulate|eval|train|orca|bench" --help
+expect simulate-negative-episodes 2 "episodes" simulate --episodes -3
+expect eval-negative-episodes 2 "episodes" eval --collector greedy --episodes=-3
+expect simulate-huge-worlds 2 "worlds" simulate --worlds 4294967297
+expect train-negative-steps 2 "train.total_steps" train --out "$T/never_steps" \
+  "${TINY[@]}" --train.total_steps=-3
+expect bench-negative-repeats 2 "repeats" bench --repeats -3
+expect train-resume-nothing 2 "$T/never_resume|resume" train --out "$T/never_resume" --resume \
+  "${TINY[@]}"
+check_all
+
+# --- Checkpoints: eval, and train's opponent. ---
+expect eval-missing-checkpoint 2 "$T/nope" eval --collector "$T/nope/policy.pt"
+expect eval-truncated-checkpoint 2 "$T/truncated/policy.pt" eval --collector "$T/truncated"
+expect eval-foreign-weights 2 "$T/foreign_weights/policy.pt" eval \
+  --collector "$T/foreign_weights/policy.pt"
+[[ $FULL == 1 ]] && expect eval-foreign-sidecar 2 "$T/foreign_sidecar/policy.json" eval \
+  --collector "$T/foreign_sidecar"
+expect eval-random-bytes 2 "$T/random" eval --collector "$T/random.pt"
+expect eval-jammer-as-collector 2 "$T/jam|jammer" eval --collector "$T/jam"
+expect eval-collector-as-jammer 2 "$T/run|collector" eval --scenario.name=jammer \
+  --collector greedy --jammer "$T/run"
+JT=(train --scenario.name=jammer --train.role=jammer "${TINY[@]}")
+expect train-missing-checkpoint 2 "$T/nope" "${JT[@]}" --out "$T/never_a" --collector "$T/nope"
+expect train-jammer-as-collector 2 "$T/jam|jammer" "${JT[@]}" --out "$T/never_c" \
+  --collector "$T/jam"
+
+# --- orca. ---
+expect orca-missing-file 2 "$T/none.scn" orca "$T/none.scn"
+expect orca-bad-line 2 "$T/bad_line.scn|line 5" orca "$T/bad_line.scn"
+[[ $FULL == 1 ]] && expect orca-bad-keyword 2 "$T/bad_keyword.scn|line 4" orca "$T/bad_keyword.scn"
+
+# --- --help on every command. ---
+for cmd in simulate eval train orca bench; do
+  expect "$cmd-help" 0 "usage: uavarena $cmd" $cmd --help
+done
+check_all
+
+# A failing train wrote nothing.
+for d in "$T"/never_*; do
+  [[ -e $d ]] && fail "a train that failed on bad input created $d"
+done
+
+# --- train into an --out that already holds a run, without --resume. ---
+(cd "$T/run" && find . -type f | sort | xargs sha256sum) >"$T/before.sha"
+expect train-existing-run 2 "$T/run|--resume" train --out "$T/run" "${TINY[@]}"
+check_all
+(cd "$T/run" && find . -type f | sort | xargs sha256sum) >"$T/after.sha"
+diff "$T/before.sha" "$T/after.sha" >&2 ||
+  fail "train without --resume changed files of the existing run in $T/run"
+
+echo "bad_input: all cases passed in $((SECONDS - start)) s"

@@ -1,0 +1,310 @@
+// Trainer: a resumed run equals the uninterrupted one (extended budget, and a kill inside a
+// segment), D3QN learns a tiny task clearly better than random, and a checkpoint's sidecar
+// names the observation layout that load_policy checks against the scenario and role.
+#include "players/trainer.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "analysis/evaluate.h"
+#include "analysis/metrics.h"
+#include "players/atomic_file.h"
+#include "players/policy_factory.h"
+#include "players/scripted.h"
+
+namespace uavarena {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh, empty directory per test, removed when the test ends.
+struct TempDir {
+  std::string path;
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path = (fs::temp_directory_path() /
+            ("uavarena_trainer_" + std::to_string(::getpid()) + "_" + info->name()))
+               .string();
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  std::string sub(const std::string& name) const { return path + "/" + name; }
+};
+
+ScenarioConfig tiny_scenario() {
+  ScenarioConfig s = *scenario_preset("single");
+  s.traffic_count = 2;
+  s.iot_count = 3;
+  EXPECT_FALSE(validate(s).has_value());
+  return s;
+}
+
+TrainConfig tiny_train(long long total_steps) {
+  TrainConfig t;
+  t.hidden = "32";
+  t.worlds = 4;
+  t.total_steps = total_steps;
+  t.checkpoint_every = 500;
+  t.eval_every = 1000;
+  t.eval_episodes = 1;
+  t.d3qn.learning_starts = 200;
+  t.d3qn.batch_size = 16;
+  t.d3qn.replay_capacity = 5000;
+  t.d3qn.target_update_interval = 50;
+  // The default schedule is a fraction of train.total_steps, so a 2000-step run and a
+  // 4000-step run would explore differently from step 0. A schedule in steps does not.
+  t.d3qn.epsilon_decay_steps = 1000;
+  EXPECT_FALSE(validate(t).has_value());
+  return t;
+}
+
+// Does not run episodes: returns fixed numbers, so the test measures the training loop only
+// (evaluate_now's call path and eval.csv are still exercised).
+TrainEvaluator trivial_evaluator(int* calls) {
+  return [calls](Policy&) {
+    ++*calls;
+    return nlohmann::json{{"sr", 0.5}, {"dr", 0.25}, {"cr", 0.0}, {"apl", 100.0}, {"score", 0.125}};
+  };
+}
+
+void train(const ScenarioConfig& scenario, const TrainConfig& config, const std::string& dir,
+           bool resume, TrainEvaluator evaluator = nullptr,
+           const std::function<void(const TrainProgress&)>& progress = nullptr) {
+  Trainer trainer(scenario, config, Side{}, dir, 7, std::move(evaluator));
+  trainer.run(resume, progress);
+}
+
+// eval.csv without its wall-time column (the only column that may differ between runs).
+std::string eval_csv_without_wall_time(const std::string& path) {
+  std::string text = read_file(path), out;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t nl = text.find('\n', pos);
+    std::string line = text.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
+    size_t a = line.find(','), b = line.find(',', a + 1);
+    out += line.substr(0, a) + line.substr(b) + "\n";
+    if (nl == std::string::npos) break;
+    pos = nl + 1;
+  }
+  return out;
+}
+
+// "" when equal, else the first line where the two texts differ.
+std::string first_difference(const std::string& a, const std::string& b) {
+  if (a == b) return "";
+  std::istringstream ia(a), ib(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    bool more_a = static_cast<bool>(std::getline(ia, la)),
+         more_b = static_cast<bool>(std::getline(ib, lb));
+    if (!more_a && !more_b) return "same lines, different bytes";
+    if (!more_a || !more_b || la != lb)
+      return "line " + std::to_string(line) + ": '" + (more_a ? la : "<end>") + "' vs '" +
+             (more_b ? lb : "<end>") + "'";
+  }
+}
+
+void expect_same_run(const std::string& a, const std::string& b) {
+  EXPECT_EQ(first_difference(read_file(a + "/train.csv"), read_file(b + "/train.csv")), "")
+      << "train.csv differs";
+  EXPECT_TRUE(read_file(a + "/policy.pt") == read_file(b + "/policy.pt"))
+      << "final weights (policy.pt) differ";
+  EXPECT_EQ(first_difference(read_file(a + "/policy.json"), read_file(b + "/policy.json")), "")
+      << "sidecar differs";
+  EXPECT_EQ(first_difference(eval_csv_without_wall_time(a + "/eval.csv"),
+                             eval_csv_without_wall_time(b + "/eval.csv")),
+            "")
+      << "eval.csv differs";
+}
+
+size_t line_count(const std::string& path) {
+  std::string text = read_file(path);
+  return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+TEST(Trainer, ResumedRunWithALargerBudgetEqualsTheUninterruptedRun) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  int calls_split = 0, calls_whole = 0;
+  const std::string split = tmp.sub("split"), whole = tmp.sub("whole");
+
+  train(scenario, tiny_train(2000), split, false, trivial_evaluator(&calls_split));
+  const std::string weights_at_2000 = read_file(split + "/policy.pt");
+  const size_t episodes_at_2000 = line_count(split + "/train.csv") - 1;
+  ASSERT_GT(episodes_at_2000, 0u);
+  long long first_step_reported = -1;
+  train(scenario, tiny_train(4000), split, true, trivial_evaluator(&calls_split),
+        [&](const TrainProgress& p) {
+          if (first_step_reported < 0) first_step_reported = p.steps;
+        });
+  train(scenario, tiny_train(4000), whole, false, trivial_evaluator(&calls_whole));
+
+  // The second session continued from step 2000 (it did not start over) and trained on.
+  EXPECT_GT(first_step_reported, 2000);
+  EXPECT_LT(first_step_reported, 2100);
+  EXPECT_GT(line_count(split + "/train.csv") - 1, episodes_at_2000);
+  EXPECT_FALSE(read_file(split + "/policy.pt") == weights_at_2000);
+  expect_same_run(split, whole);
+  EXPECT_EQ(calls_split, 4);  // at 1000 and 2000 (end of session 1), then 3000 and 4000
+  EXPECT_EQ(calls_whole, 4);
+}
+
+// A "kill" (an exception out of the progress callback) in the middle of a segment, with
+// records written after the last checkpoint, as a kill between the two writes leaves them.
+TEST(Trainer, RunKilledInsideASegmentResumesToTheUninterruptedResult) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  const std::string killed = tmp.sub("killed"), whole = tmp.sub("whole");
+  struct Kill {};
+  EXPECT_THROW(train(scenario, tiny_train(3000), killed, false, nullptr,
+                     [](const TrainProgress& p) {
+                       if (p.steps >= 1700) throw Kill{};
+                     }),
+               Kill);
+  ASSERT_TRUE(fs::exists(killed + "/resume.bin"));
+  append_line_durable(killed + "/train.csv", "999,1600,0,0,0,0,0,0,0");  // a stray record
+  write_file_atomic(killed + "/eval.csv", read_file(killed + "/eval.csv") + "1600,1,0,0,0,0");
+
+  // Without --resume the directory is refused and left alone.
+  const std::string train_csv = read_file(killed + "/train.csv");
+  EXPECT_THROW(train(scenario, tiny_train(3000), killed, false), FileError);
+  EXPECT_EQ(read_file(killed + "/train.csv"), train_csv);
+
+  train(scenario, tiny_train(3000), killed, true);
+  train(scenario, tiny_train(3000), whole, false);
+  expect_same_run(killed, whole);
+}
+
+// The tiny task: one device, no traffic, 300 m x 300 m, 120 s; greedy scores 1.0 here and
+// random 0 (it leaves the area). Measured on the 2-core machine under load: 30000 steps take
+// 8-12 s, and with training seeds 1..8 this test's score was 0.82..1.0 (SR the same).
+TEST(Trainer, D3QNBeatsRandomOnATinyTask) {
+  TempDir tmp;
+  ScenarioConfig scenario = *scenario_preset("single");
+  scenario.iot_count = 1;
+  scenario.traffic_count = 0;
+  scenario.size_m = 300;
+  scenario.deadline_s = 120;
+  scenario.departure_size_m = 50;
+  scenario.landing_size_m = 50;
+  ASSERT_FALSE(validate(scenario).has_value()) << *validate(scenario);
+
+  TrainConfig config;
+  config.total_steps = 30000;
+  config.checkpoint_every = 30000;  // one segment: no checkpoint cost mid-run
+  config.eval_every = 30000;
+  config.worlds = 16;
+  config.hidden = "64,64";
+  config.d3qn.learning_starts = 1000;
+  config.d3qn.replay_capacity = 30000;
+  config.d3qn.n_step = 3;
+  config.d3qn.target_update_interval = 250;
+  ASSERT_FALSE(validate(config).has_value()) << *validate(config);
+
+  auto start = std::chrono::steady_clock::now();
+  Trainer trainer(scenario, config, Side{}, tmp.path, 1, nullptr);
+  trainer.run(false, nullptr);
+  double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(train_s, 40.0) << "training budget exceeds the test's time budget";
+
+  EvalOptions eval;
+  eval.episodes = 50;
+  eval.seed = 4242;  // held out: training uses derive_seed(1, segment)
+  std::unique_ptr<Policy> learned = load_policy(tmp.path, Role::kCollector, scenario, 3);
+  ObservationLayout layout(Role::kCollector, collector_spec(scenario));
+  std::unique_ptr<Policy> random =
+      make_scripted_policy("random", Role::kCollector, scenario, layout, 3);
+  MetricSummary mine =
+      summarize(metrics_of(evaluate(scenario, Side::single(learned.get()), Side{}, eval)));
+  MetricSummary baseline =
+      summarize(metrics_of(evaluate(scenario, Side::single(random.get()), Side{}, eval)));
+  std::cout << "D3QN score " << mine.score << " SR " << mine.sr << " [" << mine.score_ci.lo << ", "
+            << mine.score_ci.hi << "], random " << baseline.score << ", trained in " << train_s
+            << " s\n";
+  ASSERT_EQ(mine.episodes, 50);
+  ASSERT_EQ(baseline.episodes, 50);
+  EXPECT_GE(mine.sr, 0.5) << "D3QN succeeded in " << mine.successes << "/50 episodes";
+  EXPECT_GT(mine.score, baseline.score + 0.4)
+      << "D3QN score " << mine.score << " vs random " << baseline.score;
+  // Intervals apart, not just means.
+  EXPECT_GT(mine.score_ci.lo, baseline.score_ci.hi);
+}
+
+TEST(Trainer, SidecarNamesTheLayoutAndLoadPolicyChecksIt) {
+  TempDir tmp;
+  ScenarioConfig scenario = tiny_scenario();
+  scenario.obs_max_devices = 5;
+  ASSERT_FALSE(validate(scenario).has_value());
+  TrainConfig config = tiny_train(200);
+  config.checkpoint_every = 200;
+  config.eval_every = 200;
+  config.d3qn.learning_starts = 50;
+  train(scenario, config, tmp.path, false);
+
+  // The sidecar names the layout: the spec, the blocks, the size the network reads.
+  nlohmann::json sidecar = nlohmann::json::parse(read_file(tmp.path + "/policy.json"));
+  EXPECT_EQ(sidecar.at("role"), "collector");
+  const ObservationLayout layout(Role::kCollector, collector_spec(scenario));
+  EXPECT_EQ(sidecar.at("observation_size").get<int>(), layout.size());
+  EXPECT_EQ(sidecar.at("obs_dim").get<int>(), layout.size());
+  EXPECT_EQ(sidecar.at("observation_spec").at("max_devices").get<int>(), 5);
+  EXPECT_TRUE(spec_from_sidecar(sidecar, "x") == collector_spec(scenario));
+  bool found_devices = false;
+  for (const auto& block : sidecar.at("observation_blocks"))
+    if (block.at("name") == "devices") {
+      found_devices = true;
+      EXPECT_EQ(block.at("count").get<int>(), 5);
+    }
+  EXPECT_TRUE(found_devices) << sidecar.at("observation_blocks").dump();
+
+  // Elsewhere (40 device slots) it still loads with its own layout while the devices fit...
+  ScenarioConfig other = tiny_scenario();
+  other.iot_count = 5;
+  ASSERT_EQ(other.obs_max_devices, 40);
+  std::unique_ptr<Policy> ok = load_policy(tmp.path, Role::kCollector, other, 1);
+  ASSERT_TRUE(ok->observation_spec().has_value());
+  EXPECT_EQ(ok->observation_spec()->max_devices, 5);
+  EvalOptions eval;
+  eval.episodes = 2;
+  EXPECT_EQ(evaluate(other, Side::single(ok.get()), Side{}, eval).size(), 2u);
+
+  // ... but not with more devices than it observes, nor as the other role.
+  auto expect_file_error = [&](const ScenarioConfig& where, Role role, const std::string& problem) {
+    try {
+      load_policy(tmp.path, role, where, 1);
+      ADD_FAILURE() << "load_policy accepted the checkpoint (expected: " << problem << ")";
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find(tmp.path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+    }
+  };
+  other.iot_count = 6;
+  ASSERT_FALSE(validate(other).has_value());
+  expect_file_error(other, Role::kCollector, "iot.count");
+  expect_file_error(tiny_scenario(), Role::kJammer, "jammer");
+  ScenarioConfig jam = *scenario_preset("jammer");
+  expect_file_error(jam, Role::kJammer, "jammer");
+  // Path given as the weights file: named the same way.
+  try {
+    load_policy(tmp.path + "/policy.pt", Role::kJammer, jam, 1);
+    ADD_FAILURE() << "accepted as a jammer";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find(tmp.path + "/policy.pt"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace uavarena
