@@ -11,7 +11,10 @@ int cmd_bench(int argc, char** argv);
 int cmd_train(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_trajectory(int argc, char** argv);
+int cmd_tune(int argc, char** argv);
 int cmd_h2h(int argc, char** argv);
 int cmd_league(int argc, char** argv);
+int cmd_exploit(int argc, char** argv);
+int cmd_report(int argc, char** argv);
 
 }  // namespace uavarena::cli

@@ -22,7 +22,10 @@ const Command kCommands[] = {
     {"eval", uavarena::cli::cmd_eval, "evaluate a collector against a jammer (or none)"},
     {"h2h", uavarena::cli::cmd_h2h, "head-to-head payoff matrix of collectors x jammers (CSV)"},
     {"league", uavarena::cli::cmd_league, "run or resume a league (alternating training vs pools)"},
+    {"exploit", uavarena::cli::cmd_exploit, "exploitability of a policy, mixture or league (JSON)"},
     {"trajectory", uavarena::cli::cmd_trajectory, "draw one episode's trajectories (gnuplot PNG)"},
+    {"tune", uavarena::cli::cmd_tune, "NLopt search over reward weights (train, validate, repeat)"},
+    {"report", uavarena::cli::cmd_report, "Markdown report + gnuplot figures of a league or run"},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
 };
 

@@ -59,6 +59,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_end", d3qn.epsilon_end, "", "exploration after decay");
   UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_fraction", d3qn.epsilon_decay_fraction, "",
                      "decay period as a fraction of train.total_steps");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_steps", d3qn.epsilon_decay_steps, "",
+                     "decay period in learner steps; > 0 overrides the fraction (so extending "
+                     "a run with --resume keeps its schedule)");
   return r;
 }
 #undef UAVARENA_TRAIN_KEY

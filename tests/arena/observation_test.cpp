@@ -455,7 +455,7 @@ TEST(ObservationTraces, CollectorsJammerTraceNewestFirst) {
   for (int s = 0; s < tau + 2; ++s) w.step(&hover, fly);
   std::vector<float> o = collector_obs(w, 0, cl);
   for (int k = 0; k < tau; ++k) {
-    Vec2 pos(300 + 20.0 * (tau + 2 - k), 700);
+    Vec2 pos(300 + c.jammer.max_speed_mps * c.step_s * (tau + 2 - k), 700);
     Vec2 p = (pos - Vec2(500, 500)) / (0.5 * c.size_m);
     EXPECT_EQ(at(o, cl, "jammer_trace", k, "mask"), 1.0f) << k;
     EXPECT_NEAR(at(o, cl, "jammer_trace", k, "px"), p.x(), 1e-5) << k;

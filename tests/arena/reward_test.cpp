@@ -403,7 +403,7 @@ TEST(JammerReward, ObstacleEnteringNoFlyCircle) {
   k.jammer_action = fastest_toward_goal(k.config.jammer);
   k.setup = [](World& w) {
     w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
-    w.set_jammer_for_test({640, 700}, {0, 0}, {900, 700});
+    w.set_jammer_for_test({648, 700}, {0, 0}, {900, 700});
   };
   double value = expect_jammer_term(k, kJamTermObstacle, &JammerRewardConfig::obstacle, -1);
   EXPECT_EQ(value, -k.config.jammer_reward.obstacle);

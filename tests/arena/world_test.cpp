@@ -96,8 +96,8 @@ uint64_t vec_world_hash(const ScenarioConfig& c, int threads, int steps = 1000) 
 // change without a simulation change means determinism is broken.
 constexpr uint64_t kGoldenVecSingle = 0x27b765fed36b3588ULL;
 constexpr uint64_t kGoldenVecSwarm = 0xaa34194254fe8d5bULL;
-constexpr uint64_t kGoldenVecJammer = 0xd64b7a3aea17c17bULL;
-constexpr uint64_t kGoldenScripted = 0xe4bb16d6890b5e88ULL;
+constexpr uint64_t kGoldenVecJammer = 0x55b6d2468c43d913ULL;
+constexpr uint64_t kGoldenScripted = 0x885988f23a2eef4dULL;
 
 TEST(Determinism, VecWorldGoldenHashSameRunToRunAndAcrossThreads) {
   struct Case {

@@ -1,0 +1,186 @@
+// uavarena tune: NLopt over reward weights. Each evaluation trains a fresh policy with the
+// candidate weights for a fixed budget, once per training seed, and scores the greedy policy
+// on the same validation episodes (common random numbers); the objective is the mean over
+// training seeds. Every evaluation is logged (evals.csv) and --resume reuses them.
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "analysis/evaluate.h"
+#include "analysis/metrics.h"
+#include "analysis/tuner.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "cli/policies.h"
+#include "cli/progress.h"
+#include "players/atomic_file.h"
+#include "players/trainer.h"
+
+namespace uavarena::cli {
+namespace {
+
+struct TuneSettings {
+  TuneConfig tuner;
+  std::string params;  // "reward.data:1:40:10, reward.collision:1:30:10" (name:lo:hi:initial)
+  std::string objective = "score";  // score | sr | dr
+  int train_seeds = 2;
+  long long budget_steps = 50000;
+  int eval_episodes = 100;
+  long long eval_seed = 900001;
+};
+
+#define TUNE_KEY(reg, key, field, doc) \
+  reg.add(key, +[](TuneSettings& c) -> auto& { return c.field; }, "", doc)
+
+const KeyRegistry<TuneSettings>& tune_keys() {
+  static const KeyRegistry<TuneSettings> keys = [] {
+    KeyRegistry<TuneSettings> r;
+    TUNE_KEY(r, "tune.algorithm", tuner.algorithm, "LN_SBPLX | LN_COBYLA | LN_BOBYQA | GN_CRS2_LM | GN_ESCH");
+    TUNE_KEY(r, "tune.local_algorithm", tuner.local_algorithm, "local polish after a global one (empty: none)");
+    TUNE_KEY(r, "tune.local_fraction", tuner.local_fraction, "share of max_evals given to the polish");
+    TUNE_KEY(r, "tune.max_evals", tuner.max_evals, "evaluation budget (0 = unlimited)");
+    TUNE_KEY(r, "tune.max_seconds", tuner.max_seconds, "wall-time budget in seconds (0 = unlimited)");
+    TUNE_KEY(r, "tune.params", params, "weights to tune: 'key:lower:upper:initial, ...'");
+    TUNE_KEY(r, "tune.objective", objective, "score (success x DR) | sr | dr");
+    TUNE_KEY(r, "tune.train_seeds", train_seeds, "trainings per evaluation (averaged)");
+    TUNE_KEY(r, "tune.budget_steps", budget_steps, "learner steps per training");
+    TUNE_KEY(r, "tune.eval_episodes", eval_episodes, "validation episodes per training");
+    TUNE_KEY(r, "tune.eval_seed", eval_seed, "seed of the validation episodes");
+    return r;
+  }();
+  return keys;
+}
+#undef TUNE_KEY
+
+std::vector<TuneParameter> parse_params(const std::string& text) {
+  std::vector<TuneParameter> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (item.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream parts(item);
+    std::string part;
+    while (std::getline(parts, part, ':')) f.push_back(part);
+    if (f.size() != 4) throw UsageError("config key 'tune.params': '" + item + "' is not key:lower:upper:initial");
+    if (!scenario_keys().find(f[0]))
+      throw UsageError("config key 'tune.params': '" + f[0] + "' is not a scenario config key");
+    TuneParameter p;
+    p.name = f[0];
+    try {
+      p.lower = std::stod(f[1]), p.upper = std::stod(f[2]), p.initial = std::stod(f[3]);
+    } catch (const std::exception&) {
+      throw UsageError("config key 'tune.params': '" + item + "' has a bound that is not a number");
+    }
+    if (!(p.lower <= p.initial && p.initial <= p.upper))
+      throw UsageError("config key 'tune.params': '" + item + "' needs lower <= initial <= upper");
+    out.push_back(p);
+  }
+  if (out.empty()) throw UsageError("config key 'tune.params': no weights to tune");
+  return out;
+}
+
+}  // namespace
+
+int cmd_tune(int argc, char** argv) {
+  po::options_description desc("tune options");
+  desc.add_options()("out", po::value<std::string>(), "output directory (required)")(
+      "resume", "reuse the finished evaluations logged in --out");
+  po::options_description scenario("scenario config keys");
+  add_key_options(scenario, scenario_keys());
+  po::options_description training("training config keys");
+  add_key_options(training, train_keys());
+  po::options_description tuning("tuning config keys");
+  add_key_options(tuning, tune_keys());
+  desc.add(scenario).add(training).add(tuning);
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "tune", "--config FILE --out DIR [--resume]", desc, vm)) return 0;
+  if (!vm.count("out")) throw UsageError("missing --out DIR");
+  const std::string out = vm["out"].as<std::string>();
+  ScenarioConfig base = scenario_from(vm);
+  if (base.has_jammer()) throw UsageError("tune supports the single and swarm scenarios (collector weights)");
+  TrainConfig train;
+  apply_keys(vm, train_keys(), train);
+  TuneSettings settings;
+  apply_keys(vm, tune_keys(), settings);
+  settings.tuner.params = parse_params(settings.params);
+  settings.tuner.seed = seed_from(vm);
+  if (settings.train_seeds < 1) throw UsageError("config key 'tune.train_seeds': must be >= 1");
+  if (settings.budget_steps < 1) throw UsageError("config key 'tune.budget_steps': must be >= 1");
+  if (settings.eval_episodes < 1) throw UsageError("config key 'tune.eval_episodes': must be >= 1");
+  if (settings.objective != "score" && settings.objective != "sr" && settings.objective != "dr")
+    throw UsageError("config key 'tune.objective': must be score, sr or dr");
+  train.total_steps = settings.budget_steps;
+  train.checkpoint_every = settings.budget_steps;
+  train.eval_every = settings.budget_steps;
+  if (auto err = validate(train)) throw UsageError(*err);
+  try {
+    validate_tune_config(settings.tuner);
+  } catch (const std::exception& e) {
+    throw UsageError(e.what());
+  }
+  ensure_writable_dir(out);
+
+  Progress progress;
+  Objective objective = [&](const std::vector<double>& x, int id) {
+    ScenarioConfig config = base;
+    for (size_t k = 0; k < x.size(); ++k) {
+      std::ostringstream v;
+      v.precision(17);
+      v << x[k];
+      if (auto err = scenario_keys().set(config, settings.tuner.params[k].name, v.str()))
+        throw std::runtime_error(*err);
+    }
+    if (auto err = validate(config)) throw std::runtime_error(*err);
+    std::vector<double> scores;
+    for (int s = 0; s < settings.train_seeds; ++s) {
+      std::string dir = out + "/eval_" + std::to_string(id) + "_seed" + std::to_string(s);
+      std::filesystem::remove_all(dir);  // a training of an evaluation that never finished
+      EvalOptions eval;
+      eval.episodes = settings.eval_episodes;
+      eval.seed = static_cast<uint64_t>(settings.eval_seed);
+      double score = 0;
+      TrainEvaluator evaluator = [&](Policy& greedy) {
+        MetricSummary m = summarize(metrics_of(evaluate(config, Side::single(&greedy), Side{}, eval)));
+        score = settings.objective == "sr" ? m.sr : settings.objective == "dr" ? m.dr : m.score;
+        return nlohmann::json::parse(to_json(m));
+      };
+      Trainer trainer(config, train, Side{}, dir, derive_seed(settings.tuner.seed, 1000 + s), evaluator);
+      trainer.run(false, [&](const TrainProgress& p) {
+        progress.update("tune: evaluation " + std::to_string(id) + ", training seed " +
+                        std::to_string(s + 1) + "/" + std::to_string(settings.train_seeds) + ": " +
+                        std::to_string(p.steps) + "/" + std::to_string(p.total_steps) + " steps");
+      });
+      scores.push_back(score);
+      std::filesystem::remove_all(dir);  // keep the tuning directory small
+    }
+    double mean = sample_mean(scores), se = standard_error(scores);
+    ObjectiveResult r;
+    r.score = mean;
+    r.ci = {mean - kZ95 * se, mean + kZ95 * se};
+    return r;
+  };
+  TuneResult result = run_tuner(settings.tuner, objective, out, vm.count("resume") > 0,
+                                [&](const EvalRecord& latest, const EvalRecord& best) {
+                                  progress.update("tune: evaluation " + std::to_string(latest.id) +
+                                                      " score " + std::to_string(latest.score) +
+                                                      ", best " + std::to_string(best.score) +
+                                                      " (evaluation " + std::to_string(best.id) + ")",
+                                                  true);
+                                });
+  progress.done();
+  std::cout << "stopped: " << result.stop_reason << "\n";
+  if (result.found) {
+    std::cout << "best score " << result.best.score << " [" << result.best.ci.lo << ", "
+              << result.best.ci.hi << "] at evaluation " << result.best.id << ":";
+    for (size_t k = 0; k < result.best.x.size(); ++k)
+      std::cout << " " << settings.tuner.params[k].name << "=" << result.best.x[k];
+    std::cout << "\nwrote " << out << "/evals.csv and " << out << "/best.ini\n";
+  }
+  return result.found ? 0 : 1;
+}
+
+}  // namespace uavarena::cli

@@ -1,0 +1,259 @@
+// Reports end to end: a tiny league is run once, its report (and that of a member's training
+// run, and of a synthetic run with evaluations) must hold every promised file, non-empty, and
+// mention every pool member; missing or corrupt inputs and a missing gnuplot are FileErrors
+// naming the culprit, with nothing written.
+#include "analysis/report.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+
+#include <unistd.h>
+
+#include "league/league.h"
+#include "players/atomic_file.h"
+
+namespace uavarena {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path test_root() {
+  return fs::temp_directory_path() / ("uavarena_report_test." + std::to_string(::getpid()));
+}
+
+class RemoveTestRoot : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(test_root()); }
+};
+const ::testing::Environment* const kRemoveTestRoot =
+    ::testing::AddGlobalTestEnvironment(new RemoveTestRoot);
+
+std::string fresh_dir(const std::string& name) {
+  fs::path dir = test_root() / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+template <typename Config>
+void set_key(const KeyRegistry<Config>& keys, Config& c, const std::string& key,
+             const std::string& value) {
+  auto err = keys.set(c, key, value);
+  ASSERT_FALSE(err) << *err;
+}
+
+// As tests/league/league_test.cpp: a small world, 2 generations of 1000-step trainings.
+LeagueSettings tiny_settings() {
+  LeagueSettings s;
+  s.scenario = *scenario_preset("jammer");
+  for (auto [k, v] : std::map<std::string, std::string>{{"world.size_m", "400"},
+                                                        {"world.deadline_s", "80"},
+                                                        {"traffic.count", "2"},
+                                                        {"iot.count", "3"},
+                                                        {"obs.max_devices", "4"},
+                                                        {"jammer.start_min_distance_m", "150"},
+                                                        {"jammer.flight_time_s", "80"}})
+    set_key(scenario_keys(), s.scenario, k, v);
+  for (auto [k, v] : std::map<std::string, std::string>{{"train.worlds", "4"},
+                                                        {"train.hidden", "16"},
+                                                        {"train.checkpoint_every", "500"},
+                                                        {"d3qn.learning_starts", "200"},
+                                                        {"d3qn.replay_capacity", "2000"},
+                                                        {"d3qn.batch_size", "16"},
+                                                        {"d3qn.target_update_interval", "50"}})
+    set_key(train_keys(), s.train, k, v);
+  for (auto [k, v] : std::map<std::string, std::string>{{"league.generations", "2"},
+                                                        {"league.meta_solver", "nash"},
+                                                        {"league.eval_episodes", "6"},
+                                                        {"league.eval_worlds", "6"},
+                                                        {"league.collector_steps", "1000"},
+                                                        {"league.jammer_steps", "1000"}})
+    set_key(league_keys(), s.league, k, v);
+  s.seed = 11;
+  return s;
+}
+
+void expect_non_empty(const std::string& path) {
+  ASSERT_TRUE(fs::is_regular_file(path)) << path;
+  EXPECT_GT(fs::file_size(path), 0u) << path;
+  if (fs::path(path).extension() == ".png") {
+    std::string png = read_file(path);
+    EXPECT_EQ(png.substr(1, 3), "PNG") << path;
+  }
+}
+
+void expect_no_temporaries(const std::string& dir) {
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+void expect_file_error(const std::function<void()>& f, const std::string& fragment) {
+  try {
+    f();
+    ADD_FAILURE() << "no FileError (expected one mentioning '" << fragment << "')";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+class ReportTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    league_dir_ = fresh_dir("league");
+    state_ = new LeagueState(run_league(tiny_settings(), league_dir_, false));
+  }
+  static void TearDownTestSuite() {
+    delete state_;
+    state_ = nullptr;
+  }
+  static std::string copy_league(const std::string& name) {
+    std::string dir = fresh_dir(name);
+    fs::copy(league_dir_, dir, fs::copy_options::recursive);
+    return dir;
+  }
+  static std::string league_dir_;
+  static LeagueState* state_;
+};
+std::string ReportTest::league_dir_;
+LeagueState* ReportTest::state_ = nullptr;
+
+TEST_F(ReportTest, LeagueReportHasEveryFigureAndMember) {
+  const std::string out = fresh_dir("league_report");
+  ReportFiles files = write_league_report(league_dir_, out);
+  EXPECT_EQ(files.markdown, (fs::path(out) / "report.md").string());
+  EXPECT_TRUE(files.skipped.empty()) << files.skipped.front();
+  for (const char* stem : {"payoff_heatmap", "meta_game", "meta_weights", "training_collectors",
+                           "training_jammers", "trajectory"})
+    for (const char* ext : {".png", ".gp"}) expect_non_empty(out + "/" + stem + ext);
+  for (const char* dat :
+       {"payoff_heatmap", "meta_game", "meta_weights", "training_collectors", "training_jammers",
+        "trajectory_devices", "trajectory_collectors", "trajectory_jammer", "trajectory_traffic"})
+    expect_non_empty(out + "/" + dat + ".dat");
+  expect_non_empty(out + "/report.md");
+  for (const std::string& f : files.files) expect_non_empty(f);
+  expect_no_temporaries(out);
+
+  const std::string md = read_file(out + "/report.md");
+  ASSERT_EQ(state_->collectors.size(), 3u);
+  for (const auto* pool : {&state_->collectors, &state_->jammers})
+    for (const PoolMember& m : *pool)
+      EXPECT_NE(md.find("| " + m.id + " |"), std::string::npos) << m.id;
+  for (const char* fragment : {"## Pools", "## Payoff matrix", "± ", "](payoff_heatmap.png)",
+                               "](meta_game.png)", "](meta_weights.png)", "](training_jammers.png)",
+                               "](trajectory.png)", "**Status:** complete"})
+    EXPECT_NE(md.find(fragment), std::string::npos) << fragment;
+  // The heatmap says what its colours are; the scripts name their data relative to OUTDIR.
+  const std::string heatmap = read_file(out + "/payoff_heatmap.gp");
+  EXPECT_NE(heatmap.find("mission score (success x DR)"), std::string::npos);
+  EXPECT_EQ(read_file(out + "/trajectory.gp").find(out), std::string::npos);
+
+  // Run again into the same directory: the files are replaced.
+  ReportFiles again = write_league_report(league_dir_, out);
+  EXPECT_EQ(again.files.size(), files.files.size());
+}
+
+TEST_F(ReportTest, DeletedRunDirIsSkipped) {
+  const std::string dir = copy_league("league_no_run");
+  fs::remove_all(dir + "/policies/j1.run");
+  const std::string out = fresh_dir("league_no_run_report");
+  ReportFiles files = write_league_report(dir, out);
+  ASSERT_EQ(files.skipped.size(), 1u);
+  EXPECT_NE(files.skipped[0].find("j1"), std::string::npos) << files.skipped[0];
+  expect_non_empty(out + "/training_jammers.png");  // j2's curve is still there
+  EXPECT_NE(read_file(out + "/report.md").find("without a training log"), std::string::npos);
+}
+
+TEST_F(ReportTest, CorruptOrMissingLeagueIsFileError) {
+  const std::string dir = copy_league("league_corrupt");
+  std::string manifest = read_file(dir + "/manifest.json");
+  write_file_atomic(dir + "/manifest.json", manifest.substr(0, manifest.size() / 2));
+  const std::string out = fresh_dir("league_corrupt_report");
+  expect_file_error([&] { write_league_report(dir, out); }, "manifest.json");
+  EXPECT_FALSE(fs::exists(out));
+  expect_file_error([&] { write_league_report(fresh_dir("no_league"), out); }, "manifest.json");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(ReportTest, RunReportOfALeagueMember) {
+  const std::string out = fresh_dir("run_report");
+  ReportFiles files = write_run_report(league_dir_ + "/policies/c1.run", out);
+  for (const char* f : {"report.md", "return.png", "return.gp", "return.dat"})
+    expect_non_empty(out + "/" + f);
+  for (const std::string& f : files.files) expect_non_empty(f);
+  const std::string md = read_file(out + "/report.md");
+  for (const char* fragment : {"## Time breakdown", "gradient updates", "](return.png)"})
+    EXPECT_NE(md.find(fragment), std::string::npos) << fragment;
+}
+
+TEST_F(ReportTest, RunReportWithEvaluations) {
+  // A synthetic run dir: the figures of eval.csv and a final evaluation with intervals.
+  const std::string run = fresh_dir("synthetic_run");
+  fs::create_directories(run);
+  std::string train = "episode,steps,return,success,dr,collision,length,epsilon,loss\n";
+  for (int e = 0; e < 350; ++e)
+    train += std::to_string(e) + "," + std::to_string(40 * (e + 1)) + "," +
+             std::to_string(-5 + e * 0.05) + "," + (e % 3 ? "1" : "0") + ",0.5,0,40,0.1,0.01\n";
+  train += "350,14040,1.2";  // a partial last line (killed mid-write) is dropped
+  write_file_atomic(run + "/train.csv", train);
+  write_file_atomic(run + "/eval.csv",
+                    "steps,wall_s,sr,dr,cr,apl,score\n5000,12.5,0.2,0.3,0.5,900,0.06\n"
+                    "10000,25,0.5,0.4,0.3,850,0.2\n14000,36,0.6,0.45,0.2,800,0.27\n");
+  write_file_atomic(run + "/summary.json", R"({"episodes": 350, "role": "collector",
+    "steps": 14000, "updates": 3000, "wall_s": 36.5,
+    "final_eval": {"sr": 0.6, "sr_ci": [0.5, 0.7], "dr": 0.45, "dr_ci": [0.4, 0.5],
+                   "cr": 0.2, "cr_ci": [0.1, 0.3], "apl": 800, "apl_ci": [780, 820],
+                   "score": 0.27, "score_ci": [0.2, 0.33], "episodes": 100},
+    "time_breakdown_s": {"acting": 3, "arena": 2, "checkpoints": 1, "evaluation": 4,
+                         "gradient_updates": 25, "replay": 0.5, "this_session_total": 36.5}})");
+  write_file_atomic(run + "/config.ini",
+                    "[scenario]\nname = single\n\n[train]\nrole = collector\n");
+  const std::string out = fresh_dir("synthetic_run_report");
+  ReportFiles files = write_run_report(run, out);
+  EXPECT_TRUE(files.skipped.empty());
+  for (const char* stem : {"eval_vs_wall", "eval_vs_steps", "return"})
+    for (const char* ext : {".png", ".gp"}) expect_non_empty(out + "/" + stem + ext);
+  expect_non_empty(out + "/eval.dat");
+  expect_non_empty(out + "/return.dat");
+  expect_no_temporaries(out);
+  const std::string md = read_file(out + "/report.md");
+  for (const char* fragment :
+       {"0.500 – 0.700", "| gradient updates | 25.0 | 68.5 % |", "](eval_vs_wall.png)",
+        "](eval_vs_steps.png)", "350 training episodes"})
+    EXPECT_NE(md.find(fragment), std::string::npos) << fragment;
+
+  // Corrupt or missing inputs name the file; nothing is written.
+  const std::string bad_out = fresh_dir("bad_run_report");
+  write_file_atomic(run + "/summary.json", "{\"episodes\": 3");
+  expect_file_error([&] { write_run_report(run, bad_out); }, "summary.json");
+  write_file_atomic(run + "/eval.csv", "steps,wall_s,sr,dr,cr,apl,score\n5000,x,0.2,0.3,0.5,9,0\n");
+  fs::remove(run + "/summary.json");
+  expect_file_error([&] { write_run_report(run, bad_out); }, "eval.csv: line 2");
+  fs::remove(run + "/train.csv");
+  expect_file_error([&] { write_run_report(run, bad_out); }, "train.csv");
+  expect_file_error([&] { write_run_report(run + "/nothing", bad_out); }, "nothing");
+  EXPECT_FALSE(fs::exists(bad_out));
+}
+
+TEST_F(ReportTest, MissingGnuplotIsFileError) {
+  const char* path = std::getenv("PATH");
+  const std::string saved = path ? path : "";
+  const std::string empty = fresh_dir("empty_path");
+  fs::create_directories(empty);
+  ::setenv("PATH", empty.c_str(), 1);
+  const std::string out = fresh_dir("no_gnuplot_report");
+  try {
+    write_league_report(league_dir_, out);
+    ADD_FAILURE() << "no FileError without gnuplot";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("gnuplot: not found"), std::string::npos) << e.what();
+  }
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace uavarena
