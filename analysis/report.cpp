@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -409,11 +410,12 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
      << ")'\n"
      << "set xlabel 'generation'\nset ylabel " << gp_string(payoff_label(s.settings)) << "\n"
      << "set xrange [-0.3:" << last_gen + 0.3 << "]\nset xtics 1\nset grid\n"
-     << "set offsets 0, 0, graph 0.05, graph 0.05\nset key outside right top\n"
+     << "set offsets 0, 0, graph 0.05, graph 0.05\n"
+     << "set bmargin 5\nset key at screen 0.5, 0.01 center bottom horizontal\n"
      << "plot 'meta_game.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
         "title 'Nash value', \\\n"
      << "     '' using 1:3 with linespoints lw 2 pt 5 dt 2 lc rgb '#de2d26' "
-        "title \"NashConv of the\\nmeta-strategies\"\n";
+        "title 'NashConv of the meta-strategies'\n";
   w.figure("meta_game", 820, 520, gp.str());
   md << "![Nash value and NashConv per generation](meta_game.png)\n\n";
 
@@ -564,7 +566,7 @@ void trajectory_section(const LeagueState& s, const std::string& league_dir,
      << (e.collision ? " (collision)" : "") << (e.obstacle ? " (obstacle / left the area)" : "")
      << (e.timed_out ? " (deadline)" : "") << ", DR "
      << fmt(e.bits_available > 0 ? e.bits_collected / e.bits_available : 0.0, 3) << ", " << e.steps
-     << " steps, path " << fmt(e.path_length_m, 0)
+     << " steps, path " << static_cast<int>(e.path_length_m)
      << " m. Blue square: departure area; green: landing area; triangles: IoT devices; red: "
      << "the jammer; dashed: T2 traffic.\n\n"
      << "![trajectory](trajectory.png)\n\n";
@@ -768,7 +770,8 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
         {"dr", "DR (data collection rate, successful missions)"},
         {"cr", "CR (collision rate)"},
         {"apl", "APL (average path length, m)"},
-        {"score", "mission score (success x DR)"},
+        {"score", role == "jammer" ? "score (jammer's view: 1 − mission score)"
+                                   : "mission score (success x DR)"},
         {"obstacle_rate", "obstacle / out-of-area rate"},
         {"timeout_rate", "timeout rate"},
         {"mean_sinr_db", "mean SINR while associated (dB)"},
@@ -779,9 +782,17 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
       md << "| " << label << " | " << fmt(e[key].get<double>(), key == "apl" ? 1 : 3) << " | ";
       const std::string ci = key + "_ci";
       if (e.contains(ci) && e[ci].is_array() && e[ci].size() == 2 && e[ci][0].is_number() &&
-          e[ci][1].is_number())
-        md << fmt(e[ci][0].get<double>(), key == "apl" ? 1 : 3) << " – "
-           << fmt(e[ci][1].get<double>(), key == "apl" ? 1 : 3);
+          e[ci][1].is_number()) {
+        const double v = e[key].get<double>();
+        double lo = e[ci][0].get<double>(), hi = e[ci][1].get<double>();
+        // A jammer's summary.json may hold the collector's score interval next to its own
+        // flipped score; show the interval of the value in the row.
+        const bool flipped = role == "jammer" && key == "score" && !(lo <= v && v <= hi) &&
+                             1 - hi <= v && v <= 1 - lo;
+        if (flipped) std::tie(lo, hi) = std::make_pair(1 - hi, 1 - lo);
+        md << fmt(lo, key == "apl" ? 1 : 3) << " – " << fmt(hi, key == "apl" ? 1 : 3)
+           << (flipped ? " (1 − the stored `score_ci`)" : "");
+      }
       md << " |\n";
       shown.push_back(key);
       shown.push_back(ci);
@@ -851,11 +862,12 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
       gp << "set title 'Held-out evaluation of the " << role << " during training'\n"
          << "set xlabel '" << (by_steps ? "learner steps" : "wall time (min)") << "'\n"
          << "set ylabel 'rate (fraction of episodes)'\nset yrange [0:1.05]\nset grid\n"
-         << "set key outside right top\n"
+         << "set format x '%.0f'\n"
+         << "set bmargin 5\nset key at screen 0.5, 0.01 center bottom horizontal\n"
          << "plot 'eval.dat' using " << x << ":3 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
          << "title 'SR (success)', \\\n"
          << "     '' using " << x << ":4 with linespoints lw 2 pt 5 lc rgb '#31a354' "
-         << "title \"DR (data,\\nsuccessful missions)\", \\\n"
+         << "title 'DR (data, successful missions)', \\\n"
          << "     '' using " << x << ":5 with linespoints lw 2 pt 9 lc rgb '#de2d26' "
          << "title 'CR (collision)'\n";
       w.figure(stem, 860, 520, gp.str());
@@ -886,6 +898,7 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     gp << "set title 'Training episodes of the " << role << ": return, moving average of " << window
        << " episodes'\n"
        << "set xlabel 'learner steps'\nset ylabel 'episode return (shaped reward)'\nset grid\n"
+       << "set format x '%.0f'\n"
        << "plot 'return.dat' using 1:2 with lines lw 2 lc rgb '#3182bd' notitle\n";
     w.figure("return", 860, 500, gp.str());
     md << train.rows.size() << " training episodes in `train.csv` (exploring behaviour policy, "

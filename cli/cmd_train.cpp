@@ -62,7 +62,10 @@ int cmd_train(int argc, char** argv) {
                              jammer_role ? mine : opponents.side, eval);
     MetricSummary s = summarize(metrics_of(episodes), eval.seed);
     nlohmann::json j = nlohmann::json::parse(to_json(s));
-    if (jammer_role) j["score"] = 1.0 - s.score;  // the jammer's view of the mission score
+    if (jammer_role) {  // the jammer's view of the mission score, interval included
+      j["score"] = 1.0 - s.score;
+      j["score_ci"] = nlohmann::json::array({1.0 - s.score_ci.hi, 1.0 - s.score_ci.lo});
+    }
     return j;
   };
 

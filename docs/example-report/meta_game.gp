@@ -8,6 +8,8 @@ set ylabel 'mission score (success x DR)'
 set xrange [-0.3:6.3]
 set xtics 1
 set grid
-set key outside bottom center horizontal
-plot 'meta_game.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#3182bd' title 'Nash value of the payoff matrix', \
+set offsets 0, 0, graph 0.05, graph 0.05
+set bmargin 5
+set key at screen 0.5, 0.01 center bottom horizontal
+plot 'meta_game.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#3182bd' title 'Nash value', \
      '' using 1:3 with linespoints lw 2 pt 5 dt 2 lc rgb '#de2d26' title 'NashConv of the meta-strategies'

@@ -14,4 +14,4 @@ set boxwidth 0.7
 set key top center horizontal
 plot 'meta_weights.dat' using 1:($5 == 0 ? $3 : 1/0) with boxes lc rgb '#3182bd' title 'collectors', \
      '' using 1:($5 == 1 ? $3 : 1/0) with boxes lc rgb '#de2d26' title 'jammers', \
-     '' using 1:3:(sprintf('%.2f', $3)) with labels offset 0,0.7 font 'sans,9' notitle
+     '' using 1:($3 >= 0.005 ? $3 : 1/0):(sprintf('%.2f', $3)) with labels offset 0,0.7 font 'sans,9' notitle
