@@ -34,7 +34,8 @@ gp = [f"set terminal pngcairo size 1100,800 font 'sans,10'", f"set output '{out}
       "set grid ytics", "set key top left", "set xlabel 'number of IoT devices'"]
 for metric, label, m in panels:
     gp.append(f"set ylabel '{label}'")
-    gp.append("set yrange [0:*]" if metric in ("apl", "cr") else "set yrange [0:1.05]")
+    gp.append("set yrange [0:*]" if metric in ("apl", "cr") else "set yrange [0:1.25]")
+    gp.append("set key top left" if metric in ("apl", "cr") else "set key top center horizontal")
     parts = []
     for i, k in enumerate(ks):
         col = 2 + (i * 4 + m) * 3
