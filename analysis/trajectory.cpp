@@ -23,7 +23,8 @@ Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector
   t.collectors.assign(w.collector_count(), {});
   t.traffic.assign(w.traffic().count(), {});
   auto record = [&] {
-    for (int i = 0; i < w.collector_count(); ++i) t.collectors[i].push_back(w.collectors()[i].position);
+    for (int i = 0; i < w.collector_count(); ++i)
+      t.collectors[i].push_back(w.collectors()[i].position);
     if (w.has_jammer()) t.jammer.push_back(w.jammer().position);
     for (int i = 0; i < w.traffic().count(); ++i) t.traffic[i].push_back(w.traffic().position(i));
   };
@@ -39,10 +40,12 @@ Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector
   return t;
 }
 
-std::string plot_trajectory(const Trajectory& t, const std::string& prefix, const std::string& title) {
+std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
+                            const std::string& title) {
   const ScenarioConfig& c = t.config;
   std::ostringstream dev, col, jam, tra;
-  for (const Device& d : t.devices) dev << d.position.x() << " " << d.position.y() << " " << d.group << "\n";
+  for (const Device& d : t.devices)
+    dev << d.position.x() << " " << d.position.y() << " " << d.group << "\n";
   for (size_t i = 0; i < t.collectors.size(); ++i) {
     for (const Vec2& p : t.collectors[i]) col << p.x() << " " << p.y() << " " << i << "\n";
     col << "\n\n";
@@ -51,7 +54,8 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix, cons
   for (const auto& path : t.traffic) {
     for (size_t k = 0; k < path.size(); ++k) {
       // Break the line where a T2 UAV jumps to a new route start (it teleports).
-      if (k > 0 && (path[k] - path[k - 1]).norm() > 3 * c.traffic_max_speed_mps * c.step_s) tra << "\n";
+      if (k > 0 && (path[k] - path[k - 1]).norm() > 3 * c.traffic_max_speed_mps * c.step_s)
+        tra << "\n";
       tra << path[k].x() << " " << path[k].y() << "\n";
     }
     tra << "\n";
@@ -75,11 +79,16 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix, cons
      << " fc rgb '#a1d99b' fs solid 0.6 noborder behind\n"
      << "set palette defined (0 '#08306b', 1 '#e6550d', 2 '#31a354', 3 '#756bb1', 4 '#636363')\n"
      << "set cbrange [0:4]\nunset colorbox\n"
-     << "plot '" << prefix << "_traffic.dat' with linespoints dt 2 lc rgb '#444444' pt 7 ps 0.2 title 'T2 UAVs', \\\n"
-     << "     '" << prefix << "_collectors.dat' using 1:2:3 with linespoints lw 2 pt 7 ps 0.3 lc palette title 'collectors', \\\n";
+     << "plot '" << prefix
+     << "_traffic.dat' with linespoints dt 2 lc rgb '#444444' pt 7 ps 0.2 title 'T2 UAVs', \\\n"
+     << "     '" << prefix
+     << "_collectors.dat' using 1:2:3 with linespoints lw 2 pt 7 ps 0.3 lc palette title "
+        "'collectors', \\\n";
   if (!t.jammer.empty())
-    gp << "     '" << prefix << "_jammer.dat' with linespoints lw 2 pt 7 ps 0.3 lc rgb '#de2d26' title 'jammer', \\\n";
-  gp << "     '" << prefix << "_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices'\n";
+    gp << "     '" << prefix
+       << "_jammer.dat' with linespoints lw 2 pt 7 ps 0.3 lc rgb '#de2d26' title 'jammer', \\\n";
+  gp << "     '" << prefix
+     << "_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices'\n";
   write_file_atomic(prefix + ".gp", gp.str());
   std::string cmd = "gnuplot '" + prefix + ".gp' 2>&1";
   if (std::system(cmd.c_str()) != 0) throw FileError(prefix + ".gp: gnuplot failed");

@@ -16,8 +16,8 @@ struct Trajectory {
   ScenarioConfig config;
   std::vector<std::vector<Vec2>> collectors;  // [collector][step]
   std::vector<Vec2> jammer;
-  std::vector<std::vector<Vec2>> traffic;     // [uav][step]
-  std::vector<Device> devices;                // at the start
+  std::vector<std::vector<Vec2>> traffic;  // [uav][step]
+  std::vector<Device> devices;             // at the start
   EpisodeMetrics metrics;
 };
 
@@ -27,6 +27,7 @@ Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector
 
 // Writes PREFIX.dat files, PREFIX.gp and renders PREFIX.png with gnuplot. Returns the PNG
 // path; throws FileError if gnuplot fails.
-std::string plot_trajectory(const Trajectory& t, const std::string& prefix, const std::string& title);
+std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
+                            const std::string& title);
 
 }  // namespace uavarena

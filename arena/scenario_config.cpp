@@ -99,7 +99,8 @@ KeyRegistry<ScenarioConfig> make_keys() {
   UAVARENA_KEY(r, "obs.jammer_history_of_collector", jammer_obs_history, "",
                "tau: collector's last tau observable vectors in the jammer state");
 
-  UAVARENA_KEY(r, "reward.data", reward.data, "", "x fraction of its group's bits collected this step");
+  UAVARENA_KEY(r, "reward.data", reward.data, "",
+               "x fraction of its group's bits collected this step");
   UAVARENA_KEY(r, "reward.proximity", reward.proximity, "",
                "x (safety - d)/safety per step, nearest UAV inside the safety distance");
   UAVARENA_KEY(r, "reward.safety_distance_m", reward.safety_distance_m, "m",

@@ -477,6 +477,48 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
   metrics_.jammer_arrived = has_jammer() && jammer_.status == UavStatus::kArrived;
 }
 
+// The "self" record: distance to the destination, velocity in the agent frame, radius, max
+// speed, heading relative to the frame, speed.
+void World::write_self(const UavState& u, const KinematicsConfig& k, double frame_angle,
+                       float* p) const {
+  const double ca = std::cos(frame_angle), sa = std::sin(frame_angle);
+  p[0] = static_cast<float>((u.goal - u.position).norm() / shared_->config.size_m);
+  put_frame(p + 1, u.velocity, ca, sa, kSpeedScale);
+  p[3] = static_cast<float>(k.radius_m / kRadiusScale);
+  p[4] = static_cast<float>(k.max_speed_mps / kSpeedScale);
+  p[5] = static_cast<float>(std::cos(u.heading - frame_angle));
+  p[6] = static_cast<float>(std::sin(u.heading - frame_angle));
+  p[7] = static_cast<float>(u.velocity.norm() / kSpeedScale);
+}
+
+// The nearest point of each of the nearest obstacles and no-fly zones within `range`,
+// nearest first, in the frame (ca, sa), as records of kObstacleWidth floats.
+void World::write_obstacles(const Vec2& position, double ca, double sa, double range, int slots,
+                            float* p) const {
+  scratch_.clear();
+  const int np = static_cast<int>(shared_->polygons.size());
+  auto nearest_point = [&](int id) -> Vec2 {
+    if (id < np) return closest_point_on_polygon(shared_->polygons[id], position);
+    const Circle& z = shared_->circles[id - np];
+    Vec2 dir = position - z.center;
+    double n = dir.norm();
+    return n > 0 ? Vec2(z.center + dir * (z.radius_m / n)) : z.center;
+  };
+  const int total = np + static_cast<int>(shared_->circles.size());
+  for (int id = 0; id < total; ++id) {
+    double d = id < np ? (nearest_point(id) - position).norm()
+                       : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
+                                           shared_->circles[id - np].radius_m);
+    if (d <= range) scratch_.emplace_back(d, id);
+  }
+  std::sort(scratch_.begin(), scratch_.end());
+  for (int k = 0; k < slots && k < static_cast<int>(scratch_.size()); ++k) {
+    float* s = p + k * ObservationLayout::kObstacleWidth;
+    s[0] = 1.0f;
+    put_frame(s + 1, nearest_point(scratch_[k].second) - position, ca, sa, range);
+  }
+}
+
 void World::write_collector_observation(int i, const ObservationLayout& layout, float* out) const {
   const ScenarioConfig& c = shared_->config;
   const ObservationSpec& spec = layout.spec();
@@ -485,14 +527,7 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
   const double a = frame_angle_of(u), ca = std::cos(a), sa = std::sin(a);
   const double L = c.size_m, half = 0.5 * c.size_m, R = c.collector.sensing_radius_m;
   float* p = out;
-  // self
-  p[0] = static_cast<float>((u.goal - u.position).norm() / L);
-  put_frame(p + 1, u.velocity, ca, sa, kSpeedScale);
-  p[3] = static_cast<float>(c.collector.radius_m / kRadiusScale);
-  p[4] = static_cast<float>(c.collector.max_speed_mps / kSpeedScale);
-  p[5] = static_cast<float>(std::cos(u.heading - a));
-  p[6] = static_cast<float>(std::sin(u.heading - a));
-  p[7] = static_cast<float>(u.velocity.norm() / kSpeedScale);
+  write_self(u, c.collector, a, p);
   p += ObservationLayout::kSelfWidth;
 
   // sensed UAVs: index t < traffic count is T2, then the jammer, then other collectors.
@@ -555,34 +590,7 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
   }
   p += spec.max_devices * ObservationLayout::kDeviceWidth;
 
-  // obstacles: nearest point of the nearest obstacles within sensing range
-  scratch_.clear();
-  const int np = static_cast<int>(shared_->polygons.size());
-  for (int k = 0; k < np; ++k) {
-    double d = (closest_point_on_polygon(shared_->polygons[k], u.position) - u.position).norm();
-    if (d <= R) scratch_.emplace_back(d, k);
-  }
-  for (int k = 0; k < static_cast<int>(shared_->circles.size()); ++k) {
-    const Circle& z = shared_->circles[k];
-    double d = std::max(0.0, (z.center - u.position).norm() - z.radius_m);
-    if (d <= R) scratch_.emplace_back(d, np + k);
-  }
-  std::sort(scratch_.begin(), scratch_.end());
-  for (int k = 0; k < spec.max_obstacles && k < static_cast<int>(scratch_.size()); ++k) {
-    int id = scratch_[k].second;
-    Vec2 q;
-    if (id < np) {
-      q = closest_point_on_polygon(shared_->polygons[id], u.position);
-    } else {
-      const Circle& z = shared_->circles[id - np];
-      Vec2 dir = u.position - z.center;
-      double n = dir.norm();
-      q = n > 0 ? Vec2(z.center + dir * (z.radius_m / n)) : z.center;
-    }
-    float* s = p + k * ObservationLayout::kObstacleWidth;
-    s[0] = 1.0f;
-    put_frame(s + 1, q - u.position, ca, sa, R);
-  }
+  write_obstacles(u.position, ca, sa, R, spec.max_obstacles, p);
   p += spec.max_obstacles * ObservationLayout::kObstacleWidth;
 
   // time
@@ -637,15 +645,9 @@ void World::write_jammer_observation(const ObservationLayout& layout, float* out
   if (!has_jammer()) return;
   const UavState& u = jammer_;
   const double a = frame_angle_of(u), ca = std::cos(a), sa = std::sin(a);
-  const double L = c.size_m, half = 0.5 * c.size_m, R = c.jammer.sensing_radius_m;
+  const double half = 0.5 * c.size_m, R = c.jammer.sensing_radius_m;
   float* p = out;
-  p[0] = static_cast<float>((u.goal - u.position).norm() / L);
-  put_frame(p + 1, u.velocity, ca, sa, kSpeedScale);
-  p[3] = static_cast<float>(c.jammer.radius_m / kRadiusScale);
-  p[4] = static_cast<float>(c.jammer.max_speed_mps / kSpeedScale);
-  p[5] = static_cast<float>(std::cos(u.heading - a));
-  p[6] = static_cast<float>(std::sin(u.heading - a));
-  p[7] = static_cast<float>(u.velocity.norm() / kSpeedScale);
+  write_self(u, c.jammer, a, p);
   p += ObservationLayout::kSelfWidth;
 
   scratch_.clear();
@@ -694,34 +696,8 @@ void World::write_jammer_observation(const ObservationLayout& layout, float* out
   }
   p += spec.max_devices * ObservationLayout::kJammerDeviceWidth;
 
-  // obstacles and no-fly zones, as for the collector (entering either costs the jammer too)
-  scratch_.clear();
-  const int np = static_cast<int>(shared_->polygons.size());
-  for (int k = 0; k < np; ++k) {
-    double d = (closest_point_on_polygon(shared_->polygons[k], u.position) - u.position).norm();
-    if (d <= R) scratch_.emplace_back(d, k);
-  }
-  for (int k = 0; k < static_cast<int>(shared_->circles.size()); ++k) {
-    const Circle& z = shared_->circles[k];
-    double d = std::max(0.0, (z.center - u.position).norm() - z.radius_m);
-    if (d <= R) scratch_.emplace_back(d, np + k);
-  }
-  std::sort(scratch_.begin(), scratch_.end());
-  for (int k = 0; k < spec.max_obstacles && k < static_cast<int>(scratch_.size()); ++k) {
-    int id = scratch_[k].second;
-    Vec2 q;
-    if (id < np) {
-      q = closest_point_on_polygon(shared_->polygons[id], u.position);
-    } else {
-      const Circle& z = shared_->circles[id - np];
-      Vec2 dir = u.position - z.center;
-      double n = dir.norm();
-      q = n > 0 ? Vec2(z.center + dir * (z.radius_m / n)) : z.center;
-    }
-    float* s = p + k * ObservationLayout::kObstacleWidth;
-    s[0] = 1.0f;
-    put_frame(s + 1, q - u.position, ca, sa, R);
-  }
+  // Obstacles and no-fly zones, as for the collector (entering either costs the jammer too).
+  write_obstacles(u.position, ca, sa, R, spec.max_obstacles, p);
   p += spec.max_obstacles * ObservationLayout::kObstacleWidth;
 
   double time_left = c.jammer_flight_time_s - time_s_;

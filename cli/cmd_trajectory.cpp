@@ -14,7 +14,8 @@ int cmd_trajectory(int argc, char** argv) {
       "jammer", po::value<std::string>(), "jammer policy or none (jammer scenario: default chase)")(
       "episode", po::value<std::string>(), "episode number of the evaluation (default 0)")(
       "title", po::value<std::string>(), "figure title")(
-      "out", po::value<std::string>(), "output prefix: PREFIX.png, PREFIX.gp, PREFIX_*.dat (required)");
+      "out", po::value<std::string>(),
+      "output prefix: PREFIX.png, PREFIX.gp, PREFIX_*.dat (required)");
   po::options_description keys("scenario config keys");
   add_key_options(keys, scenario_keys());
   desc.add(keys);
@@ -22,16 +23,18 @@ int cmd_trajectory(int argc, char** argv) {
   if (!parse_command_line(argc, argv, "trajectory", "--out PREFIX [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out PREFIX");
   ScenarioConfig config = scenario_from(vm);
-  std::string jammer_text =
-      vm.count("jammer") ? vm["jammer"].as<std::string>() : (config.has_jammer() ? "chase" : "none");
+  std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
+                                               : (config.has_jammer() ? "chase" : "none");
   if (jammer_text == "none" && config.has_jammer()) config.name = "single";
   uint64_t seed = seed_from(vm);
-  PolicySide collector = parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, seed);
+  PolicySide collector =
+      parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, seed);
   PolicySide jammer = parse_policy_side(jammer_text, Role::kJammer, config, seed + 7);
   int64_t episode = int_option(vm, "episode", 0, 0);
   Trajectory t = record_trajectory(config, collector.side, jammer.side, seed, episode);
-  std::string title = vm.count("title") ? vm["title"].as<std::string>()
-                                        : "collector " + collector.description + ", jammer " + jammer_text;
+  std::string title = vm.count("title")
+                          ? vm["title"].as<std::string>()
+                          : "collector " + collector.description + ", jammer " + jammer_text;
   std::cout << "wrote " << plot_trajectory(t, vm["out"].as<std::string>(), title) << "\n";
   return 0;
 }

@@ -31,16 +31,21 @@ struct TuneSettings {
 };
 
 #define TUNE_KEY(reg, key, field, doc) \
-  reg.add(key, +[](TuneSettings& c) -> auto& { return c.field; }, "", doc)
+  reg.add(                             \
+      key, +[](TuneSettings & c) -> auto& { return c.field; }, "", doc)
 
 const KeyRegistry<TuneSettings>& tune_keys() {
   static const KeyRegistry<TuneSettings> keys = [] {
     KeyRegistry<TuneSettings> r;
-    TUNE_KEY(r, "tune.algorithm", tuner.algorithm, "LN_SBPLX | LN_COBYLA | LN_BOBYQA | GN_CRS2_LM | GN_ESCH");
-    TUNE_KEY(r, "tune.local_algorithm", tuner.local_algorithm, "local polish after a global one (empty: none)");
-    TUNE_KEY(r, "tune.local_fraction", tuner.local_fraction, "share of max_evals given to the polish");
+    TUNE_KEY(r, "tune.algorithm", tuner.algorithm,
+             "LN_SBPLX | LN_COBYLA | LN_BOBYQA | GN_CRS2_LM | GN_ESCH");
+    TUNE_KEY(r, "tune.local_algorithm", tuner.local_algorithm,
+             "local polish after a global one (empty: none)");
+    TUNE_KEY(r, "tune.local_fraction", tuner.local_fraction,
+             "share of max_evals given to the polish");
     TUNE_KEY(r, "tune.max_evals", tuner.max_evals, "evaluation budget (0 = unlimited)");
-    TUNE_KEY(r, "tune.max_seconds", tuner.max_seconds, "wall-time budget in seconds (0 = unlimited)");
+    TUNE_KEY(r, "tune.max_seconds", tuner.max_seconds,
+             "wall-time budget in seconds (0 = unlimited)");
     TUNE_KEY(r, "tune.params", params, "weights to tune: 'key:lower:upper:initial, ...'");
     TUNE_KEY(r, "tune.objective", objective, "score (success x DR) | sr | dr");
     TUNE_KEY(r, "tune.train_seeds", train_seeds, "trainings per evaluation (averaged)");
@@ -65,7 +70,8 @@ std::vector<TuneParameter> parse_params(const std::string& text) {
     std::stringstream parts(item);
     std::string part;
     while (std::getline(parts, part, ':')) f.push_back(part);
-    if (f.size() != 4) throw UsageError("config key 'tune.params': '" + item + "' is not key:lower:upper:initial");
+    if (f.size() != 4)
+      throw UsageError("config key 'tune.params': '" + item + "' is not key:lower:upper:initial");
     if (!scenario_keys().find(f[0]))
       throw UsageError("config key 'tune.params': '" + f[0] + "' is not a scenario config key");
     TuneParameter p;
@@ -97,11 +103,13 @@ int cmd_tune(int argc, char** argv) {
   add_key_options(tuning, tune_keys());
   desc.add(scenario).add(training).add(tuning);
   po::variables_map vm;
-  if (!parse_command_line(argc, argv, "tune", "--config FILE --out DIR [--resume]", desc, vm)) return 0;
+  if (!parse_command_line(argc, argv, "tune", "--config FILE --out DIR [--resume]", desc, vm))
+    return 0;
   if (!vm.count("out")) throw UsageError("missing --out DIR");
   const std::string out = vm["out"].as<std::string>();
   ScenarioConfig base = scenario_from(vm);
-  if (base.has_jammer()) throw UsageError("tune supports the single and swarm scenarios (collector weights)");
+  if (base.has_jammer())
+    throw UsageError("tune supports the single and swarm scenarios (collector weights)");
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
   TuneSettings settings;
@@ -144,11 +152,13 @@ int cmd_tune(int argc, char** argv) {
       eval.seed = static_cast<uint64_t>(settings.eval_seed);
       double score = 0;
       TrainEvaluator evaluator = [&](Policy& greedy) {
-        MetricSummary m = summarize(metrics_of(evaluate(config, Side::single(&greedy), Side{}, eval)));
+        MetricSummary m =
+            summarize(metrics_of(evaluate(config, Side::single(&greedy), Side{}, eval)));
         score = settings.objective == "sr" ? m.sr : settings.objective == "dr" ? m.dr : m.score;
         return nlohmann::json::parse(to_json(m));
       };
-      Trainer trainer(config, train, Side{}, dir, derive_seed(settings.tuner.seed, 1000 + s), evaluator);
+      Trainer trainer(config, train, Side{}, dir, derive_seed(settings.tuner.seed, 1000 + s),
+                      evaluator);
       trainer.run(false, [&](const TrainProgress& p) {
         progress.update("tune: evaluation " + std::to_string(id) + ", training seed " +
                         std::to_string(s + 1) + "/" + std::to_string(settings.train_seeds) + ": " +
@@ -163,14 +173,14 @@ int cmd_tune(int argc, char** argv) {
     r.ci = {mean - kZ95 * se, mean + kZ95 * se};
     return r;
   };
-  TuneResult result = run_tuner(settings.tuner, objective, out, vm.count("resume") > 0,
-                                [&](const EvalRecord& latest, const EvalRecord& best) {
-                                  progress.update("tune: evaluation " + std::to_string(latest.id) +
-                                                      " score " + std::to_string(latest.score) +
-                                                      ", best " + std::to_string(best.score) +
-                                                      " (evaluation " + std::to_string(best.id) + ")",
-                                                  true);
-                                });
+  TuneResult result = run_tuner(
+      settings.tuner, objective, out, vm.count("resume") > 0,
+      [&](const EvalRecord& latest, const EvalRecord& best) {
+        progress.update("tune: evaluation " + std::to_string(latest.id) + " score " +
+                            std::to_string(latest.score) + ", best " + std::to_string(best.score) +
+                            " (evaluation " + std::to_string(best.id) + ")",
+                        true);
+      });
   progress.done();
   std::cout << "stopped: " << result.stop_reason << "\n";
   if (result.found) {

@@ -106,9 +106,11 @@ std::optional<std::string> validate(const TrainConfig& c) {
     return bad("train.eval_every", "must be a positive multiple of train.checkpoint_every");
   if (c.eval_episodes < 1) return bad("train.eval_episodes", "must be positive");
   if (c.demo_steps < 0) return bad("train.demo_steps", "must be >= 0");
-  if (!(c.demo_noise >= 0 && c.demo_noise <= 1)) return bad("train.demo_noise", "must be in [0, 1]");
+  if (!(c.demo_noise >= 0 && c.demo_noise <= 1))
+    return bad("train.demo_noise", "must be in [0, 1]");
   if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy))
-    return bad("train.demo_policy", "must be auto or a scripted policy (greedy, chase, random, hover)");
+    return bad("train.demo_policy",
+               "must be auto or a scripted policy (greedy, chase, random, hover)");
   if (!c.iot_counts.empty()) {
     std::vector<int64_t> counts = parse_int_list(c.iot_counts);
     if (counts.empty())

@@ -47,8 +47,8 @@ TEST(Channel, DeviceHeardFromAbout185Metres) {
 TEST(Channel, RateIsShannonAboveThresholdAndZeroBelow) {
   ScenarioConfig c;
   ChannelModel ch(c);
-  EXPECT_NEAR(ch.rate_bps(10.0), 1e6 * std::log2(11.0), 1e-6);   // 10 dB >= 5 dB
-  EXPECT_EQ(ch.rate_bps(3.0), 0.0);                              // 4.77 dB < 5 dB
+  EXPECT_NEAR(ch.rate_bps(10.0), 1e6 * std::log2(11.0), 1e-6);  // 10 dB >= 5 dB
+  EXPECT_EQ(ch.rate_bps(3.0), 0.0);                             // 4.77 dB < 5 dB
 }
 
 TEST(Channel, FastTableMatchesExactWithinHundredthOfDb) {

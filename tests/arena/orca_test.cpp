@@ -387,7 +387,8 @@ TEST(OrcaSimulator, SegmentObstacleBlocksFromBothSides) {
     for (int step = 0; step < 100; ++step) {
       simulator.set_pref_velocity(0, Vec2(side, 0.0));
       simulator.step(0.1);
-      const double d = distance_sq_point_segment(Vec2(0, -5), Vec2(0, 5), simulator.agent(0).position);
+      const double d =
+          distance_sq_point_segment(Vec2(0, -5), Vec2(0, 5), simulator.agent(0).position);
       ASSERT_GE(std::sqrt(d), 0.5 - 1e-6) << "step " << step;
     }
     EXPECT_LT(std::fabs(simulator.agent(0).position.x()), 0.6);  // it got there and stopped
@@ -540,7 +541,8 @@ TEST(OrcaScenarioParser, ErrorsNameTheLineAndTheProblem) {
     const OrcaScenarioParse parse = parse_orca_scenario(c.text);
     EXPECT_FALSE(parse.ok()) << c.text;
     EXPECT_NE(parse.error.find(c.expected), std::string::npos)
-        << "input:\n" << c.text << "error: " << parse.error << "\nexpected: " << c.expected;
+        << "input:\n"
+        << c.text << "error: " << parse.error << "\nexpected: " << c.expected;
   }
 }
 
@@ -564,9 +566,9 @@ TEST(OrcaScenarioParser, LoadNamesTheFile) {
 }
 
 TEST(OrcaScenarioParser, AcceptsCrlfAndTabs) {
-  const OrcaScenarioParse parse =
-      parse_orca_scenario("orca-scenario 1\r\ntime_step\t0.5\r\nsteps 2\r\n"
-                          "agent 0 0 0 0 1 2 1 5 5 10 4 5 5\r\n");
+  const OrcaScenarioParse parse = parse_orca_scenario(
+      "orca-scenario 1\r\ntime_step\t0.5\r\nsteps 2\r\n"
+      "agent 0 0 0 0 1 2 1 5 5 10 4 5 5\r\n");
   ASSERT_TRUE(parse.ok()) << parse.error;
   EXPECT_EQ(parse.scenario->time_step, 0.5);
   EXPECT_EQ(parse.scenario->agents.size(), 1u);
