@@ -3,6 +3,7 @@
 // thread runs which world never changes a result. No allocation per call.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -34,8 +35,8 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
-  long long generation_ = 0;
-  int pending_ = 0;
+  std::atomic<long long> generation_{0};
+  std::atomic<int> pending_{0};
   bool stop_ = false;
   int n_ = 0;
   void (*fn_)(void*, int, int) = nullptr;

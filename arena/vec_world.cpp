@@ -46,6 +46,7 @@ VecWorld::VecWorld(const std::vector<ScenarioConfig>& configs, int threads,
   jammer_live_.assign(num_worlds, 0);
   episode_.assign(num_worlds, -1);
   ended_.assign(num_worlds, 0);
+  ended_episode_.assign(num_worlds, FinishedEpisode{});
   finished_.reserve(num_worlds);
 }
 
@@ -115,7 +116,13 @@ void VecWorld::step_range(int begin, int end) {
     jammer_live_[w] = world.jammer_active();
     write_obs(w, collector_next_obs_.data(), jammer_next_obs_.data());
     if (world.episode_over()) {
+      // Auto-reset in the same parallel pass (one synchronisation per step): keep what
+      // finished() reports, then start this world's next episode number.
       ended_[w] = 1;
+      ended_episode_[w] = FinishedEpisode{
+          w, episode_[w], derive_seed(base_seed_, static_cast<uint64_t>(episode_[w])),
+          world.metrics()};
+      start_episode(w, episode_[w] + num_worlds());
     } else {
       // Live worlds: the next observation is the current one.
       const size_t n = static_cast<size_t>(K) * collector_layout_.size();
@@ -133,15 +140,7 @@ void VecWorld::step(const int32_t* collector_actions, const int32_t* jammer_acti
   pool_.parallel_for(num_worlds(), body);
   finished_.clear();
   for (int w = 0; w < num_worlds(); ++w)
-    if (ended_[w])
-      finished_.push_back({w, episode_[w],
-                           derive_seed(base_seed_, static_cast<uint64_t>(episode_[w])),
-                           worlds_[w].metrics()});
-  auto restart = [this](int begin, int end) {
-    for (int w = begin; w < end; ++w)
-      if (ended_[w]) start_episode(w, episode_[w] + num_worlds());
-  };
-  if (!finished_.empty()) pool_.parallel_for(num_worlds(), restart);
+    if (ended_[w]) finished_.push_back(ended_episode_[w]);
 }
 
 bool VecWorld::all_idle() const {

@@ -18,9 +18,9 @@
 namespace uavarena {
 
 struct FinishedEpisode {
-  int world;
-  int64_t episode;  // episode number (see above)
-  uint64_t seed;
+  int world = -1;
+  int64_t episode = -1;  // episode number (see above)
+  uint64_t seed = 0;
   EpisodeMetrics metrics;
 };
 
@@ -98,6 +98,7 @@ class VecWorld {
   std::vector<uint8_t> jammer_terminated_, jammer_truncated_, jammer_acted_;
   std::vector<uint8_t> collector_live_, jammer_live_;
   std::vector<uint8_t> ended_;
+  std::vector<FinishedEpisode> ended_episode_;  // per world, valid where ended_
   std::vector<FinishedEpisode> finished_;
   const int32_t* step_collector_actions_ = nullptr;
   const int32_t* step_jammer_actions_ = nullptr;
