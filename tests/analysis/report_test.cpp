@@ -3,6 +3,7 @@
 // mention every pool member; missing or corrupt inputs and a missing gnuplot are FileErrors
 // naming the culprit, with nothing written.
 #include "analysis/report.h"
+#include "tests/tiny_configs.h"
 
 #include <gtest/gtest.h>
 
@@ -39,33 +40,13 @@ std::string fresh_dir(const std::string& name) {
   return dir.string();
 }
 
-template <typename Config>
-void set_key(const KeyRegistry<Config>& keys, Config& c, const std::string& key,
-             const std::string& value) {
-  auto err = keys.set(c, key, value);
-  ASSERT_FALSE(err) << *err;
-}
+using test::set_key;
 
 // As tests/league/league_test.cpp: a small world, 2 generations of 1000-step trainings.
 LeagueSettings tiny_settings() {
   LeagueSettings s;
-  s.scenario = *scenario_preset("jammer");
-  for (auto [k, v] : std::map<std::string, std::string>{{"world.size_m", "400"},
-                                                        {"world.deadline_s", "80"},
-                                                        {"traffic.count", "2"},
-                                                        {"iot.count", "3"},
-                                                        {"obs.max_devices", "4"},
-                                                        {"jammer.start_min_distance_m", "150"},
-                                                        {"jammer.flight_time_s", "80"}})
-    set_key(scenario_keys(), s.scenario, k, v);
-  for (auto [k, v] : std::map<std::string, std::string>{{"train.worlds", "4"},
-                                                        {"train.hidden", "16"},
-                                                        {"train.checkpoint_every", "500"},
-                                                        {"d3qn.learning_starts", "200"},
-                                                        {"d3qn.replay_capacity", "2000"},
-                                                        {"d3qn.batch_size", "16"},
-                                                        {"d3qn.target_update_interval", "50"}})
-    set_key(train_keys(), s.train, k, v);
+  s.scenario = test::tiny_jammer_scenario();
+  s.train = test::tiny_train("500");
   for (auto [k, v] : std::map<std::string, std::string>{{"league.generations", "2"},
                                                         {"league.meta_solver", "nash"},
                                                         {"league.eval_episodes", "6"},

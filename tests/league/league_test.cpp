@@ -2,6 +2,7 @@
 // any phase (or mid-training) and resumed ends with the same manifest, bit for bit, as an
 // uninterrupted one, and a corrupt or edited manifest is refused with a message naming it.
 #include "league/league.h"
+#include "tests/tiny_configs.h"
 
 #include <gtest/gtest.h>
 
@@ -20,32 +21,12 @@ using json = nlohmann::json;
 
 struct Killed {};  // not a std::exception: nothing in the league may swallow it
 
-template <typename Config>
-void set_key(const KeyRegistry<Config>& keys, Config& c, const std::string& key,
-             const std::string& value) {
-  auto err = keys.set(c, key, value);
-  ASSERT_FALSE(err) << *err;
-}
+using test::set_key;
 
 LeagueSettings tiny_settings() {
   LeagueSettings s;
-  s.scenario = *scenario_preset("jammer");
-  for (auto [k, v] : std::map<std::string, std::string>{{"world.size_m", "400"},
-                                                        {"world.deadline_s", "80"},
-                                                        {"traffic.count", "2"},
-                                                        {"iot.count", "3"},
-                                                        {"obs.max_devices", "4"},
-                                                        {"jammer.start_min_distance_m", "150"},
-                                                        {"jammer.flight_time_s", "80"}})
-    set_key(scenario_keys(), s.scenario, k, v);
-  for (auto [k, v] : std::map<std::string, std::string>{{"train.worlds", "4"},
-                                                        {"train.hidden", "16"},
-                                                        {"train.checkpoint_every", "400"},
-                                                        {"d3qn.learning_starts", "200"},
-                                                        {"d3qn.replay_capacity", "2000"},
-                                                        {"d3qn.batch_size", "16"},
-                                                        {"d3qn.target_update_interval", "50"}})
-    set_key(train_keys(), s.train, k, v);
+  s.scenario = test::tiny_jammer_scenario();
+  s.train = test::tiny_train("400");
   for (auto [k, v] : std::map<std::string, std::string>{{"league.generations", "2"},
                                                         {"league.meta_solver", "uniform"},
                                                         {"league.eval_episodes", "6"},
