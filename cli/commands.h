@@ -12,6 +12,7 @@ int cmd_train(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_trajectory(int argc, char** argv);
 int cmd_tune(int argc, char** argv);
+int cmd_impact(int argc, char** argv);
 int cmd_h2h(int argc, char** argv);
 int cmd_league(int argc, char** argv);
 int cmd_exploit(int argc, char** argv);

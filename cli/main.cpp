@@ -26,6 +26,7 @@ const Command kCommands[] = {
     {"trajectory", uavarena::cli::cmd_trajectory, "draw one episode's trajectories (gnuplot PNG)"},
     {"tune", uavarena::cli::cmd_tune, "NLopt search over reward weights (train, validate, repeat)"},
     {"report", uavarena::cli::cmd_report, "Markdown report + gnuplot figures of a league or run"},
+    {"impact", uavarena::cli::cmd_impact, "SR/DR impact table of jamming: collectors x jammers"},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
 };
 

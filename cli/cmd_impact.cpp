@@ -1,0 +1,122 @@
+// uavarena impact: the SR/DR impact table of jamming, collectors x jammers, every cell on the
+// same episodes (common random numbers), with the league's Nash mixtures as an extra row and
+// column when --league is given. One command for the table of docs/results.md.
+#include <iostream>
+#include <sstream>
+
+#include "analysis/evaluate.h"
+#include "analysis/exploit.h"
+#include "analysis/metrics.h"
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "cli/policies.h"
+#include "cli/progress.h"
+#include "league/league.h"
+
+namespace uavarena::cli {
+namespace {
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, sep))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::string mixture_text(const MixtureSpec& mix) {
+  std::string out;
+  for (const PolicySpec& p : mix)
+    out += (out.empty() ? "" : ",") + p.policy + ":" + std::to_string(p.weight);
+  return out;
+}
+
+std::string cell(double v, const Interval& ci) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3f [%.3f, %.3f]", v, ci.lo, ci.hi);
+  return buf;
+}
+
+}  // namespace
+
+int cmd_impact(int argc, char** argv) {
+  po::options_description desc("impact options");
+  desc.add_options()("collectors", po::value<std::string>()->default_value("greedy"),
+                     "collectors, separated by ';' (each a policy or an A:w,B:w mixture)")(
+      "jammers", po::value<std::string>()->default_value("none;chase"),
+      "jammers, separated by ';' (policy, mixture, or none)")(
+      "league", po::value<std::string>(), "add the league's final Nash mixtures (row and column)")(
+      "episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
+      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
+      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+      "csv", "print CSV instead of a Markdown table");
+  po::options_description keys("scenario config keys");
+  add_key_options(keys, scenario_keys());
+  desc.add(keys);
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "impact", "--collectors 'A;B' --jammers 'none;chase;J'", desc,
+                          vm))
+    return 0;
+  ScenarioConfig config = scenario_from(vm);
+  if (!config.has_jammer()) throw UsageError("impact needs scenario.name=jammer");
+  std::vector<std::pair<std::string, std::string>> collectors, jammers;  // (label, policy text)
+  for (const std::string& c : split(vm["collectors"].as<std::string>(), ';'))
+    collectors.push_back({c, c});
+  for (const std::string& j : split(vm["jammers"].as<std::string>(), ';'))
+    jammers.push_back({j, j});
+  if (vm.count("league")) {
+    const std::string dir = vm["league"].as<std::string>();
+    LeagueState state = load_league(dir);
+    collectors.push_back({"league Nash collector",
+                          mixture_text(league_mixture(state, dir, Role::kCollector, "nash"))});
+    jammers.push_back(
+        {"league Nash jammer", mixture_text(league_mixture(state, dir, Role::kJammer, "nash"))});
+  }
+  if (collectors.empty() || jammers.empty())
+    throw UsageError("need at least one collector and one jammer");
+  EvalOptions options;
+  options.episodes = int_option(vm, "episodes", 1000, 1);
+  options.worlds = static_cast<int>(int_option(vm, "worlds", 16, 1));
+  options.threads = static_cast<int>(int_option(vm, "threads", 1, 1));
+  options.seed = seed_from(vm);
+  ScenarioConfig no_jammer = config;
+  no_jammer.name = "single";
+  const bool csv = vm.count("csv") > 0;
+  std::cout << (csv ? "collector,jammer,episodes,sr,sr_lo,sr_hi,dr,dr_lo,dr_hi,cr,cr_lo,cr_hi,apl,"
+                      "score,score_lo,score_hi,mean_sinr_db\n"
+                    : "| collector | jammer | SR | DR | CR | APL (m) | score | mean SINR (dB) |\n"
+                      "|---|---|---|---|---|---|---|---|\n");
+  Progress progress;
+  for (const auto& [clabel, ctext] : collectors) {
+    for (const auto& [jlabel, jtext] : jammers) {
+      const ScenarioConfig& scenario = jtext == "none" ? no_jammer : config;
+      PolicySide c = parse_policy_side(ctext, Role::kCollector, scenario, options.seed);
+      PolicySide j = parse_policy_side(jtext, Role::kJammer, scenario, options.seed + 7);
+      options.progress = [&](int64_t done, int64_t total) {
+        progress.update("impact: " + clabel + " vs " + jlabel + ": " + std::to_string(done) + "/" +
+                        std::to_string(total));
+      };
+      MetricSummary s =
+          summarize(metrics_of(evaluate(scenario, c.side, j.side, options)), options.seed);
+      progress.done();
+      if (csv) {
+        std::printf(
+            "\"%s\",\"%s\",%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.1f,%.6f,%.6f,%.6f,%."
+            "3f\n",
+            clabel.c_str(), jlabel.c_str(), s.episodes, s.sr, s.sr_ci.lo, s.sr_ci.hi, s.dr,
+            s.dr_ci.lo, s.dr_ci.hi, s.cr, s.cr_ci.lo, s.cr_ci.hi, s.apl, s.score, s.score_ci.lo,
+            s.score_ci.hi, s.mean_sinr_db);
+      } else {
+        std::printf("| %s | %s | %s | %s | %s | %.0f | %s | %.2f |\n", clabel.c_str(),
+                    jlabel.c_str(), cell(s.sr, s.sr_ci).c_str(), cell(s.dr, s.dr_ci).c_str(),
+                    cell(s.cr, s.cr_ci).c_str(), s.apl, cell(s.score, s.score_ci).c_str(),
+                    s.mean_sinr_db);
+      }
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
+}  // namespace uavarena::cli
