@@ -387,6 +387,8 @@ PoolMember Runner::train_member(Role role, int g) {
   t.eval_every = t.checkpoint_every;  // no periodic evaluation: the league evaluates
   const std::string run_dir = dir_ + "/policies/" + m.id + ".run";
   const bool resume = fs::exists(run_dir + "/resume.bin");
+  // A training killed before its first checkpoint left only logs: start it again afresh.
+  if (!resume) fs::remove_all(run_dir);
   const uint64_t seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));
   Trainer trainer(scenario(), t, opponents, run_dir, seed, TrainEvaluator());
   D3QNLearner& learner = trainer.learner();

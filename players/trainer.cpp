@@ -274,6 +274,12 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     if (std::filesystem::exists(resume_file))
       throw FileError(out_dir_ +
                       ": already holds a training run (resume.bin); use --resume or another --out");
+    // A run killed before its first checkpoint leaves logs but nothing to resume from; do not
+    // overwrite them silently either.
+    if (std::filesystem::exists(train_csv))
+      throw FileError(out_dir_ +
+                      ": holds train.csv of a run that never reached a checkpoint; remove the "
+                      "directory or use another --out");
     write_file_atomic(train_csv, "episode,steps,return,success,dr,collision,length,epsilon,loss\n");
     write_file_atomic(eval_csv, "steps,wall_s,sr,dr,cr,apl,score\n");
   }
