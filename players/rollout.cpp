@@ -24,19 +24,22 @@ void normalise(Side& side) {
 }
 
 int draw(const Side& side, uint64_t seed) {
-  if (side.members.size() <= 1) return 0;
-  Rng rng(seed);
-  double u = rng.uniform(), cum = 0;
-  for (size_t i = 0; i < side.weights.size(); ++i) {
-    cum += side.weights[i];
-    if (u < cum) return static_cast<int>(i);
-  }
-  return static_cast<int>(side.weights.size()) - 1;
+  return side.members.size() <= 1 ? 0 : draw_member(side.weights, seed);
 }
 
 constexpr uint64_t kCollectorDrawStream = 101, kJammerDrawStream = 102;
 
 }  // namespace
+
+int draw_member(const std::vector<double>& weights, uint64_t seed) {
+  Rng rng(seed);
+  double u = rng.uniform(), cum = 0;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    cum += weights[i];
+    if (u < cum) return static_cast<int>(i);
+  }
+  return static_cast<int>(weights.size()) - 1;
+}
 
 Rollout::Rollout(VecWorld& env, Side collector, Side jammer)
     : env_(env), collector_(std::move(collector)), jammer_(std::move(jammer)) {

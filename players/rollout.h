@@ -24,6 +24,10 @@ struct Side {
   static Side single(Policy* p) { return Side{{p}, {1.0}}; }
 };
 
+// The member an episode draws: inverse CDF of normalised `weights` at a uniform number from
+// an Rng seeded with `seed` (the rollout passes a seed derived from the episode's seed).
+int draw_member(const std::vector<double>& weights, uint64_t seed);
+
 struct RolloutTimes {
   double arena_s = 0;
   double acting_s = 0;
