@@ -37,16 +37,7 @@ int cmd_eval(int argc, char** argv) {
   if (jammer_text == "none" && config.has_jammer()) config.name = "single";
   if (jammer_text != "none" && !config.has_jammer())
     throw UsageError("--jammer " + jammer_text + " needs scenario.name=jammer");
-  EvalOptions options;
-  options.episodes = int_option(vm, "episodes", 1000, 1);
-  const int64_t worlds = int_option(vm, "worlds", 16, 1), threads = int_option(vm, "threads", 1, 1);
-  if (worlds > 4096)
-    throw UsageError("option 'worlds': must be <= 4096 (got " + std::to_string(worlds) + ")");
-  if (threads > 256)
-    throw UsageError("option 'threads': must be <= 256 (got " + std::to_string(threads) + ")");
-  options.worlds = static_cast<int>(worlds);
-  options.threads = static_cast<int>(threads);
-  options.seed = seed_from(vm);
+  EvalOptions options = eval_options_from(vm, 1000);
   PolicySide collector =
       parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, options.seed);
   if (collector.side.members.empty()) throw UsageError("--collector cannot be none");

@@ -87,11 +87,7 @@ int cmd_h2h(int argc, char** argv) {
     if (!parent.empty() && !std::filesystem::is_directory(parent))
       throw UsageError("option 'out': directory '" + parent.string() + "' does not exist");
   }
-  EvalOptions options;
-  options.episodes = int_option(vm, "episodes", 100, 1);
-  options.worlds = static_cast<int>(int_option(vm, "worlds", 16, 1));
-  options.threads = static_cast<int>(int_option(vm, "threads", 1, 1));
-  options.seed = seed_from(vm);
+  EvalOptions options = eval_options_from(vm, 100);
   auto policy_seed = [&](Role role, size_t index) {
     return derive_seed(options.seed, 0x4000 + 2 * index + (role == Role::kJammer));
   };

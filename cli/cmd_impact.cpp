@@ -75,11 +75,7 @@ int cmd_impact(int argc, char** argv) {
   }
   if (collectors.empty() || jammers.empty())
     throw UsageError("need at least one collector and one jammer");
-  EvalOptions options;
-  options.episodes = int_option(vm, "episodes", 1000, 1);
-  options.worlds = static_cast<int>(int_option(vm, "worlds", 16, 1));
-  options.threads = static_cast<int>(int_option(vm, "threads", 1, 1));
-  options.seed = seed_from(vm);
+  EvalOptions options = eval_options_from(vm, 1000);
   ScenarioConfig no_jammer = config;
   no_jammer.name = "single";
   const bool csv = vm.count("csv") > 0;

@@ -29,16 +29,7 @@ int cmd_simulate(int argc, char** argv) {
   std::string jammer_name = vm["jammer"].as<std::string>();
   if (jammer_name == "none" && config.has_jammer()) config.name = "single";
 
-  EvalOptions options;
-  options.episodes = int_option(vm, "episodes", 100, 1);
-  const int64_t worlds = int_option(vm, "worlds", 16, 1), threads = int_option(vm, "threads", 1, 1);
-  if (worlds > 4096)
-    throw UsageError("option 'worlds': must be <= 4096 (got " + std::to_string(worlds) + ")");
-  if (threads > 256)
-    throw UsageError("option 'threads': must be <= 256 (got " + std::to_string(threads) + ")");
-  options.worlds = static_cast<int>(worlds);
-  options.threads = static_cast<int>(threads);
-  options.seed = seed_from(vm);
+  EvalOptions options = eval_options_from(vm, 100);
   ObservationLayout collector_layout(Role::kCollector, collector_spec(config));
   ObservationLayout jammer_layout(Role::kJammer, jammer_spec(config));
   std::string collector_name = vm["collector"].as<std::string>();

@@ -69,7 +69,7 @@ uint64_t seed_from(const po::variables_map& vm) {
 }
 
 int64_t int_option(const po::variables_map& vm, const std::string& name, int64_t default_value,
-                   int64_t min_value) {
+                   int64_t min_value, int64_t max_value) {
   if (!vm.count(name)) return default_value;
   const std::string text = vm[name].as<std::string>();
   char* end = nullptr;
@@ -81,7 +81,19 @@ int64_t int_option(const po::variables_map& vm, const std::string& name, int64_t
   if (v < min_value)
     throw UsageError("option '" + name + "': must be >= " + std::to_string(min_value) + " (got " +
                      text + ")");
+  if (v > max_value)
+    throw UsageError("option '" + name + "': must be <= " + std::to_string(max_value) + " (got " +
+                     text + ")");
   return v;
+}
+
+EvalOptions eval_options_from(const po::variables_map& vm, int64_t default_episodes) {
+  EvalOptions options;
+  options.episodes = int_option(vm, "episodes", default_episodes, 1);
+  options.worlds = static_cast<int>(int_option(vm, "worlds", 16, 1, 4096));
+  options.threads = static_cast<int>(int_option(vm, "threads", 1, 1, 256));
+  options.seed = seed_from(vm);
+  return options;
 }
 
 }  // namespace uavarena::cli

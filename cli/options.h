@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "analysis/evaluate.h"
 #include "arena/config_keys.h"
 #include "arena/scenario_config.h"
 
@@ -54,6 +55,10 @@ uint64_t seed_from(const po::variables_map& vm);
 
 // Integer option that must be >= min_value; throws UsageError naming it.
 int64_t int_option(const po::variables_map& vm, const std::string& name, int64_t default_value,
-                   int64_t min_value);
+                   int64_t min_value, int64_t max_value = INT64_MAX);
+
+// --episodes, --worlds (1..4096), --threads (1..256) and --seed, shared by every command that
+// evaluates: throws UsageError naming a bad one.
+EvalOptions eval_options_from(const po::variables_map& vm, int64_t default_episodes);
 
 }  // namespace uavarena::cli
