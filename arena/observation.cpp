@@ -64,6 +64,7 @@ ObservationSpec collector_spec(const ScenarioConfig& c) {
   s.max_devices = c.obs_max_devices;
   s.jammer_history = c.obs_jammer_history;
   s.max_peers = c.obs_max_peers;
+  s.active_devices_first = c.obs_device_order == "active_first";
   return s;
 }
 
@@ -73,6 +74,7 @@ ObservationSpec jammer_spec(const ScenarioConfig& c) {
   s.max_devices = c.obs_max_devices;
   s.jammer_history = c.jammer_obs_history;
   s.max_peers = 0;
+  s.active_devices_first = c.obs_device_order == "active_first";
   return s;
 }
 

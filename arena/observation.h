@@ -19,11 +19,16 @@ struct ObservationSpec {
   int max_obstacles = 2;
   int jammer_history = 0;  // collector: tau jammer positions; jammer: tau collector vectors
   int max_peers = 0;       // collector only
+  // Device slots list the devices with data left first (nearest first), then the finished
+  // ones; false = all devices nearest first, the order of checkpoints made before this
+  // option existed (their sidecars lack the field). Active-first puts the nearest device
+  // worth visiting in slot 0, so a network need not search 40 slots for it.
+  bool active_devices_first = true;
 
   bool operator==(const ObservationSpec& o) const {
     return max_uavs == o.max_uavs && max_devices == o.max_devices &&
            max_obstacles == o.max_obstacles && jammer_history == o.jammer_history &&
-           max_peers == o.max_peers;
+           max_peers == o.max_peers && active_devices_first == o.active_devices_first;
   }
 };
 

@@ -98,6 +98,8 @@ KeyRegistry<ScenarioConfig> make_keys() {
                "nearby collectors' full vectors in a collector state (swarm)");
   UAVARENA_KEY(r, "obs.jammer_history_of_collector", jammer_obs_history, "",
                "tau: collector's last tau observable vectors in the jammer state");
+  UAVARENA_KEY(r, "obs.device_order", obs_device_order, "",
+               "device slots: active_first (devices with data left, nearest first) | nearest");
 
   UAVARENA_KEY(r, "reward.data", reward.data, "",
                "x fraction of its group's bits collected this step");
@@ -121,6 +123,11 @@ KeyRegistry<ScenarioConfig> make_keys() {
   UAVARENA_KEY(r, "reward.peer_distance", reward.peer_distance, "",
                "x (range - d)/range per step, nearest other collector");
   UAVARENA_KEY(r, "reward.peer_range_m", reward.peer_range_m, "m", "peer distance range");
+  UAVARENA_KEY(
+      r, "reward.shaping", reward.shaping, "",
+      "x (gamma Phi(s') - Phi(s)), Phi = -distance to nearest active device (or goal)/size");
+  UAVARENA_KEY(r, "reward.shaping_gamma", reward.shaping_gamma, "",
+               "gamma of the shaping term; set it to d3qn.gamma for policy invariance");
 
   UAVARENA_KEY(r, "jammer_reward.sinr", jammer_reward.sinr, "",
                "x SINR loss caused at the collector (dB)/20, capped at 1");
@@ -383,6 +390,9 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
   if ((e = check(c.jammer_obs_history >= 1 && c.jammer_obs_history <= 64,
                  "obs.jammer_history_of_collector", "must be in 1..64")))
     return e;
+  if ((e = check(c.obs_device_order == "active_first" || c.obs_device_order == "nearest",
+                 "obs.device_order", "must be active_first or nearest")))
+    return e;
   if ((e = check(c.reward.safety_distance_m > 0, "reward.safety_distance_m", "must be positive")))
     return e;
   if ((e = check(c.reward.deadline_margin > 0, "reward.deadline_margin", "must be positive")))
@@ -390,6 +400,9 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
   if ((e = check(c.reward.jammer_range_m > 0, "reward.jammer_range_m", "must be positive")))
     return e;
   if ((e = check(c.reward.peer_range_m > 0, "reward.peer_range_m", "must be positive"))) return e;
+  if ((e = check(c.reward.shaping_gamma > 0 && c.reward.shaping_gamma <= 1, "reward.shaping_gamma",
+                 "must be in (0, 1]")))
+    return e;
   std::string err;
   std::vector<Polygon> polygons = parse_polygons(c.obstacles_polygons, &err);
   if ((e = check(err.empty(), "obstacles.polygons", err))) return e;

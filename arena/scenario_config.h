@@ -59,6 +59,12 @@ struct CollectorRewardConfig {
   double jammer_range_m = 250.0;
   double peer_distance = 0.5;  // x (range - d) / range per step, nearest other collector
   double peer_range_m = 60.0;
+  // Potential-based shaping (Ng et al. 1999): + shaping x (gamma Phi(s') - Phi(s)) with
+  // Phi = -(distance to the nearest device of its group with data left, or to the goal when
+  // none is left) / world size, and Phi = 0 after the agent's last step. It leaves the
+  // optimal policy unchanged when shaping_gamma equals the learner's discount.
+  double shaping = 0.0;
+  double shaping_gamma = 0.99;
 };
 
 // Weights of the jammer's reward terms.
@@ -139,6 +145,7 @@ struct ScenarioConfig {
   int obs_jammer_history = 0;  // tau: jammer's last tau positions in the collector state
   int obs_max_peers = 0;       // nearby collectors' full vectors (swarm)
   int jammer_obs_history = 4;  // tau of the jammer's own state (collector history)
+  std::string obs_device_order = "active_first";  // device slots: active_first | nearest
 
   CollectorRewardConfig reward;
   JammerRewardConfig jammer_reward;

@@ -59,8 +59,8 @@ Vec2 closest_point_on_polygon(const Polygon& poly, const Vec2& p) {
 
 const char* collector_term_name(int term) {
   static const char* names[kCollectorTermCount] = {
-      "data",    "proximity", "collision",       "obstacle",     "deadline", "missed_deadline",
-      "arrival", "step",      "jammer_distance", "peer_distance"};
+      "data",    "proximity", "collision",       "obstacle",      "deadline", "missed_deadline",
+      "arrival", "step",      "jammer_distance", "peer_distance", "shaping"};
   return names[term];
 }
 
@@ -92,6 +92,7 @@ World::World(const ScenarioConfig& config) : shared_(std::make_shared<const Shar
   collector_steps_.assign(k, AgentStep());
   collector_terms_.assign(k, {});
   was_flying_.assign(k, 0);
+  potential_before_.assign(k, 0.0);
   jammer_history_.assign(kMaxHistory, Vec2::Zero());
   jammer_history_valid_.assign(kMaxHistory, 0);
   collector_history_.assign(kMaxHistory, CollectorTrace{Vec2::Zero(), Vec2::Zero(), false, false});
@@ -280,6 +281,15 @@ void World::collect_data() {
   }
 }
 
+double World::shaping_potential(int i) const {
+  const UavState& u = collectors_[i];
+  double best = kInf;
+  for (const Device& d : devices_)
+    if (d.group == i && d.active()) best = std::min(best, (d.position - u.position).norm());
+  if (best == kInf) best = (u.goal - u.position).norm();
+  return -best / shared_->config.size_m;
+}
+
 double World::nearest_uav_gap(int i) const {
   const UavState& u = collectors_[i];
   const double r = shared_->config.collector.radius_m;
@@ -335,6 +345,10 @@ void World::compute_collector_rewards() {
         peer = std::min(peer, (collectors_[j].position - u.position).norm());
     if (peer < w.peer_range_m)
       terms[kTermPeerDistance] = -w.peer_distance * (w.peer_range_m - peer) / w.peer_range_m;
+    if (w.shaping != 0) {
+      double after = u.flying() ? shaping_potential(i) : 0.0;
+      terms[kTermShaping] = w.shaping * (w.shaping_gamma * after - potential_before_[i]);
+    }
     for (double t : terms) st.reward += t;
     st.terminated = !u.flying();
     metrics_.return_collector += i == 0 ? st.reward : 0.0;
@@ -390,6 +404,7 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
   const ScenarioConfig& c = shared_->config;
   for (int i = 0; i < collector_count(); ++i) {
     was_flying_[i] = collectors_[i].flying();
+    if (was_flying_[i] && c.reward.shaping != 0) potential_before_[i] = shaping_potential(i);
     if (was_flying_[i])
       move_uav(collectors_[i], shared_->collector_velocities, collector_actions[i],
                collector_previous_[i]);
@@ -519,6 +534,18 @@ void World::write_obstacles(const Vec2& position, double ca, double sa, double r
   }
 }
 
+void World::sort_device_slots(const ObservationSpec& spec) const {
+  if (!spec.active_devices_first) {
+    std::sort(scratch_.begin(), scratch_.end());
+    return;
+  }
+  std::sort(scratch_.begin(), scratch_.end(), [this](const auto& a, const auto& b) {
+    bool active_a = devices_[a.second].active(), active_b = devices_[b.second].active();
+    if (active_a != active_b) return active_a;
+    return a < b;
+  });
+}
+
 void World::write_collector_observation(int i, const ObservationLayout& layout, float* out) const {
   const ScenarioConfig& c = shared_->config;
   const ObservationSpec& spec = layout.spec();
@@ -576,7 +603,7 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
     group_left += devices_[k].remaining_bits;
     scratch_.emplace_back((devices_[k].position - u.position).squaredNorm(), static_cast<int>(k));
   }
-  std::sort(scratch_.begin(), scratch_.end());
+  sort_device_slots(spec);
   const double margin_base = shared_->channel.noise_dbm + c.sinr_threshold_db;
   for (int k = 0; k < spec.max_devices && k < static_cast<int>(scratch_.size()); ++k) {
     const Device& d = devices_[scratch_[k].second];
@@ -685,7 +712,7 @@ void World::write_jammer_observation(const ObservationLayout& layout, float* out
     left += devices_[k].remaining_bits;
     scratch_.emplace_back((devices_[k].position - u.position).squaredNorm(), static_cast<int>(k));
   }
-  std::sort(scratch_.begin(), scratch_.end());
+  sort_device_slots(spec);
   for (int k = 0; k < spec.max_devices && k < static_cast<int>(scratch_.size()); ++k) {
     const Device& d = devices_[scratch_[k].second];
     float* s = p + k * ObservationLayout::kJammerDeviceWidth;
@@ -756,6 +783,10 @@ void World::set_traffic_for_test(int t, const Vec2& position, const Vec2& goal, 
 void World::set_device_position_for_test(int k, const Vec2& position) {
   devices_[k].position = position;
   update_device_rx();
+}
+
+void World::set_device_remaining_for_test(int k, double bits) {
+  devices_[k].remaining_bits = bits;
 }
 
 }  // namespace uavarena

@@ -37,6 +37,7 @@ enum CollectorTerm : int {
   kTermStep,
   kTermJammerDistance,
   kTermPeerDistance,
+  kTermShaping,
   kCollectorTermCount
 };
 // Jammer reward terms, in breakdown order.
@@ -164,12 +165,14 @@ class World {
   // Test hooks: place entities exactly. A collector (or the jammer, if the scenario has one)
   // is put at `position` with `velocity` and `goal` and keeps flying; its heading follows the
   // velocity, or the goal direction at rest. A T2 UAV is put at `position`, flying toward
-  // `goal` at `speed` (its preferred and maximum speed). A device is moved to `position`.
-  // Received powers are updated, so observations are consistent right away.
+  // `goal` at `speed` (its preferred and maximum speed). A device is moved to `position`, or
+  // given `bits` of data left (0 = finished). Received powers are updated, so observations
+  // are consistent right away.
   void set_collector_for_test(int i, const Vec2& position, const Vec2& velocity, const Vec2& goal);
   void set_jammer_for_test(const Vec2& position, const Vec2& velocity, const Vec2& goal);
   void set_traffic_for_test(int t, const Vec2& position, const Vec2& goal, double speed);
   void set_device_position_for_test(int k, const Vec2& position);
+  void set_device_remaining_for_test(int k, double bits);
 
  private:
   struct Shared {
@@ -212,6 +215,9 @@ class World {
   AgentStep jammer_step_;
   std::array<double, kJammerTermCount> jammer_terms_{};
   std::vector<uint8_t> was_flying_;
+  std::vector<double> potential_before_;  // shaping potential Phi at the start of the step
+  // Phi of collector i now: -(distance to its nearest active device, else its goal) / size.
+  double shaping_potential(int i) const;
   // Ring buffers of the last kMaxHistory steps: jammer positions (for collectors) and
   // collector observable vectors (for the jammer).
   static constexpr int kMaxHistory = 64;
@@ -240,6 +246,8 @@ class World {
   };
   // Scratch for observation writing (sorting), sized at construction.
   mutable ScratchVector<std::pair<double, int>> scratch_;
+  // Sorts scratch_ (squared distance, device index) into the layout's device slot order.
+  void sort_device_slots(const ObservationSpec& spec) const;
   // Scratch of reset(): positions T2 traffic must start clear of.
   ScratchVector<Vec2> keep_clear_;
   Rng fading_rng_;

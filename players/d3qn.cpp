@@ -16,6 +16,7 @@
 
 #include "players/atomic_file.h"
 #include "players/blas_info.h"
+#include "players/policy_factory.h"
 
 namespace uavarena {
 namespace {
@@ -995,6 +996,7 @@ D3QNPolicy::D3QNPolicy(const std::string& path, int64_t expected_obs_dim,
       spec.max_obstacles = j.value("max_obstacles", spec.max_obstacles);
       spec.jammer_history = j.value("jammer_history", spec.jammer_history);
       spec.max_peers = j.value("max_peers", spec.max_peers);
+      spec.active_devices_first = device_order_from_sidecar(j, checkpoint_files(path).sidecar);
       spec_ = spec;
     } catch (const nlohmann::json::exception& e) {
       throw FileError(checkpoint_files(path).sidecar +

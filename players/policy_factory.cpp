@@ -17,10 +17,20 @@ nlohmann::json spec_json(const ObservationSpec& s) {
           {"max_devices", s.max_devices},
           {"max_obstacles", s.max_obstacles},
           {"jammer_history", s.jammer_history},
-          {"max_peers", s.max_peers}};
+          {"max_peers", s.max_peers},
+          {"device_order", s.active_devices_first ? "active_first" : "nearest"}};
 }
 
 }  // namespace
+
+bool device_order_from_sidecar(const nlohmann::json& observation_spec, const std::string& path) {
+  // Sidecars written before obs.device_order existed lack the field: nearest-first.
+  std::string order = observation_spec.value("device_order", std::string("nearest"));
+  if (order != "active_first" && order != "nearest")
+    throw FileError(path + ": observation_spec.device_order is '" + order +
+                    "' (expected active_first or nearest)");
+  return order == "active_first";
+}
 
 bool is_scripted_name(const std::string& name) {
   return name == "greedy" || name == "chase" || name == "random" || name == "hover";
@@ -58,6 +68,7 @@ ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::stri
     s.max_obstacles = j.at("max_obstacles").get<int>();
     s.jammer_history = j.at("jammer_history").get<int>();
     s.max_peers = j.at("max_peers").get<int>();
+    s.active_devices_first = device_order_from_sidecar(j, path);
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw FileError(path + ": sidecar has no valid observation_spec (" + e.what() + ")");

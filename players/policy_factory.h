@@ -17,6 +17,9 @@ namespace uavarena {
 nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
                                   const ScenarioConfig& scenario);
 
+// The sidecar's observation_spec.device_order (true = active_first; a missing field is the
+// older nearest-first order); throws FileError naming `path` on an unknown value.
+bool device_order_from_sidecar(const nlohmann::json& observation_spec, const std::string& path);
 // The observation layout a checkpoint's sidecar names.
 ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::string& path);
 

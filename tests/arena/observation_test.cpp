@@ -280,6 +280,42 @@ TEST(ObservationSlots, DevicesNearestFirstAndEmptySlotsZero) {
   }
 }
 
+// obs.device_order: active_first lists devices with data left before finished ones (each
+// part nearest first), for both roles; nearest lists all of them nearest first.
+TEST(ObservationSlots, ActiveFirstPutsNearestActiveDeviceInSlotZero) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.iot_count = 3;
+  for (const char* order : {"active_first", "nearest"}) {
+    SCOPED_TRACE(order);
+    c.obs_device_order = order;
+    World w(c);
+    w.reset(5);
+    const Vec2 p = w.collectors()[0].position;
+    w.set_jammer_for_test(p + Vec2(0, 1), Vec2::Zero(), Vec2(900, 900));
+    // Device 0 is nearest but finished; device 1 is next; device 2 is farthest.
+    w.set_device_position_for_test(0, p + Vec2(10, 0));
+    w.set_device_position_for_test(1, p + Vec2(50, 0));
+    w.set_device_position_for_test(2, p + Vec2(90, 0));
+    w.set_device_remaining_for_test(0, 0.0);
+    ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
+    std::vector<float> co = collector_obs(w, 0, cl), jo(jl.size());
+    w.write_jammer_observation(jl, jo.data());
+    const bool active_first = std::string(order) == "active_first";
+    // (active flag of slots 0, 1, 2) for each role
+    const std::vector<float> want =
+        active_first ? std::vector<float>{1, 1, 0} : std::vector<float>{0, 1, 1};
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_EQ(co[cl.offset("devices", r, "active")], want[r]) << "collector slot " << r;
+      EXPECT_EQ(jo[jl.offset("devices", r, "active")], want[r]) << "jammer slot " << r;
+    }
+    EXPECT_EQ(collector_spec(c).active_devices_first, active_first);
+    EXPECT_EQ(jammer_spec(c).active_devices_first, active_first);
+  }
+  c.obs_device_order = "farthest";
+  ASSERT_TRUE(validate(c).has_value());
+  EXPECT_NE(validate(c)->find("obs.device_order"), std::string::npos);
+}
+
 TEST(ObservationSlots, UavsNearestFirstWithinSensingAndEmptySlotsZero) {
   ScenarioConfig c = *scenario_preset("jammer");
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));

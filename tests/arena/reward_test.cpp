@@ -304,6 +304,48 @@ TEST(CollectorReward, PeerDistance) {
   EXPECT_EQ(run(k).collector_terms(0)[kTermPeerDistance], 0.0);
 }
 
+// Potential-based shaping toward the nearest device with data left (then the goal).
+TEST(CollectorReward, Shaping) {
+  Case k{quiet("single")};
+  k.config.reward.shaping = 5.0;
+  k.config.reward.shaping_gamma = 0.9;
+  // Device 0 lies 100 m ahead on the way to the goal; the others are far away (finished).
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
+    for (size_t d = 1; d < w.devices().size(); ++d)
+      w.set_device_remaining_for_test(static_cast<int>(d), 0.0);
+    w.set_device_position_for_test(0, {600, 500});
+  };
+  k.action = fastest_toward_goal(k.config.collector);  // 20 m toward the device
+  const double L = k.config.size_m;
+  double value = expect_collector_term(k, kTermShaping, &CollectorRewardConfig::shaping, +1);
+  EXPECT_NEAR(value, 5.0 * (0.9 * (-80.0 / L) - (-100.0 / L)), 1e-9);
+  // Flying away: negative.
+  k.action = fastest_away_from_goal(k.config.collector);
+  EXPECT_NEAR(run(k).collector_terms(0)[kTermShaping], 5.0 * (0.9 * (-120.0 / L) + 100.0 / L),
+              1e-9);
+  // No device left: the potential is the distance to the goal (400 m, then 380 m).
+  k.action = fastest_toward_goal(k.config.collector);
+  auto base_setup = k.setup;
+  k.setup = [base_setup](World& w) {
+    base_setup(w);
+    w.set_device_remaining_for_test(0, 0.0);
+  };
+  EXPECT_NEAR(run(k).collector_terms(0)[kTermShaping], 5.0 * (0.9 * (-380.0 / L) + 400.0 / L),
+              1e-9);
+  // The last step (arrival) has Phi(s') = 0: the shaping sums to -Phi(s_0) over an episode
+  // when gamma is 1.
+  k.config.reward.shaping_gamma = 1.0;
+  k.setup = [](World& w) {
+    w.set_collector_for_test(0, {585, 500}, {0, 0}, {600, 500});
+    for (size_t d = 0; d < w.devices().size(); ++d)
+      w.set_device_remaining_for_test(static_cast<int>(d), 0.0);
+  };
+  World w = run(k);
+  EXPECT_EQ(w.collectors()[0].status, UavStatus::kArrived);
+  EXPECT_NEAR(w.collector_terms(0)[kTermShaping], 5.0 * 15.0 / L, 1e-9);
+}
+
 TEST(CollectorReward, DoneAgentsGetNothing) {
   Case k{quiet("single")};
   k.action = fastest_toward_goal(k.config.collector);

@@ -94,19 +94,32 @@ uint64_t vec_world_hash(const ScenarioConfig& c, int threads, int steps = 1000) 
 // observation layout, random streams, episode numbering); then recompute them (the failure
 // message prints the new value), check that the change was intended, and paste them here. A
 // change without a simulation change means determinism is broken.
-constexpr uint64_t kGoldenVecSingle = 0x27b765fed36b3588ULL;
-constexpr uint64_t kGoldenVecSwarm = 0xaa34194254fe8d5bULL;
-constexpr uint64_t kGoldenVecJammer = 0x55b6d2468c43d913ULL;
-constexpr uint64_t kGoldenScripted = 0x885988f23a2eef4dULL;
+// The *Nearest values are those of obs.device_order = nearest, the order of checkpoints made
+// before active-first existed; they must never change, or those policies see other states.
+constexpr uint64_t kGoldenVecSingle = 0x2c8d4d4aec80798ULL;
+constexpr uint64_t kGoldenVecSwarm = 0x833ac9556d3c4b63ULL;
+constexpr uint64_t kGoldenVecJammer = 0x6add8ff5455f453ULL;
+constexpr uint64_t kGoldenScripted = 0xd7e669c46827abdULL;
+constexpr uint64_t kGoldenVecSingleNearest = 0x27b765fed36b3588ULL;
+constexpr uint64_t kGoldenVecSwarmNearest = 0xaa34194254fe8d5bULL;
+constexpr uint64_t kGoldenVecJammerNearest = 0x55b6d2468c43d913ULL;
+constexpr uint64_t kGoldenScriptedNearest = 0x885988f23a2eef4dULL;
 
 TEST(Determinism, VecWorldGoldenHashSameRunToRunAndAcrossThreads) {
   struct Case {
     const char* name;
+    const char* device_order;
     uint64_t golden;
   };
-  for (Case k : {Case{"single", kGoldenVecSingle}, Case{"swarm", kGoldenVecSwarm},
-                 Case{"jammer", kGoldenVecJammer}}) {
+  for (Case k : {Case{"single", "active_first", kGoldenVecSingle},
+                 Case{"swarm", "active_first", kGoldenVecSwarm},
+                 Case{"jammer", "active_first", kGoldenVecJammer},
+                 Case{"single", "nearest", kGoldenVecSingleNearest},
+                 Case{"swarm", "nearest", kGoldenVecSwarmNearest},
+                 Case{"jammer", "nearest", kGoldenVecJammerNearest}}) {
+    SCOPED_TRACE(k.device_order);
     ScenarioConfig c = preset(k.name);
+    c.obs_device_order = k.device_order;
     uint64_t one = vec_world_hash(c, 1);
     EXPECT_EQ(vec_world_hash(c, 1), one) << k.name << ": run to run";
     EXPECT_EQ(vec_world_hash(c, 2), one) << k.name << ": 1 vs 2 threads";
@@ -129,8 +142,10 @@ int32_t rotary_toward(const VelocitySet& set, const KinematicsConfig& k, const U
   return 1 + s * k.heading_count + h;
 }
 
-uint64_t scripted_episode_hash(uint64_t seed, EpisodeMetrics* out = nullptr) {
+uint64_t scripted_episode_hash(uint64_t seed, EpisodeMetrics* out = nullptr,
+                               const char* device_order = "active_first") {
   ScenarioConfig c = preset("jammer");
+  c.obs_device_order = device_order;
   World w(c);
   w.reset(seed);
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
@@ -170,6 +185,9 @@ TEST(Determinism, ScriptedEpisodeGoldenHash) {
   uint64_t hash = scripted_episode_hash(7, &m);
   EXPECT_EQ(scripted_episode_hash(7), hash);
   EXPECT_EQ(hash, kGoldenScripted) << "golden hash changed, now 0x" << std::hex << hash;
+  uint64_t nearest = scripted_episode_hash(7, nullptr, "nearest");
+  EXPECT_EQ(nearest, kGoldenScriptedNearest)
+      << "nearest-first hash changed, now 0x" << std::hex << nearest;
   // The scripted collector does collect data (the episode is not trivial).
   EXPECT_GT(m.bits_collected, 0.0);
   EXPECT_GT(m.steps, 10);

@@ -262,6 +262,14 @@ TEST(Trainer, SidecarNamesTheLayoutAndLoadPolicyChecksIt) {
   EXPECT_EQ(sidecar.at("obs_dim").get<int>(), layout.size());
   EXPECT_EQ(sidecar.at("observation_spec").at("max_devices").get<int>(), 5);
   EXPECT_TRUE(spec_from_sidecar(sidecar, "x") == collector_spec(scenario));
+  // The device order is recorded; a sidecar without it (made before obs.device_order
+  // existed) reads as nearest-first, and an unknown order is refused.
+  EXPECT_EQ(sidecar.at("observation_spec").at("device_order"), "active_first");
+  nlohmann::json old_sidecar = sidecar;
+  old_sidecar["observation_spec"].erase("device_order");
+  EXPECT_FALSE(spec_from_sidecar(old_sidecar, "x").active_devices_first);
+  old_sidecar["observation_spec"]["device_order"] = "farthest";
+  EXPECT_THROW(spec_from_sidecar(old_sidecar, "x"), FileError);
   bool found_devices = false;
   for (const auto& block : sidecar.at("observation_blocks"))
     if (block.at("name") == "devices") {
