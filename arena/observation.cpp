@@ -65,6 +65,7 @@ ObservationSpec collector_spec(const ScenarioConfig& c) {
   s.jammer_history = c.obs_jammer_history;
   s.max_peers = c.obs_max_peers;
   s.active_devices_first = c.obs_device_order == "active_first";
+  s.boundary_in_obstacles = c.obs_boundary;
   return s;
 }
 
@@ -75,6 +76,7 @@ ObservationSpec jammer_spec(const ScenarioConfig& c) {
   s.jammer_history = c.jammer_obs_history;
   s.max_peers = 0;
   s.active_devices_first = c.obs_device_order == "active_first";
+  s.boundary_in_obstacles = c.obs_boundary;
   return s;
 }
 

@@ -24,11 +24,16 @@ struct ObservationSpec {
   // option existed (their sidecars lack the field). Active-first puts the nearest device
   // worth visiting in slot 0, so a network need not search 40 slots for it.
   bool active_devices_first = true;
+  // The nearest point of the area boundary within sensing range competes with obstacles and
+  // no-fly zones for the obstacle slots (leaving the area ends the mission like an obstacle
+  // does). False for checkpoints made before this option existed.
+  bool boundary_in_obstacles = true;
 
   bool operator==(const ObservationSpec& o) const {
     return max_uavs == o.max_uavs && max_devices == o.max_devices &&
            max_obstacles == o.max_obstacles && jammer_history == o.jammer_history &&
-           max_peers == o.max_peers && active_devices_first == o.active_devices_first;
+           max_peers == o.max_peers && active_devices_first == o.active_devices_first &&
+           boundary_in_obstacles == o.boundary_in_obstacles;
   }
 };
 

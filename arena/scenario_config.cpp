@@ -100,6 +100,8 @@ KeyRegistry<ScenarioConfig> make_keys() {
                "tau: collector's last tau observable vectors in the jammer state");
   UAVARENA_KEY(r, "obs.device_order", obs_device_order, "",
                "device slots: active_first (devices with data left, nearest first) | nearest");
+  UAVARENA_KEY(r, "obs.boundary", obs_boundary, "",
+               "the area boundary's nearest point competes for the obstacle slots");
 
   UAVARENA_KEY(r, "reward.data", reward.data, "",
                "x fraction of its group's bits collected this step");

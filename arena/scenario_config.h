@@ -146,6 +146,7 @@ struct ScenarioConfig {
   int obs_max_peers = 0;       // nearby collectors' full vectors (swarm)
   int jammer_obs_history = 4;  // tau of the jammer's own state (collector history)
   std::string obs_device_order = "active_first";  // device slots: active_first | nearest
+  bool obs_boundary = true;  // the area boundary's nearest point may fill an obstacle slot
 
   CollectorRewardConfig reward;
   JammerRewardConfig jammer_reward;

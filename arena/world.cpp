@@ -506,23 +506,32 @@ void World::write_self(const UavState& u, const KinematicsConfig& k, double fram
   p[7] = static_cast<float>(u.velocity.norm() / kSpeedScale);
 }
 
-// The nearest point of each of the nearest obstacles and no-fly zones within `range`,
-// nearest first, in the frame (ca, sa), as records of kObstacleWidth floats.
+// The nearest point of each of the nearest obstacles and no-fly zones (and, with `boundary`,
+// of the area boundary) within `range`, nearest first, in the frame (ca, sa), as records of
+// kObstacleWidth floats.
 void World::write_obstacles(const Vec2& position, double ca, double sa, double range, int slots,
-                            float* p) const {
+                            bool boundary, float* p) const {
   scratch_.clear();
   const int np = static_cast<int>(shared_->polygons.size());
+  const int zones = np + static_cast<int>(shared_->circles.size());
+  const double L = shared_->config.size_m;
   auto nearest_point = [&](int id) -> Vec2 {
     if (id < np) return closest_point_on_polygon(shared_->polygons[id], position);
+    if (id == zones) {  // the area boundary: project onto the nearest of the four sides
+      const double x = std::clamp(position.x(), 0.0, L), y = std::clamp(position.y(), 0.0, L);
+      const double to_side[4] = {x, L - x, y, L - y};
+      const int side = static_cast<int>(std::min_element(to_side, to_side + 4) - to_side);
+      return side == 0 ? Vec2(0, y) : side == 1 ? Vec2(L, y) : side == 2 ? Vec2(x, 0) : Vec2(x, L);
+    }
     const Circle& z = shared_->circles[id - np];
     Vec2 dir = position - z.center;
     double n = dir.norm();
     return n > 0 ? Vec2(z.center + dir * (z.radius_m / n)) : z.center;
   };
-  const int total = np + static_cast<int>(shared_->circles.size());
+  const int total = zones + (boundary ? 1 : 0);
   for (int id = 0; id < total; ++id) {
-    double d = id < np ? (nearest_point(id) - position).norm()
-                       : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
+    double d = id < np || id == zones ? (nearest_point(id) - position).norm()
+                                      : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
                                            shared_->circles[id - np].radius_m);
     if (d <= range) scratch_.emplace_back(d, id);
   }
@@ -617,7 +626,7 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
   }
   p += spec.max_devices * ObservationLayout::kDeviceWidth;
 
-  write_obstacles(u.position, ca, sa, R, spec.max_obstacles, p);
+  write_obstacles(u.position, ca, sa, R, spec.max_obstacles, spec.boundary_in_obstacles, p);
   p += spec.max_obstacles * ObservationLayout::kObstacleWidth;
 
   // time
@@ -724,7 +733,7 @@ void World::write_jammer_observation(const ObservationLayout& layout, float* out
   p += spec.max_devices * ObservationLayout::kJammerDeviceWidth;
 
   // Obstacles and no-fly zones, as for the collector (entering either costs the jammer too).
-  write_obstacles(u.position, ca, sa, R, spec.max_obstacles, p);
+  write_obstacles(u.position, ca, sa, R, spec.max_obstacles, spec.boundary_in_obstacles, p);
   p += spec.max_obstacles * ObservationLayout::kObstacleWidth;
 
   double time_left = c.jammer_flight_time_s - time_s_;

@@ -196,7 +196,7 @@ class World {
   double nearest_uav_gap(int collector) const;
   void write_self(const UavState& u, const KinematicsConfig& k, double frame_angle, float* p) const;
   void write_obstacles(const Vec2& position, double ca, double sa, double range, int slots,
-                       float* p) const;
+                       bool boundary, float* p) const;
   void record_history();
 
   std::shared_ptr<const Shared> shared_;

@@ -997,6 +997,7 @@ D3QNPolicy::D3QNPolicy(const std::string& path, int64_t expected_obs_dim,
       spec.jammer_history = j.value("jammer_history", spec.jammer_history);
       spec.max_peers = j.value("max_peers", spec.max_peers);
       spec.active_devices_first = device_order_from_sidecar(j, checkpoint_files(path).sidecar);
+      spec.boundary_in_obstacles = j.value("boundary_in_obstacles", false);  // older sidecars
       spec_ = spec;
     } catch (const nlohmann::json::exception& e) {
       throw FileError(checkpoint_files(path).sidecar +

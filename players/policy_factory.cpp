@@ -18,7 +18,8 @@ nlohmann::json spec_json(const ObservationSpec& s) {
           {"max_obstacles", s.max_obstacles},
           {"jammer_history", s.jammer_history},
           {"max_peers", s.max_peers},
-          {"device_order", s.active_devices_first ? "active_first" : "nearest"}};
+          {"device_order", s.active_devices_first ? "active_first" : "nearest"},
+          {"boundary_in_obstacles", s.boundary_in_obstacles}};
 }
 
 }  // namespace
@@ -69,6 +70,8 @@ ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::stri
     s.jammer_history = j.at("jammer_history").get<int>();
     s.max_peers = j.at("max_peers").get<int>();
     s.active_devices_first = device_order_from_sidecar(j, path);
+    // Sidecars written before the boundary was observed lack the field.
+    s.boundary_in_obstacles = j.value("boundary_in_obstacles", false);
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw FileError(path + ": sidecar has no valid observation_spec (" + e.what() + ")");

@@ -191,6 +191,7 @@ void expect_invariant(const World& w, const ObservationLayout& cl, const Observa
 
 TEST(ObservationInvariance, Single) {
   ScenarioConfig c = *scenario_preset("single");
+  c.obs_boundary = false;  // a rotation moves the entities relative to the area boundary
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
   for (uint64_t seed : {1, 2, 3}) {
     World w = busy_world(c, seed);
@@ -203,6 +204,7 @@ TEST(ObservationInvariance, Single) {
 
 TEST(ObservationInvariance, SwarmOfThreeWithPeers) {
   ScenarioConfig c = *scenario_preset("swarm");
+  c.obs_boundary = false;  // a rotation moves the entities relative to the area boundary
   c.collector_count = 3;
   c.obs_max_peers = 3;
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
@@ -221,6 +223,7 @@ TEST(ObservationInvariance, SwarmOfThreeWithPeers) {
 
 TEST(ObservationInvariance, JammerAndCollectorUnderJamming) {
   ScenarioConfig c = *scenario_preset("jammer");
+  c.obs_boundary = false;  // a rotation moves the entities relative to the area boundary
   ASSERT_GT(c.obs_jammer_history, 0);
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
   for (uint64_t seed : {6, 7}) {
@@ -314,6 +317,32 @@ TEST(ObservationSlots, ActiveFirstPutsNearestActiveDeviceInSlotZero) {
   c.obs_device_order = "farthest";
   ASSERT_TRUE(validate(c).has_value());
   EXPECT_NE(validate(c)->find("obs.device_order"), std::string::npos);
+}
+
+// obs.boundary: within sensing range, the nearest point of the area boundary fills an
+// obstacle slot (in the agent frame, like an obstacle's nearest point).
+TEST(ObservationSlots, BoundaryNearestPointInObstacleSlot) {
+  ScenarioConfig c = *scenario_preset("single");
+  c.traffic_count = 0;
+  for (bool boundary : {true, false}) {
+    c.obs_boundary = boundary;
+    World w(c);
+    w.reset(3);
+    // 30 m from the west side, goal due east: the frame is the world frame.
+    w.set_collector_for_test(0, {30, 500}, {0, 0}, {900, 500});
+    ObservationLayout cl(Role::kCollector, collector_spec(c));
+    std::vector<float> o = collector_obs(w, 0, cl);
+    const double R = c.collector.sensing_radius_m;
+    EXPECT_EQ(o[cl.offset("obstacles", 0, "mask")], boundary ? 1.0f : 0.0f);
+    if (boundary) {
+      EXPECT_NEAR(o[cl.offset("obstacles", 0, "px")], -30.0 / R, 1e-6);
+      EXPECT_NEAR(o[cl.offset("obstacles", 0, "py")], 0.0, 1e-6);
+    }
+    EXPECT_EQ(o[cl.offset("obstacles", 1, "mask")], 0.0f);  // one boundary point only
+    // In the middle of the area the boundary is out of sensing range.
+    w.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
+    EXPECT_EQ(collector_obs(w, 0, cl)[cl.offset("obstacles", 0, "mask")], 0.0f);
+  }
 }
 
 TEST(ObservationSlots, UavsNearestFirstWithinSensingAndEmptySlotsZero) {

@@ -94,12 +94,13 @@ uint64_t vec_world_hash(const ScenarioConfig& c, int threads, int steps = 1000) 
 // observation layout, random streams, episode numbering); then recompute them (the failure
 // message prints the new value), check that the change was intended, and paste them here. A
 // change without a simulation change means determinism is broken.
-// The *Nearest values are those of obs.device_order = nearest, the order of checkpoints made
-// before active-first existed; they must never change, or those policies see other states.
-constexpr uint64_t kGoldenVecSingle = 0x2c8d4d4aec80798ULL;
-constexpr uint64_t kGoldenVecSwarm = 0x833ac9556d3c4b63ULL;
-constexpr uint64_t kGoldenVecJammer = 0x6add8ff5455f453ULL;
-constexpr uint64_t kGoldenScripted = 0xd7e669c46827abdULL;
+// The *Nearest values are those of obs.device_order = nearest and obs.boundary = false, the
+// layout of checkpoints made before either existed; they must never change, or those
+// policies see other states.
+constexpr uint64_t kGoldenVecSingle = 0x780eb64c577cbd29ULL;
+constexpr uint64_t kGoldenVecSwarm = 0x42e27f93288da9feULL;
+constexpr uint64_t kGoldenVecJammer = 0xa646c94d91c23fd4ULL;
+constexpr uint64_t kGoldenScripted = 0x35be57d6a578ec3eULL;
 constexpr uint64_t kGoldenVecSingleNearest = 0x27b765fed36b3588ULL;
 constexpr uint64_t kGoldenVecSwarmNearest = 0xaa34194254fe8d5bULL;
 constexpr uint64_t kGoldenVecJammerNearest = 0x55b6d2468c43d913ULL;
@@ -120,6 +121,7 @@ TEST(Determinism, VecWorldGoldenHashSameRunToRunAndAcrossThreads) {
     SCOPED_TRACE(k.device_order);
     ScenarioConfig c = preset(k.name);
     c.obs_device_order = k.device_order;
+    c.obs_boundary = std::string(k.device_order) == "active_first";  // nearest = legacy layout
     uint64_t one = vec_world_hash(c, 1);
     EXPECT_EQ(vec_world_hash(c, 1), one) << k.name << ": run to run";
     EXPECT_EQ(vec_world_hash(c, 2), one) << k.name << ": 1 vs 2 threads";
@@ -146,6 +148,7 @@ uint64_t scripted_episode_hash(uint64_t seed, EpisodeMetrics* out = nullptr,
                                const char* device_order = "active_first") {
   ScenarioConfig c = preset("jammer");
   c.obs_device_order = device_order;
+  c.obs_boundary = std::string(device_order) == "active_first";
   World w(c);
   w.reset(seed);
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));

@@ -267,7 +267,10 @@ TEST(Trainer, SidecarNamesTheLayoutAndLoadPolicyChecksIt) {
   EXPECT_EQ(sidecar.at("observation_spec").at("device_order"), "active_first");
   nlohmann::json old_sidecar = sidecar;
   old_sidecar["observation_spec"].erase("device_order");
+  old_sidecar["observation_spec"].erase("boundary_in_obstacles");
   EXPECT_FALSE(spec_from_sidecar(old_sidecar, "x").active_devices_first);
+  EXPECT_FALSE(spec_from_sidecar(old_sidecar, "x").boundary_in_obstacles);
+  EXPECT_TRUE(sidecar.at("observation_spec").at("boundary_in_obstacles").get<bool>());
   old_sidecar["observation_spec"]["device_order"] = "farthest";
   EXPECT_THROW(spec_from_sidecar(old_sidecar, "x"), FileError);
   bool found_devices = false;
