@@ -20,8 +20,6 @@
 namespace uavarena {
 namespace {
 
-constexpr const char* kCheckpointFormat = "uavarena-d3qn";
-constexpr int kCheckpointVersion = 1;
 constexpr char kResumeMagic[8] = {'U', 'A', 'V', 'D', '3', 'Q', 'N', 'R'};
 constexpr uint32_t kResumeVersion = 1;
 constexpr size_t kResumeHeaderBytes = 8 + 4 + 8 + 8;
@@ -64,12 +62,6 @@ std::string get_section(const char*& data, const char* end) {
   std::string bytes(data, size);
   data += size;
   return bytes;
-}
-
-std::string hex64(uint64_t value) {
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
-  return text;
 }
 
 std::string first_line(const std::string& text) {
@@ -174,71 +166,6 @@ nlohmann::json rng_json(const std::mt19937_64& rng) {
 
 // ---------------------------------------------------------------- config
 
-void D3QNConfig::validate() const {
-  auto fail = [](const std::string& field, const std::string& rule, double value) {
-    std::ostringstream msg;
-    msg << "D3QNConfig." << field << " must be " << rule << ", got " << value;
-    throw std::invalid_argument(msg.str());
-  };
-  for (int64_t h : hidden_sizes)
-    if (h <= 0) fail("hidden_sizes", "positive", static_cast<double>(h));
-  if (!(learning_rate >= 0)) fail("learning_rate", ">= 0", learning_rate);
-  if (!(adam_epsilon > 0)) fail("adam_epsilon", "> 0", adam_epsilon);
-  if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]", gamma);
-  if (batch_size <= 0) fail("batch_size", "> 0", static_cast<double>(batch_size));
-  if (!(huber_delta > 0)) fail("huber_delta", "> 0", huber_delta);
-  if (std::isnan(grad_norm_clip)) fail("grad_norm_clip", "a number", grad_norm_clip);
-  if (replay_capacity < batch_size)
-    fail("replay_capacity", ">= batch_size", static_cast<double>(replay_capacity));
-  if (learning_starts < 0) fail("learning_starts", ">= 0", static_cast<double>(learning_starts));
-  if (train_every <= 0) fail("train_every", "> 0", static_cast<double>(train_every));
-  if (target_update_interval <= 0)
-    fail("target_update_interval", "> 0", static_cast<double>(target_update_interval));
-  if (!(target_tau > 0 && target_tau <= 1)) fail("target_tau", "in (0, 1]", target_tau);
-  if (n_step < 1) fail("n_step", ">= 1", n_step);
-  if (!(per_alpha >= 0)) fail("per_alpha", ">= 0", per_alpha);
-  if (!(per_beta_start >= 0 && per_beta_start <= 1))
-    fail("per_beta_start", "in [0, 1]", per_beta_start);
-  if (per_beta_anneal_steps < 0)
-    fail("per_beta_anneal_steps", ">= 0", static_cast<double>(per_beta_anneal_steps));
-  if (!(per_epsilon > 0)) fail("per_epsilon", "> 0", per_epsilon);
-  if (!(epsilon_start >= 0 && epsilon_start <= 1))
-    fail("epsilon_start", "in [0, 1]", epsilon_start);
-  if (!(epsilon_end >= 0 && epsilon_end <= 1)) fail("epsilon_end", "in [0, 1]", epsilon_end);
-  if (!(epsilon_decay_fraction >= 0))
-    fail("epsilon_decay_fraction", ">= 0", epsilon_decay_fraction);
-  if (epsilon_decay_steps < 0)
-    fail("epsilon_decay_steps", ">= 0", static_cast<double>(epsilon_decay_steps));
-  if (total_env_steps < 0) fail("total_env_steps", ">= 0", static_cast<double>(total_env_steps));
-}
-
-nlohmann::json D3QNConfig::to_json() const {
-  return {{"hidden_sizes", hidden_sizes},
-          {"learning_rate", learning_rate},
-          {"adam_epsilon", adam_epsilon},
-          {"gamma", gamma},
-          {"batch_size", batch_size},
-          {"huber_delta", huber_delta},
-          {"grad_norm_clip", grad_norm_clip},
-          {"replay_capacity", replay_capacity},
-          {"learning_starts", learning_starts},
-          {"train_every", train_every},
-          {"target_update_interval", target_update_interval},
-          {"target_tau", target_tau},
-          {"n_step", n_step},
-          {"prioritized", prioritized},
-          {"per_alpha", per_alpha},
-          {"per_beta_start", per_beta_start},
-          {"per_beta_anneal_steps", per_beta_anneal_steps},
-          {"per_epsilon", per_epsilon},
-          {"epsilon_start", epsilon_start},
-          {"epsilon_end", epsilon_end},
-          {"epsilon_decay_fraction", epsilon_decay_fraction},
-          {"epsilon_decay_steps", epsilon_decay_steps},
-          {"total_env_steps", total_env_steps},
-          {"seed", seed}};
-}
-
 // ---------------------------------------------------------------- network
 
 QNetworkImpl::QNetworkImpl(int64_t obs_dim, int64_t num_actions, std::vector<int64_t> hidden_sizes)
@@ -290,15 +217,6 @@ void sync_q_network(QNetwork& to, QNetwork& from, double tau) {
       dst[i].mul_(1.0 - tau).add_(src[i], tau);
     }
   }
-}
-
-uint64_t fnv1a64(const std::string& bytes) {
-  uint64_t hash = 0xcbf29ce484222325ULL;
-  for (unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 0x100000001b3ULL;
-  }
-  return hash;
 }
 
 // ---------------------------------------------------------------- replay
@@ -724,19 +642,14 @@ double D3QNLearner::update() {
   return loss_value;
 }
 
-// ---------------------------------------------------------------- checkpoints
-
-CheckpointFiles checkpoint_files(const std::string& path) {
-  auto ends_with = [&](const std::string& suffix) {
-    return path.size() > suffix.size() &&
-           path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
-  };
-  if (ends_with(".pt")) return {path, path.substr(0, path.size() - 3) + ".json"};
-  if (ends_with(".json")) return {path.substr(0, path.size() - 5) + ".pt", path};
-  std::string dir = path;
-  while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
-  return {dir + "/policy.pt", dir + "/policy.json"};
+bool D3QNLearner::weights_finite() {
+  c10::InferenceMode guard;
+  for (const torch::Tensor& p : online_->parameters())
+    if (!torch::isfinite(p).all().item<bool>()) return false;
+  return true;
 }
+
+// ---------------------------------------------------------------- checkpoints
 
 void D3QNLearner::save(const std::string& path, const nlohmann::json& sidecar) {
   if (!sidecar.is_object())
@@ -768,51 +681,13 @@ D3QNCheckpoint load_d3qn_checkpoint(const std::string& path, int64_t expected_ob
                                     int64_t expected_num_actions) {
   CheckpointFiles files = checkpoint_files(path);
   const std::string& sc_path = files.sidecar;
-  nlohmann::json sc;
-  try {
-    sc = nlohmann::json::parse(read_file(sc_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw FileError(sc_path + ": not a D3QN checkpoint sidecar (invalid JSON: " + e.what() + ")");
-  }
-  if (!sc.is_object() || !sc.contains("format") || sc["format"] != kCheckpointFormat) {
-    throw FileError(sc_path + ": not a D3QN checkpoint sidecar (no \"format\": \"" +
-                    kCheckpointFormat + "\")");
-  }
-  auto int_field = [&](const char* key) -> int64_t {
-    if (!sc.contains(key) || !sc[key].is_number_integer())
-      throw FileError(sc_path + ": missing or non-integer field \"" + key + "\"");
-    return sc[key].get<int64_t>();
-  };
-  const int64_t version = int_field("format_version");
-  if (version != kCheckpointVersion) {
-    throw FileError(sc_path + ": format_version " + std::to_string(version) +
-                    " is not supported (this build reads " + std::to_string(kCheckpointVersion) +
-                    ")");
-  }
-  const int64_t obs_dim = int_field("obs_dim");
-  const int64_t num_actions = int_field("num_actions");
-  if (obs_dim <= 0 || num_actions <= 0)
-    throw FileError(sc_path + ": obs_dim and num_actions must be positive");
-  if (expected_obs_dim >= 0 && obs_dim != expected_obs_dim) {
-    throw FileError(sc_path + ": obs_dim " + std::to_string(obs_dim) +
-                    " does not match the expected " + std::to_string(expected_obs_dim));
-  }
-  if (expected_num_actions >= 0 && num_actions != expected_num_actions) {
-    throw FileError(sc_path + ": num_actions " + std::to_string(num_actions) +
-                    " does not match the expected " + std::to_string(expected_num_actions));
-  }
-  std::vector<int64_t> hidden;
-  try {
-    hidden = sc.at("hidden_sizes").get<std::vector<int64_t>>();
-  } catch (const nlohmann::json::exception&) {
-    throw FileError(sc_path + ": missing or invalid field \"hidden_sizes\"");
-  }
-  for (int64_t h : hidden)
-    if (h <= 0) throw FileError(sc_path + ": hidden_sizes must be positive");
-  const int64_t expected_bytes = int_field("weights_bytes");
-  if (!sc.contains("weights_fnv1a64") || !sc["weights_fnv1a64"].is_string())
-    throw FileError(sc_path + ": missing field \"weights_fnv1a64\"");
-  const std::string expected_hash = sc["weights_fnv1a64"].get<std::string>();
+  SidecarInfo info =
+      parse_checkpoint_sidecar(read_file(sc_path), sc_path, expected_obs_dim, expected_num_actions);
+  const int64_t obs_dim = info.obs_dim, num_actions = info.num_actions;
+  const std::vector<int64_t>& hidden = info.hidden_sizes;
+  const int64_t expected_bytes = info.weights_bytes;
+  const std::string& expected_hash = info.weights_fnv1a64;
+  nlohmann::json& sc = info.json;
 
   const std::string bytes = read_file(files.weights);
   if (static_cast<int64_t>(bytes.size()) != expected_bytes) {
@@ -986,21 +861,8 @@ D3QNPolicy::D3QNPolicy(const std::string& path, int64_t expected_obs_dim,
   D3QNCheckpoint ckpt = load_d3qn_checkpoint(path, expected_obs_dim, expected_num_actions);
   network_ = ckpt.network;
   sidecar_ = std::move(ckpt.sidecar);
-  if (sidecar_.contains("observation_spec")) {
-    try {
-      const nlohmann::json& j = sidecar_.at("observation_spec");
-      ObservationSpec spec;
-      spec.max_uavs = j.value("max_uavs", spec.max_uavs);
-      spec.max_devices = j.value("max_devices", spec.max_devices);
-      spec.max_obstacles = j.value("max_obstacles", spec.max_obstacles);
-      spec.jammer_history = j.value("jammer_history", spec.jammer_history);
-      spec.max_peers = j.value("max_peers", spec.max_peers);
-      spec_ = spec;
-    } catch (const nlohmann::json::exception& e) {
-      throw FileError(checkpoint_files(path).sidecar +
-                      ": invalid \"observation_spec\": " + e.what());
-    }
-  }
+  if (sidecar_.contains("observation_spec"))
+    spec_ = spec_from_sidecar(sidecar_, checkpoint_files(path).sidecar, false);
 }
 
 D3QNPolicy::D3QNPolicy(QNetwork& network, std::string name) : name_(std::move(name)) {

@@ -37,6 +37,7 @@
 #include <torch/nn/pimpl.h>
 #include <nlohmann/json.hpp>
 
+#include "players/checkpoint_format.h"
 #include "players/policy.h"
 
 namespace torch::optim {
@@ -44,50 +45,6 @@ class Adam;
 }
 
 namespace uavarena {
-
-// All hyperparameters. Counts of "env steps" count transitions (one per stream per step of
-// the vectorised worlds), so M worlds advance env steps by M per vector step.
-struct D3QNConfig {
-  // Network.
-  std::vector<int64_t> hidden_sizes{256, 256};  // ReLU trunk widths; empty = heads on the input
-  // Optimisation.
-  double learning_rate = 5e-4;   // Adam step size
-  double adam_epsilon = 1e-8;    // Adam denominator epsilon (Dopamine's Rainbow uses 1.5e-4)
-  double gamma = 0.99;           // discount per env step
-  int64_t batch_size = 64;       // transitions per gradient step
-  double huber_delta = 1.0;      // Huber loss: quadratic for |TD error| <= delta, linear beyond
-  double grad_norm_clip = 10.0;  // max global L2 norm of the gradient; <= 0 disables clipping
-  // Replay and update schedule.
-  int64_t replay_capacity = 100000;  // transitions kept; the oldest is overwritten when full
-  int64_t learning_starts = 5000;    // env steps collected before the first update
-  int64_t train_every = 4;           // env steps per gradient update (see updates_due())
-  // Target network: every `target_update_interval` updates, target <- tau*online +
-  // (1-tau)*target. tau = 1 is the classic hard copy; tau < 1 with interval 1 is Polyak.
-  int64_t target_update_interval = 1000;  // updates between target syncs
-  double target_tau = 1.0;                // 1 = hard copy; in (0, 1) = Polyak averaging
-  // n-step returns: R = r_t + gamma r_{t+1} + ... + gamma^{n-1} r_{t+n-1}, bootstrapping
-  // with gamma^n; cut short at episode ends. 1 = ordinary one-step TD.
-  int n_step = 1;
-  // Proportional prioritised replay (Schaul et al. 2016).
-  bool prioritized = false;           // false = uniform sampling
-  double per_alpha = 0.6;             // priority exponent: P(i) ~ (|delta_i| + eps)^alpha
-  double per_beta_start = 0.4;        // importance-sampling exponent, annealed linearly to 1
-  int64_t per_beta_anneal_steps = 0;  // env steps to reach beta = 1; 0 = total_env_steps
-  double per_epsilon = 1e-6;          // added to |TD error| so no priority is zero
-  // Exploration: epsilon decays linearly from start to end over the decay period, then stays.
-  double epsilon_start = 1.0;           // epsilon at env step 0
-  double epsilon_end = 0.05;            // epsilon after the decay period
-  double epsilon_decay_fraction = 0.1;  // decay period as a fraction of total_env_steps ...
-  int64_t epsilon_decay_steps = 0;      // ... or, when > 0, in env steps (takes precedence)
-  int64_t total_env_steps = 1000000;    // training budget; the base of the fractions above
-  // Randomness: network initialisation and replay sampling (acting takes the caller's rng).
-  uint64_t seed = 1;
-
-  // Throws std::invalid_argument naming the first field out of range.
-  void validate() const;
-  // The fields as JSON (for sidecars and logs).
-  nlohmann::json to_json() const;
-};
 
 // Dueling Q-network: obs [B, obs_dim] -> Q [B, num_actions].
 class QNetworkImpl : public torch::nn::Module {
@@ -121,9 +78,6 @@ void init_q_network(QNetwork& net, uint64_t seed);
 // Copies all parameters of `from` into `to` (same architecture). tau = 1 copies exactly;
 // otherwise to <- tau*from + (1-tau)*to.
 void sync_q_network(QNetwork& to, QNetwork& from, double tau);
-
-// FNV-1a 64-bit hash of a byte string (the checkpoint checksum).
-uint64_t fnv1a64(const std::string& bytes);
 
 // Fixed-capacity transition store. Transitions arrive one env step at a time per stream
 // (a world, or a world x agent slot); each stream keeps its last n-1 steps pending until
@@ -240,6 +194,9 @@ class D3QNLearner {
   // Throws std::runtime_error, leaving the weights untouched, if the loss, Q-values or
   // gradient norm are non-finite (keep the last good checkpoint). Requires a batch in replay.
   double update();
+  // True when every parameter of the online network is finite (checked before a checkpoint
+  // is written, so a diverged learner never overwrites the last good one).
+  bool weights_finite();
 
   // The TD targets y = r + bootstrap * Q_target(s', argmax_a Q_online(s', a)), shapes [B].
   torch::Tensor td_targets(const torch::Tensor& rewards, const torch::Tensor& next_obs,
@@ -302,14 +259,6 @@ class D3QNLearner {
   std::vector<int64_t> batch_slots_;
   std::vector<float> batch_abs_td_;
 };
-
-// The two files of a checkpoint. "x.pt" or "x.json" -> {x.pt, x.json}; anything else is a
-// directory -> {dir/policy.pt, dir/policy.json}.
-struct CheckpointFiles {
-  std::string weights;
-  std::string sidecar;
-};
-CheckpointFiles checkpoint_files(const std::string& path);
 
 // A validated checkpoint: the network (eval mode) and its sidecar.
 struct D3QNCheckpoint {

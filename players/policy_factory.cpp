@@ -22,10 +22,6 @@ nlohmann::json spec_json(const ObservationSpec& s) {
 
 }  // namespace
 
-bool is_scripted_name(const std::string& name) {
-  return name == "greedy" || name == "chase" || name == "random" || name == "hover";
-}
-
 nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
                                   const ScenarioConfig& scenario) {
   ObservationLayout layout(role, spec);
@@ -49,21 +45,6 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
           {"scenario_ini", scenario_keys().to_ini(scenario)}};
 }
 
-ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::string& path) {
-  try {
-    const nlohmann::json& j = sidecar.at("observation_spec");
-    ObservationSpec s;
-    s.max_uavs = j.at("max_uavs").get<int>();
-    s.max_devices = j.at("max_devices").get<int>();
-    s.max_obstacles = j.at("max_obstacles").get<int>();
-    s.jammer_history = j.at("jammer_history").get<int>();
-    s.max_peers = j.at("max_peers").get<int>();
-    return s;
-  } catch (const nlohmann::json::exception& e) {
-    throw FileError(path + ": sidecar has no valid observation_spec (" + e.what() + ")");
-  }
-}
-
 std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed) {
   if (is_scripted_name(name)) {
@@ -75,25 +56,8 @@ std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
                       " (collectors: greedy, random, hover; jammers: chase, random, hover)");
     return p;
   }
-  const KinematicsConfig& k = role == Role::kCollector ? scenario.collector : scenario.jammer;
   auto net = std::make_unique<D3QNPolicy>(name);
-  const nlohmann::json& sidecar = net->sidecar();
-  std::string ckpt_role = sidecar.value("role", "");
-  if (ckpt_role != role_name(role))
-    throw FileError(name + ": checkpoint plays the " + (ckpt_role.empty() ? "?" : ckpt_role) +
-                    ", not the " + role_name(role));
-  ObservationSpec spec = spec_from_sidecar(sidecar, name);
-  if (ObservationLayout(role, spec).size() != net->obs_dim())
-    throw FileError(name + ": observation layout in the sidecar does not match the network input");
-  int actions = VelocitySet(k, scenario.step_s).size();
-  if (net->num_actions() != actions)
-    throw FileError(name + ": checkpoint has " + std::to_string(net->num_actions()) +
-                    " actions but this scenario's " + role_name(role) + " velocity set has " +
-                    std::to_string(actions));
-  if (role == Role::kCollector && spec.max_devices < scenario.iot_count)
-    throw FileError(
-        name + ": checkpoint observes " + std::to_string(spec.max_devices) +
-        " devices but the scenario has iot.count = " + std::to_string(scenario.iot_count));
+  check_sidecar_plays(net->sidecar(), net->obs_dim(), net->num_actions(), role, scenario, name);
   return net;  // D3QNPolicy reports the sidecar's observation_spec to rollouts
 }
 

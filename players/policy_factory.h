@@ -9,6 +9,7 @@
 #include <string>
 
 #include "arena/scenario_config.h"
+#include "players/checkpoint_format.h"  // spec_from_sidecar
 #include "players/policy.h"
 
 namespace uavarena {
@@ -17,13 +18,13 @@ namespace uavarena {
 nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
                                   const ScenarioConfig& scenario);
 
-// The observation layout a checkpoint's sidecar names.
-ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::string& path);
-
 // Loads a scripted policy or a checkpoint for `role` in `scenario`.
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed);
 
-bool is_scripted_name(const std::string& name);
+// The scripted policy names (greedy, chase, random, hover).
+inline bool is_scripted_name(const std::string& name) {
+  return name == "greedy" || name == "chase" || name == "random" || name == "hover";
+}
 
 }  // namespace uavarena

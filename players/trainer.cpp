@@ -12,71 +12,11 @@ namespace uavarena {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr const char* kTrainCsvHeader =
+    "episode,steps,return,success,dr,collision,length,epsilon,loss\n";
+constexpr const char* kEvalCsvHeader = "steps,wall_s,sr,dr,cr,apl,score\n";
 double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-#define UAVARENA_TRAIN_KEY(reg, key, field, unit, doc) \
-  reg.add(                                             \
-      key, +[](TrainConfig & c) -> auto& { return c.field; }, unit, doc)
-
-KeyRegistry<TrainConfig> make_train_keys() {
-  KeyRegistry<TrainConfig> r;
-  UAVARENA_TRAIN_KEY(r, "train.role", role, "", "collector | jammer");
-  UAVARENA_TRAIN_KEY(r, "train.total_steps", total_steps, "", "learner transitions to train for");
-  UAVARENA_TRAIN_KEY(r, "train.worlds", worlds, "", "worlds stepped together");
-  UAVARENA_TRAIN_KEY(r, "train.threads", threads, "", "threads over worlds");
-  UAVARENA_TRAIN_KEY(r, "train.checkpoint_every", checkpoint_every, "",
-                     "learner steps per segment (checkpoint; episodes in flight are cut)");
-  UAVARENA_TRAIN_KEY(r, "train.eval_every", eval_every, "",
-                     "learner steps between evaluations (a multiple of checkpoint_every)");
-  UAVARENA_TRAIN_KEY(r, "train.eval_episodes", eval_episodes, "", "episodes per evaluation");
-  UAVARENA_TRAIN_KEY(r, "train.iot_counts", iot_counts, "",
-                     "device counts the worlds cycle through, e.g. 10,20,30,40 (empty: iot.count)");
-  UAVARENA_TRAIN_KEY(r, "train.hidden", hidden, "", "hidden layer widths, e.g. 256,256");
-  UAVARENA_TRAIN_KEY(r, "train.demo_policy", demo_policy, "",
-                     "scripted policy acting during the first demo_steps: a name, or auto (greedy "
-                     "for collectors, chase for jammers); empty: none");
-  UAVARENA_TRAIN_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
-  UAVARENA_TRAIN_KEY(r, "train.demo_noise", demo_noise, "",
-                     "probability of a random action during demonstrations");
-  UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
-  UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
-  UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
-  UAVARENA_TRAIN_KEY(r, "d3qn.batch_size", d3qn.batch_size, "", "transitions per update");
-  UAVARENA_TRAIN_KEY(r, "d3qn.huber_delta", d3qn.huber_delta, "", "Huber loss delta");
-  UAVARENA_TRAIN_KEY(r, "d3qn.grad_norm_clip", d3qn.grad_norm_clip, "",
-                     "gradient-norm clip, <= 0 off");
-  UAVARENA_TRAIN_KEY(r, "d3qn.replay_capacity", d3qn.replay_capacity, "", "replay size");
-  UAVARENA_TRAIN_KEY(r, "d3qn.learning_starts", d3qn.learning_starts, "", "steps before updates");
-  UAVARENA_TRAIN_KEY(r, "d3qn.train_every", d3qn.train_every, "", "learner steps per update");
-  UAVARENA_TRAIN_KEY(r, "d3qn.target_update_interval", d3qn.target_update_interval, "",
-                     "updates between target syncs");
-  UAVARENA_TRAIN_KEY(r, "d3qn.target_tau", d3qn.target_tau, "", "1 = hard sync, (0,1) = Polyak");
-  UAVARENA_TRAIN_KEY(r, "d3qn.n_step", d3qn.n_step, "", "n-step returns");
-  UAVARENA_TRAIN_KEY(r, "d3qn.prioritized", d3qn.prioritized, "", "prioritised replay");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_start", d3qn.epsilon_start, "", "exploration at step 0");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_end", d3qn.epsilon_end, "", "exploration after decay");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_fraction", d3qn.epsilon_decay_fraction, "",
-                     "decay period as a fraction of train.total_steps");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_steps", d3qn.epsilon_decay_steps, "",
-                     "decay period in learner steps; > 0 overrides the fraction (so extending "
-                     "a run with --resume keeps its schedule)");
-  return r;
-}
-#undef UAVARENA_TRAIN_KEY
-
-std::vector<int64_t> parse_int_list(const std::string& text) {
-  std::vector<int64_t> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    char* end = nullptr;
-    long long v = std::strtoll(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0') return {};
-    out.push_back(v);
-  }
-  return out;
 }
 
 std::string rng_state(const std::mt19937_64& rng) {
@@ -86,53 +26,6 @@ std::string rng_state(const std::mt19937_64& rng) {
 }
 
 }  // namespace
-
-const KeyRegistry<TrainConfig>& train_keys() {
-  static const KeyRegistry<TrainConfig> keys = make_train_keys();
-  return keys;
-}
-
-std::optional<std::string> validate(const TrainConfig& c) {
-  auto bad = [](const std::string& key, const std::string& what) {
-    return std::optional<std::string>("config key '" + key + "': " + what);
-  };
-  if (c.role != "collector" && c.role != "jammer")
-    return bad("train.role", "must be collector or jammer");
-  if (c.total_steps < 1) return bad("train.total_steps", "must be positive");
-  if (c.worlds < 1 || c.worlds > 4096) return bad("train.worlds", "must be in 1..4096");
-  if (c.threads < 1 || c.threads > 256) return bad("train.threads", "must be in 1..256");
-  if (c.checkpoint_every < 1) return bad("train.checkpoint_every", "must be positive");
-  if (c.eval_every < c.checkpoint_every || c.eval_every % c.checkpoint_every != 0)
-    return bad("train.eval_every", "must be a positive multiple of train.checkpoint_every");
-  if (c.eval_episodes < 1) return bad("train.eval_episodes", "must be positive");
-  if (c.demo_steps < 0) return bad("train.demo_steps", "must be >= 0");
-  if (!(c.demo_noise >= 0 && c.demo_noise <= 1))
-    return bad("train.demo_noise", "must be in [0, 1]");
-  if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy))
-    return bad("train.demo_policy",
-               "must be auto or a scripted policy (greedy, chase, random, hover)");
-  if (!c.iot_counts.empty()) {
-    std::vector<int64_t> counts = parse_int_list(c.iot_counts);
-    if (counts.empty())
-      return bad("train.iot_counts", "must be a comma-separated list of integers");
-    for (int64_t n : counts)
-      if (n < 0) return bad("train.iot_counts", "device counts must be >= 0");
-  }
-  std::vector<int64_t> hidden = parse_int_list(c.hidden);
-  if (hidden.empty() && !c.hidden.empty())
-    return bad("train.hidden", "must be a comma-separated list of widths");
-  for (int64_t h : hidden)
-    if (h < 1 || h > 8192) return bad("train.hidden", "widths must be in 1..8192");
-  try {
-    D3QNConfig d = c.d3qn;
-    d.hidden_sizes = hidden;
-    d.total_env_steps = c.total_steps;
-    d.validate();
-  } catch (const std::exception& e) {
-    return std::string("d3qn config: ") + e.what();
-  }
-  return std::nullopt;
-}
 
 // The learner as a rollout policy: epsilon-greedy while training, or a demonstrator with
 // noise during the demonstration phase.
@@ -199,8 +92,19 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
 
 Trainer::~Trainer() = default;
 
+void Trainer::diverged(const std::string& what) const {
+  throw std::runtime_error(
+      what + "; training stopped at learner step " + std::to_string(learner_->env_steps()) +
+      (std::filesystem::exists(out_dir_ + "/resume.bin")
+           ? ", the last good checkpoint (" + out_dir_ + "/policy.pt, resume.bin) is kept"
+           : ", before its first checkpoint"));
+}
+
 void Trainer::checkpoint() {
   auto t = Clock::now();
+  if (!learner_->weights_finite())
+    diverged("non-finite network weights after " + std::to_string(learner_->updates()) +
+             " updates");
   const std::string train_csv = out_dir_ + "/train.csv";
   if (!pending_train_lines_.empty()) {
     pending_train_lines_.pop_back();  // append_line_durable adds the final newline
@@ -257,8 +161,12 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       throw FileError(resume_file + ": loop state is incomplete (" + e.what() + ")");
     }
     // Drop log records written after the checkpoint (a kill between the two writes).
-    auto keep_lines = [](const std::string& path, long long records) {
+    auto keep_lines = [](const std::string& path, long long records, const char* header) {
       std::string text = std::filesystem::exists(path) ? read_file(path) : "";
+      if (text.compare(0, std::string(header).size(), header) != 0)
+        throw FileError(path + ": does not start with the header '" +
+                        std::string(header, std::string(header).size() - 1) +
+                        "' (not this run's log, or edited)");
       size_t end = 0;
       for (long long line = 0; line <= records; ++line) {  // the header, then the records
         size_t nl = text.find('\n', end);
@@ -268,8 +176,8 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       }
       if (end != text.size()) write_file_atomic(path, text.substr(0, end));
     };
-    keep_lines(train_csv, train_csv_lines_);  // +1 for the header
-    keep_lines(eval_csv, eval_csv_lines_);
+    keep_lines(train_csv, train_csv_lines_, kTrainCsvHeader);
+    keep_lines(eval_csv, eval_csv_lines_, kEvalCsvHeader);
   } else {
     if (std::filesystem::exists(resume_file))
       throw FileError(out_dir_ +
@@ -280,8 +188,8 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       throw FileError(out_dir_ +
                       ": holds train.csv of a run that never reached a checkpoint; remove the "
                       "directory or use another --out");
-    write_file_atomic(train_csv, "episode,steps,return,success,dr,collision,length,epsilon,loss\n");
-    write_file_atomic(eval_csv, "steps,wall_s,sr,dr,cr,apl,score\n");
+    write_file_atomic(train_csv, kTrainCsvHeader);
+    write_file_atomic(eval_csv, kEvalCsvHeader);
   }
   write_file_atomic(out_dir_ + "/config.ini", scenario_keys().to_ini(scenario_) + "\n" +
                                                   train_keys().to_ini(config_) +
@@ -316,7 +224,13 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       long long live_rows = 0;
       for (uint8_t l : live) live_rows += l;
       const bool cut = learner_->env_steps() + live_rows >= segment_end;
-      rollout.step();
+      try {
+        rollout.step();
+      } catch (const FileError&) {
+        throw;
+      } catch (const std::runtime_error& e) {
+        diverged(e.what());  // a non-finite Q-value while acting
+      }
       auto t = Clock::now();
       const std::vector<uint8_t>& acted = collector ? env.collector_acted() : env.jammer_acted();
       const std::vector<uint8_t>& term =
@@ -337,7 +251,11 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       }
       replay_s += since(t);
       t = Clock::now();
-      while (learner_->updates_due() > 0) last_loss_ = learner_->update();
+      try {
+        while (learner_->updates_due() > 0) last_loss_ = learner_->update();
+      } catch (const std::runtime_error& e) {
+        diverged(e.what());  // a non-finite loss or gradient
+      }
       updates_s += since(t);
       for (const FinishedEpisode& f : env.finished()) {
         const EpisodeMetrics& m = f.metrics;

@@ -19,32 +19,9 @@
 #include "arena/scenario_config.h"
 #include "players/d3qn.h"
 #include "players/rollout.h"
+#include "players/train_config.h"
 
 namespace uavarena {
-
-struct TrainConfig {
-  std::string role = "collector";  // collector | jammer
-  long long total_steps = 200000;  // learner transitions
-  int worlds = 16;
-  int threads = 1;                     // threads over worlds
-  long long checkpoint_every = 25000;  // learner steps per segment
-  long long eval_every = 25000;        // learner steps between evaluations (multiple of the above)
-  int eval_episodes = 100;
-  std::string iot_counts;  // "10,20,30,40": worlds cycle through these device counts
-  std::string hidden = "256,256";
-  // Warm start from demonstrations: for the first demo_steps learner steps the behaviour
-  // policy is this scripted policy (with demo_noise random actions) instead of the learner;
-  // the learner learns from those transitions off-policy. Empty: no demonstrations.
-  std::string demo_policy;
-  long long demo_steps = 0;
-  double demo_noise = 0.2;
-  D3QNConfig d3qn;
-};
-
-const KeyRegistry<TrainConfig>& train_keys();
-
-// Checks the config; returns a message naming the key, or nothing.
-std::optional<std::string> validate(const TrainConfig& config);
 
 struct TrainProgress {
   long long steps, total_steps, episodes;
@@ -68,7 +45,9 @@ class Trainer {
   ~Trainer();
 
   // Trains to total_steps (from the resume file when `resume`). Throws FileError on bad
-  // resume state, std::runtime_error on non-finite losses (the last checkpoint is kept).
+  // resume state or a failed write, std::runtime_error on non-finite losses, gradients,
+  // Q-values or weights: the message says so, and the last good checkpoint on disk is kept
+  // (a checkpoint is only written after the weights are checked to be finite).
   void run(bool resume, const std::function<void(const TrainProgress&)>& progress);
 
   const TrainTimes& times() const { return times_; }
@@ -78,6 +57,7 @@ class Trainer {
  private:
   class LearnerPolicy;
   void checkpoint();
+  [[noreturn]] void diverged(const std::string& what) const;
   void evaluate_now();
   void start_segment();
 

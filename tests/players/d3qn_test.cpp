@@ -515,7 +515,7 @@ TEST(D3QN, BadCheckpointsGiveFileErrorNamingTheFile) {
   expect_file_error([&] { D3QNPolicy p(pt); }, {pt, "checksum"});
   // Foreign weights whose sidecar was made to match: the archive itself is rejected.
   std::mt19937_64 rng(1);
-  std::string junk(300, '\0');
+  std::string junk(4096, '\0');  // room for the 453 floats of the architecture
   for (auto& ch : junk) ch = static_cast<char>(rng());
   write_file_atomic(pt, junk);
   {

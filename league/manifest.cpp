@@ -1,0 +1,609 @@
+#include "league/manifest.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "arena/rng.h"
+#include "players/atomic_file.h"
+#include "players/checkpoint_format.h"
+#include "players/policy_factory.h"
+
+namespace uavarena {
+
+std::string member_id(Role role, int generation) {
+  return (role == Role::kCollector ? "c" : "j") + std::to_string(generation);
+}
+
+std::string manifest_path(const std::string& dir) {
+  return dir + "/manifest.json";
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+constexpr int kManifestVersion = 1;
+constexpr const char* kManifestFormat = "uavarena-league";
+
+#define UAVARENA_LEAGUE_KEY(reg, key, field, unit, doc) \
+  reg.add(                                              \
+      key, +[](LeagueConfig & c) -> auto& { return c.field; }, unit, doc)
+
+KeyRegistry<LeagueConfig> make_league_keys() {
+  KeyRegistry<LeagueConfig> r;
+  UAVARENA_LEAGUE_KEY(r, "league.generations", generations, "",
+                      "generations after generation 0 (each adds a collector and a jammer)");
+  UAVARENA_LEAGUE_KEY(r, "league.meta_solver", meta_solver, "",
+                      "uniform | nash | pfsp_hard | pfsp_var | latest");
+  UAVARENA_LEAGUE_KEY(r, "league.pfsp_p", pfsp_p, "", "exponent p of pfsp_hard, (1 - x)^p");
+  UAVARENA_LEAGUE_KEY(r, "league.payoff", payoff, "",
+                      "payoff of a cell: score (success x DR) | sr (success)");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_episodes", eval_episodes, "", "episodes E per payoff cell");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_seed", eval_seed, "",
+                      "seed of the evaluation episodes, the same in every cell; 0: from seed");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_worlds", eval_worlds, "", "worlds stepped together (eval)");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_threads", eval_threads, "", "threads over worlds (eval)");
+  UAVARENA_LEAGUE_KEY(r, "league.collector_steps", collector_steps, "",
+                      "training budget of each new collector (learner steps)");
+  UAVARENA_LEAGUE_KEY(r, "league.jammer_steps", jammer_steps, "",
+                      "training budget of each new jammer (learner steps)");
+  UAVARENA_LEAGUE_KEY(r, "league.warm_start", warm_start, "",
+                      "parent (weights of the highest-weight member of the role) | scratch");
+  UAVARENA_LEAGUE_KEY(r, "league.initial_collector", initial_collector, "",
+                      "generation-0 collector: scripted name or checkpoint (a naive collector)");
+  UAVARENA_LEAGUE_KEY(r, "league.initial_jammer", initial_jammer, "",
+                      "generation-0 jammer: scripted name or checkpoint");
+  return r;
+}
+#undef UAVARENA_LEAGUE_KEY
+
+const char* role_name(Role r) {
+  return r == Role::kCollector ? "collector" : "jammer";
+}
+
+std::string trim(const std::string& s) {
+  size_t b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  size_t e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// ---- JSON (de)serialisation -----------------------------------------------------------------
+
+json optional_string(const std::string& s) {
+  return s.empty() ? json(nullptr) : json(s);
+}
+
+json member_json(const PoolMember& m) {
+  return {{"id", m.id},
+          {"role", role_name(m.role)},
+          {"generation", m.generation},
+          {"parent", optional_string(m.parent)},
+          {"warm_started", m.warm_started},
+          {"budget_steps", m.budget_steps},
+          {"checkpoint", optional_string(m.checkpoint)},
+          {"scripted", optional_string(m.scripted)},
+          {"source", optional_string(m.source)}};
+}
+
+json cell_json(const CellResult& c) {
+  return {{"row", c.row}, {"col", c.col}, {"mean", c.mean}, {"se", c.se}};
+}
+
+// Field access with messages that name manifest.json and the field.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& what) const { throw FileError(file_ + ": " + what); }
+
+  const json& at(const json& obj, const std::string& key, const std::string& where) const {
+    if (!obj.is_object()) fail("'" + where + "' is not an object");
+    auto it = obj.find(key);
+    if (it == obj.end()) fail("missing field '" + name(where, key) + "'");
+    return *it;
+  }
+  long long integer(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_number_integer()) fail("field '" + name(where, key) + "' must be an integer");
+    return v.get<long long>();
+  }
+  uint64_t unsigned_integer(const json& obj, const std::string& key,
+                            const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_number_unsigned())
+      fail("field '" + name(where, key) + "' must be an unsigned integer");
+    return v.get<uint64_t>();
+  }
+  double number(const json& v, const std::string& what) const {
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      fail("'" + what + "' must be a finite number");
+    return v.get<double>();
+  }
+  double number(const json& obj, const std::string& key, const std::string& where) const {
+    return number(at(obj, key, where), name(where, key));
+  }
+  std::string string(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_string()) fail("field '" + name(where, key) + "' must be a string");
+    return v.get<std::string>();
+  }
+  // A string or null (returned as "").
+  std::string nullable_string(const json& obj, const std::string& key,
+                              const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (v.is_null()) return "";
+    if (!v.is_string() || v.get<std::string>().empty())
+      fail("field '" + name(where, key) + "' must be a non-empty string or null");
+    return v.get<std::string>();
+  }
+  bool boolean(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_boolean()) fail("field '" + name(where, key) + "' must be true or false");
+    return v.get<bool>();
+  }
+  const json& array(const json& obj, const std::string& key, const std::string& where) const {
+    const json& v = at(obj, key, where);
+    if (!v.is_array()) fail("field '" + name(where, key) + "' must be an array");
+    return v;
+  }
+  std::vector<double> numbers(const json& obj, const std::string& key, const std::string& where,
+                              size_t size) const {
+    const json& a = array(obj, key, where);
+    if (a.size() != size)
+      fail("field '" + name(where, key) + "' has " + std::to_string(a.size()) +
+           " entries, expected " + std::to_string(size));
+    std::vector<double> out;
+    for (size_t i = 0; i < a.size(); ++i)
+      out.push_back(number(a[i], name(where, key) + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+  std::vector<double> probabilities(const json& obj, const std::string& key,
+                                    const std::string& where, size_t size) const {
+    std::vector<double> p = numbers(obj, key, where, size);
+    double sum = 0;
+    for (double x : p) {
+      if (x < 0) fail("field '" + name(where, key) + "' has a negative probability");
+      sum += x;
+    }
+    if (std::abs(sum - 1.0) > 1e-6) fail("field '" + name(where, key) + "' does not sum to 1");
+    return p;
+  }
+  // A size x size matrix of finite numbers.
+  std::vector<std::vector<double>> matrix(const json& obj, const std::string& key,
+                                          const std::string& where, size_t rows,
+                                          size_t cols) const {
+    const json& a = array(obj, key, where);
+    const std::string n = name(where, key);
+    if (a.size() != rows)
+      fail("payoff matrix '" + n + "' has " + std::to_string(a.size()) + " rows but the pool has " +
+           std::to_string(rows) + " collectors");
+    std::vector<std::vector<double>> out;
+    for (size_t i = 0; i < rows; ++i) {
+      if (!a[i].is_array()) fail("row " + std::to_string(i) + " of '" + n + "' is not an array");
+      if (a[i].size() != cols)
+        fail("payoff matrix '" + n + "' row " + std::to_string(i) + " has " +
+             std::to_string(a[i].size()) + " columns but the pool has " + std::to_string(cols) +
+             " jammers");
+      std::vector<double> row;
+      for (size_t j = 0; j < cols; ++j)
+        row.push_back(
+            number(a[i][j], n + "[" + std::to_string(i) + "][" + std::to_string(j) + "]"));
+      out.push_back(std::move(row));
+    }
+    return out;
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  static std::string name(const std::string& where, const std::string& key) {
+    return where.empty() ? key : where + "." + key;
+  }
+  std::string file_;
+};
+
+PoolMember read_member(const Reader& r, const json& j, const std::string& where, Role role,
+                       const std::string& dir,
+                       const std::function<bool(const std::string&)>& file_exists) {
+  PoolMember m;
+  m.id = r.string(j, "id", where);
+  if (m.id.empty()) r.fail("field '" + where + ".id' is empty");
+  std::string role_text = r.string(j, "role", where);
+  if (role_text != role_name(role))
+    r.fail("member " + m.id + " has role '" + role_text + "' but is in the " + role_name(role) +
+           " pool");
+  m.role = role;
+  long long g = r.integer(j, "generation", where);
+  if (g < 0) r.fail("member " + m.id + " has a negative generation (" + std::to_string(g) + ")");
+  if (g > 1000000) r.fail("member " + m.id + " has an implausible generation");
+  m.generation = static_cast<int>(g);
+  if (m.id != member_id(role, m.generation))
+    r.fail("member " + m.id + " of generation " + std::to_string(g) + " should be called " +
+           member_id(role, m.generation));
+  m.parent = r.nullable_string(j, "parent", where);
+  m.warm_started = r.boolean(j, "warm_started", where);
+  m.budget_steps = r.integer(j, "budget_steps", where);
+  if (m.budget_steps < 0) r.fail("member " + m.id + " has a negative budget_steps");
+  m.checkpoint = r.nullable_string(j, "checkpoint", where);
+  m.scripted = r.nullable_string(j, "scripted", where);
+  m.source = r.nullable_string(j, "source", where);
+  if (m.checkpoint.empty() == m.scripted.empty())
+    r.fail("member " + m.id + " must have exactly one of 'checkpoint' and 'scripted'");
+  if (!m.scripted.empty() && !is_scripted_name(m.scripted))
+    r.fail("member " + m.id + " names an unknown scripted policy '" + m.scripted + "'");
+  if (!m.checkpoint.empty()) {
+    fs::path p(m.checkpoint);
+    if (p.is_absolute() || m.checkpoint.find("..") != std::string::npos)
+      r.fail("member " + m.id + "'s checkpoint '" + m.checkpoint +
+             "' must be a path inside the league directory");
+    CheckpointFiles files = checkpoint_files(dir + "/" + m.checkpoint);
+    for (const std::string& f : {files.weights, files.sidecar})
+      if (!file_exists(f)) r.fail("member " + m.id + "'s checkpoint file " + f + " is missing");
+  }
+  return m;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+}  // namespace
+
+const KeyRegistry<LeagueConfig>& league_keys() {
+  static const KeyRegistry<LeagueConfig> keys = make_league_keys();
+  return keys;
+}
+
+std::optional<std::string> validate(const LeagueConfig& c) {
+  auto bad = [](const std::string& key, const std::string& what) {
+    return std::optional<std::string>("config key '" + key + "': " + what);
+  };
+  if (c.generations < 0 || c.generations > 10000)
+    return bad("league.generations", "must be in 0..10000");
+  try {
+    parse_meta_solver(c.meta_solver);
+  } catch (const std::invalid_argument& e) {
+    return bad("league.meta_solver", e.what());
+  }
+  if (!(c.pfsp_p > 0)) return bad("league.pfsp_p", "must be positive");
+  if (c.payoff != "score" && c.payoff != "sr") return bad("league.payoff", "must be score or sr");
+  if (c.eval_episodes < 1 || c.eval_episodes > 100000000)
+    return bad("league.eval_episodes", "must be positive");
+  if (c.eval_worlds < 1 || c.eval_worlds > 4096)
+    return bad("league.eval_worlds", "must be in 1..4096");
+  if (c.eval_threads < 1 || c.eval_threads > 256)
+    return bad("league.eval_threads", "must be in 1..256");
+  if (c.collector_steps < 1) return bad("league.collector_steps", "must be positive");
+  if (c.jammer_steps < 1) return bad("league.jammer_steps", "must be positive");
+  if (c.warm_start != "parent" && c.warm_start != "scratch")
+    return bad("league.warm_start", "must be parent or scratch");
+  if (c.initial_collector.empty() || c.initial_collector == "none")
+    return bad("league.initial_collector", "must name a policy (scripted name or checkpoint)");
+  if (c.initial_jammer.empty() || c.initial_jammer == "none")
+    return bad("league.initial_jammer", "must name a policy (scripted name or checkpoint)");
+  return std::nullopt;
+}
+
+std::optional<std::string> validate(const LeagueSettings& s) {
+  if (auto err = validate(s.scenario)) return err;
+  if (!s.scenario.has_jammer())
+    return std::string("config key 'scenario.name': a league needs the jammer scenario (got '") +
+           s.scenario.name + "')";
+  if (auto err = validate(s.league)) return err;
+  for (const char* role : {"collector", "jammer"}) {
+    TrainConfig t = s.train;
+    t.role = role;
+    t.total_steps = t.role == "collector" ? s.league.collector_steps : s.league.jammer_steps;
+    t.eval_every = t.checkpoint_every;
+    if (auto err = validate(t)) return err;
+  }
+  return std::nullopt;
+}
+
+uint64_t effective_eval_seed(const LeagueSettings& s) {
+  return s.league.eval_seed != 0 ? s.league.eval_seed : derive_seed(s.seed, 0xE7A1);
+}
+
+std::string to_ini(const LeagueSettings& s) {
+  return "seed = " + std::to_string(s.seed) + "\n\n" + scenario_keys().to_ini(s.scenario) + "\n" +
+         train_keys().to_ini(s.train) + "\n" + league_keys().to_ini(s.league);
+}
+
+LeagueSettings settings_from_ini(const std::string& text, const std::string& source) {
+  std::vector<std::pair<std::string, std::string>> entries;  // (section.key, value)
+  std::string section;
+  int number = 0;
+  for (const std::string& raw : split_lines(text)) {
+    ++number;
+    std::string line = trim(raw);
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      if (line.back() != ']')
+        throw FileError(source + ": line " + std::to_string(number) + ": bad section header");
+      section = trim(line.substr(1, line.size() - 2));
+      continue;
+    }
+    size_t eq = line.find('=');
+    if (eq == std::string::npos)
+      throw FileError(source + ": line " + std::to_string(number) + ": expected 'key = value'");
+    std::string key = trim(line.substr(0, eq));
+    entries.emplace_back(section.empty() ? key : section + "." + key, trim(line.substr(eq + 1)));
+  }
+  LeagueSettings s;
+  std::string name = "single";
+  for (auto& [k, v] : entries)
+    if (k == "scenario.name") name = v;
+  std::optional<ScenarioConfig> preset = scenario_preset(name);
+  if (!preset)
+    throw FileError(source + ": config key 'scenario.name': unknown scenario '" + name + "'");
+  s.scenario = *preset;
+  for (auto& [k, v] : entries) {
+    std::optional<std::string> err;
+    if (k == "seed") {
+      char* end = nullptr;
+      errno = 0;
+      unsigned long long seed = std::strtoull(v.c_str(), &end, 10);
+      if (v.empty() || v[0] == '-' || *end != '\0' || errno == ERANGE)
+        err = "config key 'seed': not an unsigned 64-bit integer (got '" + v + "')";
+      s.seed = seed;
+    } else if (scenario_keys().find(k)) {
+      err = scenario_keys().set(s.scenario, k, v);
+    } else if (train_keys().find(k)) {
+      err = train_keys().set(s.train, k, v);
+    } else if (league_keys().find(k)) {
+      err = league_keys().set(s.league, k, v);
+    } else {
+      err = "unknown config key '" + k + "'";
+    }
+    if (err) throw FileError(source + ": " + *err);
+  }
+  return s;
+}
+
+std::vector<std::vector<double>> LeagueState::mean_matrix() const {
+  std::vector<std::vector<double>> a;
+  for (const auto& row : payoff) {
+    a.emplace_back();
+    for (const PayoffCell& c : row) a.back().push_back(c.mean);
+  }
+  return a;
+}
+
+json to_json(const GenerationRecord& r, const LeagueState& s) {
+  json cids = json::array(), jids = json::array();
+  for (size_t i = 0; i < r.collectors.size() && i < s.collectors.size(); ++i)
+    cids.push_back(s.collectors[i].id);
+  for (size_t j = 0; j < r.jammers.size() && j < s.jammers.size(); ++j)
+    jids.push_back(s.jammers[j].id);
+  return {
+      {"generation", r.generation}, {"meta_solver", r.meta_solver},
+      {"collector_ids", cids},      {"jammer_ids", jids},
+      {"collectors", r.collectors}, {"jammers", r.jammers},
+      {"nash_value", r.nash.value}, {"nash", {{"collectors", r.nash.row}, {"jammers", r.nash.col}}},
+      {"nash_conv", r.nash_conv}};
+}
+
+json to_json(const LeagueState& s) {
+  json pools = {{"collector", json::array()}, {"jammer", json::array()}};
+  for (const PoolMember& m : s.collectors) pools["collector"].push_back(member_json(m));
+  for (const PoolMember& m : s.jammers) pools["jammer"].push_back(member_json(m));
+  json rows = json::array(), cols = json::array(), mean = json::array(), se = json::array(),
+       gen = json::array();
+  for (const PoolMember& m : s.collectors) rows.push_back(m.id);
+  for (const PoolMember& m : s.jammers) cols.push_back(m.id);
+  for (const auto& row : s.payoff) {
+    json m = json::array(), e = json::array(), g = json::array();
+    for (const PayoffCell& c : row) {
+      m.push_back(c.mean);
+      e.push_back(c.se);
+      g.push_back(c.generation);
+    }
+    mean.push_back(m);
+    se.push_back(e);
+    gen.push_back(g);
+  }
+  json generations = json::array();
+  for (const GenerationRecord& r : s.generations) generations.push_back(to_json(r, s));
+  json progress = nullptr;
+  if (s.progress) {
+    const LeagueProgress& p = *s.progress;
+    json cells = json::array();
+    for (const CellResult& c : p.cells) cells.push_back(cell_json(c));
+    progress = {{"generation", p.generation},
+                {"collector", p.collector ? member_json(*p.collector) : json(nullptr)},
+                {"jammer", p.jammer ? member_json(*p.jammer) : json(nullptr)},
+                {"cells", cells}};
+  }
+  return {{"format", kManifestFormat},
+          {"version", kManifestVersion},
+          {"config_ini", to_ini(s.settings)},
+          {"seed", s.settings.seed},
+          {"pools", pools},
+          {"payoff",
+           {{"metric", s.settings.league.payoff},
+            {"episodes", s.settings.league.eval_episodes},
+            {"eval_seed", effective_eval_seed(s.settings)},
+            {"rows", rows},
+            {"cols", cols},
+            {"mean", mean},
+            {"se", se},
+            {"generation", gen}}},
+          {"generations", generations},
+          {"progress", progress}};
+}
+
+LeagueState parse_manifest(const std::string& text, const std::string& path, const std::string& dir,
+                           const std::function<bool(const std::string&)>& file_exists) {
+  Reader r(path);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    r.fail("not valid JSON (truncated or edited?): " + std::string(e.what()));
+  }
+  if (!j.is_object()) r.fail("not a JSON object");
+  if (r.string(j, "format", "") != kManifestFormat)
+    r.fail("field 'format' is not '" + std::string(kManifestFormat) + "'");
+  long long version = r.integer(j, "version", "");
+  if (version != kManifestVersion)
+    r.fail("version " + std::to_string(version) + " is not supported (this build reads " +
+           std::to_string(kManifestVersion) + ")");
+
+  LeagueState s;
+  s.settings = settings_from_ini(r.string(j, "config_ini", ""), path + " (config_ini)");
+  if (auto err = validate(s.settings)) r.fail("config_ini: " + *err);
+  if (r.unsigned_integer(j, "seed", "") != s.settings.seed)
+    r.fail("field 'seed' differs from the seed in config_ini");
+
+  const json& pools = r.at(j, "pools", "");
+  std::set<std::string> ids;
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    const std::string where = std::string("pools.") + role_name(role);
+    const json& a = r.array(pools, role_name(role), "pools");
+    std::vector<PoolMember>& pool = role == Role::kCollector ? s.collectors : s.jammers;
+    for (size_t i = 0; i < a.size(); ++i) {
+      PoolMember m =
+          read_member(r, a[i], where + "[" + std::to_string(i) + "]", role, dir, file_exists);
+      if (m.generation != static_cast<int>(i))
+        r.fail("member " + m.id + " is at position " + std::to_string(i) + " of " + where +
+               " but has generation " + std::to_string(m.generation));
+      if (!m.parent.empty()) {
+        bool earlier = false;
+        for (const PoolMember& p : pool) earlier |= p.id == m.parent;
+        if (!earlier)
+          r.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
+                 role_name(role) + " in the pool");
+      }
+      if (!ids.insert(m.id).second) r.fail("member " + m.id + " appears twice");
+      pool.push_back(std::move(m));
+    }
+  }
+  if (s.collectors.size() != s.jammers.size())
+    r.fail("the pools have " + std::to_string(s.collectors.size()) + " collectors but " +
+           std::to_string(s.jammers.size()) + " jammers (each generation adds one of each)");
+  const size_t n = s.collectors.size();
+
+  const json& payoff = r.at(j, "payoff", "");
+  if (r.string(payoff, "metric", "payoff") != s.settings.league.payoff)
+    r.fail("field 'payoff.metric' differs from league.payoff in config_ini");
+  if (r.integer(payoff, "episodes", "payoff") != s.settings.league.eval_episodes)
+    r.fail("field 'payoff.episodes' differs from league.eval_episodes in config_ini");
+  if (r.unsigned_integer(payoff, "eval_seed", "payoff") != effective_eval_seed(s.settings))
+    r.fail("field 'payoff.eval_seed' differs from the config's evaluation seed");
+  for (const char* key : {"rows", "cols"}) {
+    const json& ids_json = r.array(payoff, key, "payoff");
+    const std::vector<PoolMember>& pool = std::string(key) == "rows" ? s.collectors : s.jammers;
+    if (ids_json.size() != pool.size())
+      r.fail("payoff matrix has " + std::to_string(ids_json.size()) + " " + key +
+             " but the pool has " + std::to_string(pool.size()) + " members");
+    for (size_t i = 0; i < pool.size(); ++i)
+      if (ids_json[i] != pool[i].id)
+        r.fail(std::string("payoff.") + key + "[" + std::to_string(i) + "] is not " + pool[i].id);
+  }
+  auto mean = r.matrix(payoff, "mean", "payoff", n, n);
+  auto se = r.matrix(payoff, "se", "payoff", n, n);
+  auto gen = r.matrix(payoff, "generation", "payoff", n, n);
+  s.payoff.assign(n, std::vector<PayoffCell>(n));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < n; ++k) {
+      if (se[i][k] < 0)
+        r.fail("payoff.se[" + std::to_string(i) + "][" + std::to_string(k) + "] is negative");
+      if (gen[i][k] != static_cast<double>(std::max(i, k)))
+        r.fail("payoff.generation[" + std::to_string(i) + "][" + std::to_string(k) +
+               "] should be " + std::to_string(std::max(i, k)));
+      s.payoff[i][k] = PayoffCell{mean[i][k], se[i][k], static_cast<int>(std::max(i, k))};
+    }
+
+  const json& gens = r.array(j, "generations", "");
+  if (gens.size() != n)
+    r.fail("field 'generations' has " + std::to_string(gens.size()) +
+           " records but the pools hold " + std::to_string(n) + " generations");
+  for (size_t g = 0; g < n; ++g) {
+    const std::string where = "generations[" + std::to_string(g) + "]";
+    const json& rec = gens[g];
+    GenerationRecord out;
+    long long gg = r.integer(rec, "generation", where);
+    if (gg != static_cast<long long>(g))
+      r.fail("field '" + where + ".generation' is " + std::to_string(gg) + ", expected " +
+             std::to_string(g));
+    out.generation = static_cast<int>(g);
+    out.meta_solver = r.string(rec, "meta_solver", where);
+    try {
+      parse_meta_solver(out.meta_solver);
+    } catch (const std::invalid_argument& e) {
+      r.fail("field '" + where + ".meta_solver': " + e.what());
+    }
+    out.collectors = r.probabilities(rec, "collectors", where, g + 1);
+    out.jammers = r.probabilities(rec, "jammers", where, g + 1);
+    out.nash.value = r.number(rec, "nash_value", where);
+    const json& nash = r.at(rec, "nash", where);
+    out.nash.row = r.probabilities(nash, "collectors", where + ".nash", g + 1);
+    out.nash.col = r.probabilities(nash, "jammers", where + ".nash", g + 1);
+    out.nash_conv = r.number(rec, "nash_conv", where);
+    s.generations.push_back(std::move(out));
+  }
+
+  const json& progress = r.at(j, "progress", "");
+  if (!progress.is_null()) {
+    LeagueProgress p;
+    long long g = r.integer(progress, "generation", "progress");
+    if (g != static_cast<long long>(n))
+      r.fail("field 'progress.generation' is " + std::to_string(g) + " but the pools hold " +
+             std::to_string(n) + " generations (expected " + std::to_string(n) + ")");
+    p.generation = static_cast<int>(g);
+    for (Role role : {Role::kCollector, Role::kJammer}) {
+      const json& m = r.at(progress, role_name(role), "progress");
+      if (m.is_null()) continue;
+      PoolMember member =
+          read_member(r, m, std::string("progress.") + role_name(role), role, dir, file_exists);
+      if (member.generation != p.generation)
+        r.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
+      if (!ids.insert(member.id).second) r.fail("member " + member.id + " appears twice");
+      (role == Role::kCollector ? p.collector : p.jammer) = member;
+    }
+    const json& cells = r.array(progress, "cells", "progress");
+    std::set<std::pair<long long, long long>> seen;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      const std::string where = "progress.cells[" + std::to_string(c) + "]";
+      CellResult cell;
+      long long row = r.integer(cells[c], "row", where), col = r.integer(cells[c], "col", where);
+      if (row < 0 || col < 0 || row > g || col > g || (row != g && col != g))
+        r.fail(where + " (" + std::to_string(row) + ", " + std::to_string(col) +
+               ") is not a cell of generation " + std::to_string(g) + "'s new row or column");
+      if (!p.collector || !p.jammer)
+        r.fail(where + " is evaluated but generation " + std::to_string(g) +
+               "'s members are not ready");
+      if (!seen.insert({row, col}).second) r.fail(where + " evaluates a cell twice");
+      cell.row = static_cast<int>(row);
+      cell.col = static_cast<int>(col);
+      cell.mean = r.number(cells[c], "mean", where);
+      cell.se = r.number(cells[c], "se", where);
+      if (cell.se < 0) r.fail("field '" + where + ".se' is negative");
+      p.cells.push_back(cell);
+    }
+    s.progress = std::move(p);
+  } else if (n == 0) {
+    r.fail("field 'progress' is null but the pools are empty");
+  }
+  return s;
+}
+
+LeagueState load_league(const std::string& dir) {
+  const std::string path = manifest_path(dir);
+  if (!fs::exists(path)) throw FileError(path + ": missing (is " + dir + " a league directory?)");
+  return parse_manifest(read_file(path), path, dir,
+                        [](const std::string& f) { return fs::is_regular_file(f); });
+}
+
+}  // namespace uavarena

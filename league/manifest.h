@@ -1,0 +1,133 @@
+// The league's configuration (league.* keys) and its state as stored in manifest.json (the
+// schema is in league/league.h): settings, pools, payoff matrix, generations, progress.
+// Free of LibTorch, so that the manifest validation can be fuzzed on its own
+// (fuzz/fuzz_manifest.cpp).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arena/config_keys.h"
+#include "arena/observation.h"
+#include "arena/scenario_config.h"
+#include "league/meta_solver.h"
+#include "players/train_config.h"
+
+namespace uavarena {
+
+struct LeagueConfig {
+  int generations = 6;                       // generations after generation 0
+  std::string meta_solver = "nash";          // uniform | nash | pfsp_hard | pfsp_var | latest
+  double pfsp_p = 2.0;                       // exponent of pfsp_hard
+  std::string payoff = "score";              // score (success x DR) | sr (success)
+  long long eval_episodes = 100;             // E episodes per payoff cell
+  unsigned long eval_seed = 0;               // seed of the evaluation episodes; 0: from seed
+  int eval_worlds = 16;                      // worlds stepped together while evaluating
+  int eval_threads = 1;                      // threads over worlds while evaluating
+  long long collector_steps = 200000;        // training budget of each new collector
+  long long jammer_steps = 200000;           // training budget of each new jammer
+  std::string warm_start = "parent";         // parent | scratch
+  std::string initial_collector = "greedy";  // generation 0: scripted name or checkpoint
+  std::string initial_jammer = "chase";      // generation 0: scripted name or checkpoint
+};
+
+const KeyRegistry<LeagueConfig>& league_keys();
+
+// Checks the config; returns a message naming the key, or nothing.
+std::optional<std::string> validate(const LeagueConfig& config);
+
+// Everything a league is a function of.
+struct LeagueSettings {
+  ScenarioConfig scenario;  // the jammer scenario (scenario.name = jammer)
+  TrainConfig train;        // hyperparameters of every training; role and total_steps are
+                            // set by the league (league.collector_steps / jammer_steps)
+  LeagueConfig league;
+  uint64_t seed = 1;
+};
+
+// Checks all three configs and that the scenario is the jammer scenario.
+std::optional<std::string> validate(const LeagueSettings& settings);
+
+// The evaluation seed actually used (league.eval_seed, or one derived from the seed).
+uint64_t effective_eval_seed(const LeagueSettings& settings);
+
+// Every key as an INI file (a valid --config file for `uavarena league`).
+std::string to_ini(const LeagueSettings& settings);
+
+// Parses what to_ini wrote. Throws FileError naming `source` and the bad line or key.
+LeagueSettings settings_from_ini(const std::string& text, const std::string& source);
+
+struct PoolMember {
+  std::string id;  // "c0", "j3", ...
+  Role role = Role::kCollector;
+  int generation = 0;
+  std::string parent;  // the same-role member it descends from (warm start); empty: none
+  bool warm_started = false;
+  long long budget_steps = 0;  // training steps (0 for initial members)
+  std::string checkpoint;      // relative to the league dir; empty for scripted members
+  std::string scripted;        // scripted policy name; empty for checkpoints
+  std::string source;          // initial members: the name or path the config gave
+};
+
+struct PayoffCell {
+  double mean = 0, se = 0;
+  int generation = 0;  // generation in which the cell was evaluated
+};
+
+struct CellResult {
+  int row = 0, col = 0;
+  double mean = 0, se = 0;
+};
+
+// Meta-strategies after a generation (the opponents of the next one).
+struct GenerationRecord {
+  int generation = 0;
+  std::string meta_solver;
+  std::vector<double> collectors, jammers;  // meta-strategy weights over the pools
+  NashSolution nash;                        // of the payoff matrix (value: the Nash value)
+  double nash_conv = 0;                     // of (collectors, jammers) in the matrix game
+};
+
+struct LeagueProgress {
+  int generation = 0;
+  std::optional<PoolMember> collector, jammer;  // new members that are ready
+  std::vector<CellResult> cells;                // cells of the new row / column that are done
+};
+
+struct LeagueState {
+  LeagueSettings settings;
+  std::vector<PoolMember> collectors, jammers;
+  std::vector<std::vector<PayoffCell>> payoff;  // [collector][jammer]
+  std::vector<GenerationRecord> generations;    // one per completed generation
+  std::optional<LeagueProgress> progress;       // the generation in flight
+
+  std::vector<std::vector<double>> mean_matrix() const;
+  bool complete() const { return !progress.has_value(); }
+};
+
+nlohmann::json to_json(const LeagueState& state);
+nlohmann::json to_json(const GenerationRecord& record, const LeagueState& state);
+
+// Validates the text of a manifest.json: JSON syntax, required fields and types, version,
+// pools (ids, roles, generations), matrix sizes against the pools, config keys, and that the
+// checkpoint files of members exist (`file_exists`, given paths under `dir`). `path` names
+// the file in messages. Throws FileError whose message names the file and the problem, and
+// nothing else.
+LeagueState parse_manifest(const std::string& text, const std::string& path, const std::string& dir,
+                           const std::function<bool(const std::string&)>& file_exists);
+
+// Reads and validates `dir`/manifest.json: JSON syntax, required fields and types, version,
+// pools (ids, roles, generations), matrix sizes against the pools, checkpoint files present,
+// config keys. Throws FileError whose message names manifest.json and the problem.
+LeagueState load_league(const std::string& dir);
+
+// dir + "/manifest.json"; "c3" / "j3" for the members of generation 3.
+std::string manifest_path(const std::string& dir);
+std::string member_id(Role role, int generation);
+
+}  // namespace uavarena

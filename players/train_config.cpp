@@ -1,0 +1,123 @@
+#include "players/train_config.h"
+
+#include <cstdlib>
+#include <sstream>
+
+#include "players/policy_factory.h"
+
+namespace uavarena {
+namespace {
+
+#define UAVARENA_TRAIN_KEY(reg, key, field, unit, doc) \
+  reg.add(                                             \
+      key, +[](TrainConfig & c) -> auto& { return c.field; }, unit, doc)
+
+KeyRegistry<TrainConfig> make_train_keys() {
+  KeyRegistry<TrainConfig> r;
+  UAVARENA_TRAIN_KEY(r, "train.role", role, "", "collector | jammer");
+  UAVARENA_TRAIN_KEY(r, "train.total_steps", total_steps, "", "learner transitions to train for");
+  UAVARENA_TRAIN_KEY(r, "train.worlds", worlds, "", "worlds stepped together");
+  UAVARENA_TRAIN_KEY(r, "train.threads", threads, "", "threads over worlds");
+  UAVARENA_TRAIN_KEY(r, "train.checkpoint_every", checkpoint_every, "",
+                     "learner steps per segment (checkpoint; episodes in flight are cut)");
+  UAVARENA_TRAIN_KEY(r, "train.eval_every", eval_every, "",
+                     "learner steps between evaluations (a multiple of checkpoint_every)");
+  UAVARENA_TRAIN_KEY(r, "train.eval_episodes", eval_episodes, "", "episodes per evaluation");
+  UAVARENA_TRAIN_KEY(r, "train.iot_counts", iot_counts, "",
+                     "device counts the worlds cycle through, e.g. 10,20,30,40 (empty: iot.count)");
+  UAVARENA_TRAIN_KEY(r, "train.hidden", hidden, "", "hidden layer widths, e.g. 256,256");
+  UAVARENA_TRAIN_KEY(r, "train.demo_policy", demo_policy, "",
+                     "scripted policy acting during the first demo_steps: a name, or auto (greedy "
+                     "for collectors, chase for jammers); empty: none");
+  UAVARENA_TRAIN_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
+  UAVARENA_TRAIN_KEY(r, "train.demo_noise", demo_noise, "",
+                     "probability of a random action during demonstrations");
+  UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
+  UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
+  UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
+  UAVARENA_TRAIN_KEY(r, "d3qn.batch_size", d3qn.batch_size, "", "transitions per update");
+  UAVARENA_TRAIN_KEY(r, "d3qn.huber_delta", d3qn.huber_delta, "", "Huber loss delta");
+  UAVARENA_TRAIN_KEY(r, "d3qn.grad_norm_clip", d3qn.grad_norm_clip, "",
+                     "gradient-norm clip, <= 0 off");
+  UAVARENA_TRAIN_KEY(r, "d3qn.replay_capacity", d3qn.replay_capacity, "", "replay size");
+  UAVARENA_TRAIN_KEY(r, "d3qn.learning_starts", d3qn.learning_starts, "", "steps before updates");
+  UAVARENA_TRAIN_KEY(r, "d3qn.train_every", d3qn.train_every, "", "learner steps per update");
+  UAVARENA_TRAIN_KEY(r, "d3qn.target_update_interval", d3qn.target_update_interval, "",
+                     "updates between target syncs");
+  UAVARENA_TRAIN_KEY(r, "d3qn.target_tau", d3qn.target_tau, "", "1 = hard sync, (0,1) = Polyak");
+  UAVARENA_TRAIN_KEY(r, "d3qn.n_step", d3qn.n_step, "", "n-step returns");
+  UAVARENA_TRAIN_KEY(r, "d3qn.prioritized", d3qn.prioritized, "", "prioritised replay");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_start", d3qn.epsilon_start, "", "exploration at step 0");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_end", d3qn.epsilon_end, "", "exploration after decay");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_fraction", d3qn.epsilon_decay_fraction, "",
+                     "decay period as a fraction of train.total_steps");
+  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_steps", d3qn.epsilon_decay_steps, "",
+                     "decay period in learner steps; > 0 overrides the fraction (so extending "
+                     "a run with --resume keeps its schedule)");
+  return r;
+}
+#undef UAVARENA_TRAIN_KEY
+
+}  // namespace
+
+std::vector<int64_t> parse_int_list(const std::string& text) {
+  std::vector<int64_t> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    long long v = std::strtoll(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0') return {};
+    out.push_back(v);
+  }
+  return out;
+}
+
+const KeyRegistry<TrainConfig>& train_keys() {
+  static const KeyRegistry<TrainConfig> keys = make_train_keys();
+  return keys;
+}
+
+std::optional<std::string> validate(const TrainConfig& c) {
+  auto bad = [](const std::string& key, const std::string& what) {
+    return std::optional<std::string>("config key '" + key + "': " + what);
+  };
+  if (c.role != "collector" && c.role != "jammer")
+    return bad("train.role", "must be collector or jammer");
+  if (c.total_steps < 1) return bad("train.total_steps", "must be positive");
+  if (c.worlds < 1 || c.worlds > 4096) return bad("train.worlds", "must be in 1..4096");
+  if (c.threads < 1 || c.threads > 256) return bad("train.threads", "must be in 1..256");
+  if (c.checkpoint_every < 1) return bad("train.checkpoint_every", "must be positive");
+  if (c.eval_every < c.checkpoint_every || c.eval_every % c.checkpoint_every != 0)
+    return bad("train.eval_every", "must be a positive multiple of train.checkpoint_every");
+  if (c.eval_episodes < 1) return bad("train.eval_episodes", "must be positive");
+  if (c.demo_steps < 0) return bad("train.demo_steps", "must be >= 0");
+  if (!(c.demo_noise >= 0 && c.demo_noise <= 1))
+    return bad("train.demo_noise", "must be in [0, 1]");
+  if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy))
+    return bad("train.demo_policy",
+               "must be auto or a scripted policy (greedy, chase, random, hover)");
+  if (!c.iot_counts.empty()) {
+    std::vector<int64_t> counts = parse_int_list(c.iot_counts);
+    if (counts.empty())
+      return bad("train.iot_counts", "must be a comma-separated list of integers");
+    for (int64_t n : counts)
+      if (n < 0 || n > 100000) return bad("train.iot_counts", "device counts must be in 0..100000");
+  }
+  std::vector<int64_t> hidden = parse_int_list(c.hidden);
+  if (hidden.empty() && !c.hidden.empty())
+    return bad("train.hidden", "must be a comma-separated list of widths");
+  for (int64_t h : hidden)
+    if (h < 1 || h > 8192) return bad("train.hidden", "widths must be in 1..8192");
+  try {
+    D3QNConfig d = c.d3qn;
+    d.hidden_sizes = hidden;
+    d.total_env_steps = c.total_steps;
+    d.validate();
+  } catch (const std::exception& e) {
+    return std::string("d3qn config: ") + e.what();
+  }
+  return std::nullopt;
+}
+
+}  // namespace uavarena

@@ -1,0 +1,42 @@
+// The training hyperparameters (train.* and d3qn.* keys), free of LibTorch so that configs
+// and league manifests can be read and validated (and fuzzed) without it.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arena/config_keys.h"
+#include "players/checkpoint_format.h"
+
+namespace uavarena {
+
+struct TrainConfig {
+  std::string role = "collector";  // collector | jammer
+  long long total_steps = 200000;  // learner transitions
+  int worlds = 16;
+  int threads = 1;                     // threads over worlds
+  long long checkpoint_every = 25000;  // learner steps per segment
+  long long eval_every = 25000;        // learner steps between evaluations (multiple of the above)
+  int eval_episodes = 100;
+  std::string iot_counts;  // "10,20,30,40": worlds cycle through these device counts
+  std::string hidden = "256,256";
+  // Warm start from demonstrations: for the first demo_steps learner steps the behaviour
+  // policy is this scripted policy (with demo_noise random actions) instead of the learner;
+  // the learner learns from those transitions off-policy. Empty: no demonstrations.
+  std::string demo_policy;
+  long long demo_steps = 0;
+  double demo_noise = 0.2;
+  D3QNConfig d3qn;
+};
+
+const KeyRegistry<TrainConfig>& train_keys();
+
+// Checks the config; returns a message naming the key, or nothing.
+std::optional<std::string> validate(const TrainConfig& config);
+
+// "16,32" -> {16, 32}; empty on any malformed item.
+std::vector<int64_t> parse_int_list(const std::string& text);
+
+}  // namespace uavarena
