@@ -1,6 +1,9 @@
 #include "analysis/trajectory.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 #include "players/atomic_file.h"
@@ -67,7 +70,8 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
   const double L = c.size_m, dep = c.departure_size_m, land = c.landing_size_m;
   std::ostringstream gp;
   gp << "set terminal pngcairo size 760,760 font 'sans,10'\n"
-     << "set output '" << prefix << ".png'\n"
+     << "if (!exists('outfile')) outfile = '" << prefix << ".png'\n"
+     << "set output outfile\n"
      << "set title \"" << title << "\\nsuccess " << t.metrics.success << ", DR "
      << (t.metrics.bits_available > 0 ? t.metrics.bits_collected / t.metrics.bits_available : 0)
      << ", path " << static_cast<int>(t.metrics.path_length_m) << " m\"\n"
@@ -90,8 +94,18 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
   gp << "     '" << prefix
      << "_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices'\n";
   write_file_atomic(prefix + ".gp", gp.str());
-  std::string cmd = "gnuplot '" + prefix + ".gp' 2>&1";
-  if (std::system(cmd.c_str()) != 0) throw FileError(prefix + ".gp: gnuplot failed");
+  // gnuplot draws into a temporary file, copied over PREFIX.png atomically: a kill or a full
+  // disk never leaves a half-drawn PNG under the final name.
+  const std::string tmp = prefix + ".png.tmp." + std::to_string(::getpid());
+  std::string cmd = "gnuplot -e \"outfile='" + tmp + "'\" '" + prefix + ".gp' 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (status != 0 || !std::filesystem::exists(tmp)) {
+    std::filesystem::remove(tmp);
+    throw FileError(prefix + ".gp: gnuplot failed");
+  }
+  std::string png = read_file(tmp);
+  std::filesystem::remove(tmp);
+  write_file_atomic(prefix + ".png", png);
   return prefix + ".png";
 }
 

@@ -38,6 +38,7 @@ int cmd_eval(int argc, char** argv) {
   if (jammer_text != "none" && !config.has_jammer())
     throw UsageError("--jammer " + jammer_text + " needs scenario.name=jammer");
   EvalOptions options = eval_options_from(vm, 1000);
+  if (vm.count("episodes-csv")) ensure_writable_parent(vm["episodes-csv"].as<std::string>());
   PolicySide collector =
       parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, options.seed);
   if (collector.side.members.empty()) throw UsageError("--collector cannot be none");

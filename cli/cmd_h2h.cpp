@@ -86,6 +86,7 @@ int cmd_h2h(int argc, char** argv) {
     std::filesystem::path parent = std::filesystem::path(vm["out"].as<std::string>()).parent_path();
     if (!parent.empty() && !std::filesystem::is_directory(parent))
       throw UsageError("option 'out': directory '" + parent.string() + "' does not exist");
+    ensure_writable_parent(vm["out"].as<std::string>());
   }
   EvalOptions options = eval_options_from(vm, 100);
   auto policy_seed = [&](Role role, size_t index) {

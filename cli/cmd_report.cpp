@@ -4,6 +4,7 @@
 #include "analysis/report.h"
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "players/atomic_file.h"
 
 namespace uavarena::cli {
 namespace {
@@ -41,6 +42,7 @@ int cmd_report(int argc, char** argv) {
   options.trajectory_episode = int_option(vm, "episode", 0, 0);
   options.moving_average = static_cast<int>(int_option(vm, "moving-average", 100, 1));
   const std::string out = vm["out"].as<std::string>();
+  ensure_writable_dir(out);
   ReportFiles files = vm.count("league")
                           ? write_league_report(vm["league"].as<std::string>(), out, options)
                           : write_run_report(vm["run"].as<std::string>(), out, options);

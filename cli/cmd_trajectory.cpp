@@ -4,6 +4,7 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "cli/policies.h"
+#include "players/atomic_file.h"
 
 namespace uavarena::cli {
 
@@ -22,6 +23,7 @@ int cmd_trajectory(int argc, char** argv) {
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "trajectory", "--out PREFIX [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out PREFIX");
+  ensure_writable_parent(vm["out"].as<std::string>());
   ScenarioConfig config = scenario_from(vm);
   std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
                                                : (config.has_jammer() ? "chase" : "none");

@@ -29,6 +29,17 @@ void write_all(int fd, const char* data, size_t size, const std::string& path) {
   }
 }
 
+// Makes a rename or a new directory entry durable. Best effort: some file systems refuse to
+// fsync a directory (EINVAL), which loses nothing that the rename itself did not promise.
+void sync_parent_dir(const std::string& path) {
+  std::string dir = std::filesystem::path(path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
 }  // namespace
 
 void write_file_atomic(const std::string& path, const std::string& contents) {
@@ -48,9 +59,11 @@ void write_file_atomic(const std::string& path, const std::string& contents) {
     throw FileError(path + ": close failed: " + errno_text());
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = errno_text();
     ::unlink(tmp.c_str());
-    throw FileError(path + ": rename failed: " + errno_text());
+    throw FileError(path + ": rename failed: " + why);
   }
+  sync_parent_dir(path);
 }
 
 std::string read_file(const std::string& path) {
@@ -65,15 +78,25 @@ std::string read_file(const std::string& path) {
 void append_line_durable(const std::string& path, const std::string& line) {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) throw FileError(path + ": cannot open for appending: " + errno_text());
+  struct stat before {};
+  if (::fstat(fd, &before) != 0) {
+    const std::string why = errno_text();
+    ::close(fd);
+    throw FileError(path + ": cannot stat: " + why);
+  }
   std::string record = line + "\n";
   try {
     write_all(fd, record.data(), record.size(), path);
     if (::fdatasync(fd) != 0) throw FileError(path + ": fdatasync failed: " + errno_text());
   } catch (...) {
+    // A full disk can take part of the record: cut it off again, so the log keeps whole
+    // records only and the next append does not glue onto a fragment.
+    if (::ftruncate(fd, before.st_size) == 0) ::fdatasync(fd);
     ::close(fd);
     throw;
   }
   ::close(fd);
+  if (before.st_size == 0) sync_parent_dir(path);  // possibly a new file: make its entry durable
 }
 
 size_t drop_partial_last_line(const std::string& path) {
@@ -101,6 +124,15 @@ void ensure_writable_dir(const std::string& dir) {
   ::close(fd);
   ::unlink(probe.c_str());
   if (!ok) throw FileError(dir + ": cannot write to directory (disk full?)");
+}
+
+void ensure_writable_parent(const std::string& file) {
+  std::string dir = std::filesystem::path(file).parent_path().string();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw FileError(file + ": directory '" + dir + "' does not exist");
+  ensure_writable_dir(dir);
 }
 
 }  // namespace uavarena
