@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include "analysis/evaluate.h"
 #include "analysis/metrics.h"
 #include "players/atomic_file.h"
+#include "players/d3qn.h"
 #include "players/policy_factory.h"
 #include "players/scripted.h"
 
@@ -186,6 +188,77 @@ TEST(Trainer, RunKilledInsideASegmentResumesToTheUninterruptedResult) {
   train(scenario, tiny_train(3000), killed, true);
   train(scenario, tiny_train(3000), whole, false);
   expect_same_run(killed, whole);
+}
+
+// Determinism: two fresh runs of the same seed with one thread give identical checkpoint
+// bytes, train.csv and eval.csv (without its wall-time column), with real evaluations.
+TEST(Trainer, TwoRunsOfTheSameSeedWithOneThreadAreIdentical) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  TrainConfig config = tiny_train(1500);
+  config.threads = 1;
+  config.eval_episodes = 3;
+  auto evaluator = [&](Policy& greedy) {
+    EvalOptions eval;
+    eval.episodes = 3;
+    eval.seed = 99;
+    MetricSummary m =
+        summarize(metrics_of(evaluate(scenario, Side::single(&greedy), Side{}, eval)));
+    return nlohmann::json{
+        {"sr", m.sr}, {"dr", m.dr}, {"cr", m.cr}, {"apl", m.apl}, {"score", m.score}};
+  };
+  train(scenario, config, tmp.sub("a"), false, evaluator);
+  train(scenario, config, tmp.sub("b"), false, evaluator);
+  expect_same_run(tmp.sub("a"), tmp.sub("b"));
+  EXPECT_EQ(read_file(tmp.sub("a") + "/config.ini"), read_file(tmp.sub("b") + "/config.ini"));
+  // And a different seed does give a different run (the comparison can fail).
+  Trainer other(scenario, config, Side{}, tmp.sub("c"), 8, evaluator);
+  other.run(false, nullptr);
+  EXPECT_FALSE(read_file(tmp.sub("a") + "/policy.pt") == read_file(tmp.sub("c") + "/policy.pt"));
+}
+
+// Divergence: an absurd learning rate makes the loss non-finite a few updates after updates
+// start (step 300, after the first checkpoint at 250). Training stops with a message that
+// says so, and the checkpoint on disk is the last good one: written at step 250, finite,
+// loadable, and its resume file still matches the logs.
+TEST(Trainer, NonFiniteLossStopsTrainingAndKeepsTheLastGoodCheckpoint) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  TrainConfig config = tiny_train(2000);
+  config.checkpoint_every = 250;
+  config.eval_every = 250;
+  config.d3qn.learning_starts = 300;
+  config.d3qn.learning_rate = 1e30;
+  ASSERT_FALSE(validate(config).has_value());
+  const std::string dir = tmp.sub("run");
+  std::string message;
+  try {
+    train(scenario, config, dir, false);
+    ADD_FAILURE() << "training with learning rate 1e30 did not stop";
+  } catch (const FileError& e) {
+    ADD_FAILURE() << "unexpected FileError: " << e.what();
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("non-finite"), std::string::npos) << message;
+  EXPECT_NE(message.find("last good checkpoint"), std::string::npos) << message;
+
+  nlohmann::json sidecar = nlohmann::json::parse(read_file(dir + "/policy.json"));
+  EXPECT_EQ(sidecar.at("env_steps").get<long long>(), 252) << "not the step-250 checkpoint";
+  EXPECT_EQ(sidecar.at("updates").get<long long>(), 0);
+  std::unique_ptr<Policy> policy = load_policy(dir, Role::kCollector, scenario, 1);
+  auto* net = dynamic_cast<D3QNPolicy*>(policy.get());
+  ASSERT_NE(net, nullptr);
+  std::vector<float> obs(net->obs_dim(), 0.5f), q(net->num_actions());
+  net->q_values(obs.data(), 1, q.data());
+  for (float v : q) EXPECT_TRUE(std::isfinite(v));
+  // The resume file loads, and train.csv holds exactly the records it counts (the
+  // episodes of the failed segment were never written).
+  Trainer again(scenario, config, Side{}, dir, 7, nullptr);
+  nlohmann::json state = again.learner().load_resume(dir + "/resume.bin");
+  EXPECT_EQ(again.learner().env_steps(), 252);
+  EXPECT_EQ(static_cast<long long>(line_count(dir + "/train.csv")) - 1,
+            state.at("train_csv_lines").get<long long>());
 }
 
 // The tiny task: one device, no traffic, 300 m x 300 m, 120 s; greedy scores 1.0 here and
