@@ -11,10 +11,22 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 
 option(UAVARENA_WITH_TORCH "Build the LibTorch layers (players, league, analysis, cli)" ON)
 option(UAVARENA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(UAVARENA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; LibTorch-free)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(UAVARENA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # Any UBSan finding fails the run (by default UBSan prints and carries on).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+if(UAVARENA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "UAVARENA_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Every library is instrumented for coverage and checked by ASan + UBSan; the fuzz
+  # executables add libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -47,6 +59,29 @@ if(benchmark_FOUND)
   endif()
 endif()
 
+if(UAVARENA_FUZZ)
+  # The LibTorch-free readers of the players and league layers (configs, sidecars,
+  # manifests), built on their own so that the fuzz targets need no LibTorch.
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(Boost REQUIRED COMPONENTS program_options)
+  # Only the arena sources they need (configs, layouts, action sets, ORCA), to keep the
+  # instrumented build short.
+  set(FORMAT_SOURCES arena/kinematics.cpp arena/observation.cpp arena/orca.cpp
+      arena/orca_scenario.cpp arena/scenario_config.cpp players/atomic_file.cpp
+      players/checkpoint_format.cpp players/train_config.cpp league/manifest.cpp
+      league/meta_solver.cpp)
+  list(TRANSFORM FORMAT_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
+  add_library(uavarena_formats STATIC ${FORMAT_SOURCES})
+  target_include_directories(uavarena_formats PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(uavarena_formats PUBLIC Eigen3::Eigen Threads::Threads
+                        nlohmann_json::nlohmann_json)
+  foreach(target config scn sidecar manifest)
+    add_executable(fuzz_${target} ${CMAKE_SOURCE_DIR}/fuzz/fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE uavarena_formats Boost::program_options)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
+
 if(UAVARENA_WITH_TORCH)
   find_package(Torch REQUIRED)
   find_package(NLopt REQUIRED)
@@ -75,7 +110,9 @@ if(UAVARENA_WITH_TORCH)
     file(GLOB LAYER_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
     if(LAYER_TESTS)
       add_executable(${layer}_tests ${LAYER_TESTS})
-      target_link_libraries(${layer}_tests PRIVATE uavarena_analysis GTest::gtest_main)
+      # Boost.Program_options: tests/league/fuzz_regression_test.cpp replays fuzz/fuzz_config.cpp.
+      target_link_libraries(${layer}_tests PRIVATE uavarena_analysis Boost::program_options
+                            GTest::gtest_main)
       target_compile_definitions(${layer}_tests PRIVATE UAVARENA_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
       # One ctest per binary: each process loads LibTorch (about a second), so one process
       # per test case would cost more than the tests themselves.
