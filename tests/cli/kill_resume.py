@@ -27,6 +27,7 @@ import tempfile
 import time
 
 # Tiny budgets: each uninterrupted run takes a few seconds on one core.
+# train: 3000 learner steps in 12 segments (checkpoints), an evaluation every other one.
 TRAIN = [
     "train", "--seed", "5",
     "--world.size_m=300", "--world.deadline_s=60", "--world.departure_size_m=50",
@@ -35,6 +36,10 @@ TRAIN = [
     "--train.checkpoint_every=250", "--train.eval_every=500", "--train.eval_episodes=4",
     "--d3qn.learning_starts=100", "--d3qn.batch_size=16", "--d3qn.replay_capacity=2000",
     "--d3qn.target_update_interval=50", "--d3qn.epsilon_decay_steps=1500",
+    # Also through the resume paths of demonstrations, device-count randomisation,
+    # n-step returns and prioritised replay.
+    "--train.demo_policy=auto", "--train.demo_steps=800", "--train.iot_counts=1,2",
+    "--d3qn.n_step=3", "--d3qn.prioritized=true",
 ]
 LEAGUE = [
     "league", "--seed", "3",
@@ -143,7 +148,7 @@ def run(binary, args, out, timeout=300):
     return p.returncode, p.stderr.decode(errors="replace")
 
 
-def killed_run(binary, command, args, out, kills, startup_s, window_s, rng, failures):
+def killed_run(binary, command, args, out, kills, window_s, rng, failures):
     """Runs to completion, killing each attempt with SIGKILL at a random time until `kills`
     kills are done (an attempt that finishes first ends the run). Returns (kills, restarts)."""
     done = restarts = 0
@@ -162,8 +167,8 @@ def killed_run(binary, command, args, out, kills, startup_s, window_s, rng, fail
         argv = [binary] + args + ["--out", out] + (["--resume"] if resume else [])
         p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         if done < kills:
-            # After the process has started (LibTorch loaded), somewhere in the run.
-            delay = startup_s + rng.uniform(0.0, 1.0) * window_s
+            # Somewhere in the run (the first third is mostly process start-up).
+            delay = rng.uniform(0.35, 1.0) * window_s
             try:
                 p.wait(timeout=delay)
             except subprocess.TimeoutExpired:
@@ -179,17 +184,6 @@ def killed_run(binary, command, args, out, kills, startup_s, window_s, rng, fail
         return done, restarts
 
 
-def startup_seconds(binary):
-    """Wall time of a process that loads everything and does nothing (--help)."""
-    best = float("inf")
-    for _ in range(2):
-        t0 = time.time()
-        subprocess.run([binary, "train", "--help"], stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
-        best = min(best, time.time() - t0)
-    return best
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("binary")
@@ -202,7 +196,6 @@ def main():
     tmp = tempfile.mkdtemp(prefix="uavarena_kill_resume.")
     failures, total_kills, total_restarts = [], 0, 0
     start = time.time()
-    startup_s = startup_seconds(opts.binary)
     try:
         for command, args, compare in (("train", TRAIN, compare_train),
                                        ("league", LEAGUE, compare_league),
@@ -221,10 +214,10 @@ def main():
             t0 = time.time()
             before = len(failures)
             n = restarts = cycles = 0
-            while n < kills[command] and len(failures) == before and cycles < 10:
+            while n < kills[command] and len(failures) == before and cycles < 20:
                 out = f"{tmp}/{command}_killed_{cycles}"
-                k, r = killed_run(opts.binary, command, args, out, kills[command] - n, startup_s,
-                                  max(0.2, ref_s - startup_s), rng, failures)
+                k, r = killed_run(opts.binary, command, args, out, kills[command] - n, ref_s, rng,
+                                  failures)
                 if len(failures) == before:
                     compare(ref, out, failures)
                 n += k
