@@ -153,7 +153,9 @@ class Parser {
     if (!integer(1, &n)) return false;
     if (n < 2) return fail("obstacle needs at least 2 vertices, got " + std::to_string(n));
     const std::size_t coordinates = tokens_.size() - 2;
-    if (n > 1000000 || coordinates != 2 * static_cast<std::size_t>(n)) {
+    if (n > 1000000)  // (and 2 * n below cannot overflow)
+      return fail("obstacle with " + std::to_string(n) + " vertices: at most 1000000");
+    if (coordinates != 2 * static_cast<std::size_t>(n)) {
       return fail("obstacle with " + std::to_string(n) + " vertices expects " +
                   std::to_string(2 * n) + " coordinates, got " + std::to_string(coordinates));
     }

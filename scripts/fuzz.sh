@@ -63,6 +63,11 @@ for t in "${targets[@]}"; do
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo "?")
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo "?")
   files=$(ls "$work/corpus_$t" | wc -l)
-  echo "fuzz: fuzz_$t: ${seconds} s, $execs executions, coverage $cov edges ($ft features), corpus $files inputs"
+  if grep -q "^SUMMARY: \|deadly signal\|ERROR: libFuzzer" "$log"; then
+    ran="stopped by a crash"
+  else
+    ran="${seconds} s"
+  fi
+  echo "fuzz: fuzz_$t: $ran, $execs executions, coverage $cov edges ($ft features), corpus $files inputs"
 done
 exit $status

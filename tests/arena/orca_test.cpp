@@ -533,6 +533,9 @@ TEST(OrcaScenarioParser, ErrorsNameTheLineAndTheProblem) {
       {head + "obstacle 3 0 0 1 0\n", "line 5: obstacle with 3 vertices expects 6 coordinates"},
       {head + "obstacle 3 0 0 1 0 1 0\n", "line 5: obstacle vertices 2 and 3 coincide"},
       {head + "obstacle\n", "line 5: obstacle expects N"},
+      // Found by fuzz_scn: 2 * N overflowed in this message (tests/data/fuzz/scn).
+      {head + "obstacle 6304763018308164720 0 1 0 0\n",
+       "line 5: obstacle with 6304763018308164720 vertices: at most 1000000"},
       {"orca-scenario 1\ntime_step 0.1\n", "end of file: missing a 'steps' statement"},
       {"orca-scenario 1\nsteps 3\n", "end of file: missing a 'time_step' statement"},
       {"", "end of file: missing the 'orca-scenario 1' header"},
