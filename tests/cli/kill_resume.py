@@ -214,7 +214,8 @@ def main():
             t0 = time.time()
             before = len(failures)
             n = restarts = cycles = 0
-            while n < kills[command] and len(failures) == before and cycles < 20:
+            max_cycles = max(20, 3 * kills[command])
+            while n < kills[command] and len(failures) == before and cycles < max_cycles:
                 out = f"{tmp}/{command}_killed_{cycles}"
                 k, r = killed_run(opts.binary, command, args, out, kills[command] - n, ref_s, rng,
                                   failures)
