@@ -449,7 +449,7 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
     r.fail("not valid JSON (truncated or edited?): " + std::string(e.what()));
   }
   if (!j.is_object()) r.fail("not a JSON object");

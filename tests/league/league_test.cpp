@@ -273,6 +273,17 @@ TEST_F(LeagueTest, CorruptOrEditedManifestsAreRefused) {
     write_file_atomic(dir + "/manifest.json", manifest_.substr(0, manifest_.size() / 2));
     expect_refused(dir, "not valid JSON");
   }
+  {
+    // Found by fuzz_manifest: a number beyond the range of a double made the JSON parser
+    // throw out_of_range, which escaped as exit code 1 without naming the file
+    // (tests/data/fuzz/manifest/crash-number-overflow.json).
+    std::string dir = copy_baseline("number_overflow");
+    std::string text = manifest_;
+    ASSERT_NE(text.find("\"version\": 1"), std::string::npos);
+    text.replace(text.find("\"version\": 1"), 12, "\"version\": 1e400");
+    write_file_atomic(dir + "/manifest.json", text);
+    expect_refused(dir, "not valid JSON");
+  }
   expect_refused(edit("matrix_rows", [](json& j) { j["payoff"]["mean"].erase(2); }),
                  "has 2 rows but the pool has 3 collectors");
   expect_refused(edit("matrix_cols", [](json& j) { j["payoff"]["se"][1].erase(0); }),
