@@ -79,12 +79,12 @@ void VecWorld::start_episode(int w, int64_t episode) {
   write_obs(w, collector_obs_.data(), jammer_obs_.data());
 }
 
-void VecWorld::reset(uint64_t base_seed, int64_t episode_limit) {
+void VecWorld::reset(uint64_t base_seed, int64_t episode_limit, int64_t first_episode) {
   base_seed_ = base_seed;
   episode_limit_ = episode_limit;
   finished_.clear();
-  auto body = [this](int begin, int end) {
-    for (int w = begin; w < end; ++w) start_episode(w, w);
+  auto body = [this, first_episode](int begin, int end) {
+    for (int w = begin; w < end; ++w) start_episode(w, first_episode + w);
   };
   pool_.parallel_for(num_worlds(), body);
 }

@@ -5,7 +5,9 @@
 // Episode numbering: world w runs episodes w, w + M, w + 2M, ...; episode e has seed
 // derive_seed(base_seed, e). Every episode is thus fixed by (base_seed, e) whatever the
 // number of worlds or threads, and with `episode_limit` set, exactly the episodes
-// 0..limit-1 run (worlds whose next number reaches the limit go idle).
+// 0..limit-1 run (worlds whose next number reaches the limit go idle). With a
+// `first_episode` F, world w runs F + w, F + w + M, ...: a slice [F, limit) of the same
+// numbering (how MPI ranks share one evaluation).
 #pragma once
 
 #include <cstdint>
@@ -34,8 +36,9 @@ class VecWorld {
   VecWorld(const std::vector<ScenarioConfig>& configs, int threads,
            const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec);
 
-  // Starts episodes 0..M-1 (fewer if episode_limit < M). episode_limit < 0: unlimited.
-  void reset(uint64_t base_seed, int64_t episode_limit = -1);
+  // Starts episodes F..F+M-1 (F = first_episode; fewer if episode_limit < F+M).
+  // episode_limit < 0: unlimited.
+  void reset(uint64_t base_seed, int64_t episode_limit = -1, int64_t first_episode = 0);
 
   // collector_actions: M*K entries (row w*K + k), jammer_actions: M entries (may be null
   // without a jammer). Steps every live world, then resets finished ones.

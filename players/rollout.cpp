@@ -63,9 +63,9 @@ Rollout::Rollout(VecWorld& env, Side collector, Side jammer)
   gather_rows_.reserve(static_cast<size_t>(M) * K);
 }
 
-void Rollout::reset(uint64_t base_seed, int64_t episode_limit) {
+void Rollout::reset(uint64_t base_seed, int64_t episode_limit, int64_t first_episode) {
   auto t = Clock::now();
-  env_.reset(base_seed, episode_limit);
+  env_.reset(base_seed, episode_limit, first_episode);
   times_.arena_s += seconds_since(t);
   std::fill(drawn_for_episode_.begin(), drawn_for_episode_.end(), -2);
   draw_members();

@@ -37,8 +37,8 @@ class Rollout {
  public:
   Rollout(VecWorld& env, Side collector, Side jammer);
 
-  // Starts episodes (see VecWorld::reset).
-  void reset(uint64_t base_seed, int64_t episode_limit = -1);
+  // Starts episodes (see VecWorld::reset; first_episode: a slice of the numbering).
+  void reset(uint64_t base_seed, int64_t episode_limit = -1, int64_t first_episode = 0);
 
   // Acts for every live agent and steps every world once.
   void step();
