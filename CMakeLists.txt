@@ -10,6 +10,10 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 
 option(UAVARENA_WITH_TORCH "Build the LibTorch layers (players, league, analysis, cli)" ON)
+# MPI scale-out (parallel/, docs/scaling.md): ON when an MPI implementation is found.
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only; no C++ bindings
+find_package(MPI QUIET COMPONENTS CXX)
+option(UAVARENA_WITH_MPI "Build with MPI (mpirun -n P uavarena ...); off: one process" ${MPI_CXX_FOUND})
 option(UAVARENA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -29,6 +33,22 @@ file(GLOB ARENA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/arena/*.cpp)
 add_library(uavarena_arena STATIC ${ARENA_SOURCES})
 target_include_directories(uavarena_arena PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(uavarena_arena PUBLIC Eigen3::Eigen Threads::Threads)
+
+# Scale-out layer: the MPI C API behind a small interface (parallel/comm.h); without MPI the
+# same interface with one process. MPI's headers and flags stay private to this library.
+file(GLOB PARALLEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/parallel/*.cpp)
+add_library(uavarena_parallel STATIC ${PARALLEL_SOURCES})
+target_include_directories(uavarena_parallel PUBLIC ${CMAKE_SOURCE_DIR})
+if(UAVARENA_WITH_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "UAVARENA_WITH_MPI is ON but no MPI was found (apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+  target_compile_definitions(uavarena_parallel PRIVATE UAVARENA_WITH_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  target_link_libraries(uavarena_parallel PRIVATE MPI::MPI_CXX)
+  message(STATUS "uavarena: MPI scale-out on (${MPI_CXX_LIBRARIES})")
+else()
+  message(STATUS "uavarena: MPI scale-out off (one process)")
+endif()
 
 enable_testing()
 include(GoogleTest)
@@ -61,7 +81,7 @@ if(UAVARENA_WITH_TORCH)
 
   file(GLOB LEAGUE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/league/*.cpp)
   add_library(uavarena_league STATIC ${LEAGUE_SOURCES})
-  target_link_libraries(uavarena_league PUBLIC uavarena_players)
+  target_link_libraries(uavarena_league PUBLIC uavarena_players uavarena_parallel)
 
   file(GLOB ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/analysis/*.cpp)
   add_library(uavarena_analysis STATIC ${ANALYSIS_SOURCES})
@@ -87,6 +107,14 @@ if(UAVARENA_WITH_TORCH)
   foreach(t ${CLI_TESTS})
     get_filename_component(name ${t} NAME_WE)
     add_test(NAME cli_${name} COMMAND bash ${t} $<TARGET_FILE:uavarena> ${CMAKE_SOURCE_DIR})
+  endforeach()
+  # MPI tests (tests/mpi/*.sh, same calling convention): they exit 77 = skipped when the
+  # binary was built without MPI; each runs up to 3 ranks, so ctest -j counts them as 2.
+  file(GLOB MPI_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/mpi/*.sh)
+  foreach(t ${MPI_TESTS})
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME mpi_${name} COMMAND bash ${t} $<TARGET_FILE:uavarena> ${CMAKE_SOURCE_DIR})
+    set_tests_properties(mpi_${name} PROPERTIES SKIP_RETURN_CODE 77 PROCESSORS 2 TIMEOUT 600)
   endforeach()
 
   if(benchmark_FOUND)
