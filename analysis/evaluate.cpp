@@ -2,27 +2,61 @@
 
 #include <algorithm>
 
+#include "parallel/comm.h"
+
 namespace uavarena {
 
 std::vector<FinishedEpisode> evaluate(const ScenarioConfig& config, const Side& collector,
                                       const Side& jammer, const EvalOptions& options) {
-  int worlds =
-      static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(options.worlds, options.episodes)));
+  const int64_t first = std::max<int64_t>(0, options.first_episode);
+  const int64_t end =
+      options.end_episode < 0 ? options.episodes : std::min(options.end_episode, options.episodes);
+  std::vector<FinishedEpisode> out;
+  if (end <= first) return out;
+  const int64_t count = end - first;
+  int worlds = static_cast<int>(std::max<int64_t>(1, std::min<int64_t>(options.worlds, count)));
   VecWorld env(config, worlds, options.threads, collector_spec(config), jammer_spec(config));
   Rollout rollout(env, collector, jammer);
-  rollout.reset(options.seed, options.episodes);
-  std::vector<FinishedEpisode> out;
-  out.reserve(options.episodes);
+  rollout.reset(options.seed, end, first);
+  out.reserve(count);
   while (!env.all_idle()) {
     rollout.step();
     if (env.finished().empty()) continue;
     out.insert(out.end(), env.finished().begin(), env.finished().end());
-    if (options.progress) options.progress(static_cast<int64_t>(out.size()), options.episodes);
+    if (options.progress) options.progress(static_cast<int64_t>(out.size()), count);
   }
   std::sort(out.begin(), out.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
     return a.episode < b.episode;
   });
   return out;
+}
+
+std::pair<int64_t, int64_t> episode_slice(int64_t episodes, int rank, int ranks) {
+  auto at = [&](int r) { return episodes / ranks * r + episodes % ranks * r / ranks; };
+  return {at(rank), at(rank + 1)};
+}
+
+std::vector<FinishedEpisode> evaluate_shared(const ScenarioConfig& config, const Side& collector,
+                                             const Side& jammer, const EvalOptions& options) {
+  const parallel::Comm& comm = parallel::world();
+  if (comm.size() == 1) return evaluate(config, collector, jammer, options);
+  EvalOptions mine = options;
+  auto [first, end] = episode_slice(options.episodes, comm.rank(), comm.size());
+  mine.first_episode = first;
+  mine.end_episode = end;
+  mine.progress = nullptr;
+  if (comm.is_root() && options.progress && end > first) {
+    const int64_t total = options.episodes, share = end - first;
+    mine.progress = [&options, total, share](int64_t done, int64_t) {
+      options.progress(done == share ? total : done * total / share, total);
+    };
+  }
+  std::vector<FinishedEpisode> local = evaluate(config, collector, jammer, mine);
+  std::vector<FinishedEpisode> all = comm.gather_records(local);
+  std::sort(all.begin(), all.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
+    return a.episode < b.episode;
+  });
+  return all;
 }
 
 std::vector<EpisodeMetrics> metrics_of(const std::vector<FinishedEpisode>& episodes) {

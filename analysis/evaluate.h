@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "arena/vec_world.h"
@@ -16,14 +17,29 @@ struct EvalOptions {
   uint64_t seed = 1;
   int worlds = 16;
   int threads = 1;
+  // Only the episodes [first_episode, end_episode) of 0..episodes-1 run (end_episode < 0:
+  // up to episodes), with the same seeds as in the whole evaluation: a slice of it.
+  int64_t first_episode = 0;
+  int64_t end_episode = -1;
   // Called after each step that finished episodes, with the running count.
   std::function<void(int64_t done, int64_t total)> progress;
 };
 
-// Runs the episodes and returns them in episode order. The layouts the environment writes
-// are the config's; members that name their own layout get it (see Rollout).
+// Runs the episodes (of the slice) and returns them in episode order. The layouts the
+// environment writes are the config's; members that name their own layout get it (see Rollout).
 std::vector<FinishedEpisode> evaluate(const ScenarioConfig& config, const Side& collector,
                                       const Side& jammer, const EvalOptions& options);
+
+// The slice [first, end) of E episodes that rank `rank` of `ranks` runs: E r / P .. E (r+1) / P.
+std::pair<int64_t, int64_t> episode_slice(int64_t episodes, int rank, int ranks);
+
+// One evaluation shared by every rank of parallel::world() (each rank calls it with the same
+// arguments): rank r runs its episode_slice, the root gathers every episode. Returns all E
+// episodes in episode order on the root (exactly what evaluate() returns) and nothing on the
+// other ranks. Progress is reported on the root only (its own slice, scaled to E). With one
+// process it is evaluate().
+std::vector<FinishedEpisode> evaluate_shared(const ScenarioConfig& config, const Side& collector,
+                                             const Side& jammer, const EvalOptions& options);
 
 std::vector<EpisodeMetrics> metrics_of(const std::vector<FinishedEpisode>& episodes);
 

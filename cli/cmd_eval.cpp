@@ -8,6 +8,7 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "parallel/comm.h"
 #include "players/atomic_file.h"
 
 namespace uavarena::cli {
@@ -47,8 +48,11 @@ int cmd_eval(int argc, char** argv) {
     progress.update("eval: " + std::to_string(done) + "/" + std::to_string(total) + " episodes, " +
                     Progress::duration(progress.elapsed_s()));
   };
-  std::vector<FinishedEpisode> episodes = evaluate(config, collector.side, jammer.side, options);
+  // Under MPI every rank plays its slice of the episodes; the root gets them all.
+  std::vector<FinishedEpisode> episodes =
+      evaluate_shared(config, collector.side, jammer.side, options);
   progress.done();
+  if (!parallel::world().is_root()) return 0;
   if (vm.count("episodes-csv")) {
     std::ostringstream csv;
     csv << "episode,seed,success,collision,obstacle,timed_out,bits_collected,bits_available,"

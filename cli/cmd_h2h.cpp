@@ -8,6 +8,7 @@
 #include "cli/options.h"
 #include "cli/progress.h"
 #include "league/league.h"
+#include "parallel/comm.h"
 #include "players/atomic_file.h"
 #include "players/d3qn.h"
 #include "players/policy_factory.h"
@@ -82,7 +83,9 @@ int cmd_h2h(int argc, char** argv) {
     if (j != "none" && !config.has_jammer())
       throw UsageError("--jammers " + j + " needs scenario.name=jammer");
 
-  if (vm.count("out")) {
+  const bool root = parallel::world().is_root();
+  // The output is the root's alone (only its host needs the directory).
+  if (vm.count("out") && root) {
     std::filesystem::path parent = std::filesystem::path(vm["out"].as<std::string>()).parent_path();
     if (!parent.empty() && !std::filesystem::is_directory(parent))
       throw UsageError("option 'out': directory '" + parent.string() + "' does not exist");
@@ -126,8 +129,10 @@ int cmd_h2h(int argc, char** argv) {
                             Progress::duration(progress.elapsed_s()),
                         done == total);
       };
-      std::vector<FinishedEpisode> episodes = evaluate(
+      // Under MPI the episodes of the cell are shared between the ranks; the root gets all.
+      std::vector<FinishedEpisode> episodes = evaluate_shared(
           cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()), options);
+      if (!root) continue;
       const double n = static_cast<double>(episodes.size());
       double sum = 0, ss = 0;
       std::vector<double> v;
@@ -139,6 +144,7 @@ int cmd_h2h(int argc, char** argv) {
       se[i][j] = n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0;
     }
   progress.done();
+  if (!root) return 0;
   const std::string csv = payoff_csv(collectors, jammers, mean, se);
   if (vm.count("out")) write_file_atomic(vm["out"].as<std::string>(), csv);
   std::cout << csv;

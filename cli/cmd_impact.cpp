@@ -94,7 +94,7 @@ int cmd_impact(int argc, char** argv) {
                         std::to_string(total));
       };
       MetricSummary s =
-          summarize(metrics_of(evaluate(scenario, c.side, j.side, options)), options.seed);
+          summarize(metrics_of(evaluate_shared(scenario, c.side, j.side, options)), options.seed);
       progress.done();
       if (csv) {
         std::printf(

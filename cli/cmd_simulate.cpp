@@ -51,7 +51,7 @@ int cmd_simulate(int argc, char** argv) {
     progress.update("simulate: " + std::to_string(done) + "/" + std::to_string(total) +
                     " episodes, " + Progress::duration(progress.elapsed_s()));
   };
-  std::vector<FinishedEpisode> episodes = evaluate(
+  std::vector<FinishedEpisode> episodes = evaluate_shared(
       config, Side::single(collector.get()), jammer ? Side::single(jammer.get()) : Side{}, options);
   progress.done();
   MetricSummary summary = summarize(metrics_of(episodes), options.seed);

@@ -1,10 +1,12 @@
 // uavarena: arena for game-theoretic adversarial training of UAV path-planning policies.
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <string>
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "parallel/comm.h"
 #include "players/atomic_file.h"
 
 namespace {
@@ -13,20 +15,27 @@ struct Command {
   const char* name;
   int (*run)(int, char**);
   const char* summary;
+  // Shares its work between MPI ranks; under mpirun the other commands run on the root alone.
+  bool shared = false;
 };
 
 const Command kCommands[] = {
     {"orca", uavarena::cli::cmd_orca, "step an ORCA conformance case (.scn) and print its CSV"},
-    {"simulate", uavarena::cli::cmd_simulate, "run episodes with scripted policies; metrics"},
+    {"simulate", uavarena::cli::cmd_simulate, "run episodes with scripted policies; metrics", true},
     {"train", uavarena::cli::cmd_train, "train a D3QN policy for a role and scenario"},
-    {"eval", uavarena::cli::cmd_eval, "evaluate a collector against a jammer (or none)"},
-    {"h2h", uavarena::cli::cmd_h2h, "head-to-head payoff matrix of collectors x jammers (CSV)"},
-    {"league", uavarena::cli::cmd_league, "run or resume a league (alternating training vs pools)"},
-    {"exploit", uavarena::cli::cmd_exploit, "exploitability of a policy, mixture or league (JSON)"},
+    {"eval", uavarena::cli::cmd_eval, "evaluate a collector against a jammer (or none)", true},
+    {"h2h", uavarena::cli::cmd_h2h, "head-to-head payoff matrix of collectors x jammers (CSV)",
+     true},
+    {"league", uavarena::cli::cmd_league, "run or resume a league (alternating training vs pools)",
+     true},
+    {"exploit", uavarena::cli::cmd_exploit, "exploitability of a policy, mixture or league (JSON)",
+     true},
     {"trajectory", uavarena::cli::cmd_trajectory, "draw one episode's trajectories (gnuplot PNG)"},
-    {"tune", uavarena::cli::cmd_tune, "NLopt search over reward weights (train, validate, repeat)"},
+    {"tune", uavarena::cli::cmd_tune, "NLopt search over reward weights (train, validate, repeat)",
+     true},
     {"report", uavarena::cli::cmd_report, "Markdown report + gnuplot figures of a league or run"},
-    {"impact", uavarena::cli::cmd_impact, "SR/DR impact table of jamming: collectors x jammers"},
+    {"impact", uavarena::cli::cmd_impact, "SR/DR impact table of jamming: collectors x jammers",
+     true},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
 };
 
@@ -35,24 +44,59 @@ void print_usage(std::ostream& out) {
          "commands:\n";
   for (const Command& c : kCommands)
     out << "  " << c.name << std::string(12 - std::strlen(c.name), ' ') << c.summary << "\n";
-  out << "\n'uavarena COMMAND --help' lists a command's options and every config key.\n";
+  out << "\n'uavarena COMMAND --help' lists a command's options and every config key.\n"
+         "Under 'mpirun -n P' the commands eval, h2h, league, exploit and tune share their work\n"
+         "between P processes with the same results (docs/scaling.md); 'uavarena --version'\n"
+         "says whether this binary was built with MPI.\n";
 }
+
+int run(int argc, char** argv);
 
 }  // namespace
 
+// With MPI, every rank runs the same command on the same argv (docs/scaling.md). The root
+// prints; the other ranks' stdout goes to /dev/null (their errors still reach stderr). With
+// more than one rank, a command that fails on any rank ends the whole job (abort), since the
+// others may be waiting for it in a collective call.
 int main(int argc, char** argv) {
+  uavarena::parallel::Session session(argc, argv);
+  const uavarena::parallel::Comm& comm = uavarena::parallel::world();
+  if (!comm.is_root() && !std::freopen("/dev/null", "w", stdout))
+    comm.abort("cannot redirect stdout to /dev/null");
+  const int code = run(argc, argv);
+  // The failure's message is already printed (by the root for usage errors).
+  if (code != 0 && comm.size() > 1) comm.abort("", code);
+  std::fflush(stdout);
+  return code;
+}
+
+namespace {
+
+int run(int argc, char** argv) {
+  const uavarena::parallel::Comm& comm = uavarena::parallel::world();
+  if (argc >= 2 && std::string(argv[1]) == "--version") {
+    std::cout << "uavarena (MPI: "
+              << (uavarena::parallel::built_with_mpi()
+                      ? "yes, " + std::to_string(comm.size()) + " rank(s)"
+                      : std::string("no, one process"))
+              << ")\n";
+    return 0;
+  }
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
       std::string(argv[1]) == "help") {
-    print_usage(argc < 2 ? std::cerr : std::cout);
+    if (comm.is_root()) print_usage(argc < 2 ? std::cerr : std::cout);
     return argc < 2 ? 2 : 0;
   }
   const std::string name = argv[1];
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
+    if (!c.shared && !comm.is_root()) return 0;
+    // Usage errors are the same on every rank (each parses the same argv): the root prints
+    // the message, and the job ends with its exit code.
     try {
       return c.run(argc - 1, argv + 1);
     } catch (const uavarena::cli::UsageError& e) {
-      std::cerr << "uavarena " << name << ": error: " << e.what() << "\n";
+      if (comm.is_root()) std::cerr << "uavarena " << name << ": error: " << e.what() << "\n";
       return 2;
     } catch (const uavarena::FileError& e) {
       std::cerr << "uavarena " << name << ": error: " << e.what() << "\n";
@@ -62,7 +106,11 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  std::cerr << "uavarena: unknown command '" << name << "'\n\n";
-  print_usage(std::cerr);
+  if (comm.is_root()) {
+    std::cerr << "uavarena: unknown command '" << name << "'\n\n";
+    print_usage(std::cerr);
+  }
   return 2;
 }
+
+}  // namespace

@@ -1,5 +1,6 @@
 // Progress reporting for long runs: a line rewritten in place on a terminal, plain lines at
-// most every `interval_s` seconds otherwise (logs, CI). Always on stderr.
+// most every `interval_s` seconds otherwise (logs, CI). Always on stderr, and only on the
+// root rank under MPI (parallel/comm.h).
 #pragma once
 
 #include <unistd.h>
@@ -8,17 +9,23 @@
 #include <cstdio>
 #include <string>
 
+#include "parallel/comm.h"
+
 namespace uavarena::cli {
 
 class Progress {
  public:
   explicit Progress(double interval_s = 10.0)
-      : tty_(isatty(STDERR_FILENO)), interval_s_(tty_ ? 0.2 : interval_s), start_(Clock::now()) {}
+      : enabled_(parallel::world().is_root()),
+        tty_(isatty(STDERR_FILENO)),
+        interval_s_(tty_ ? 0.2 : interval_s),
+        start_(Clock::now()) {}
 
   double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
   // Shows `line` if enough time passed since the last one (or `force`).
   void update(const std::string& line, bool force = false) {
+    if (!enabled_) return;
     double now = elapsed_s();
     if (!force && now - last_ < interval_s_) return;
     last_ = now;
@@ -51,6 +58,7 @@ class Progress {
 
  private:
   using Clock = std::chrono::steady_clock;
+  bool enabled_;
   bool tty_;
   double interval_s_;
   Clock::time_point start_;
