@@ -6,6 +6,7 @@
 #include "cli/options.h"
 #include "cli/progress.h"
 #include "league/league.h"
+#include "parallel/comm.h"
 #include "players/atomic_file.h"
 
 namespace uavarena::cli {
@@ -66,7 +67,12 @@ int cmd_league(int argc, char** argv) {
   if (resume) {
     // The manifest's config, with the keys given here on top (run_league checks that only
     // keys that may change on resume do).
-    settings = load_league(out).settings;
+    // Under MPI only the root's host holds DIR: the root reads it, the others get its config.
+    const parallel::Comm& comm = parallel::world();
+    std::string ini;
+    if (comm.is_root()) ini = to_ini(load_league(out).settings);
+    comm.broadcast(ini);
+    settings = settings_from_ini(ini, out + "/manifest.json (config_ini)");
     apply_keys(vm, scenario_keys(), settings.scenario);
     if (vm.count("seed")) settings.seed = seed_from(vm);
   } else {
@@ -111,6 +117,7 @@ int cmd_league(int argc, char** argv) {
 
   LeagueState state = run_league(settings, out, resume, hooks);
   progress.done();
+  if (!parallel::world().is_root()) return 0;
 
   const bool have_meta = !state.generations.empty();
   const GenerationRecord* last = have_meta ? &state.generations.back() : nullptr;

@@ -14,6 +14,8 @@
 
 #include "arena/rng.h"
 #include "arena/vec_world.h"
+#include "parallel/comm.h"
+#include "parallel/scratch.h"
 #include "players/atomic_file.h"
 #include "players/d3qn.h"
 #include "players/policy_factory.h"
@@ -272,19 +274,29 @@ std::string fmt(double v, int precision = 4) {
 
 // ---- running ---------------------------------------------------------------------------------
 
+// Every rank of parallel::world() runs a Runner (SPMD, docs/scaling.md). The root's works in
+// the league directory and alone writes files, logs and reports phases; another rank's works
+// in a scratch directory that mirrors the root's manifest.json and checkpoints (sync()), so
+// every rank loads pool members and makes each decision from the same state.
 class Runner {
  public:
   Runner(LeagueState& state, std::string dir, const LeagueHooks& hooks)
-      : s_(state), dir_(std::move(dir)), hooks_(hooks) {}
+      : s_(state), dir_(std::move(dir)), hooks_(hooks), comm_(parallel::world()) {}
 
   void run();
-  void save() { write_file_atomic(manifest_path(dir_), to_json(s_).dump(1) + "\n"); }
+  void save() {
+    if (root()) write_file_atomic(manifest_path(dir_), to_json(s_).dump(1) + "\n");
+  }
   void log(const std::string& line) {
+    if (!root()) {  // a training on another rank: its lines go to the root with the member
+      worker_log_.push_back(line);
+      return;
+    }
     append_line_durable(dir_ + "/league.log", now_utc() + " " + line);
     if (hooks_.on_log) hooks_.on_log(line);
   }
   void phase(const LeagueEvent& e) {
-    if (hooks_.on_phase) hooks_.on_phase(e);
+    if (root() && hooks_.on_phase) hooks_.on_phase(e);
   }
   void write_derived_files();
 
@@ -298,9 +310,16 @@ class Runner {
     return load_policy(m.scripted.empty() ? dir_ + "/" + m.checkpoint : m.scripted, m.role,
                        scenario(), member_seed(m));
   }
+  bool root() const { return comm_.is_root(); }
   const PoolMember& member(Role role, int index) const;
   PoolMember initial_member(Role role);
   PoolMember train_member(Role role, int generation);
+  // Trains the missing members of generation g, the k-th missing one on rank k % P, at the
+  // same time; the root stores each as it is ready (its own first, then those it receives).
+  void train_missing(int g);
+  void member_ready(int g, Role role, const PoolMember& m);
+  // The state and every checkpoint not yet sent, from the root to the other ranks.
+  void sync();
   CellResult evaluate_cell(int row, int col);
   void commit(int generation);
   void remove_resume_file(const PoolMember& m) {
@@ -311,6 +330,9 @@ class Runner {
   LeagueState& s_;
   std::string dir_;
   const LeagueHooks& hooks_;
+  const parallel::Comm& comm_;
+  std::set<std::string> sent_;           // root: checkpoint files the other ranks have
+  std::vector<std::string> worker_log_;  // other ranks: log lines of their trainings
 };
 
 const PoolMember& Runner::member(Role role, int index) const {
@@ -449,22 +471,40 @@ CellResult Runner::evaluate_cell(int row, int col) {
   const PoolMember& jm = member(Role::kJammer, col);
   std::unique_ptr<Policy> c = load(cm), j = load(jm);
   const int64_t E = S.league.eval_episodes;
-  const int worlds = static_cast<int>(std::min<int64_t>(S.league.eval_worlds, E));
-  VecWorld env(scenario(), worlds, S.league.eval_threads, collector_spec(scenario()),
-               jammer_spec(scenario()));
-  Rollout rollout(env, Side::single(c.get()), Side::single(j.get()));
-  rollout.reset(effective_eval_seed(S), E);
+  // Rank r of P plays the episodes [E r / P, E (r + 1) / P) of the cell (the same numbering and
+  // seeds as one process); the root gathers every episode's value.
+  const int P = comm_.size(), me = comm_.rank();
+  const int64_t first = E / P * me + E % P * me / P, end = E / P * (me + 1) + E % P * (me + 1) / P;
+  struct Value {
+    int64_t episode;
+    double value;
+  };
+  std::vector<Value> mine;
+  if (end > first) {
+    const int worlds = static_cast<int>(std::min<int64_t>(S.league.eval_worlds, end - first));
+    VecWorld env(scenario(), worlds, S.league.eval_threads, collector_spec(scenario()),
+                 jammer_spec(scenario()));
+    Rollout rollout(env, Side::single(c.get()), Side::single(j.get()));
+    rollout.reset(effective_eval_seed(S), end, first);
+    while (!env.all_idle()) {
+      rollout.step();
+      for (const FinishedEpisode& f : env.finished())
+        mine.push_back({f.episode, S.league.payoff == "sr" ? (f.metrics.success ? 1.0 : 0.0)
+                                                           : f.metrics.mission_score()});
+      if (!env.finished().empty() && root() && hooks_.on_eval_progress) {
+        const int64_t n = static_cast<int64_t>(mine.size()), share = end - first;
+        hooks_.on_eval_progress(row, col, n == share ? E : n * E / share, E);
+      }
+    }
+  }
+  parallel::test_exit_point("league-cell");
+  std::vector<Value> all = comm_.gather_records(mine);
+  if (!root()) return CellResult{row, col, 0.0, 0.0};
   std::vector<double> value(E, 0.0);
   int64_t done = 0;
-  while (!env.all_idle()) {
-    rollout.step();
-    for (const FinishedEpisode& f : env.finished()) {
-      value.at(f.episode) =
-          S.league.payoff == "sr" ? (f.metrics.success ? 1.0 : 0.0) : f.metrics.mission_score();
-      ++done;
-    }
-    if (!env.finished().empty() && hooks_.on_eval_progress)
-      hooks_.on_eval_progress(row, col, done, E);
+  for (const Value& v : all) {
+    value.at(v.episode) = v.value;
+    ++done;
   }
   if (done != E)
     throw std::logic_error("league: evaluation finished " + std::to_string(done) + " of " +
@@ -544,31 +584,132 @@ void Runner::commit(int g) {
   phase(e);
 }
 
+void Runner::member_ready(int g, Role role, const PoolMember& m) {
+  (role == Role::kCollector ? s_.progress->collector : s_.progress->jammer) = m;
+  save();
+  LeagueEvent e;
+  e.kind = LeagueEvent::Kind::kMemberReady;
+  e.generation = g;
+  e.member = m.id;
+  phase(e);
+}
+
+void Runner::train_missing(int g) {
+  std::vector<Role> missing;
+  if (!s_.progress->collector) missing.push_back(Role::kCollector);
+  if (!s_.progress->jammer) missing.push_back(Role::kJammer);
+  const int P = comm_.size();
+  for (size_t k = 0; k < missing.size(); ++k) {
+    if (static_cast<int>(k) % P != comm_.rank()) continue;
+    parallel::test_exit_point("league-train");
+    worker_log_.clear();
+    PoolMember m = train_member(missing[k], g);
+    if (root()) {
+      member_ready(g, missing[k], m);
+      continue;
+    }
+    // To the root: the member, its log lines and its training directory (without resume.bin,
+    // which the root would remove anyway).
+    std::string blob;
+    parallel::pack(blob, member_json(m).dump());
+    parallel::pack(blob, std::to_string(worker_log_.size()));
+    for (const std::string& line : worker_log_) parallel::pack(blob, line);
+    const std::string run_dir = dir_ + "/policies/" + m.id + ".run";
+    for (const auto& entry : fs::directory_iterator(run_dir)) {
+      const std::string name = entry.path().filename().string();
+      if (!entry.is_regular_file() || name == "resume.bin") continue;
+      parallel::pack(blob, name);
+      parallel::pack(blob, read_file(entry.path().string()));
+    }
+    comm_.send(blob, 0, static_cast<int>(k));
+  }
+  if (!root()) return;
+  for (size_t k = 0; k < missing.size(); ++k) {
+    const int owner = static_cast<int>(k) % P;
+    if (owner == 0) continue;
+    const std::string blob = comm_.receive(owner, static_cast<int>(k));
+    size_t at = 0;
+    const std::string where = "league: the training on rank " + std::to_string(owner);
+    const json mj = json::parse(parallel::unpack(blob, at));
+    const std::string id = mj.at("id").get<std::string>();
+    const std::string run_dir = dir_ + "/policies/" + id + ".run";
+    const size_t lines = std::stoul(parallel::unpack(blob, at));
+    for (size_t i = 0; i < lines; ++i)
+      log(parallel::unpack(blob, at) + (i == 0 ? " (on rank " + std::to_string(owner) + ")" : ""));
+    fs::remove_all(run_dir);
+    fs::create_directories(run_dir);
+    while (at < blob.size()) {
+      const std::string name = parallel::unpack(blob, at);
+      write_file_atomic(run_dir + "/" + name, parallel::unpack(blob, at));
+    }
+    copy_checkpoint(run_dir + "/policy.pt", dir_ + "/" + mj.at("checkpoint").get<std::string>());
+    const PoolMember m = read_member(Reader(where), mj, "member", missing[k], dir_);
+    member_ready(g, missing[k], m);
+  }
+}
+
+void Runner::sync() {
+  if (comm_.size() == 1) return;
+  std::string blob;
+  if (root()) {
+    parallel::pack(blob, to_json(s_).dump(1) + "\n");
+    std::vector<const PoolMember*> members;
+    for (const PoolMember& m : s_.collectors) members.push_back(&m);
+    for (const PoolMember& m : s_.jammers) members.push_back(&m);
+    if (s_.progress && s_.progress->collector) members.push_back(&*s_.progress->collector);
+    if (s_.progress && s_.progress->jammer) members.push_back(&*s_.progress->jammer);
+    for (const PoolMember* m : members) {
+      if (m->checkpoint.empty()) continue;
+      const CheckpointFiles f = checkpoint_files(m->checkpoint);
+      for (const std::string& rel : {f.weights, f.sidecar}) {
+        if (!sent_.insert(rel).second) continue;
+        parallel::pack(blob, rel);
+        parallel::pack(blob, read_file(dir_ + "/" + rel));
+      }
+    }
+  }
+  comm_.broadcast(blob);
+  if (root()) return;
+  size_t at = 0;
+  const std::string manifest = parallel::unpack(blob, at);
+  while (at < blob.size()) {
+    const std::string rel = parallel::unpack(blob, at);
+    fs::create_directories(fs::path(dir_ + "/" + rel).parent_path());
+    write_file_atomic(dir_ + "/" + rel, parallel::unpack(blob, at));
+  }
+  write_file_atomic(manifest_path(dir_), manifest);
+  s_ = load_league(dir_);
+}
+
 void Runner::run() {
   const int G = s_.settings.league.generations;
-  if (!s_.progress && static_cast<int>(s_.collectors.size()) <= G) {
-    s_.progress = LeagueProgress{static_cast<int>(s_.collectors.size()), {}, {}, {}};
-    save();
-  }
-  for (const PoolMember& m : s_.collectors) remove_resume_file(m);
-  for (const PoolMember& m : s_.jammers) remove_resume_file(m);
-  while (s_.progress && s_.progress->generation <= G) {
-    const int g = s_.progress->generation;
-    for (Role role : {Role::kCollector, Role::kJammer}) {
-      std::optional<PoolMember>& slot =
-          role == Role::kCollector ? s_.progress->collector : s_.progress->jammer;
-      if (!slot) {
-        slot = g == 0 ? initial_member(role) : train_member(role, g);
-        save();
-        LeagueEvent e;
-        e.kind = LeagueEvent::Kind::kMemberReady;
-        e.generation = g;
-        e.member = slot->id;
-        phase(e);
-      }
-      remove_resume_file(*slot);
+  if (root()) {
+    if (!s_.progress && static_cast<int>(s_.collectors.size()) <= G) {
+      s_.progress = LeagueProgress{static_cast<int>(s_.collectors.size()), {}, {}, {}};
+      save();
     }
-    // The new row (g, 0..g), then the new column (0..g-1, g).
+    for (const PoolMember& m : s_.collectors) remove_resume_file(m);
+    for (const PoolMember& m : s_.jammers) remove_resume_file(m);
+  }
+  while (true) {
+    sync();
+    if (!(s_.progress && s_.progress->generation <= s_.settings.league.generations)) break;
+    const int g = s_.progress->generation;
+    if (g == 0) {
+      if (root())
+        for (Role role : {Role::kCollector, Role::kJammer})
+          if (!(role == Role::kCollector ? s_.progress->collector : s_.progress->jammer))
+            member_ready(g, role, initial_member(role));
+    } else {
+      train_missing(g);
+    }
+    if (root()) {
+      remove_resume_file(*s_.progress->collector);
+      remove_resume_file(*s_.progress->jammer);
+    }
+    sync();  // the new members, for the evaluation
+    // The new row (g, 0..g), then the new column (0..g-1, g); each cell's episodes are shared
+    // between the ranks.
     std::vector<std::pair<int, int>> todo;
     for (int j = 0; j <= g; ++j) todo.emplace_back(g, j);
     for (int i = 0; i < g; ++i) todo.emplace_back(i, g);
@@ -578,6 +719,7 @@ void Runner::run() {
       if (done) continue;
       auto start = Clock::now();
       CellResult c = evaluate_cell(row, col);
+      if (!root()) continue;
       s_.progress->cells.push_back(c);
       save();
       log("gen " + std::to_string(g) + ": " + member(Role::kCollector, row).id + " vs " +
@@ -593,9 +735,9 @@ void Runner::run() {
       e.se = c.se;
       phase(e);
     }
-    commit(g);
+    if (root()) commit(g);
   }
-  write_derived_files();
+  if (root()) write_derived_files();
 }
 
 // The "section.key" of line `index` of an INI text written by to_ini.
@@ -983,6 +1125,14 @@ LeagueState run_league(const LeagueSettings& settings, const std::string& dir, b
                        const LeagueHooks& hooks) {
   if (auto err = validate(settings)) throw std::invalid_argument(*err);
   LeagueState state;
+  if (!parallel::world().is_root()) {
+    // Another rank: its Runner works in a scratch mirror that sync() fills from the root
+    // (which checks the directory and the settings; a failure there ends the job).
+    parallel::ScratchDir scratch("league");
+    Runner runner(state, scratch.path(), hooks);
+    runner.run();
+    return state;
+  }
   if (resume) {
     state = load_league(dir);
     LeagueSettings merged = state.settings;
