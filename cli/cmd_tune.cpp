@@ -3,8 +3,11 @@
 // on the same validation episodes (common random numbers); the objective is the mean over
 // training seeds. Every evaluation is logged (evals.csv) and --resume reuses them.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "analysis/evaluate.h"
@@ -14,6 +17,8 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "parallel/comm.h"
+#include "parallel/scratch.h"
 #include "players/atomic_file.h"
 #include "players/trainer.h"
 
@@ -89,6 +94,18 @@ std::vector<TuneParameter> parse_params(const std::string& text) {
   return out;
 }
 
+// Doubles between ranks as their bit patterns: exact, NaN included.
+uint64_t double_bits(double v) {
+  uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return bits;
+}
+double bits_double(uint64_t bits) {
+  double v;
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
+
 }  // namespace
 
 int cmd_tune(int argc, char** argv) {
@@ -130,10 +147,16 @@ int cmd_tune(int argc, char** argv) {
   } catch (const std::exception& e) {
     throw UsageError(e.what());
   }
-  ensure_writable_dir(out);
+  const parallel::Comm& comm = parallel::world();
+  if (comm.is_root()) ensure_writable_dir(out);  // only the root's host holds --out
+  // Another rank trains in its own scratch directory.
+  std::optional<parallel::ScratchDir> scratch;
+  if (!comm.is_root()) scratch.emplace("tune");
 
   Progress progress;
-  Objective objective = [&](const std::vector<double>& x, int id) {
+  // One evaluation's trainings: seed s runs on rank s % P (all of them with one process).
+  // Returns this rank's scores as "s score" lines, or throws what a training threw.
+  auto train_share = [&](const std::vector<double>& x, int id) {
     ScenarioConfig config = base;
     for (size_t k = 0; k < x.size(); ++k) {
       std::ostringstream v;
@@ -143,9 +166,10 @@ int cmd_tune(int argc, char** argv) {
         throw std::runtime_error(*err);
     }
     if (auto err = validate(config)) throw std::runtime_error(*err);
-    std::vector<double> scores;
-    for (int s = 0; s < settings.train_seeds; ++s) {
-      std::string dir = out + "/eval_" + std::to_string(id) + "_seed" + std::to_string(s);
+    std::ostringstream scores;
+    for (int s = comm.rank(); s < settings.train_seeds; s += comm.size()) {
+      std::string dir = (scratch ? scratch->path() : out) + "/eval_" + std::to_string(id) +
+                        "_seed" + std::to_string(s);
       std::filesystem::remove_all(dir);  // a training of an evaluation that never finished
       EvalOptions eval;
       eval.episodes = settings.eval_episodes;
@@ -164,15 +188,76 @@ int cmd_tune(int argc, char** argv) {
                         std::to_string(s + 1) + "/" + std::to_string(settings.train_seeds) + ": " +
                         std::to_string(p.steps) + "/" + std::to_string(p.total_steps) + " steps");
       });
-      scores.push_back(score);
+      scores << s << " " << double_bits(score) << "\n";
       std::filesystem::remove_all(dir);  // keep the tuning directory small
     }
+    return scores.str();
+  };
+  // Every rank computes its share; the root gathers the scores (in seed order) or the first
+  // failure (which then ends the search as a failed objective, as in one process).
+  auto gather_scores = [&](const std::vector<double>& x, int id) {
+    std::string mine;
+    try {
+      parallel::test_exit_point("tune-eval");
+      mine = "ok\n" + train_share(x, id);
+    } catch (const std::exception& e) {
+      if (comm.size() == 1) throw;
+      mine = std::string("failed\n") + "rank " + std::to_string(comm.rank()) + ": " + e.what();
+    }
+    std::vector<double> scores(settings.train_seeds, std::nan(""));
+    for (const std::string& part : comm.gather(mine)) {
+      std::istringstream in(part);
+      std::string status;
+      std::getline(in, status);
+      if (status != "ok") throw std::runtime_error(part.substr(part.find('\n') + 1));
+      int s = 0;
+      uint64_t bits = 0;
+      while (in >> s >> bits) scores.at(s) = bits_double(bits);
+    }
+    return scores;
+  };
+  // Under MPI the root runs NLopt; the other ranks follow its evaluations (a broadcast of
+  // the point, or of "stop" when the search is over).
+  auto broadcast_point = [&](std::string& command) { comm.broadcast(command); };
+  if (!comm.is_root()) {
+    while (true) {
+      std::string command;
+      broadcast_point(command);
+      if (command == "stop") return 0;
+      std::istringstream in(command);
+      int id = 0;
+      in >> id;
+      std::vector<double> x(settings.tuner.params.size());
+      for (double& v : x) {
+        uint64_t bits = 0;
+        in >> bits;
+        v = bits_double(bits);
+      }
+      gather_scores(x, id);
+    }
+  }
+  Objective objective = [&](const std::vector<double>& x, int id) {
+    if (comm.size() > 1) {
+      std::ostringstream command;
+      command << id;
+      for (double v : x) command << " " << double_bits(v);
+      std::string text = command.str();
+      broadcast_point(text);
+    }
+    std::vector<double> scores = gather_scores(x, id);
     double mean = sample_mean(scores), se = standard_error(scores);
     ObjectiveResult r;
     r.score = mean;
     r.ci = {mean - kZ95 * se, mean + kZ95 * se};
     return r;
   };
+  struct StopFollowers {
+    std::function<void()> stop;
+    ~StopFollowers() { stop(); }
+  } stop_followers{[&] {
+    std::string stop = "stop";
+    if (comm.size() > 1) broadcast_point(stop);
+  }};
   TuneResult result = run_tuner(
       settings.tuner, objective, out, vm.count("resume") > 0,
       [&](const EvalRecord& latest, const EvalRecord& best) {
