@@ -6,7 +6,8 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make libeigen3-dev libtorch-dev libopenblas0-pthread libopenblas-dev
           libnlopt-cxx-dev libboost-program-options-dev libgtest-dev libbenchmark-dev
-          nlohmann-json3-dev gnuplot-nox python3)  # python3: the CLI tests read JSON with it
+          nlohmann-json3-dev gnuplot-nox python3  # python3: the CLI tests read JSON with it
+          libopenmpi-dev openmpi-bin)  # MPI scale-out (docs/scaling.md) and its tests
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
