@@ -1,13 +1,17 @@
 // uavarena: arena for game-theoretic adversarial training of UAV path-planning policies.
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <thread>
 
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "parallel/comm.h"
+#include "parallel/launcher.h"
 #include "players/atomic_file.h"
+#include "players/compute_threads.h"
 
 namespace {
 
@@ -52,6 +56,18 @@ void print_usage(std::ostream& out) {
 
 int run(int argc, char** argv);
 
+// A failure on a rank other than the root under MPI: printed only if the root has not ended
+// the job first (a usage error, the same on every rank, is then printed once, by the root).
+std::string g_deferred_error;
+
+void report(const std::string& line) {
+  const uavarena::parallel::Comm& comm = uavarena::parallel::world();
+  if (comm.size() > 1 && !comm.is_root())
+    g_deferred_error = line;
+  else
+    std::cerr << line << "\n";
+}
+
 }  // namespace
 
 // With MPI, every rank runs the same command on the same argv (docs/scaling.md). The root
@@ -63,9 +79,20 @@ int main(int argc, char** argv) {
   const uavarena::parallel::Comm& comm = uavarena::parallel::world();
   if (!comm.is_root() && !std::freopen("/dev/null", "w", stdout))
     comm.abort("cannot redirect stdout to /dev/null");
+  // Under MPI every rank computes with one thread (LibTorch's and the BLAS's; the arena's
+  // pool is --threads, default 1): P ranks on P cores, not P x cores threads.
+  if (uavarena::parallel::built_with_mpi() && uavarena::parallel::started_by_launcher())
+    uavarena::use_one_compute_thread();
   const int code = run(argc, argv);
-  // The failure's message is already printed (by the root for usage errors).
-  if (code != 0 && comm.size() > 1) comm.abort("", code);
+  // The root's message is printed; another rank's waits a moment for the root's abort, which
+  // ends this process too when the root failed the same way.
+  if (code != 0 && comm.size() > 1) {
+    if (!comm.is_root()) {
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+      comm.abort(g_deferred_error, code);
+    }
+    comm.abort("", code);
+  }
   std::fflush(stdout);
   return code;
 }
@@ -91,18 +118,16 @@ int run(int argc, char** argv) {
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
     if (!c.shared && !comm.is_root()) return 0;
-    // Usage errors are the same on every rank (each parses the same argv): the root prints
-    // the message, and the job ends with its exit code.
     try {
       return c.run(argc - 1, argv + 1);
     } catch (const uavarena::cli::UsageError& e) {
-      if (comm.is_root()) std::cerr << "uavarena " << name << ": error: " << e.what() << "\n";
+      report("uavarena " + name + ": error: " + e.what());
       return 2;
     } catch (const uavarena::FileError& e) {
-      std::cerr << "uavarena " << name << ": error: " << e.what() << "\n";
+      report("uavarena " + name + ": error: " + e.what());
       return 2;
     } catch (const std::exception& e) {
-      std::cerr << "uavarena " << name << ": failed: " << e.what() << "\n";
+      report("uavarena " + name + ": failed: " + e.what());
       return 1;
     }
   }

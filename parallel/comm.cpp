@@ -1,5 +1,7 @@
 #include "parallel/comm.h"
 
+#include "parallel/launcher.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -55,6 +57,10 @@ void wait(MPI_Request& request) {
 #endif
 
 }  // namespace
+
+bool started_by_launcher() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+}
 
 bool built_with_mpi() {
 #ifdef UAVARENA_WITH_MPI
@@ -228,8 +234,7 @@ Session::Session(int& argc, char**& argv) {
   // Started without a launcher (no mpirun): one process, without initialising MPI at all, so
   // a plain run neither pays for nor depends on MPI's runtime (a singleton init would work
   // too, but starts a helper daemon).
-  if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMI_SIZE") && !std::getenv("PMIX_RANK"))
-    return;
+  if (!started_by_launcher()) return;
   int provided = 0;
   // Only the main thread calls MPI (the arena's thread pool and LibTorch never do).
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);

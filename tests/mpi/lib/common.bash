@@ -17,10 +17,12 @@ fail() {
   exit 1
 }
 
-# Loopback only (shared memory between ranks), more ranks than cores allowed, no pinning (two
+# This machine only: shared memory between the ranks (TCP on the loopback interface as the
+# fallback, and for mpirun's own channel), more ranks than cores allowed, no pinning (two
 # tests under ctest -j2 must not pin their ranks to the same core), root allowed (CI).
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-export OMPI_MCA_btl=self,vader OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_hwloc_base_binding_policy=none
+export OMPI_MCA_btl=self,vader,tcp OMPI_MCA_btl_tcp_if_include=lo OMPI_MCA_oob_tcp_if_include=lo
+export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_hwloc_base_binding_policy=none
 MPIRUN=(mpirun --oversubscribe --bind-to none)
 
 # mpi N NAME ARGS...: `mpirun -n N uavarena ARGS...` must exit 0; stdout in $T/NAME.out.
