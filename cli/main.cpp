@@ -9,7 +9,6 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "parallel/comm.h"
-#include "parallel/launcher.h"
 #include "players/atomic_file.h"
 #include "players/compute_threads.h"
 
@@ -79,10 +78,11 @@ int main(int argc, char** argv) {
   const uavarena::parallel::Comm& comm = uavarena::parallel::world();
   if (!comm.is_root() && !std::freopen("/dev/null", "w", stdout))
     comm.abort("cannot redirect stdout to /dev/null");
-  // Under MPI every rank computes with one thread (LibTorch's and the BLAS's; the arena's
-  // pool is --threads, default 1): P ranks on P cores, not P x cores threads.
-  if (uavarena::parallel::built_with_mpi() && uavarena::parallel::started_by_launcher())
-    uavarena::use_one_compute_thread();
+  // One compute thread (LibTorch's and the BLAS's; the arena's pool is --threads, default 1),
+  // as every learner already has: for these small networks a second intra-op thread made
+  // evaluation slower, not faster (docs/results.md, "Scale-out (MPI)"), and under MPI P ranks
+  // on P cores must not run P x cores threads.
+  uavarena::use_one_compute_thread();
   const int code = run(argc, argv);
   // The root's message is printed; another rank's waits a moment for the root's abort, which
   // ends this process too when the root failed the same way.
