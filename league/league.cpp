@@ -392,7 +392,7 @@ void Runner::train_missing(int g) {
     // To the root: the member, its log lines and its training directory (without resume.bin,
     // which the root would remove anyway).
     std::string blob;
-    parallel::pack(blob, member_json(m).dump());
+    parallel::pack(blob, member_to_json(m).dump());
     parallel::pack(blob, std::to_string(worker_log_.size()));
     for (const std::string& line : worker_log_) parallel::pack(blob, line);
     const std::string run_dir = dir_ + "/policies/" + m.id + ".run";
@@ -424,7 +424,7 @@ void Runner::train_missing(int g) {
       write_file_atomic(run_dir + "/" + name, parallel::unpack(blob, at));
     }
     copy_checkpoint(run_dir + "/policy.pt", dir_ + "/" + mj.at("checkpoint").get<std::string>());
-    const PoolMember m = read_member(Reader(where), mj, "member", missing[k], dir_);
+    const PoolMember m = parse_member(mj, missing[k], where, dir_);
     member_ready(g, missing[k], m);
   }
 }

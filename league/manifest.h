@@ -113,6 +113,12 @@ struct LeagueState {
 nlohmann::json to_json(const LeagueState& state);
 nlohmann::json to_json(const GenerationRecord& record, const LeagueState& state);
 
+// One pool member as the manifest stores it, and back: `parse_member` validates it as the
+// manifest reader does (messages start with `where`; its checkpoint must exist under `dir`).
+nlohmann::json member_to_json(const PoolMember& member);
+PoolMember parse_member(const nlohmann::json& j, Role role, const std::string& where,
+                        const std::string& dir);
+
 // Validates the text of a manifest.json: JSON syntax, required fields and types, version,
 // pools (ids, roles, generations), matrix sizes against the pools, config keys, and that the
 // checkpoint files of members exist (`file_exists`, given paths under `dir`). `path` names
