@@ -530,9 +530,10 @@ void World::write_obstacles(const Vec2& position, double ca, double sa, double r
   };
   const int total = zones + (boundary ? 1 : 0);
   for (int id = 0; id < total; ++id) {
-    double d = id < np || id == zones ? (nearest_point(id) - position).norm()
-                                      : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
-                                           shared_->circles[id - np].radius_m);
+    double d = id < np || id == zones
+                   ? (nearest_point(id) - position).norm()
+                   : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
+                                       shared_->circles[id - np].radius_m);
     if (d <= range) scratch_.emplace_back(d, id);
   }
   std::sort(scratch_.begin(), scratch_.end());

@@ -606,7 +606,9 @@ LeagueState load_league(const std::string& dir) {
                         [](const std::string& f) { return fs::is_regular_file(f); });
 }
 
-json member_to_json(const PoolMember& member) { return member_json(member); }
+json member_to_json(const PoolMember& member) {
+  return member_json(member);
+}
 
 PoolMember parse_member(const json& j, Role role, const std::string& where,
                         const std::string& dir) {
