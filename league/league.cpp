@@ -27,17 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-const char* role_name(Role r) {
-  return r == Role::kCollector ? "collector" : "jammer";
-}
-
-std::string trim(const std::string& s) {
-  size_t b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  size_t e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
 std::string now_utc() {
   std::time_t t = std::time(nullptr);
   std::tm tm{};

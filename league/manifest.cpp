@@ -63,17 +63,6 @@ KeyRegistry<LeagueConfig> make_league_keys() {
 }
 #undef UAVARENA_LEAGUE_KEY
 
-const char* role_name(Role r) {
-  return r == Role::kCollector ? "collector" : "jammer";
-}
-
-std::string trim(const std::string& s) {
-  size_t b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  size_t e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
 // ---- JSON (de)serialisation -----------------------------------------------------------------
 
 json optional_string(const std::string& s) {
@@ -614,6 +603,17 @@ PoolMember parse_member(const json& j, Role role, const std::string& where,
                         const std::string& dir) {
   return read_member(Reader(where), j, "member", role, dir,
                      [](const std::string& f) { return fs::exists(f); });
+}
+
+const char* role_name(Role r) {
+  return r == Role::kCollector ? "collector" : "jammer";
+}
+
+std::string trim(const std::string& s) {
+  size_t b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  size_t e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
 }
 
 }  // namespace uavarena
