@@ -1,6 +1,8 @@
 #include "analysis/evaluate.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "parallel/comm.h"
 
@@ -58,6 +60,33 @@ std::vector<FinishedEpisode> evaluate_shared(const ScenarioConfig& config, const
     return a.episode < b.episode;
   });
   return all;
+}
+
+std::vector<std::vector<FinishedEpisode>> evaluate_cells_shared(int64_t cells, int64_t episodes,
+                                                                const CellPlayer& play) {
+  const parallel::Comm& comm = parallel::world();
+  auto [lo, hi] = episode_slice(cells * episodes, comm.rank(), comm.size());
+  std::vector<FinishedEpisode> mine;
+  for (int64_t cell = 0; cell < cells; ++cell) {
+    const int64_t first = std::max(lo, cell * episodes) - cell * episodes;
+    const int64_t end = std::min(hi, (cell + 1) * episodes) - cell * episodes;
+    if (first >= end) continue;
+    std::vector<FinishedEpisode> part = play(cell, first, end);
+    mine.insert(mine.end(), part.begin(), part.end());
+  }
+  std::vector<FinishedEpisode> all = mine;
+  if (comm.size() > 1) {
+    parallel::test_exit_point("eval");
+    all = comm.gather_records(mine);  // rank order = list order: the slices are contiguous
+  }
+  if (!comm.is_root()) return {};
+  if (static_cast<int64_t>(all.size()) != cells * episodes)
+    throw std::logic_error("evaluate_cells_shared: " + std::to_string(all.size()) +
+                           " episodes gathered, expected " + std::to_string(cells * episodes));
+  std::vector<std::vector<FinishedEpisode>> out(static_cast<size_t>(cells));
+  for (int64_t cell = 0; cell < cells; ++cell)
+    out[cell].assign(all.begin() + cell * episodes, all.begin() + (cell + 1) * episodes);
+  return out;
 }
 
 std::vector<EpisodeMetrics> metrics_of(const std::vector<FinishedEpisode>& episodes) {

@@ -110,40 +110,48 @@ int cmd_h2h(int argc, char** argv) {
       load_policy(jammers[j], Role::kJammer, config, policy_seed(Role::kJammer, j));
 
   const size_t R = collectors.size(), C = jammers.size();
-  std::vector<std::vector<double>> mean(R, std::vector<double>(C)), se = mean;
   Progress progress;
-  for (size_t i = 0; i < R; ++i)
-    for (size_t j = 0; j < C; ++j) {
-      const bool none = jammers[j] == "none";
-      const ScenarioConfig& cell_config = none ? no_jammer : config;
-      // Fresh policies per cell: a scripted random policy then plays every cell alike.
-      std::unique_ptr<Policy> c = load_policy(collectors[i], Role::kCollector, cell_config,
-                                              policy_seed(Role::kCollector, i));
-      std::unique_ptr<Policy> jp =
-          none ? nullptr
-               : load_policy(jammers[j], Role::kJammer, config, policy_seed(Role::kJammer, j));
-      const size_t cell = i * C + j + 1;
-      options.progress = [&](int64_t done, int64_t total) {
-        progress.update("h2h cell " + std::to_string(cell) + "/" + std::to_string(R * C) + " (" +
-                            collectors[i] + " vs " + jammers[j] + "): " + std::to_string(done) +
-                            "/" + std::to_string(total) + " episodes, " +
-                            Progress::duration(progress.elapsed_s()),
-                        done == total);
-      };
-      // Under MPI the episodes of the cell are shared between the ranks; the root gets all.
-      std::vector<FinishedEpisode> episodes = evaluate_shared(
-          cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()), options);
-      if (!root) continue;
-      const double n = static_cast<double>(episodes.size());
-      double sum = 0, ss = 0;
-      std::vector<double> v;
-      for (const FinishedEpisode& e : episodes)
-        v.push_back(metric == "sr" ? (e.metrics.success ? 1.0 : 0.0) : e.metrics.mission_score());
-      for (double x : v) sum += x;
-      mean[i][j] = sum / n;
-      for (double x : v) ss += (x - mean[i][j]) * (x - mean[i][j]);
-      se[i][j] = n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0;
-    }
+  // Plays episodes [first, end) of cell (i, j) = i * C + j. Fresh policies per cell: a
+  // scripted random policy then plays every cell alike.
+  auto play = [&](int64_t cell, int64_t first, int64_t end) {
+    const size_t i = static_cast<size_t>(cell) / C, j = static_cast<size_t>(cell) % C;
+    const bool none = jammers[j] == "none";
+    const ScenarioConfig& cell_config = none ? no_jammer : config;
+    std::unique_ptr<Policy> c =
+        load_policy(collectors[i], Role::kCollector, cell_config, policy_seed(Role::kCollector, i));
+    std::unique_ptr<Policy> jp =
+        none ? nullptr
+             : load_policy(jammers[j], Role::kJammer, config, policy_seed(Role::kJammer, j));
+    EvalOptions slice = options;
+    slice.first_episode = first;
+    slice.end_episode = end;
+    slice.progress = [&](int64_t done, int64_t total) {
+      progress.update("h2h cell " + std::to_string(cell + 1) + "/" + std::to_string(R * C) + " (" +
+                          collectors[i] + " vs " + jammers[j] + "): " + std::to_string(done) + "/" +
+                          std::to_string(total) + " episodes, " +
+                          Progress::duration(progress.elapsed_s()),
+                      done == total);
+    };
+    return evaluate(cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()),
+                    slice);
+  };
+  // Under MPI the cells' episodes form one list shared between the ranks; the root gets all.
+  const std::vector<std::vector<FinishedEpisode>> cells =
+      evaluate_cells_shared(static_cast<int64_t>(R * C), options.episodes, play);
+  std::vector<std::vector<double>> mean(R, std::vector<double>(C)), se = mean;
+  for (size_t cell = 0; cell < cells.size(); ++cell) {
+    const size_t i = cell / C, j = cell % C;
+    const std::vector<FinishedEpisode>& episodes = cells[cell];
+    const double n = static_cast<double>(episodes.size());
+    double sum = 0, ss = 0;
+    std::vector<double> v;
+    for (const FinishedEpisode& e : episodes)
+      v.push_back(metric == "sr" ? (e.metrics.success ? 1.0 : 0.0) : e.metrics.mission_score());
+    for (double x : v) sum += x;
+    mean[i][j] = sum / n;
+    for (double x : v) ss += (x - mean[i][j]) * (x - mean[i][j]);
+    se[i][j] = n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0;
+  }
   progress.done();
   if (!root) return 0;
   const std::string csv = payoff_csv(collectors, jammers, mean, se);

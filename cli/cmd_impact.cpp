@@ -84,33 +84,45 @@ int cmd_impact(int argc, char** argv) {
                     : "| collector | jammer | SR | DR | CR | APL (m) | score | mean SINR (dB) |\n"
                       "|---|---|---|---|---|---|---|---|\n");
   Progress progress;
-  for (const auto& [clabel, ctext] : collectors) {
-    for (const auto& [jlabel, jtext] : jammers) {
-      const ScenarioConfig& scenario = jtext == "none" ? no_jammer : config;
-      PolicySide c = parse_policy_side(ctext, Role::kCollector, scenario, options.seed);
-      PolicySide j = parse_policy_side(jtext, Role::kJammer, scenario, options.seed + 7);
-      options.progress = [&](int64_t done, int64_t total) {
-        progress.update("impact: " + clabel + " vs " + jlabel + ": " + std::to_string(done) + "/" +
-                        std::to_string(total));
-      };
-      MetricSummary s =
-          summarize(metrics_of(evaluate_shared(scenario, c.side, j.side, options)), options.seed);
-      progress.done();
-      if (csv) {
-        std::printf(
-            "\"%s\",\"%s\",%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.1f,%.6f,%.6f,%.6f,%."
-            "3f\n",
-            clabel.c_str(), jlabel.c_str(), s.episodes, s.sr, s.sr_ci.lo, s.sr_ci.hi, s.dr,
-            s.dr_ci.lo, s.dr_ci.hi, s.cr, s.cr_ci.lo, s.cr_ci.hi, s.apl, s.score, s.score_ci.lo,
-            s.score_ci.hi, s.mean_sinr_db);
-      } else {
-        std::printf("| %s | %s | %s | %s | %s | %.0f | %s | %.2f |\n", clabel.c_str(),
-                    jlabel.c_str(), cell(s.sr, s.sr_ci).c_str(), cell(s.dr, s.dr_ci).c_str(),
-                    cell(s.cr, s.cr_ci).c_str(), s.apl, cell(s.score, s.score_ci).c_str(),
-                    s.mean_sinr_db);
-      }
-      std::fflush(stdout);
+  const size_t C = jammers.size();
+  // Plays episodes [first, end) of cell (collector i, jammer j) = i * C + j.
+  auto play = [&](int64_t cell, int64_t first, int64_t end) {
+    const auto& [clabel, ctext] = collectors[static_cast<size_t>(cell) / C];
+    const auto& [jlabel, jtext] = jammers[static_cast<size_t>(cell) % C];
+    const ScenarioConfig& scenario = jtext == "none" ? no_jammer : config;
+    PolicySide c = parse_policy_side(ctext, Role::kCollector, scenario, options.seed);
+    PolicySide j = parse_policy_side(jtext, Role::kJammer, scenario, options.seed + 7);
+    EvalOptions slice = options;
+    slice.first_episode = first;
+    slice.end_episode = end;
+    slice.progress = [&](int64_t done, int64_t total) {
+      progress.update("impact: " + clabel + " vs " + jlabel + ": " + std::to_string(done) + "/" +
+                      std::to_string(total));
+    };
+    return evaluate(scenario, c.side, j.side, slice);
+  };
+  // Under MPI the cells' episodes form one list shared between the ranks; the root gets all.
+  const std::vector<std::vector<FinishedEpisode>> cells =
+      evaluate_cells_shared(static_cast<int64_t>(collectors.size() * C), options.episodes, play);
+  progress.done();
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const std::string& clabel = collectors[k / C].first;
+    const std::string& jlabel = jammers[k % C].first;
+    MetricSummary s = summarize(metrics_of(cells[k]), options.seed);
+    if (csv) {
+      std::printf(
+          "\"%s\",\"%s\",%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.1f,%.6f,%.6f,%.6f,%."
+          "3f\n",
+          clabel.c_str(), jlabel.c_str(), s.episodes, s.sr, s.sr_ci.lo, s.sr_ci.hi, s.dr,
+          s.dr_ci.lo, s.dr_ci.hi, s.cr, s.cr_ci.lo, s.cr_ci.hi, s.apl, s.score, s.score_ci.lo,
+          s.score_ci.hi, s.mean_sinr_db);
+    } else {
+      std::printf("| %s | %s | %s | %s | %s | %.0f | %s | %.2f |\n", clabel.c_str(), jlabel.c_str(),
+                  cell(s.sr, s.sr_ci).c_str(), cell(s.dr, s.dr_ci).c_str(),
+                  cell(s.cr, s.cr_ci).c_str(), s.apl, cell(s.score, s.score_ci).c_str(),
+                  s.mean_sinr_db);
     }
+    std::fflush(stdout);
   }
   return 0;
 }

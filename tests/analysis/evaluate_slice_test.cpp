@@ -92,5 +92,38 @@ TEST(ParallelPack, RoundTripAndTruncation) {
   EXPECT_THROW(parallel::unpack(cut, at), std::runtime_error);
 }
 
+TEST(EvaluateSlice, CellsSharedPlaysEveryCellWholeInOneProcess) {
+  ASSERT_EQ(parallel::world().size(), 1);
+  const ScenarioConfig config = test::tiny_jammer_scenario();
+  auto collector = load_policy("greedy", Role::kCollector, config, 1);
+  auto hover = load_policy("hover", Role::kJammer, config, 2);
+  auto chase = load_policy("chase", Role::kJammer, config, 3);
+  std::vector<Policy*> jammers{hover.get(), chase.get()};
+  EvalOptions o;
+  o.episodes = 7;
+  o.seed = 31;
+  std::vector<std::pair<int64_t, int64_t>> calls;
+  auto play = [&](int64_t cell, int64_t first, int64_t end) {
+    calls.push_back({first, end});
+    EvalOptions slice = o;
+    slice.first_episode = first;
+    slice.end_episode = end;
+    return evaluate(config, Side::single(collector.get()), Side::single(jammers[cell]), slice);
+  };
+  auto cells = evaluate_cells_shared(2, o.episodes, play);
+  ASSERT_EQ(cells.size(), 2u);
+  EXPECT_EQ(calls, (std::vector<std::pair<int64_t, int64_t>>{{0, 7}, {0, 7}}));
+  for (size_t c = 0; c < 2; ++c) {
+    auto alone = evaluate(config, Side::single(collector.get()), Side::single(jammers[c]), o);
+    ASSERT_EQ(cells[c].size(), alone.size());
+    for (size_t i = 0; i < alone.size(); ++i)
+      EXPECT_TRUE(same_episode(alone[i], cells[c][i])) << "cell " << c << ", episode " << i;
+  }
+  // The two cells differ (the jammer matters), so a mixed-up cell order would be caught.
+  bool differ = false;
+  for (size_t i = 0; i < cells[0].size(); ++i) differ |= !same_episode(cells[0][i], cells[1][i]);
+  EXPECT_TRUE(differ);
+}
+
 }  // namespace
 }  // namespace uavarena

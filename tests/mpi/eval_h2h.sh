@@ -1,5 +1,5 @@
 #!/bin/bash
-# eval and h2h under mpirun: the same JSON and CSV on 1, 2 and 3 ranks as without
+# eval, h2h and impact under mpirun: the same JSON and CSV on 1, 2 and 3 ranks as without
 # mpirun (episodes are dealt by index and seed, not by rank), with scripted policies, a
 # trained checkpoint and mixtures; a rank that exits during the work fails the job with a
 # message and leaves no output file; a usage error exits 2 under mpirun too.
@@ -41,6 +41,16 @@ for n in 2 3; do
   mpi $n h2h_$n "${H[@]}" --out "$T/h2h_$n.csv"
   same "$T/h2h_0.out" "$T/h2h_$n.out"
   same "$T/h2h_0.csv" "$T/h2h_$n.csv"
+done
+
+# impact: the same list of cells x episodes shared between the ranks (7 episodes x 4 cells on
+# 3 ranks: slices that end inside cells).
+I=(impact "${J[@]}" --collectors "greedy;$T/run" --jammers "none;chase" --episodes 7 --seed 4 --csv)
+single impact_0 "${I[@]}"
+[ "$(wc -l <"$T/impact_0.out")" -eq 5 ] || fail "impact of 2 x 2 cells printed $(wc -l <"$T/impact_0.out") lines, not 5"
+for n in 2 3; do
+  mpi $n impact_$n "${I[@]}"
+  same "$T/impact_0.out" "$T/impact_$n.out"
 done
 
 # Rank 1 dies before its episodes are gathered: mpirun fails, nothing is written.
