@@ -65,11 +65,9 @@ std::vector<FinishedEpisode> evaluate_shared(const ScenarioConfig& config, const
 std::vector<std::vector<FinishedEpisode>> evaluate_cells_shared(int64_t cells, int64_t episodes,
                                                                 const CellPlayer& play) {
   const parallel::Comm& comm = parallel::world();
-  auto [lo, hi] = episode_slice(cells * episodes, comm.rank(), comm.size());
   std::vector<FinishedEpisode> mine;
   for (int64_t cell = 0; cell < cells; ++cell) {
-    const int64_t first = std::max(lo, cell * episodes) - cell * episodes;
-    const int64_t end = std::min(hi, (cell + 1) * episodes) - cell * episodes;
+    auto [first, end] = episode_slice(episodes, comm.rank(), comm.size());
     if (first >= end) continue;
     std::vector<FinishedEpisode> part = play(cell, first, end);
     mine.insert(mine.end(), part.begin(), part.end());
@@ -77,15 +75,20 @@ std::vector<std::vector<FinishedEpisode>> evaluate_cells_shared(int64_t cells, i
   std::vector<FinishedEpisode> all = mine;
   if (comm.size() > 1) {
     parallel::test_exit_point("eval");
-    all = comm.gather_records(mine);  // rank order = list order: the slices are contiguous
+    all = comm.gather_records(mine);
   }
   if (!comm.is_root()) return {};
   if (static_cast<int64_t>(all.size()) != cells * episodes)
     throw std::logic_error("evaluate_cells_shared: " + std::to_string(all.size()) +
                            " episodes gathered, expected " + std::to_string(cells * episodes));
+  // `all` is rank-major: rank r's slice of cell 0, of cell 1, ..., then rank r + 1's.
   std::vector<std::vector<FinishedEpisode>> out(static_cast<size_t>(cells));
-  for (int64_t cell = 0; cell < cells; ++cell)
-    out[cell].assign(all.begin() + cell * episodes, all.begin() + (cell + 1) * episodes);
+  auto at = all.begin();
+  for (int r = 0; r < comm.size(); ++r) {
+    auto [first, end] = episode_slice(episodes, r, comm.size());
+    for (int64_t cell = 0; cell < cells; ++cell, at += end - first)
+      out[cell].insert(out[cell].end(), at, at + (end - first));
+  }
   return out;
 }
 

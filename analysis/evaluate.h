@@ -42,13 +42,14 @@ std::vector<FinishedEpisode> evaluate_shared(const ScenarioConfig& config, const
                                              const Side& jammer, const EvalOptions& options);
 
 // A batch of evaluations of `episodes` episodes each (the cells of h2h or impact), shared by
-// every rank of parallel::world() as one list of cells x episodes: rank r plays its
-// episode_slice of the whole list, so the ranks meet once at the end rather than after every
-// cell (each meeting waits for the slower rank). play(cell, first, end) returns the episodes
-// [first, end) of that cell in episode order (evaluate() of the slice); a rank calls it only
-// for the cells it has a part of, in cell order. Returns every cell's episodes, in episode
-// order, on the root and nothing on the other ranks. With one process it plays every cell
-// whole.
+// every rank of parallel::world(): rank r plays its episode_slice of every cell, and the
+// ranks meet once at the end rather than after every cell (each meeting waits for the
+// slower rank). Slicing every cell, not one list of cells x episodes, keeps the ranks'
+// loads equal when cells cost different amounts (a scripted collector's cell against a
+// network's). play(cell, first, end) returns the episodes [first, end) of that cell in
+// episode order (evaluate() of the slice); it is called in cell order. Returns every cell's
+// episodes, in episode order, on the root and nothing on the other ranks. With one process
+// it plays every cell whole.
 using CellPlayer =
     std::function<std::vector<FinishedEpisode>(int64_t cell, int64_t first, int64_t end)>;
 std::vector<std::vector<FinishedEpisode>> evaluate_cells_shared(int64_t cells, int64_t episodes,
