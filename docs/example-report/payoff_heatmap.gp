@@ -2,7 +2,7 @@
 if (!exists('outfile')) outfile = 'payoff_heatmap.png'
 set terminal pngcairo size 848,788 font 'sans,11'
 set output outfile
-set title "Payoff matrix: collector's mission score (success x DR)\nmean ± s.e. over 40 episodes per cell"
+set title "Payoff matrix: collector's mission score (success x DR)\nmean ± s.e. over 100 episodes per cell"
 set xlabel 'jammer (pool member)'
 set ylabel 'collector (pool member)'
 set cblabel 'mission score (success x DR)'

@@ -1,7 +1,8 @@
 # trajectory.png: redraw with `gnuplot trajectory.gp` in this directory.
 set terminal pngcairo size 760,760 font 'sans,10'
-set output 'trajectory.png'
-set title "collector c0 vs jammer j0 (Nash-heaviest), evaluation episode 0\nsuccess 1, DR 0.735488, path 3464 m"
+if (!exists('outfile')) outfile = 'trajectory.png'
+set output outfile
+set title "collector c2 vs jammer j0 (Nash-heaviest), evaluation episode 0\nsuccess 1, DR 0.169939, path 2794 m"
 set xrange [0:1000]
 set yrange [0:1000]
 set size square
