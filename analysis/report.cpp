@@ -28,10 +28,6 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-const char* role_text(Role r) {
-  return r == Role::kCollector ? "collector" : "jammer";
-}
-
 std::string fmt(double v, int precision) {
   if (!std::isfinite(v)) return "—";
   std::ostringstream s;
@@ -507,8 +503,8 @@ void training_section(const LeagueState& s, const std::string& league_dir,
       w.skip(stem + ": no train.csv for " + list);
     }
     if (names.empty()) {
-      md << "No " << role_text(role) << " training curve to draw.\n\n";
-      w.skip(stem + ".png: no " + std::string(role_text(role)) + " training log");
+      md << "No " << role_name(role) << " training curve to draw.\n\n";
+      w.skip(stem + ".png: no " + std::string(role_name(role)) + " training log");
       continue;
     }
     w.write(stem + ".dat", dat.str());
@@ -525,7 +521,7 @@ void training_section(const LeagueState& s, const std::string& league_dir,
        << ".dat' index (i-1) using 1:2 with lines "
           "lw 2 title word(names, i)\n";
     w.figure(stem, 900, 520, gp.str());
-    md << "![" << role_text(role) << " training curves](" << stem << ".png)\n\n";
+    md << "![" << role_name(role) << " training curves](" << stem << ".png)\n\n";
   }
 }
 
@@ -652,7 +648,7 @@ ReportFiles write_league_report(const std::string& league_dir, const std::string
         if (j.is_object() && j.contains("wall_s") && j["wall_s"].is_number())
           wall = j["wall_s"].get<double>();
       }
-      md << "| " << m.id << " | " << role_text(role) << " | " << m.generation << " | "
+      md << "| " << m.id << " | " << role_name(role) << " | " << m.generation << " | "
          << (m.parent.empty() ? "—" : m.parent) << " | " << m.budget_steps << " | "
          << (m.warm_started ? "yes" : "no") << " | " << member_policy(m) << " | " << fmt(meta, 3)
          << " | " << fmt(nash, 3) << " | " << fmt(wall, 1) << " |\n";

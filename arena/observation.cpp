@@ -47,8 +47,7 @@ int ObservationLayout::offset(const std::string& name, int record, const std::st
 
 std::string ObservationLayout::describe() const {
   std::ostringstream out;
-  out << (role_ == Role::kCollector ? "collector" : "jammer") << " observation, " << size_
-      << " floats\n";
+  out << role_name(role_) << " observation, " << size_ << " floats\n";
   for (const ObservationBlock& b : blocks_) {
     out << "  [" << b.offset << ", " << b.offset + b.count * b.width << ") " << b.name << " "
         << b.count << " x (";

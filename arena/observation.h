@@ -39,6 +39,11 @@ struct ObservationSpec {
 
 enum class Role { kCollector, kJammer };
 
+// "collector" / "jammer": how configs, sidecars, manifests and reports spell a role.
+inline const char* role_name(Role r) {
+  return r == Role::kCollector ? "collector" : "jammer";
+}
+
 // One named block of consecutive floats: `count` records of `width` floats each.
 struct ObservationBlock {
   std::string name;

@@ -130,9 +130,8 @@ int cmd_league(int argc, char** argv) {
       const PoolMember& m = pool[i];
       double w = last ? (role == Role::kCollector ? last->collectors : last->jammers)[i] : 0.0;
       std::string policy = m.scripted.empty() ? m.checkpoint : "scripted " + m.scripted;
-      std::printf("%-10s %-5s %10d %-7s %10lld %5s %8.4f  %s\n",
-                  role == Role::kCollector ? "collector" : "jammer", m.id.c_str(), m.generation,
-                  m.parent.empty() ? "-" : m.parent.c_str(), m.budget_steps,
+      std::printf("%-10s %-5s %10d %-7s %10lld %5s %8.4f  %s\n", role_name(role), m.id.c_str(),
+                  m.generation, m.parent.empty() ? "-" : m.parent.c_str(), m.budget_steps,
                   m.warm_started ? "yes" : "no", w, policy.c_str());
     }
   }

@@ -605,10 +605,6 @@ PoolMember parse_member(const json& j, Role role, const std::string& where,
                      [](const std::string& f) { return fs::exists(f); });
 }
 
-const char* role_name(Role r) {
-  return r == Role::kCollector ? "collector" : "jammer";
-}
-
 std::string trim(const std::string& s) {
   size_t b = s.find_first_not_of(" \t\r");
   if (b == std::string::npos) return "";

@@ -135,8 +135,7 @@ LeagueState load_league(const std::string& dir);
 // dir + "/manifest.json"; "c3" / "j3" for the members of generation 3.
 std::string manifest_path(const std::string& dir);
 std::string member_id(Role role, int generation);
-// "collector" / "jammer", as the manifest spells a role; `s` without surrounding blanks.
-const char* role_name(Role r);
+// `s` without surrounding blanks.
 std::string trim(const std::string& s);
 
 }  // namespace uavarena

@@ -227,7 +227,7 @@ ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::stri
 
 void check_sidecar_plays(const nlohmann::json& sidecar, int64_t obs_dim, int64_t num_actions,
                          Role role, const ScenarioConfig& scenario, const std::string& name) {
-  const char* role_text = role == Role::kCollector ? "collector" : "jammer";
+  const char* role_text = role_name(role);
   std::string ckpt_role;
   if (sidecar.is_object() && sidecar.contains("role") && sidecar["role"].is_string())
     ckpt_role = sidecar["role"].get<std::string>();

@@ -8,10 +8,6 @@
 namespace uavarena {
 namespace {
 
-const char* role_name(Role r) {
-  return r == Role::kCollector ? "collector" : "jammer";
-}
-
 nlohmann::json spec_json(const ObservationSpec& s) {
   return {{"max_uavs", s.max_uavs},
           {"max_devices", s.max_devices},
