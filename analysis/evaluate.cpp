@@ -66,9 +66,8 @@ std::vector<std::vector<FinishedEpisode>> evaluate_cells_shared(int64_t cells, i
                                                                 const CellPlayer& play) {
   const parallel::Comm& comm = parallel::world();
   std::vector<FinishedEpisode> mine;
-  for (int64_t cell = 0; cell < cells; ++cell) {
-    auto [first, end] = episode_slice(episodes, comm.rank(), comm.size());
-    if (first >= end) continue;
+  auto [first, end] = episode_slice(episodes, comm.rank(), comm.size());
+  for (int64_t cell = 0; cell < cells && first < end; ++cell) {
     std::vector<FinishedEpisode> part = play(cell, first, end);
     mine.insert(mine.end(), part.begin(), part.end());
   }
@@ -85,9 +84,9 @@ std::vector<std::vector<FinishedEpisode>> evaluate_cells_shared(int64_t cells, i
   std::vector<std::vector<FinishedEpisode>> out(static_cast<size_t>(cells));
   auto at = all.begin();
   for (int r = 0; r < comm.size(); ++r) {
-    auto [first, end] = episode_slice(episodes, r, comm.size());
-    for (int64_t cell = 0; cell < cells; ++cell, at += end - first)
-      out[cell].insert(out[cell].end(), at, at + (end - first));
+    auto [lo, hi] = episode_slice(episodes, r, comm.size());
+    for (int64_t cell = 0; cell < cells; ++cell, at += hi - lo)
+      out[cell].insert(out[cell].end(), at, at + (hi - lo));
   }
   return out;
 }

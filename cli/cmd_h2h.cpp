@@ -135,7 +135,7 @@ int cmd_h2h(int argc, char** argv) {
     return evaluate(cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()),
                     slice);
   };
-  // Under MPI the cells' episodes form one list shared between the ranks; the root gets all.
+  // Under MPI every rank plays its slice of every cell; the root gets all the episodes.
   const std::vector<std::vector<FinishedEpisode>> cells =
       evaluate_cells_shared(static_cast<int64_t>(R * C), options.episodes, play);
   std::vector<std::vector<double>> mean(R, std::vector<double>(C)), se = mean;

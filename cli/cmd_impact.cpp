@@ -101,7 +101,7 @@ int cmd_impact(int argc, char** argv) {
     };
     return evaluate(scenario, c.side, j.side, slice);
   };
-  // Under MPI the cells' episodes form one list shared between the ranks; the root gets all.
+  // Under MPI every rank plays its slice of every cell; the root gets all the episodes.
   const std::vector<std::vector<FinishedEpisode>> cells =
       evaluate_cells_shared(static_cast<int64_t>(collectors.size() * C), options.episodes, play);
   progress.done();
