@@ -1,5 +1,6 @@
 #include "players/train_config.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
@@ -116,6 +117,40 @@ std::optional<std::string> validate(const TrainConfig& c) {
     d.validate();
   } catch (const std::exception& e) {
     return std::string("d3qn config: ") + e.what();
+  }
+  return std::nullopt;
+}
+
+std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& train,
+                           uint64_t seed) {
+  return scenario_keys().to_ini(scenario) + "\n" + train_keys().to_ini(train) +
+         "\nseed = " + std::to_string(seed) + "\n";
+}
+
+std::optional<std::string> resume_config_mismatch(const std::string& started,
+                                                  const std::string& resumed) {
+  // The lines that count: "[section] key = value" for every line but the two that may change.
+  auto lines = [](const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    std::string line, section;
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      if (line.front() == '[') {
+        section = line;
+        continue;
+      }
+      const std::string key = line.substr(0, line.find(' '));
+      if (section == "[train]" && (key == "total_steps" || key == "threads")) continue;
+      // The seed line follows the last section but is not one of its keys.
+      out.push_back(section.empty() || key == "seed" ? line : section + " " + line);
+    }
+    return out;
+  };
+  const std::vector<std::string> a = lines(started), b = lines(resumed);
+  for (size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
+    const std::string x = i < a.size() ? a[i] : "(nothing)", y = i < b.size() ? b[i] : "(nothing)";
+    if (x != y) return "started with '" + x + "', resumed with '" + y + "'";
   }
   return std::nullopt;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "arena/config_keys.h"
+#include "arena/scenario_config.h"
 #include "players/checkpoint_format.h"
 
 namespace uavarena {
@@ -35,6 +36,15 @@ const KeyRegistry<TrainConfig>& train_keys();
 
 // Checks the config; returns a message naming the key, or nothing.
 std::optional<std::string> validate(const TrainConfig& config);
+
+// A training run's DIR/config.ini: every scenario and training key, then the seed.
+std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& train, uint64_t seed);
+
+// Why a run whose config.ini is `started` cannot be resumed with the config.ini text
+// `resumed`: the first line that differs, or nothing. Only train.total_steps (a larger
+// budget) and train.threads (the same results on any thread count) may change on resume.
+std::optional<std::string> resume_config_mismatch(const std::string& started,
+                                                  const std::string& resumed);
 
 // "16,32" -> {16, 32}; empty on any malformed item.
 std::vector<int64_t> parse_int_list(const std::string& text);

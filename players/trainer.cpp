@@ -145,7 +145,16 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   ensure_writable_dir(out_dir_);
   const std::string train_csv = out_dir_ + "/train.csv", eval_csv = out_dir_ + "/eval.csv";
   const std::string resume_file = out_dir_ + "/resume.bin";
+  const std::string config_ini = out_dir_ + "/config.ini";
+  const std::string run_config_text = run_config_ini(scenario_, config_, seed_);
   if (resume) {
+    // A resumed run must be the run that was started: same seed, scenario and training keys.
+    if (!std::filesystem::exists(config_ini))
+      throw FileError(config_ini + ": missing; cannot tell which run this directory holds");
+    if (auto why = resume_config_mismatch(read_file(config_ini), run_config_text))
+      throw FileError(config_ini +
+                      ": --resume with other settings than the run was started with (" + *why +
+                      "); only train.total_steps and train.threads may change");
     nlohmann::json state = learner_->load_resume(resume_file);
     try {
       segment_ = state.at("segment").get<long long>();
@@ -191,9 +200,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     write_file_atomic(train_csv, kTrainCsvHeader);
     write_file_atomic(eval_csv, kEvalCsvHeader);
   }
-  write_file_atomic(out_dir_ + "/config.ini", scenario_keys().to_ini(scenario_) + "\n" +
-                                                  train_keys().to_ini(config_) +
-                                                  "\nseed = " + std::to_string(seed_) + "\n");
+  write_file_atomic(config_ini, run_config_text);
 
   // Worlds: one config per world, cycling through the device counts asked for.
   std::vector<ScenarioConfig> configs(config_.worlds, scenario_);

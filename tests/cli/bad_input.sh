@@ -171,4 +171,12 @@ check_all
 diff "$T/before.sha" "$T/after.sha" >&2 ||
   fail "train without --resume changed files of the existing run in $T/run"
 
+# --- --resume with another seed or setting than the run was started with. ---
+expect train-resume-other-seed 2 "config.ini|seed = 1|seed = 5" train --out "$T/run" --resume --seed 5 "${TINY[@]}"
+expect train-resume-other-key 2 "config.ini|data = 40" train --out "$T/run" --resume --reward.data=40 "${TINY[@]}"
+check_all
+(cd "$T/run" && find . -type f | sort | xargs sha256sum) >"$T/after_resume.sha"
+diff "$T/before.sha" "$T/after_resume.sha" >&2 ||
+  fail "a refused --resume changed files of the run in $T/run"
+
 echo "bad_input: all cases passed in $((SECONDS - start)) s"

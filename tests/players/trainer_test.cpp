@@ -164,6 +164,65 @@ TEST(Trainer, ResumedRunWithALargerBudgetEqualsTheUninterruptedRun) {
   EXPECT_EQ(calls_whole, 4);
 }
 
+// --resume continues the run that was started: another seed, scenario or training key is
+// refused naming the first difference, before anything in the directory changes; a larger
+// budget and another thread count are allowed.
+TEST(Trainer, ResumeWithOtherSettingsIsRefused) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  const std::string dir = tmp.sub("run");
+  train(scenario, tiny_train(1000), dir, false);
+  const std::string csv = read_file(dir + "/train.csv"), weights = read_file(dir + "/policy.pt");
+
+  auto refused = [&](const std::function<void()>& resume, const std::string& names) {
+    try {
+      resume();
+      ADD_FAILURE() << "resumed with " << names;
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find(names), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(read_file(dir + "/train.csv"), csv);
+    EXPECT_EQ(read_file(dir + "/policy.pt"), weights);
+  };
+  refused(
+      [&] {
+        Trainer other(scenario, tiny_train(2000), Side{}, dir, 8, nullptr);
+        other.run(true, nullptr);
+      },
+      "seed = 7");
+  ScenarioConfig more_devices = scenario;
+  more_devices.iot_count += 1;
+  refused([&] { train(more_devices, tiny_train(2000), dir, true); }, "[iot] count");
+  TrainConfig other_lr = tiny_train(2000);
+  other_lr.d3qn.learning_rate *= 2;
+  refused([&] { train(scenario, other_lr, dir, true); }, "learning_rate");
+
+  const size_t lines_before = line_count(dir + "/train.csv");
+  TrainConfig larger = tiny_train(2000);
+  larger.threads = 2;
+  EXPECT_NO_THROW(train(scenario, larger, dir, true));
+  EXPECT_GT(line_count(dir + "/train.csv"), lines_before);
+}
+
+TEST(Trainer, ResumeConfigMismatchNamesTheFirstDifference) {
+  const std::string a =
+      "[iot]\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = 4\n\nseed = 3\n";
+  EXPECT_FALSE(resume_config_mismatch(a, a));
+  const std::string budget =
+      "[iot]\ncount = 20\n\n[train]\ntotal_steps = 900\nthreads = 2\nworlds = 4\n\nseed = 3\n";
+  EXPECT_FALSE(resume_config_mismatch(a, budget));
+  const std::string worlds =
+      "[iot]\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = 8\n\nseed = 3\n";
+  EXPECT_EQ(resume_config_mismatch(a, worlds).value_or(""),
+            "started with '[train] worlds = 4', resumed with '[train] worlds = 8'");
+  // total_steps outside [train] is not the training budget.
+  const std::string other =
+      "[iot]\ntotal_steps = 1\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = "
+      "4\n\nseed = 3\n";
+  EXPECT_TRUE(resume_config_mismatch(a, other).has_value());
+  EXPECT_TRUE(resume_config_mismatch(a, a + "extra = 1\n").has_value());
+}
+
 // A "kill" (an exception out of the progress callback) in the middle of a segment, with
 // records written after the last checkpoint, as a kill between the two writes leaves them.
 TEST(Trainer, RunKilledInsideASegmentResumesToTheUninterruptedResult) {
