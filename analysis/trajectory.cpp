@@ -74,7 +74,8 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
      << "set output outfile\n"
      << "set title \"" << title << "\\nsuccess " << t.metrics.success << ", DR "
      << (t.metrics.bits_available > 0 ? t.metrics.bits_collected / t.metrics.bits_available : 0)
-     << ", path " << static_cast<int>(t.metrics.path_length_m) << " m\"\n"
+     << ", path " << static_cast<int>(t.metrics.path_length_m)
+     << " m\" noenhanced\n"  // file names have underscores, not subscripts
      << "set xrange [0:" << L << "]\nset yrange [0:" << L << "]\nset size square\n"
      << "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset key outside bottom center horizontal\n"
      << "set object 1 rect from 0,0 to " << dep << "," << dep

@@ -3,6 +3,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "arena/kinematics.h"
+
 namespace uavarena {
 
 ObservationLayout::ObservationLayout(Role role, const ObservationSpec& spec)
@@ -18,6 +20,7 @@ ObservationLayout::ObservationLayout(Role role, const ObservationSpec& spec)
     add("jammer_trace", spec.jammer_history, {"mask", "px", "py"});
     add("peers", spec.max_peers,
         {"mask", "px", "py", "vx", "vy", "radius", "goal_px", "goal_py", "data_left"});
+    if (spec.action_mask != ActionMask::kNone) add("legal_actions", spec.mask_actions, {"legal"});
   } else {
     add("collector_trace", spec.jammer_history, {"mask", "px", "py", "vx", "vy", "associated"});
     add("devices", spec.max_devices, {"mask", "px", "py", "active", "associated"});
@@ -57,6 +60,24 @@ std::string ObservationLayout::describe() const {
   return out.str();
 }
 
+const char* action_mask_name(ActionMask m) {
+  switch (m) {
+    case ActionMask::kGeometry:
+      return "geometry";
+    case ActionMask::kTraffic:
+      return "traffic";
+    case ActionMask::kNone:
+      break;
+  }
+  return "none";
+}
+
+ActionMask parse_action_mask(const std::string& text) {
+  for (ActionMask m : {ActionMask::kNone, ActionMask::kGeometry, ActionMask::kTraffic})
+    if (text == action_mask_name(m)) return m;
+  throw std::invalid_argument("unknown action mask '" + text + "' (none, geometry or traffic)");
+}
+
 ObservationSpec collector_spec(const ScenarioConfig& c) {
   ObservationSpec s;
   s.max_uavs = c.obs_max_uavs;
@@ -65,6 +86,11 @@ ObservationSpec collector_spec(const ScenarioConfig& c) {
   s.max_peers = c.obs_max_peers;
   s.active_devices_first = c.obs_device_order == "active_first";
   s.boundary_in_obstacles = c.obs_boundary;
+  s.action_mask = parse_action_mask(c.obs_action_mask);
+  if (s.action_mask != ActionMask::kNone) {
+    s.mask_actions = VelocitySet(c.collector, c.step_s).size();
+    s.mask_clearance_m = c.obs_action_mask_clearance_m;
+  }
   return s;
 }
 

@@ -12,6 +12,12 @@
 
 namespace uavarena {
 
+enum class ActionMask { kNone, kGeometry, kTraffic };
+// "none" / "geometry" / "traffic": the spelling of obs.action_mask and of sidecars.
+const char* action_mask_name(ActionMask m);
+// Throws std::invalid_argument for another text.
+ActionMask parse_action_mask(const std::string& text);
+
 // The sizes that fix a layout.
 struct ObservationSpec {
   int max_uavs = 6;
@@ -28,12 +34,21 @@ struct ObservationSpec {
   // no-fly zones for the obstacle slots (leaving the area ends the mission like an obstacle
   // does). False for checkpoints made before this option existed.
   bool boundary_in_obstacles = true;
+  // Collector only: one legal-action flag per action at the end of the state (block
+  // "legal_actions"), which a D3QN learner masks its argmax and exploration with. A flag is 1
+  // when the move keeps the collector in the area and clear of obstacles and no-fly zones
+  // (kGeometry), and with kTraffic also at least `mask_clearance_m` clear of every sensed UAV
+  // assumed to fly on at its current velocity. Never all 0 (docs/model.md, "Legal actions").
+  ActionMask action_mask = ActionMask::kNone;
+  int mask_actions = 0;  // size of the collector's action set when action_mask != kNone
+  double mask_clearance_m = 0;
 
   bool operator==(const ObservationSpec& o) const {
     return max_uavs == o.max_uavs && max_devices == o.max_devices &&
            max_obstacles == o.max_obstacles && jammer_history == o.jammer_history &&
            max_peers == o.max_peers && active_devices_first == o.active_devices_first &&
-           boundary_in_obstacles == o.boundary_in_obstacles;
+           boundary_in_obstacles == o.boundary_in_obstacles && action_mask == o.action_mask &&
+           mask_actions == o.mask_actions && mask_clearance_m == o.mask_clearance_m;
   }
 };
 

@@ -102,6 +102,10 @@ KeyRegistry<ScenarioConfig> make_keys() {
                "device slots: active_first (devices with data left, nearest first) | nearest");
   UAVARENA_KEY(r, "obs.boundary", obs_boundary, "",
                "the area boundary's nearest point competes for the obstacle slots");
+  UAVARENA_KEY(r, "obs.action_mask", obs_action_mask, "",
+               "legal-action flags in the collector state: none | geometry | traffic");
+  UAVARENA_KEY(r, "obs.action_mask_clearance_m", obs_action_mask_clearance_m, "m",
+               "traffic mask: a move is illegal if it comes this close to a sensed UAV");
 
   UAVARENA_KEY(r, "reward.data", reward.data, "",
                "x fraction of its group's bits collected this step");
@@ -394,6 +398,13 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
     return e;
   if ((e = check(c.obs_device_order == "active_first" || c.obs_device_order == "nearest",
                  "obs.device_order", "must be active_first or nearest")))
+    return e;
+  if ((e = check(c.obs_action_mask == "none" || c.obs_action_mask == "geometry" ||
+                     c.obs_action_mask == "traffic",
+                 "obs.action_mask", "must be none, geometry or traffic")))
+    return e;
+  if ((e = check(c.obs_action_mask_clearance_m >= 0, "obs.action_mask_clearance_m",
+                 "must be >= 0")))
     return e;
   if ((e = check(c.reward.safety_distance_m > 0, "reward.safety_distance_m", "must be positive")))
     return e;

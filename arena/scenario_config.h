@@ -147,6 +147,10 @@ struct ScenarioConfig {
   int jammer_obs_history = 4;  // tau of the jammer's own state (collector history)
   std::string obs_device_order = "active_first";  // device slots: active_first | nearest
   bool obs_boundary = true;  // the area boundary's nearest point may fill an obstacle slot
+  // Legal-action flags appended to the collector state: none | geometry (moves that stay in
+  // the area and out of obstacles) | traffic (geometry, and clear of sensed UAVs flying on).
+  std::string obs_action_mask = "none";
+  double obs_action_mask_clearance_m = 5.0;  // traffic mask: extra gap beyond the two radii
 
   CollectorRewardConfig reward;
   JammerRewardConfig jammer_reward;

@@ -673,6 +673,55 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
       s[8] = static_cast<float>(group_bits_available_[j] > 0 ? left / group_bits_available_[j] : 0);
     }
   }
+  p += spec.max_peers * ObservationLayout::kPeerWidth;
+
+  if (spec.action_mask != ActionMask::kNone) write_legal_actions(i, spec, p);
+}
+
+// Each action's move is predicted exactly as move_uav makes it. A flag is first 1 (the move
+// passes the geometry test) or 2 (it also passes the traffic test), then reduced to 0/1 by the
+// strictest test some action passes, so a collector boxed in by traffic still gets the moves
+// that keep it in the area, and one that cannot avoid leaving (a fixed-wing UAV already
+// committed) gets every action. Finished collectors get all 1s: their state is terminal.
+void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) const {
+  const ScenarioConfig& c = shared_->config;
+  const VelocitySet& set = shared_->collector_velocities;
+  const int n = spec.mask_actions;
+  const UavState& u = collectors_[i];
+  std::fill(p, p + n, 1.0f);
+  if (!u.flying() || n != set.size()) return;
+  const bool traffic = spec.action_mask == ActionMask::kTraffic;
+  const double rc = c.collector.radius_m, R = c.collector.sensing_radius_m;
+  const double frame = frame_angle_of(u);
+  int passed_geometry = 0, passed_traffic = 0;
+  for (int a = 0; a < n; ++a) {
+    const Vec2 to = u.position + set.next_velocity(a, u.velocity, frame, u.heading) * c.step_s;
+    p[a] = 0.0f;
+    if (out_of_bounds(to) || hits_obstacle(u.position, to, rc)) continue;
+    p[a] = 1.0f;
+    ++passed_geometry;
+    if (!traffic) continue;
+    // Another UAV within sensing range, assumed to keep its velocity over the step.
+    auto clear_of = [&](const Vec2& q, const Vec2& v, double radius) {
+      if ((q - u.position).squaredNorm() > R * R) return true;
+      return min_distance_during_step(u.position, to, q, q + v * c.step_s) >=
+             rc + radius + spec.mask_clearance_m;
+    };
+    bool clear = true;
+    for (int t = 0; t < traffic_.count() && clear; ++t)
+      clear = clear_of(traffic_.position(t), traffic_.velocity(t), traffic_.radius());
+    for (int j = 0; j < collector_count() && clear; ++j)
+      if (j != i && collectors_[j].flying())
+        clear = clear_of(collectors_[j].position, collectors_[j].velocity, rc);
+    if (clear && jammer_active())
+      clear = clear_of(jammer_.position, jammer_.velocity, c.jammer.radius_m);
+    if (clear) {
+      p[a] = 2.0f;
+      ++passed_traffic;
+    }
+  }
+  const float pass = passed_traffic > 0 ? 2.0f : 1.0f;
+  for (int a = 0; a < n; ++a) p[a] = passed_geometry == 0 || p[a] >= pass ? 1.0f : 0.0f;
 }
 
 void World::write_jammer_observation(const ObservationLayout& layout, float* out) const {

@@ -198,6 +198,8 @@ class World {
   void write_obstacles(const Vec2& position, double ca, double sa, double range, int slots,
                        bool boundary, float* p) const;
   void record_history();
+  // The "legal_actions" block of collector i (ObservationSpec::action_mask).
+  void write_legal_actions(int i, const ObservationSpec& spec, float* p) const;
 
   std::shared_ptr<const Shared> shared_;
   Traffic traffic_;

@@ -158,6 +158,15 @@ SidecarInfo parse_checkpoint_sidecar(const std::string& text, const std::string&
     if (h.get<int64_t>() <= 0) throw FileError(sc_path + ": hidden_sizes must be positive");
     info.hidden_sizes.push_back(h.get<int64_t>());
   }
+  if (sc.contains("legal_actions_offset")) {
+    const nlohmann::json& f = sc["legal_actions_offset"];
+    if (!f.is_number_integer() || f.get<int64_t>() < -1 ||
+        (f.get<int64_t>() >= 0 && f.get<int64_t>() + info.num_actions > info.obs_dim))
+      throw FileError(sc_path + ": legal_actions_offset must be -1 or leave room for the " +
+                      std::to_string(info.num_actions) + " flags in the " +
+                      std::to_string(info.obs_dim) + " inputs");
+    info.legal_actions_offset = f.get<int64_t>();
+  }
   // Parameters: every layer's weights and biases, then the value and advantage heads. With the
   // bounds above no product overflows 64 bits (2^20 * 2^16 * 64 layers < 2^43).
   int64_t in = info.obs_dim;
@@ -222,6 +231,24 @@ ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::stri
                       "must be true or false)");
     s.boundary_in_obstacles = boundary->get<bool>();
   }
+  // Newer still: legal-action flags (absent: none).
+  const auto mask = it->find("action_mask");
+  if (mask != it->end()) {
+    try {
+      s.action_mask = parse_action_mask(mask->is_string() ? mask->get<std::string>() : "?");
+    } catch (const std::invalid_argument&) {
+      throw FileError(path + ": sidecar has no valid observation_spec ('action_mask' must be " +
+                      "\"none\", \"geometry\" or \"traffic\")");
+    }
+    if (s.action_mask != ActionMask::kNone) {
+      field("mask_actions", s.mask_actions);
+      const auto clearance = it->find("mask_clearance_m");
+      if (clearance == it->end() || !clearance->is_number() || !(clearance->get<double>() >= 0))
+        throw FileError(path + ": sidecar has no valid observation_spec ('mask_clearance_m' " +
+                        "must be a number >= 0)");
+      s.mask_clearance_m = clearance->get<double>();
+    }
+  }
   return s;
 }
 
@@ -235,8 +262,19 @@ void check_sidecar_plays(const nlohmann::json& sidecar, int64_t obs_dim, int64_t
     throw FileError(name + ": checkpoint plays the " + (ckpt_role.empty() ? "?" : ckpt_role) +
                     ", not the " + role_text);
   ObservationSpec spec = spec_from_sidecar(sidecar, name);
-  if (ObservationLayout(role, spec).size() != obs_dim)
+  ObservationLayout layout(role, spec);
+  if (layout.size() != obs_dim)
     throw FileError(name + ": observation layout in the sidecar does not match the network input");
+  const auto offset_field = sidecar.find("legal_actions_offset");
+  const int64_t legal_offset = offset_field != sidecar.end() && offset_field->is_number_integer()
+                                   ? offset_field->get<int64_t>()
+                                   : -1;
+  const bool flags = spec.action_mask != ActionMask::kNone && role == Role::kCollector;
+  if (flags
+          ? spec.mask_actions != num_actions || legal_offset != layout.block("legal_actions").offset
+          : legal_offset != -1)
+    throw FileError(name + ": the network's legal_actions_offset does not match the legal-action " +
+                    "flags of its observation layout");
   const KinematicsConfig& k = role == Role::kCollector ? scenario.collector : scenario.jammer;
   int actions = VelocitySet(k, scenario.step_s).size();
   if (num_actions != actions)

@@ -87,9 +87,10 @@ struct SidecarInfo {
   nlohmann::json json;  // the whole sidecar (an object)
   int64_t obs_dim = 0, num_actions = 0;
   std::vector<int64_t> hidden_sizes;
-  int64_t weights_bytes = 0;    // size of the weights file it describes
-  std::string weights_fnv1a64;  // its checksum, 16 hex digits
-  int64_t parameter_count = 0;  // floats the architecture holds (weights file >= 4x this)
+  int64_t legal_actions_offset = -1;  // -1 (or absent): the input has no legal-action flags
+  int64_t weights_bytes = 0;          // size of the weights file it describes
+  std::string weights_fnv1a64;        // its checksum, 16 hex digits
+  int64_t parameter_count = 0;        // floats the architecture holds (weights file >= 4x this)
 };
 
 // Validates the text of a sidecar (`sidecar_path` only names it in messages): JSON object,

@@ -117,8 +117,8 @@ std::string module_bytes(QNetwork& net) {
   return out.str();
 }
 QNetwork network_from_bytes(const std::string& bytes, int64_t obs_dim, int64_t num_actions,
-                            const std::vector<int64_t>& hidden) {
-  QNetwork net(obs_dim, num_actions, hidden);
+                            const std::vector<int64_t>& hidden, int64_t legal_offset) {
+  QNetwork net(obs_dim, num_actions, hidden, legal_offset);
   std::istringstream in(bytes);
   try {
     torch::load(net, in);
@@ -168,10 +168,18 @@ nlohmann::json rng_json(const std::mt19937_64& rng) {
 
 // ---------------------------------------------------------------- network
 
-QNetworkImpl::QNetworkImpl(int64_t obs_dim, int64_t num_actions, std::vector<int64_t> hidden_sizes)
-    : obs_dim_(obs_dim), num_actions_(num_actions), hidden_sizes_(std::move(hidden_sizes)) {
+QNetworkImpl::QNetworkImpl(int64_t obs_dim, int64_t num_actions, std::vector<int64_t> hidden_sizes,
+                           int64_t legal_actions_offset)
+    : obs_dim_(obs_dim),
+      num_actions_(num_actions),
+      legal_offset_(legal_actions_offset),
+      hidden_sizes_(std::move(hidden_sizes)) {
   if (obs_dim <= 0 || num_actions <= 0)
     throw std::invalid_argument("QNetwork: obs_dim and num_actions must be positive");
+  if (legal_offset_ < -1 || (legal_offset_ >= 0 && legal_offset_ + num_actions > obs_dim))
+    throw std::invalid_argument("QNetwork: legal-action flags [" + std::to_string(legal_offset_) +
+                                ", +" + std::to_string(num_actions) +
+                                ") do not fit in the observation");
   int64_t in = obs_dim;
   for (size_t i = 0; i < hidden_sizes_.size(); ++i) {
     trunk_.push_back(
@@ -188,9 +196,16 @@ std::pair<torch::Tensor, torch::Tensor> QNetworkImpl::streams(const torch::Tenso
   return {value_->forward(h), advantage_->forward(h)};
 }
 
-torch::Tensor QNetworkImpl::forward(const torch::Tensor& obs) {
+torch::Tensor QNetworkImpl::unmasked(const torch::Tensor& obs) {
   auto [v, a] = streams(obs);
   return v + (a - a.mean(1, /*keepdim=*/true));
+}
+
+torch::Tensor QNetworkImpl::forward(const torch::Tensor& obs) {
+  torch::Tensor q = unmasked(obs);
+  if (legal_offset_ < 0) return q;
+  torch::Tensor legal = obs.narrow(1, legal_offset_, num_actions_) > 0.5f;
+  return q.masked_fill(legal.logical_not(), kIllegalQ);
 }
 
 void init_q_network(QNetwork& net, uint64_t seed) {
@@ -455,8 +470,12 @@ void ReplayBuffer::deserialize(const char*& data, const char* end) {
 
 // ---------------------------------------------------------------- learner
 
-D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config)
-    : obs_dim_(obs_dim), num_actions_(num_actions), config_(std::move(config)) {
+D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config,
+                         int64_t legal_actions_offset)
+    : obs_dim_(obs_dim),
+      num_actions_(num_actions),
+      legal_offset_(legal_actions_offset),
+      config_(std::move(config)) {
   config_.validate();
   if (obs_dim <= 0 || num_actions <= 0 || num_actions > std::numeric_limits<int32_t>::max())
     throw std::invalid_argument("D3QNLearner: obs_dim and num_actions must be positive");
@@ -464,9 +483,9 @@ D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config
   torch::set_num_threads(1);
   set_blas_threads(1);
 
-  online_ = QNetwork(obs_dim, num_actions, config_.hidden_sizes);
+  online_ = QNetwork(obs_dim, num_actions, config_.hidden_sizes, legal_offset_);
   init_q_network(online_, config_.seed);
-  target_ = QNetwork(obs_dim, num_actions, config_.hidden_sizes);
+  target_ = QNetwork(obs_dim, num_actions, config_.hidden_sizes, legal_offset_);
   sync_q_network(target_, online_, 1.0);
   for (auto& p : target_->parameters()) p.requires_grad_(false);
   target_->eval();
@@ -499,7 +518,8 @@ void D3QNLearner::act(const float* obs, int count, int32_t* actions, double epsi
   bool any_greedy = false;
   for (int i = 0; i < count; ++i) {
     if (coin(rng) < epsilon) {
-      actions[i] = any_action(rng);
+      actions[i] =
+          legal_offset_ < 0 ? any_action(rng) : random_legal_action(obs + i * obs_dim_, rng);
     } else {
       actions[i] = -1;
       any_greedy = true;
@@ -509,6 +529,16 @@ void D3QNLearner::act(const float* obs, int count, int32_t* actions, double epsi
   c10::InferenceMode guard;
   torch::Tensor q = forward_rows(online_, obs, count);
   argmax_rows(q.data_ptr<float>(), count, num_actions_, actions, true, "D3QNLearner::act");
+}
+
+int32_t D3QNLearner::random_legal_action(const float* row, std::mt19937_64& rng) const {
+  const float* legal = row + legal_offset_;
+  int32_t count = 0;
+  for (int64_t a = 0; a < num_actions_; ++a) count += legal[a] > 0.5f;
+  if (count == 0) return std::uniform_int_distribution<int32_t>(0, num_actions_ - 1)(rng);
+  int32_t k = std::uniform_int_distribution<int32_t>(0, count - 1)(rng);
+  for (int32_t a = 0;; ++a)
+    if (legal[a] > 0.5f && k-- == 0) return a;
 }
 
 void D3QNLearner::act_greedy(const float* obs, int count, int32_t* actions) {
@@ -604,7 +634,8 @@ double D3QNLearner::update() {
                   batch_next_obs_.data_ptr<float>(), batch_bootstrap_.data_ptr<float>());
 
   torch::Tensor y = td_targets(batch_rewards_, batch_next_obs_, batch_bootstrap_);
-  torch::Tensor q_all = online_->forward(batch_obs_);
+  // Unmasked: a demonstrator may have taken an action the flags call illegal.
+  torch::Tensor q_all = online_->unmasked(batch_obs_);
   torch::Tensor q = q_all.gather(1, batch_actions_.unsqueeze(1)).squeeze(1);
   torch::Tensor elementwise = at::huber_loss(q, y, at::Reduction::None, config_.huber_delta);
   torch::Tensor loss =
@@ -667,6 +698,7 @@ void D3QNLearner::save(const std::string& path, const nlohmann::json& sidecar) {
   out["obs_dim"] = obs_dim_;
   out["num_actions"] = num_actions_;
   out["hidden_sizes"] = config_.hidden_sizes;
+  out["legal_actions_offset"] = legal_offset_;
   out["env_steps"] = env_steps_;
   out["updates"] = updates_;
   out["d3qn_config"] = config_.to_json();
@@ -703,7 +735,8 @@ D3QNCheckpoint load_d3qn_checkpoint(const std::string& path, int64_t expected_ob
   }
   D3QNCheckpoint ckpt;
   try {
-    ckpt.network = network_from_bytes(bytes, obs_dim, num_actions, hidden);
+    ckpt.network =
+        network_from_bytes(bytes, obs_dim, num_actions, hidden, info.legal_actions_offset);
   } catch (const std::exception& e) {
     throw FileError(files.weights + ": " + e.what());
   }
@@ -719,6 +752,12 @@ nlohmann::json D3QNLearner::load(const std::string& path) {
                     join(ckpt.network->hidden_sizes()) + " do not match the learner's " +
                     join(config_.hidden_sizes));
   }
+  if (ckpt.network->legal_actions_offset() != legal_offset_) {
+    throw FileError(checkpoint_files(path).sidecar + ": legal_actions_offset " +
+                    std::to_string(ckpt.network->legal_actions_offset()) +
+                    " does not match the learner's " + std::to_string(legal_offset_) +
+                    " (trained with another obs.action_mask)");
+  }
   sync_q_network(online_, ckpt.network, 1.0);
   sync_q_network(target_, ckpt.network, 1.0);
   return ckpt.sidecar;
@@ -729,6 +768,7 @@ void D3QNLearner::save_resume(const std::string& path, const nlohmann::json& cal
                            {"obs_dim", obs_dim_},
                            {"num_actions", num_actions_},
                            {"hidden_sizes", config_.hidden_sizes},
+                           {"legal_actions_offset", legal_offset_},
                            {"replay_capacity", config_.replay_capacity},
                            {"n_step", config_.n_step},
                            {"prioritized", config_.prioritized},
@@ -795,15 +835,16 @@ nlohmann::json D3QNLearner::load_resume(const std::string& path) {
     check("obs_dim", obs_dim_);
     check("num_actions", num_actions_);
     check("hidden_sizes", config_.hidden_sizes);
+    check("legal_actions_offset", legal_offset_);
     check("replay_capacity", config_.replay_capacity);
     check("n_step", config_.n_step);
     check("prioritized", config_.prioritized);
     check("batch_size", config_.batch_size);
 
-    QNetwork online =
-        network_from_bytes(get_section(p, end), obs_dim_, num_actions_, config_.hidden_sizes);
-    QNetwork target =
-        network_from_bytes(get_section(p, end), obs_dim_, num_actions_, config_.hidden_sizes);
+    QNetwork online = network_from_bytes(get_section(p, end), obs_dim_, num_actions_,
+                                         config_.hidden_sizes, legal_offset_);
+    QNetwork target = network_from_bytes(get_section(p, end), obs_dim_, num_actions_,
+                                         config_.hidden_sizes, legal_offset_);
     for (auto& param : target->parameters()) param.requires_grad_(false);
     target->eval();
     auto optimizer = std::make_unique<torch::optim::Adam>(
@@ -866,7 +907,8 @@ D3QNPolicy::D3QNPolicy(const std::string& path, int64_t expected_obs_dim,
 }
 
 D3QNPolicy::D3QNPolicy(QNetwork& network, std::string name) : name_(std::move(name)) {
-  network_ = QNetwork(network->obs_dim(), network->num_actions(), network->hidden_sizes());
+  network_ = QNetwork(network->obs_dim(), network->num_actions(), network->hidden_sizes(),
+                      network->legal_actions_offset());
   sync_q_network(network_, network, 1.0);
   for (auto& p : network_->parameters()) p.requires_grad_(false);
   network_->eval();

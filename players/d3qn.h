@@ -47,15 +47,26 @@ class Adam;
 namespace uavarena {
 
 // Dueling Q-network: obs [B, obs_dim] -> Q [B, num_actions].
+//
+// With a legal-actions offset L >= 0, the input's floats [L, L + num_actions) are the
+// arena's legal-action flags (ObservationSpec::action_mask) and forward() gives every
+// illegal action kIllegalQ, so argmax (acting, the double-Q target's choice) only picks
+// legal ones; the flags are also ordinary inputs of the trunk. unmasked() is the plain
+// dueling output, which the loss uses for the action taken.
 class QNetworkImpl : public torch::nn::Module {
  public:
-  QNetworkImpl(int64_t obs_dim, int64_t num_actions, std::vector<int64_t> hidden_sizes);
+  static constexpr float kIllegalQ = -1e9f;  // finite: 0 x Q stays 0 in a terminal target
+
+  QNetworkImpl(int64_t obs_dim, int64_t num_actions, std::vector<int64_t> hidden_sizes,
+               int64_t legal_actions_offset = -1);
   torch::Tensor forward(const torch::Tensor& obs);
+  torch::Tensor unmasked(const torch::Tensor& obs);
   // The two streams before aggregation: V [B, 1] and A [B, num_actions].
   std::pair<torch::Tensor, torch::Tensor> streams(const torch::Tensor& obs);
 
   int64_t obs_dim() const { return obs_dim_; }
   int64_t num_actions() const { return num_actions_; }
+  int64_t legal_actions_offset() const { return legal_offset_; }
   const std::vector<int64_t>& hidden_sizes() const { return hidden_sizes_; }
   // Trunk layer i (input side first), the value head (out 1), the advantage head.
   torch::nn::Linear& trunk(size_t i) { return trunk_.at(i); }
@@ -63,7 +74,7 @@ class QNetworkImpl : public torch::nn::Module {
   torch::nn::Linear& advantage_head() { return advantage_; }
 
  private:
-  int64_t obs_dim_, num_actions_;
+  int64_t obs_dim_, num_actions_, legal_offset_;
   std::vector<int64_t> hidden_sizes_;
   std::vector<torch::nn::Linear> trunk_;
   torch::nn::Linear value_{nullptr}, advantage_{nullptr};
@@ -165,14 +176,17 @@ class D3QNLearner {
  public:
   // Builds online and target networks (identical, initialised from config.seed), Adam, and
   // the replay buffer (allocated here, once). Sets torch and OpenBLAS to one thread.
-  D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config);
+  // legal_actions_offset >= 0: observations carry legal-action flags there (see QNetwork);
+  // acting, exploration and the double-Q argmax are then restricted to legal actions.
+  D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config,
+              int64_t legal_actions_offset = -1);
   ~D3QNLearner();
   D3QNLearner(const D3QNLearner&) = delete;
   D3QNLearner& operator=(const D3QNLearner&) = delete;
 
   // Epsilon-greedy actions for `count` rows of obs_dim floats: one forward pass for the
   // batch (skipped when every row explores). Each row draws u ~ U[0,1) from rng, and a
-  // uniform action when u < epsilon. Throws std::runtime_error on non-finite Q-values.
+  // uniform (legal) action when u < epsilon. Throws std::runtime_error on non-finite Q-values.
   void act(const float* obs, int count, int32_t* actions, double epsilon, std::mt19937_64& rng);
   // argmax_a Q(obs, a) per row (ties: lowest index).
   void act_greedy(const float* obs, int count, int32_t* actions);
@@ -214,6 +228,7 @@ class D3QNLearner {
   int64_t updates() const { return updates_; }
   int64_t obs_dim() const { return obs_dim_; }
   int64_t num_actions() const { return num_actions_; }
+  int64_t legal_actions_offset() const { return legal_offset_; }
   const D3QNConfig& config() const { return config_; }
   QNetwork& online() { return online_; }
   QNetwork& target() { return target_; }
@@ -245,8 +260,10 @@ class D3QNLearner {
 
  private:
   void check_finite_q(const float* q, int64_t count, const char* where) const;
+  // Uniform among the legal actions of an observation row (any action if none is legal).
+  int32_t random_legal_action(const float* row, std::mt19937_64& rng) const;
 
-  int64_t obs_dim_, num_actions_;
+  int64_t obs_dim_, num_actions_, legal_offset_;
   D3QNConfig config_;
   QNetwork online_{nullptr}, target_{nullptr};
   std::unique_ptr<torch::optim::Adam> optimizer_;

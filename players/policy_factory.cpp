@@ -15,7 +15,10 @@ nlohmann::json spec_json(const ObservationSpec& s) {
           {"jammer_history", s.jammer_history},
           {"max_peers", s.max_peers},
           {"device_order", s.active_devices_first ? "active_first" : "nearest"},
-          {"boundary_in_obstacles", s.boundary_in_obstacles}};
+          {"boundary_in_obstacles", s.boundary_in_obstacles},
+          {"action_mask", action_mask_name(s.action_mask)},
+          {"mask_actions", s.mask_actions},
+          {"mask_clearance_m", s.mask_clearance_m}};
 }
 
 }  // namespace

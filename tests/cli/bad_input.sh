@@ -98,6 +98,8 @@ VALUE_CASES=(
   "departure-outside|world.departure_size_m|--world.departure_size_m=5000"
   "unknown-scenario|scenario.name|--scenario.name=nosuch"
   "not-a-number|traffic.count|--traffic.count=many"
+  "unknown-action-mask|obs.action_mask|--obs.action_mask=sideways"
+  "negative-mask-clearance|obs.action_mask_clearance_m|--obs.action_mask_clearance_m=-1"
 )
 i=0
 for cmd in simulate eval train bench; do

@@ -154,6 +154,43 @@ TEST(D3QN, DoubleQTargetUsesOnlineArgmaxAndTargetValue) {
   EXPECT_NEAR(y[0].item<float>(), 8.0f, 1e-5);
 }
 
+// Observation [x, legal_0, legal_1] with the flags at offset 1; the hand networks of
+// set_hand_networks on x alone (zero weights on the flags).
+TEST(D3QN, LegalActionFlagsRestrictArgmaxExplorationAndTheDoubleQChoice) {
+  D3QNLearner learner(3, 2, hand_config(), /*legal_actions_offset=*/1);
+  set_linear(learner.online()->value_head(), {0, 0, 0}, {0});
+  set_linear(learner.online()->advantage_head(), {1, 0, 0, 2, 0, 0}, {0, 0});
+  set_linear(learner.target()->value_head(), {0, 0, 0}, {10});
+  set_linear(learner.target()->advantage_head(), {3, 0, 0, -1, 0, 0}, {0, 0});
+  // x = 1: online Q = [-0.5, 0.5], so action 1 unless it is illegal.
+  const std::vector<float> both{1, 1, 1}, only0{1, 1, 0}, only1{1, 0, 1};
+  int32_t a = -1;
+  learner.act_greedy(both.data(), 1, &a);
+  EXPECT_EQ(a, 1);
+  learner.act_greedy(only0.data(), 1, &a);
+  EXPECT_EQ(a, 0);
+  float q[2];
+  learner.q_values(only0.data(), 1, q);
+  EXPECT_FLOAT_EQ(q[0], -0.5f);
+  EXPECT_EQ(q[1], QNetworkImpl::kIllegalQ);
+  // Exploration draws among the legal actions only.
+  std::vector<float> rows;
+  for (int i = 0; i < 200; ++i) rows.insert(rows.end(), only0.begin(), only0.end());
+  std::vector<int32_t> acted(200, -1);
+  std::mt19937_64 rng(3);
+  learner.act(rows.data(), 200, acted.data(), 1.0, rng);
+  for (int32_t x : acted) EXPECT_EQ(x, 0);
+  // Double-Q at s' = [1, 1, 0]: the online argmax among legal actions is 0 (not 1), evaluated
+  // by the target (Q = [12, 8]) -> 12; without flags it would be 8.
+  torch::Tensor y = learner.td_targets(torch::tensor({1.0f}), torch::tensor(only0).reshape({1, 3}),
+                                       torch::tensor({0.5f}));
+  EXPECT_NEAR(y[0].item<float>(), 1.0f + 0.5f * 12.0f, 1e-5);
+  // The loss takes the unmasked Q of the action taken, even one the flags forbade (a
+  // demonstrator's): terminal r = 1 at s = [1, 1, 0], action 1 -> q = 0.5, td = -0.5.
+  learner.add(0, only0.data(), 1, 1.0f, only1.data(), true, true);
+  EXPECT_NEAR(learner.update(), 0.5 * 0.25, 1e-6);
+}
+
 TEST(D3QN, TerminatedDoesNotBootstrapTruncatedDoes) {
   const float s = 2.0f, s_next = 1.0f;
   // q(s=2, a=0) = -1 (online); r = 1. Huber delta 1: loss = |td| - 0.5 for |td| > 1.
@@ -493,6 +530,33 @@ void expect_file_error(F f, std::vector<std::string> needles) {
     for (const auto& n : needles)
       EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what() << " lacks " << n;
   }
+}
+
+TEST(D3QN, LegalActionsOffsetSurvivesACheckpointAndMustMatch) {
+  TempDir temp;
+  const std::string path = temp.path + "/masked.pt";
+  D3QNLearner learner(5, 2, small_config(), /*legal_actions_offset=*/3);
+  learner.save(path);
+  D3QNPolicy policy(path);
+  EXPECT_EQ(policy.sidecar()["legal_actions_offset"], 3);
+  std::vector<float> obs{0.3f, -1.0f, 2.0f, 0.0f, 1.0f, 0.7f, 0.1f, -0.4f, 1.0f, 0.0f};
+  int32_t acted[2];
+  policy.act(obs.data(), 2, 5, acted);
+  EXPECT_EQ(acted[0], 1);  // flags [0, 1]
+  EXPECT_EQ(acted[1], 0);  // flags [1, 0]
+  D3QNPolicy copy(learner.online(), "copy");
+  copy.act(obs.data(), 2, 5, acted);
+  EXPECT_EQ(acted[0], 1);
+  // A learner without flags refuses it as a warm start, naming the field.
+  D3QNLearner plain(5, 2, small_config());
+  expect_file_error([&] { plain.load(path); }, {"masked.json", "legal_actions_offset"});
+  // A sidecar whose flags would not fit the input.
+  std::string text = read_file(temp.path + "/masked.json");
+  const std::string field = "\"legal_actions_offset\": 3";
+  ASSERT_NE(text.find(field), std::string::npos);
+  text.replace(text.find(field), field.size(), "\"legal_actions_offset\": 4");
+  write_file_atomic(temp.path + "/masked.json", text);
+  expect_file_error([&] { D3QNPolicy bad(path); }, {"masked.json", "legal_actions_offset"});
 }
 
 TEST(D3QN, BadCheckpointsGiveFileErrorNamingTheFile) {

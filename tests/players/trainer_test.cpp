@@ -167,6 +167,46 @@ TEST(Trainer, ResumedRunWithALargerBudgetEqualsTheUninterruptedRun) {
 // --resume continues the run that was started: another seed, scenario or training key is
 // refused naming the first difference, before anything in the directory changes; a larger
 // budget and another thread count are allowed.
+// Episodes of train.csv that ended early without success or collision: at an obstacle or out
+// of the area (the only other way an episode ends before the deadline).
+int obstacle_endings(const std::string& train_csv, int deadline_steps) {
+  std::istringstream in(train_csv);
+  std::string line;
+  std::getline(in, line);  // episode,steps,return,success,dr,collision,length,epsilon,loss
+  int count = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::istringstream fields(line);
+    for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+    if (f.size() >= 7 && f[3] == "0" && f[5] == "0" && std::stoi(f[6]) < deadline_steps) ++count;
+  }
+  return count;
+}
+
+TEST(Trainer, WithGeometryFlagsTheCollectorNeverLeavesTheArea) {
+  TempDir temp;
+  ScenarioConfig plain = tiny_scenario();
+  ScenarioConfig flagged = plain;
+  flagged.obs_action_mask = "geometry";
+  ASSERT_FALSE(validate(flagged).has_value());
+  // Mostly exploring from the departure corner: random moves leave the area often.
+  train(plain, tiny_train(2000), temp.sub("plain"), false);
+  train(flagged, tiny_train(2000), temp.sub("flagged"), false);
+  const int deadline_steps = static_cast<int>(plain.deadline_s / plain.step_s);
+  EXPECT_GT(obstacle_endings(read_file(temp.sub("plain") + "/train.csv"), deadline_steps), 0);
+  EXPECT_EQ(obstacle_endings(read_file(temp.sub("flagged") + "/train.csv"), deadline_steps), 0);
+  // The checkpoint records where its flags are, and plays only where the layout has them.
+  const nlohmann::json sidecar =
+      nlohmann::json::parse(read_file(temp.sub("flagged") + "/policy.json"));
+  const ObservationLayout layout(Role::kCollector, collector_spec(flagged));
+  EXPECT_EQ(sidecar["legal_actions_offset"], layout.block("legal_actions").offset);
+  EXPECT_EQ(sidecar["observation_spec"]["action_mask"], "geometry");
+  D3QNPolicy policy(temp.sub("flagged") + "/policy.pt");
+  ASSERT_TRUE(policy.observation_spec().has_value());
+  EXPECT_EQ(policy.observation_spec()->action_mask, ActionMask::kGeometry);
+  EXPECT_EQ(ObservationLayout(Role::kCollector, *policy.observation_spec()).size(), layout.size());
+}
+
 TEST(Trainer, ResumeWithOtherSettingsIsRefused) {
   TempDir tmp;
   const ScenarioConfig scenario = tiny_scenario();

@@ -1,0 +1,150 @@
+// Legal-action flags (obs.action_mask): the "legal_actions" block of the collector state. The
+// geometry flags must agree exactly with what World::step then does with each action; the
+// traffic flags with the gap the move would leave to a sensed UAV that keeps its velocity.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <vector>
+
+#include "arena/collision.h"
+#include "arena/world.h"
+
+namespace uavarena {
+namespace {
+
+std::vector<float> legal_flags(const World& w, int i, const ObservationLayout& l) {
+  std::vector<float> obs(l.size(), -7.0f);
+  w.write_collector_observation(i, l, obs.data());
+  const ObservationBlock& b = l.block("legal_actions");
+  return {obs.begin() + b.offset, obs.begin() + b.offset + b.count};
+}
+
+ScenarioConfig masked(const std::string& mask) {
+  ScenarioConfig c = *scenario_preset("single");
+  c.obs_action_mask = mask;
+  return c;
+}
+
+TEST(LegalActions, LayoutHasOneFlagPerActionOnlyWhenAsked) {
+  ScenarioConfig plain = *scenario_preset("single");
+  ObservationLayout without(Role::kCollector, collector_spec(plain));
+  EXPECT_THROW(without.block("legal_actions"), std::out_of_range);
+  ObservationLayout with(Role::kCollector, collector_spec(masked("geometry")));
+  const ObservationBlock& b = with.block("legal_actions");
+  EXPECT_EQ(b.count, VelocitySet(plain.collector, plain.step_s).size());
+  EXPECT_EQ(b.offset, without.size());
+  EXPECT_EQ(with.size(), without.size() + b.count);
+  // The jammer's state never has flags.
+  EXPECT_THROW(
+      ObservationLayout(Role::kJammer, jammer_spec(masked("traffic"))).block("legal_actions"),
+      std::out_of_range);
+}
+
+TEST(LegalActions, ConfigRejectsAnUnknownMaskAndANegativeClearance) {
+  ScenarioConfig c = masked("sideways");
+  auto error = validate(c);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("obs.action_mask"), std::string::npos) << *error;
+  c = masked("traffic");
+  c.obs_action_mask_clearance_m = -1;
+  error = validate(c);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("obs.action_mask_clearance_m"), std::string::npos) << *error;
+}
+
+// Near the west edge, beside a building and a no-fly zone: every action is stepped in a copy
+// of the world, and its flag must say whether that step ends the mission at an obstacle.
+void expect_geometry_flags_match_the_step(ScenarioConfig c) {
+  c.traffic_count = 0;
+  c.obstacles_polygons = "40 470 80 470 80 490 40 490";  // 30 m south-east of the collector
+  c.nofly_circles = "20 530 12";                         // 19 m north (edge to centre)
+  ASSERT_FALSE(validate(c).has_value());
+  World w(c);
+  w.reset(5);
+  w.set_collector_for_test(0, {12, 500}, {-6, 3}, {900, 900});
+  ObservationLayout l(Role::kCollector, collector_spec(c));
+  const std::vector<float> flags = legal_flags(w, 0, l);
+  int illegal = 0;
+  for (int a = 0; a < static_cast<int>(flags.size()); ++a) {
+    World copy = w;
+    const int32_t action = a;
+    copy.step(&action, 0);
+    const UavStatus s = copy.collectors()[0].status;
+    const bool ends_at_obstacle = s == UavStatus::kOutOfBounds || s == UavStatus::kHitObstacle;
+    EXPECT_EQ(flags[a], ends_at_obstacle ? 0.0f : 1.0f) << "action " << a;
+    illegal += ends_at_obstacle;
+  }
+  EXPECT_GT(illegal, 0);
+  EXPECT_LT(illegal, static_cast<int>(flags.size()));
+}
+
+TEST(LegalActions, GeometryFlagsMatchTheStepRotary) {
+  expect_geometry_flags_match_the_step(masked("geometry"));
+}
+
+TEST(LegalActions, GeometryFlagsMatchTheStepRotaryWithAccelerationLimit) {
+  ScenarioConfig c = masked("geometry");
+  c.collector.max_accel_mps2 = 8;
+  expect_geometry_flags_match_the_step(c);
+}
+
+TEST(LegalActions, GeometryFlagsMatchTheStepFixedWing) {
+  ScenarioConfig c = masked("traffic");  // no traffic here: traffic flags = geometry flags
+  c.collector.airframe = "fixed";
+  expect_geometry_flags_match_the_step(c);
+}
+
+TEST(LegalActions, TrafficFlagsForbidMovesThatComeTooCloseToASensedUav) {
+  ScenarioConfig c = masked("traffic");
+  c.traffic_count = 2;
+  World w(c);
+  w.reset(2);
+  w.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
+  w.set_traffic_for_test(0, {540, 500}, {0, 500}, 15);  // 40 m east, flying west at 15 m/s
+  w.set_traffic_for_test(1, {500, 850}, {500, 0}, 20);  // 350 m north: not sensed
+  ObservationLayout l(Role::kCollector, collector_spec(c));
+  const std::vector<float> flags = legal_flags(w, 0, l);
+  const double needed = c.collector.radius_m + c.traffic_radius_m + c.obs_action_mask_clearance_m;
+  int illegal = 0;
+  for (int a = 0; a < static_cast<int>(flags.size()); ++a) {
+    World copy = w;
+    const int32_t action = a;
+    copy.step(&action, 0);
+    // The lone T2 UAV keeps its velocity, so the step's real gap is the predicted one.
+    const double gap = min_distance_during_step({500, 500}, copy.collectors()[0].position,
+                                                {540, 500}, copy.traffic().position(0));
+    EXPECT_EQ(flags[a], gap < needed ? 0.0f : 1.0f) << "action " << a << ", gap " << gap;
+    illegal += gap < needed;
+  }
+  EXPECT_GT(illegal, 0);
+  EXPECT_EQ(flags[0], 1.0f);  // hovering leaves 25 m
+  // The geometry mask ignores the traffic.
+  ScenarioConfig g = c;
+  g.obs_action_mask = "geometry";
+  for (float f : legal_flags(w, 0, ObservationLayout(Role::kCollector, collector_spec(g))))
+    EXPECT_EQ(f, 1.0f);
+}
+
+TEST(LegalActions, WhenNoMoveClearsTheTrafficTheGeometryFlagsAreGiven) {
+  ScenarioConfig c = masked("traffic");
+  c.traffic_count = 1;
+  c.obs_action_mask_clearance_m = 1000;  // no move can be 1 km clear of a UAV 60 m away
+  World w(c);
+  w.reset(4);
+  w.set_collector_for_test(0, {8, 500}, {0, 0}, {900, 500});
+  w.set_traffic_for_test(0, {60, 560}, {1000, 560}, 10);
+  const std::vector<float> flags =
+      legal_flags(w, 0, ObservationLayout(Role::kCollector, collector_spec(c)));
+  ScenarioConfig g = c;
+  g.obs_action_mask = "geometry";
+  const std::vector<float> geometry =
+      legal_flags(w, 0, ObservationLayout(Role::kCollector, collector_spec(g)));
+  EXPECT_EQ(flags, geometry);
+  int legal = 0;
+  for (float f : flags) legal += f == 1.0f;
+  EXPECT_GT(legal, 0);
+  EXPECT_LT(legal, static_cast<int>(flags.size()));  // westward moves leave the area
+}
+
+}  // namespace
+}  // namespace uavarena
