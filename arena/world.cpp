@@ -692,6 +692,54 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
   if (!u.flying() || n != set.size()) return;
   const bool traffic = spec.action_mask == ActionMask::kTraffic;
   const double rc = c.collector.radius_m, R = c.collector.sensing_radius_m;
+
+  // The UAVs within sensing range, gathered once (T2 UAV t as t, collector j as T + j, the
+  // jammer as -1); each is assumed to keep its velocity over the step.
+  const int T = traffic_.count();
+  scratch_.clear();
+  auto sense = [&](const Vec2& q, int id) {
+    if ((q - u.position).squaredNorm() <= R * R) scratch_.emplace_back(0.0, id);
+  };
+  if (traffic) {
+    for (int t = 0; t < T; ++t) sense(traffic_.position(t), t);
+    for (int j = 0; j < collector_count(); ++j)
+      if (j != i && collectors_[j].flying()) sense(collectors_[j].position, T + j);
+    if (jammer_active()) sense(jammer_.position, -1);
+  }
+  struct Sensed {
+    Vec2 position, velocity;
+    double min_gap;  // the two radii plus the clearance
+  };
+  auto sensed = [&](int id) -> Sensed {
+    const double gap = rc + spec.mask_clearance_m;
+    if (id < 0) return {jammer_.position, jammer_.velocity, gap + c.jammer.radius_m};
+    if (id >= T) return {collectors_[id - T].position, collectors_[id - T].velocity, gap + rc};
+    return {traffic_.position(id), traffic_.velocity(id), gap + traffic_.radius()};
+  };
+
+  // Fast path, exact: when nothing is within one step's reach, every action is legal.
+  const double reach = c.collector.max_speed_mps * c.step_s + rc, L = c.size_m;
+  bool far = u.position.x() >= reach && u.position.y() >= reach && u.position.x() <= L - reach &&
+             u.position.y() <= L - reach;
+  for (size_t k = 0; far && k < shared_->polygons.size(); ++k)
+    far = (closest_point_on_polygon(shared_->polygons[k], u.position) - u.position).norm() > reach;
+  for (size_t k = 0; far && k < shared_->circles.size(); ++k)
+    far = (shared_->circles[k].center - u.position).norm() > reach + shared_->circles[k].radius_m;
+  for (size_t k = 0; far && k < scratch_.size(); ++k) {
+    const Sensed o = sensed(scratch_[k].second);
+    far = (o.position - u.position).norm() > reach + o.velocity.norm() * c.step_s + o.min_gap;
+  }
+  if (far) return;
+
+  auto clear_of_sensed = [&](const Vec2& to) {
+    for (const auto& entry : scratch_) {
+      const Sensed o = sensed(entry.second);
+      if (min_distance_during_step(u.position, to, o.position, o.position + o.velocity * c.step_s) <
+          o.min_gap)
+        return false;
+    }
+    return true;
+  };
   const double frame = frame_angle_of(u);
   int passed_geometry = 0, passed_traffic = 0;
   for (int a = 0; a < n; ++a) {
@@ -700,22 +748,7 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
     if (out_of_bounds(to) || hits_obstacle(u.position, to, rc)) continue;
     p[a] = 1.0f;
     ++passed_geometry;
-    if (!traffic) continue;
-    // Another UAV within sensing range, assumed to keep its velocity over the step.
-    auto clear_of = [&](const Vec2& q, const Vec2& v, double radius) {
-      if ((q - u.position).squaredNorm() > R * R) return true;
-      return min_distance_during_step(u.position, to, q, q + v * c.step_s) >=
-             rc + radius + spec.mask_clearance_m;
-    };
-    bool clear = true;
-    for (int t = 0; t < traffic_.count() && clear; ++t)
-      clear = clear_of(traffic_.position(t), traffic_.velocity(t), traffic_.radius());
-    for (int j = 0; j < collector_count() && clear; ++j)
-      if (j != i && collectors_[j].flying())
-        clear = clear_of(collectors_[j].position, collectors_[j].velocity, rc);
-    if (clear && jammer_active())
-      clear = clear_of(jammer_.position, jammer_.velocity, c.jammer.radius_m);
-    if (clear) {
+    if (traffic && clear_of_sensed(to)) {
       p[a] = 2.0f;
       ++passed_traffic;
     }

@@ -499,8 +499,14 @@ TEST(Allocation, WorldStepAndObservationsAllocateNothing) {
     const char* name;
     ScenarioConfig config;
   };
-  for (const Case& k : {Case{"single", preset("single")}, Case{"swarm", swarm},
-                        Case{"jammer", preset("jammer")}, Case{"urban jammer", urban}})
+  ScenarioConfig flagged_swarm = swarm;  // legal-action flags with peers and traffic
+  flagged_swarm.obs_action_mask = "traffic";
+  ScenarioConfig flagged_urban = urban;  // with a jammer and obstacles
+  flagged_urban.obs_action_mask = "traffic";
+  for (const Case& k :
+       {Case{"single", preset("single")}, Case{"swarm", swarm}, Case{"jammer", preset("jammer")},
+        Case{"urban jammer", urban}, Case{"swarm, traffic flags", flagged_swarm},
+        Case{"urban jammer, traffic flags", flagged_urban}})
     EXPECT_EQ(world_step_allocations(k.config, 500), 0u) << k.name;
 }
 
