@@ -678,11 +678,12 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
   if (spec.action_mask != ActionMask::kNone) write_legal_actions(i, spec, p);
 }
 
-// Each action's move is predicted exactly as move_uav makes it. A flag is first 1 (the move
-// passes the geometry test) or 2 (it also passes the traffic test), then reduced to 0/1 by the
-// strictest test some action passes, so a collector boxed in by traffic still gets the moves
-// that keep it in the area, and one that cannot avoid leaving (a fixed-wing UAV already
-// committed) gets every action. Finished collectors get all 1s: their state is terminal.
+// Each action's move is predicted exactly as move_uav makes it and graded (0 leaves the area
+// or hits an obstacle, 1 stays inside, 2 also clears the T2 UAVs and the jammer, 3 also clears
+// the peer collectors); the flags are then 1 for the actions of the highest grade some action
+// reaches. So a collector hemmed in by its peers still avoids the traffic, one boxed in by
+// traffic still gets the moves that keep it in the area, and one that cannot avoid leaving (a
+// fixed-wing UAV already committed) gets every action. Finished collectors get all 1s.
 void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) const {
   const ScenarioConfig& c = shared_->config;
   const VelocitySet& set = shared_->collector_velocities;
@@ -731,30 +732,32 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
   }
   if (far) return;
 
-  auto clear_of_sensed = [&](const Vec2& to) {
+  // Level of a move that passed the geometry test: 3 clear of every sensed UAV, 2 clear of
+  // the T2 UAVs and the jammer but not of a peer collector, 1 neither.
+  auto traffic_level = [&](const Vec2& to) {
+    int level = 3;
     for (const auto& entry : scratch_) {
       const Sensed o = sensed(entry.second);
       if (min_distance_during_step(u.position, to, o.position, o.position + o.velocity * c.step_s) <
-          o.min_gap)
-        return false;
+          o.min_gap) {
+        const bool peer = entry.second >= T;
+        if (!peer) return 1;
+        level = 2;
+      }
     }
-    return true;
+    return level;
   };
   const double frame = frame_angle_of(u);
-  int passed_geometry = 0, passed_traffic = 0;
+  int best = 0;  // the highest level some action reaches (0: none stays in the area)
   for (int a = 0; a < n; ++a) {
     const Vec2 to = u.position + set.next_velocity(a, u.velocity, frame, u.heading) * c.step_s;
-    p[a] = 0.0f;
-    if (out_of_bounds(to) || hits_obstacle(u.position, to, rc)) continue;
-    p[a] = 1.0f;
-    ++passed_geometry;
-    if (traffic && clear_of_sensed(to)) {
-      p[a] = 2.0f;
-      ++passed_traffic;
-    }
+    int level = 0;
+    if (!out_of_bounds(to) && !hits_obstacle(u.position, to, rc))
+      level = traffic ? traffic_level(to) : 1;
+    p[a] = static_cast<float>(level);
+    best = std::max(best, level);
   }
-  const float pass = passed_traffic > 0 ? 2.0f : 1.0f;
-  for (int a = 0; a < n; ++a) p[a] = passed_geometry == 0 || p[a] >= pass ? 1.0f : 0.0f;
+  for (int a = 0; a < n; ++a) p[a] = best == 0 || p[a] >= best ? 1.0f : 0.0f;
 }
 
 void World::write_jammer_observation(const ObservationLayout& layout, float* out) const {

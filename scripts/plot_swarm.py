@@ -29,7 +29,7 @@ with tempfile.NamedTemporaryFile("w", suffix=".dat", delete=False) as f:
 panels = [("apl", "average path length (m)", 0), ("cr", "collision rate", 1),
           ("sr", "success rate", 2), ("dr", "data collection rate", 3)]
 gp = [f"set terminal pngcairo size 1100,800 font 'sans,10'", f"set output '{out}'",
-      f"set multiplot layout 2,2 title '{title}'", "set style data histogram",
+      f"set multiplot layout 2,2 title '{title}' noenhanced", "set style data histogram",
       "set style histogram errorbars gap 1 lw 1", "set style fill solid 0.7 border -1",
       "set grid ytics", "set key top left", "set xlabel 'number of IoT devices'"]
 for metric, label, m in panels:

@@ -125,6 +125,34 @@ TEST(LegalActions, TrafficFlagsForbidMovesThatComeTooCloseToASensedUav) {
     EXPECT_EQ(f, 1.0f);
 }
 
+TEST(LegalActions, APeerTooCloseForEveryMoveStillLeavesTheTrafficFlags) {
+  ScenarioConfig c = *scenario_preset("swarm");
+  c.obs_action_mask = "traffic";
+  c.traffic_count = 1;
+  ASSERT_FALSE(validate(c).has_value());
+  World w(c);
+  w.reset(6);
+  // The peer 8 m away: every move starts closer to it than 2 radii + clearance (15 m).
+  w.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
+  w.set_collector_for_test(1, {500, 508}, {0, 0}, {900, 900});
+  w.set_traffic_for_test(0, {540, 500}, {0, 500}, 15);
+  const std::vector<float> flags =
+      legal_flags(w, 0, ObservationLayout(Role::kCollector, collector_spec(c)));
+  const double needed = c.collector.radius_m + c.traffic_radius_m + c.obs_action_mask_clearance_m;
+  int legal = 0;
+  for (int a = 0; a < static_cast<int>(flags.size()); ++a) {
+    World copy = w;
+    const int32_t actions[2] = {a, 0};
+    copy.step(actions, 0);
+    const double gap = min_distance_during_step({500, 500}, copy.collectors()[0].position,
+                                                {540, 500}, copy.traffic().position(0));
+    EXPECT_EQ(flags[a], gap < needed ? 0.0f : 1.0f) << "action " << a << ", gap " << gap;
+    legal += flags[a] == 1.0f;
+  }
+  EXPECT_GT(legal, 0);
+  EXPECT_LT(legal, static_cast<int>(flags.size()));
+}
+
 TEST(LegalActions, WhenNoMoveClearsTheTrafficTheGeometryFlagsAreGiven) {
   ScenarioConfig c = masked("traffic");
   c.traffic_count = 1;
