@@ -733,7 +733,7 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
   if (far) return;
 
   // Level of a move that passed the geometry test: 3 clear of every sensed UAV, 2 clear of
-  // the T2 UAVs and the jammer but not of a peer collector, 1 neither.
+  // the T2 UAVs and the jammer but not of a peer collector, 1 not clear of those either.
   auto traffic_level = [&](const Vec2& to) {
     int level = 3;
     for (const auto& entry : scratch_) {

@@ -835,6 +835,8 @@ nlohmann::json D3QNLearner::load_resume(const std::string& path) {
     check("obs_dim", obs_dim_);
     check("num_actions", num_actions_);
     check("hidden_sizes", config_.hidden_sizes);
+    // Resume files older than the legal-action flags have none.
+    if (!header.contains("legal_actions_offset")) header["legal_actions_offset"] = -1;
     check("legal_actions_offset", legal_offset_);
     check("replay_capacity", config_.replay_capacity);
     check("n_step", config_.n_step);
