@@ -48,6 +48,12 @@ int ObservationLayout::offset(const std::string& name, int record, const std::st
   throw std::out_of_range("observation block '" + name + "' has no field '" + field + "'");
 }
 
+int ObservationLayout::legal_actions_offset() const {
+  for (const ObservationBlock& b : blocks_)
+    if (b.name == "legal_actions") return b.offset;
+  return -1;
+}
+
 std::string ObservationLayout::describe() const {
   std::ostringstream out;
   out << role_name(role_) << " observation, " << size_ << " floats\n";

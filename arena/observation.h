@@ -80,6 +80,9 @@ class ObservationLayout {
   const ObservationBlock& block(const std::string& name) const;
   // Offset of field `field` of record `record` in block `name`.
   int offset(const std::string& name, int record, const std::string& field) const;
+  // Where the "legal_actions" flags start, or -1 when the layout has none (a jammer's, or
+  // obs.action_mask = none): a D3QN network's legal_actions_offset.
+  int legal_actions_offset() const;
   // Human-readable table (one line per block), for docs and `uavarena train --help`.
   std::string describe() const;
 

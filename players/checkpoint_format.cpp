@@ -269,10 +269,8 @@ void check_sidecar_plays(const nlohmann::json& sidecar, int64_t obs_dim, int64_t
   const int64_t legal_offset = offset_field != sidecar.end() && offset_field->is_number_integer()
                                    ? offset_field->get<int64_t>()
                                    : -1;
-  const bool flags = spec.action_mask != ActionMask::kNone && role == Role::kCollector;
-  if (flags
-          ? spec.mask_actions != num_actions || legal_offset != layout.block("legal_actions").offset
-          : legal_offset != -1)
+  if (legal_offset != layout.legal_actions_offset() ||
+      (legal_offset >= 0 && spec.mask_actions != num_actions))
     throw FileError(name + ": the network's legal_actions_offset does not match the legal-action " +
                     "flags of its observation layout");
   const KinematicsConfig& k = role == Role::kCollector ? scenario.collector : scenario.jammer;

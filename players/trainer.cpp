@@ -79,9 +79,8 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
   d.total_env_steps = config_.total_steps;
   d.seed = derive_seed(seed, 1);
   const KinematicsConfig& k = role_ == Role::kCollector ? scenario.collector : scenario.jammer;
-  const bool flags = role_ == Role::kCollector && layout_.spec().action_mask != ActionMask::kNone;
   learner_ = std::make_unique<D3QNLearner>(layout_.size(), VelocitySet(k, scenario.step_s).size(),
-                                           d, flags ? layout_.block("legal_actions").offset : -1);
+                                           d, layout_.legal_actions_offset());
   policy_ = std::make_unique<LearnerPolicy>(*learner_, explore_rng_, layout_.spec());
   if (!config_.demo_policy.empty() && config_.demo_steps > 0) {
     std::string name = config_.demo_policy;

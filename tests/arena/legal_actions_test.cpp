@@ -34,6 +34,8 @@ TEST(LegalActions, LayoutHasOneFlagPerActionOnlyWhenAsked) {
   EXPECT_EQ(b.count, VelocitySet(plain.collector, plain.step_s).size());
   EXPECT_EQ(b.offset, without.size());
   EXPECT_EQ(with.size(), without.size() + b.count);
+  EXPECT_EQ(with.legal_actions_offset(), b.offset);
+  EXPECT_EQ(without.legal_actions_offset(), -1);
   // The jammer's state never has flags.
   EXPECT_THROW(
       ObservationLayout(Role::kJammer, jammer_spec(masked("traffic"))).block("legal_actions"),
