@@ -39,10 +39,12 @@ Vec2 repel(const float* obs, const ObservationLayout& layout, const ScenarioConf
 
 }  // namespace
 
-int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame) {
+int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame,
+                   const float* legal) {
   int best = 0;
   double best_d = std::numeric_limits<double>::infinity();
   for (int a = 0; a < set.size(); ++a) {
+    if (legal && legal[a] < 0.5f) continue;
     Vec2 v = set.commanded_velocity(a, 0.0, heading_in_frame);
     double d = (v - desired).squaredNorm();
     if (d < best_d) {
@@ -54,7 +56,10 @@ int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_i
 }
 
 GreedyCollector::GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout)
-    : config_(config), layout_(layout), set_(config.collector, config.step_s) {}
+    : config_(config),
+      layout_(layout),
+      set_(config.collector, config.step_s),
+      legal_actions_offset_(layout.legal_actions_offset()) {}
 
 void GreedyCollector::act(const float* observations, int count, int obs_dim, int32_t* actions) {
   const ScenarioConfig& c = config_;
@@ -82,7 +87,8 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
     }
     Vec2 desired = hold ? Vec2::Zero() : seek(target, vmax, c.step_s);
     desired = repel(obs, layout_, c, c.collector.sensing_radius_m, vmax, desired);
-    actions[i] = nearest_action(set_, desired, heading);
+    const float* legal = legal_actions_offset_ >= 0 ? obs + legal_actions_offset_ : nullptr;
+    actions[i] = nearest_action(set_, desired, heading, legal);
   }
 }
 

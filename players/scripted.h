@@ -2,7 +2,9 @@
 // named layout), so rollouts treat them alike:
 //  - greedy collector: flies to the nearest active device of its group while the deadline
 //    allows the detour, hovers over it until its data is collected, then flies home; a simple
-//    repulsion from sensed UAVs closer than a few seconds of flight.
+//    repulsion from sensed UAVs closer than a few seconds of flight. With legal-action flags
+//    in its observation (obs.action_mask) it picks among the flagged actions only, like the
+//    D3QN learner, so the two compare on equal terms.
 //  - chase jammer: flies to a stand-off point next to the collector (last sensed position);
 //    when it does not sense the collector, to the device being served (or the nearest one
 //    with data left); heads for its own destination when its flight time runs short.
@@ -22,8 +24,10 @@
 namespace uavarena {
 
 // Picks the action of `set` whose velocity is closest to `desired` (agent frame). For
-// fixed-wing, heading_in_frame is the current heading relative to the agent frame.
-int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame);
+// fixed-wing, heading_in_frame is the current heading relative to the agent frame. With
+// `legal` (one flag per action, never all 0), only actions flagged 1 are considered.
+int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame,
+                   const float* legal = nullptr);
 
 class GreedyCollector : public Policy {
  public:
@@ -35,6 +39,7 @@ class GreedyCollector : public Policy {
   ScenarioConfig config_;
   ObservationLayout layout_;
   VelocitySet set_;
+  int legal_actions_offset_;  // -1: no flags in the observation
 };
 
 class ChaseJammer : public Policy {
