@@ -46,6 +46,10 @@ void D3QNConfig::validate() const {
   if (epsilon_decay_steps < 0)
     fail("epsilon_decay_steps", ">= 0", static_cast<double>(epsilon_decay_steps));
   if (total_env_steps < 0) fail("total_env_steps", ">= 0", static_cast<double>(total_env_steps));
+  if (!(expert_weight >= 0)) fail("expert_weight", ">= 0", expert_weight);
+  if (!(expert_margin >= 0)) fail("expert_margin", ">= 0", expert_margin);
+  if (expert_decay_steps < 0)
+    fail("expert_decay_steps", ">= 0", static_cast<double>(expert_decay_steps));
 }
 
 nlohmann::json D3QNConfig::to_json() const {
@@ -72,6 +76,9 @@ nlohmann::json D3QNConfig::to_json() const {
           {"epsilon_decay_fraction", epsilon_decay_fraction},
           {"epsilon_decay_steps", epsilon_decay_steps},
           {"total_env_steps", total_env_steps},
+          {"expert_weight", expert_weight},
+          {"expert_margin", expert_margin},
+          {"expert_decay_steps", expert_decay_steps},
           {"seed", seed}};
 }
 

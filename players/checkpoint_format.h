@@ -50,6 +50,14 @@ struct D3QNConfig {
   double epsilon_decay_fraction = 0.1;  // decay period as a fraction of total_env_steps ...
   int64_t epsilon_decay_steps = 0;      // ... or, when > 0, in env steps (takes precedence)
   int64_t total_env_steps = 1000000;    // training budget; the base of the fractions above
+  // Imitation of an expert on replayed states, DQfD's large-margin loss (Hester et al. 2018):
+  //   loss += w * mean_i [ max_a (Q(s_i, a) + margin [a != a_E(s_i)]) - Q(s_i, a_E(s_i)) ],
+  // the max over legal actions, a_E from the expert the learner is given (set_expert). The
+  // weight w starts at expert_weight and, when expert_decay_steps > 0, falls linearly to 0
+  // over that many env steps. 0 = off.
+  double expert_weight = 0.0;
+  double expert_margin = 0.8;
+  int64_t expert_decay_steps = 0;
   // Randomness: network initialisation and replay sampling (acting takes the caller's rng).
   uint64_t seed = 1;
 

@@ -506,6 +506,19 @@ D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config
   batch_weights_ = torch::ones({b});
   batch_slots_.assign(b, 0);
   batch_abs_td_.assign(b, 0.0f);
+  expert_actions_.assign(b, 0);
+  batch_expert_actions_ = torch::zeros({b}, torch::kInt64);
+}
+
+void D3QNLearner::set_expert(Expert expert) {
+  expert_ = std::move(expert);
+}
+
+double D3QNLearner::expert_weight() const {
+  const double w = config_.expert_weight;
+  if (w <= 0 || !expert_) return 0.0;
+  if (config_.expert_decay_steps <= 0) return w;
+  return w * std::max(0.0, 1.0 - static_cast<double>(env_steps_) / config_.expert_decay_steps);
 }
 
 D3QNLearner::~D3QNLearner() = default;
@@ -617,6 +630,30 @@ void D3QNLearner::sync_target() {
   sync_q_network(target_, online_, config_.target_tau);
 }
 
+// DQfD's large-margin loss on the batch: the expert's action must beat every other legal
+// action by the margin. Illegal actions are left out of the max (the expert takes legal ones;
+// if it does not, its action still counts).
+torch::Tensor D3QNLearner::imitation_loss(const torch::Tensor& q_all) {
+  const int64_t b = config_.batch_size;
+  expert_(batch_obs_.data_ptr<float>(), static_cast<int>(b), expert_actions_.data());
+  int64_t* a = batch_expert_actions_.data_ptr<int64_t>();
+  for (int64_t i = 0; i < b; ++i) {
+    if (expert_actions_[i] < 0 || expert_actions_[i] >= num_actions_)
+      throw std::logic_error("D3QNLearner: the expert returned action " +
+                             std::to_string(expert_actions_[i]));
+    a[i] = expert_actions_[i];
+  }
+  torch::Tensor expert = batch_expert_actions_.unsqueeze(1);
+  torch::Tensor margins = torch::full_like(q_all, config_.expert_margin).scatter_(1, expert, 0.0);
+  torch::Tensor candidates = q_all + margins;
+  if (legal_offset_ >= 0) {
+    torch::Tensor legal = batch_obs_.narrow(1, legal_offset_, num_actions_) > 0.5f;
+    legal.scatter_(1, expert, true);
+    candidates = candidates.masked_fill(legal.logical_not(), -1e9);
+  }
+  return (std::get<0>(candidates.max(1)) - q_all.gather(1, expert).squeeze(1)).mean();
+}
+
 double D3QNLearner::update() {
   const int64_t b = config_.batch_size;
   if (replay_->size() < b) {
@@ -640,6 +677,7 @@ double D3QNLearner::update() {
   torch::Tensor elementwise = at::huber_loss(q, y, at::Reduction::None, config_.huber_delta);
   torch::Tensor loss =
       config_.prioritized ? (elementwise * batch_weights_).mean() : elementwise.mean();
+  if (const double w = expert_weight(); w > 0) loss = loss + w * imitation_loss(q_all);
   const double loss_value = loss.item<double>();
   if (!std::isfinite(loss_value)) {
     const bool q_ok = torch::isfinite(q_all).all().item<bool>();

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -204,7 +205,15 @@ class D3QNLearner {
   // buffer holds a batch), then one per train_every env steps. Drive training with
   //   while (learner.updates_due() > 0) learner.update();
   int64_t updates_due() const;
-  // One gradient step on a sampled batch; returns the (importance-weighted) Huber loss.
+  // The expert of the imitation loss (D3QNConfig::expert_weight): writes its action for
+  // `count` observation rows. Called on every sampled batch while the weight is positive.
+  using Expert = std::function<void(const float* obs, int count, int32_t* actions)>;
+  void set_expert(Expert expert);
+  // Weight of the imitation loss at the current env step (0 when off or decayed).
+  double expert_weight() const;
+
+  // One gradient step on a sampled batch; returns the (importance-weighted) Huber loss, plus
+  // the weighted imitation loss when there is an expert.
   // Throws std::runtime_error, leaving the weights untouched, if the loss, Q-values or
   // gradient norm are non-finite (keep the last good checkpoint). Requires a batch in replay.
   double update();
@@ -260,6 +269,8 @@ class D3QNLearner {
 
  private:
   void check_finite_q(const float* q, int64_t count, const char* where) const;
+  // The large-margin imitation loss of the sampled batch (batch_obs_), given its Q-values.
+  torch::Tensor imitation_loss(const torch::Tensor& q_all);
   // Uniform among the legal actions of an observation row (any action if none is legal).
   int32_t random_legal_action(const float* row, std::mt19937_64& rng) const;
 
@@ -275,6 +286,9 @@ class D3QNLearner {
       batch_weights_;
   std::vector<int64_t> batch_slots_;
   std::vector<float> batch_abs_td_;
+  Expert expert_;
+  std::vector<int32_t> expert_actions_;
+  torch::Tensor batch_expert_actions_;
 };
 
 // A validated checkpoint: the network (eval mode) and its sidecar.

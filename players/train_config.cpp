@@ -55,6 +55,14 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_steps", d3qn.epsilon_decay_steps, "",
                      "decay period in learner steps; > 0 overrides the fraction (so extending "
                      "a run with --resume keeps its schedule)");
+  UAVARENA_TRAIN_KEY(r, "d3qn.expert_weight", d3qn.expert_weight, "",
+                     "weight of the large-margin imitation loss toward train.demo_policy on "
+                     "replayed states (DQfD); 0 = off");
+  UAVARENA_TRAIN_KEY(r, "d3qn.expert_margin", d3qn.expert_margin, "",
+                     "margin by which the expert's action must beat every other legal action");
+  UAVARENA_TRAIN_KEY(r, "d3qn.expert_decay_steps", d3qn.expert_decay_steps, "",
+                     "learner steps over which the imitation weight falls linearly to 0; 0 = "
+                     "constant");
   return r;
 }
 #undef UAVARENA_TRAIN_KEY
@@ -98,6 +106,8 @@ std::optional<std::string> validate(const TrainConfig& c) {
   if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy))
     return bad("train.demo_policy",
                "must be auto or a scripted policy (greedy, chase, random, hover)");
+  if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
+    return bad("d3qn.expert_weight", "needs an expert: set train.demo_policy");
   if (!c.iot_counts.empty()) {
     std::vector<int64_t> counts = parse_int_list(c.iot_counts);
     if (counts.empty())

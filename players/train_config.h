@@ -25,7 +25,8 @@ struct TrainConfig {
   std::string hidden = "256,256";
   // Warm start from demonstrations: for the first demo_steps learner steps the behaviour
   // policy is this scripted policy (with demo_noise random actions) instead of the learner;
-  // the learner learns from those transitions off-policy. Empty: no demonstrations.
+  // the learner learns from those transitions off-policy. Empty: no demonstrations. It is
+  // also the expert of the imitation loss (d3qn.expert_weight).
   std::string demo_policy;
   long long demo_steps = 0;
   double demo_noise = 0.2;

@@ -82,11 +82,20 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
   learner_ = std::make_unique<D3QNLearner>(layout_.size(), VelocitySet(k, scenario.step_s).size(),
                                            d, layout_.legal_actions_offset());
   policy_ = std::make_unique<LearnerPolicy>(*learner_, explore_rng_, layout_.spec());
-  if (!config_.demo_policy.empty() && config_.demo_steps > 0) {
+  const bool imitate = config_.d3qn.expert_weight > 0;
+  if (!config_.demo_policy.empty() && (config_.demo_steps > 0 || imitate)) {
     std::string name = config_.demo_policy;
     if (name == "auto") name = role_ == Role::kCollector ? "greedy" : "chase";
     demonstrator_ = load_policy(name, role_, scenario_, derive_seed(seed, 78));
-    policy_->set_demonstrator(demonstrator_.get(), config_.demo_steps, config_.demo_noise);
+    if (config_.demo_steps > 0)
+      policy_->set_demonstrator(demonstrator_.get(), config_.demo_steps, config_.demo_noise);
+    if (imitate) {
+      const int dim = layout_.size();
+      learner_->set_expert(
+          [expert = demonstrator_.get(), dim](const float* obs, int count, int32_t* actions) {
+            expert->act(obs, count, dim, actions);
+          });
+    }
   }
 }
 

@@ -128,6 +128,10 @@ expect eval-negative-episodes 2 "episodes" eval --collector greedy --episodes=-3
 expect simulate-huge-worlds 2 "worlds" simulate --worlds 4294967297
 expect train-negative-steps 2 "train.total_steps" train --out "$T/never_steps" \
   "${TINY[@]}" --train.total_steps=-3
+expect train-expert-without-policy 2 "d3qn.expert_weight" train --out "$T/never_expert" \
+  "${TINY[@]}" --d3qn.expert_weight=1
+expect train-negative-expert-margin 2 "expert_margin" train --out "$T/never_margin" \
+  "${TINY[@]}" --train.demo_policy=greedy --d3qn.expert_weight=1 --d3qn.expert_margin=-1
 expect bench-negative-repeats 2 "repeats" bench --repeats -3
 expect train-resume-nothing 2 "$T/never_resume|resume" train --out "$T/never_resume" --resume \
   "${TINY[@]}"

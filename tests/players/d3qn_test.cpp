@@ -191,6 +191,98 @@ TEST(D3QN, LegalActionFlagsRestrictArgmaxExplorationAndTheDoubleQChoice) {
   EXPECT_NEAR(learner.update(), 0.5 * 0.25, 1e-6);
 }
 
+// The imitation loss by hand. Observation [x, legal_0, legal_1, legal_2], flags at offset 1,
+// no hidden layer; online V = 0, A = [x, 2x, 3x] -> Q = [-x, 0, x]. At x = 1 the expert takes
+// action 0 (Q = -1); a terminal transition with r = -1 on action 0 has TD error 0, so the
+// loss is the imitation term alone: w * (max_a (Q + 0.8 [a != 0]) - Q_0).
+TEST(D3QN, ImitationLossIsTheLargeMarginLossOverLegalActions) {
+  D3QNConfig c = hand_config();
+  c.expert_weight = 2.0;
+  c.expert_margin = 0.8;
+  D3QNLearner learner(4, 3, c, /*legal_actions_offset=*/1);
+  set_linear(learner.online()->value_head(), {0, 0, 0, 0}, {0});
+  set_linear(learner.online()->advantage_head(), {1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0}, {0, 0, 0});
+  int expert_calls = 0;
+  const std::vector<float> all{1, 1, 1, 1}, no2{1, 1, 1, 0};
+  learner.add(0, all.data(), 0, -1.0f, all.data(), true, true);
+  // No expert yet: the weight is 0 and the loss is the TD loss (0).
+  EXPECT_EQ(learner.expert_weight(), 0.0);
+  EXPECT_NEAR(learner.update(), 0.0, 1e-6);
+  learner.set_expert([&](const float*, int count, int32_t* actions) {
+    ++expert_calls;
+    for (int i = 0; i < count; ++i) actions[i] = 0;
+  });
+  EXPECT_EQ(learner.expert_weight(), 2.0);
+  // All legal: max(-1, 0 + 0.8, 1 + 0.8) - (-1) = 2.8.
+  EXPECT_NEAR(learner.update(), 2.0 * 2.8, 1e-5);
+  EXPECT_EQ(expert_calls, 1);
+  // Action 2 illegal: max(-1, 0.8) - (-1) = 1.8.
+  D3QNLearner masked(4, 3, c, 1);
+  set_linear(masked.online()->value_head(), {0, 0, 0, 0}, {0});
+  set_linear(masked.online()->advantage_head(), {1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0}, {0, 0, 0});
+  masked.set_expert([](const float*, int count, int32_t* actions) {
+    for (int i = 0; i < count; ++i) actions[i] = 0;
+  });
+  masked.add(0, no2.data(), 0, -1.0f, no2.data(), true, true);
+  EXPECT_NEAR(masked.update(), 2.0 * 1.8, 1e-5);
+  // An expert that agrees with the argmax by more than the margin costs nothing.
+  masked.set_expert([](const float*, int count, int32_t* actions) {
+    for (int i = 0; i < count; ++i) actions[i] = 1;
+  });
+  // Q_1 = 0 beats Q_0 + 0.8 = -0.2; TD of the stored action 0 is still 0.
+  EXPECT_NEAR(masked.update(), 0.0, 1e-6);
+}
+
+TEST(D3QN, ImitationWeightDecaysLinearlyToZero) {
+  D3QNConfig c = small_config();
+  c.expert_weight = 2.0;
+  c.expert_decay_steps = 10;
+  D3QNLearner learner(4, 3, c);
+  learner.set_expert([](const float*, int count, int32_t* actions) {
+    for (int i = 0; i < count; ++i) actions[i] = 0;
+  });
+  EXPECT_DOUBLE_EQ(learner.expert_weight(), 2.0);
+  fill_random(learner, 4, 1);
+  EXPECT_DOUBLE_EQ(learner.expert_weight(), 2.0 * 0.6);
+  fill_random(learner, 6, 2);
+  EXPECT_DOUBLE_EQ(learner.expert_weight(), 0.0);
+  fill_random(learner, 5, 3);
+  EXPECT_DOUBLE_EQ(learner.expert_weight(), 0.0);
+  c.expert_margin = -1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
+// Random transitions whose rewards say nothing about which action is better: with the
+// imitation loss the greedy policy learns the expert's rule (action 0 when x0 > 0, else 2) on
+// fresh states; without it, it does not.
+TEST(D3QN, ImitationTeachesTheExpertsRule) {
+  auto agreement = [](double weight) {
+    D3QNConfig c = small_config();
+    c.expert_weight = weight;
+    c.learning_starts = 64;
+    c.batch_size = 32;
+    D3QNLearner learner(4, 3, c);
+    auto rule = [](const float* obs, int count, int32_t* actions) {
+      for (int i = 0; i < count; ++i) actions[i] = obs[i * 4] > 0 ? 0 : 2;
+    };
+    if (weight > 0) learner.set_expert(rule);
+    fill_random(learner, 256, 5);
+    for (int u = 0; u < 600; ++u) learner.update();
+    std::mt19937_64 rng(9);
+    std::normal_distribution<float> normal;
+    std::vector<float> obs(4 * 200);
+    for (float& x : obs) x = normal(rng);
+    std::vector<int32_t> greedy(200), expert(200);
+    learner.act_greedy(obs.data(), 200, greedy.data());
+    rule(obs.data(), 200, expert.data());
+    int same = 0;
+    for (int i = 0; i < 200; ++i) same += greedy[i] == expert[i];
+    return same / 200.0;
+  };
+  EXPECT_GT(agreement(1.0), 0.9);
+  EXPECT_LT(agreement(0.0), 0.7);
+}
+
 TEST(D3QN, TerminatedDoesNotBootstrapTruncatedDoes) {
   const float s = 2.0f, s_next = 1.0f;
   // q(s=2, a=0) = -1 (online); r = 1. Huber delta 1: loss = |td| - 0.5 for |td| > 1.

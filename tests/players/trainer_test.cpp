@@ -164,6 +164,32 @@ TEST(Trainer, ResumedRunWithALargerBudgetEqualsTheUninterruptedRun) {
   EXPECT_EQ(calls_whole, 4);
 }
 
+// With the imitation loss toward greedy, a resumed run still equals the uninterrupted one (the
+// trainer gives the resumed learner its expert again), and the loss changes the training.
+TEST(Trainer, ResumeWithTheImitationLossEqualsTheUninterruptedRun) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  auto imitating = [](long long steps) {
+    TrainConfig t = tiny_train(steps);
+    t.demo_policy = "greedy";
+    t.d3qn.expert_weight = 1.0;
+    EXPECT_FALSE(validate(t).has_value());
+    return t;
+  };
+  const std::string split = tmp.sub("split"), whole = tmp.sub("whole"), plain = tmp.sub("plain");
+  train(scenario, imitating(1000), split, false);
+  train(scenario, imitating(2000), split, true);
+  train(scenario, imitating(2000), whole, false);
+  expect_same_run(split, whole);
+  train(scenario, tiny_train(2000), plain, false);
+  EXPECT_FALSE(read_file(plain + "/policy.pt") == read_file(whole + "/policy.pt"));
+  TrainConfig no_expert = tiny_train(2000);
+  no_expert.d3qn.expert_weight = 1.0;
+  auto error = validate(no_expert);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("d3qn.expert_weight"), std::string::npos) << *error;
+}
+
 // --resume continues the run that was started: another seed, scenario or training key is
 // refused naming the first difference, before anything in the directory changes; a larger
 // budget and another thread count are allowed.
