@@ -1,7 +1,7 @@
 set terminal pngcairo size 760,760 font 'sans,10'
 if (!exists('outfile')) outfile = 'docs/figures/traj_swarm4_trained.png'
 set output outfile
-set title "Four D3QN collectors (collector_swarm4.pt), devices coloured by K-means group, T2 dashed\nsuccess 1, DR 1, path 2986 m" noenhanced
+set title "Four D3QN collectors (collector_swarm4.pt), devices coloured by K-means group, T2 dashed\nsuccess 1, DR 1, path 1610 m" noenhanced
 set xrange [0:1000]
 set yrange [0:1000]
 set size square
