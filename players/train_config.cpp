@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <set>
 #include <sstream>
 
 #include "players/policy_factory.h"
@@ -138,7 +139,8 @@ std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& tr
 }
 
 std::optional<std::string> resume_config_mismatch(const std::string& started,
-                                                  const std::string& resumed) {
+                                                  const std::string& resumed,
+                                                  const std::string& defaults) {
   // The lines that count: "[section] key = value" for every line but the two that may change.
   auto lines = [](const std::string& text) {
     std::vector<std::string> out;
@@ -157,7 +159,15 @@ std::optional<std::string> resume_config_mismatch(const std::string& started,
     }
     return out;
   };
-  const std::vector<std::string> a = lines(started), b = lines(resumed);
+  const std::vector<std::string> a = lines(started), all_b = lines(resumed), d = lines(defaults);
+  // A key the started file lacks (it was added to the code later) is dropped from the
+  // comparison when its resumed line is the default's: the old run behaved as the default.
+  auto key_of = [](const std::string& line) { return line.substr(0, line.find(" = ")); };
+  std::set<std::string> started_keys, default_lines(d.begin(), d.end());
+  for (const std::string& line : a) started_keys.insert(key_of(line));
+  std::vector<std::string> b;
+  for (const std::string& line : all_b)
+    if (started_keys.count(key_of(line)) || !default_lines.count(line)) b.push_back(line);
   for (size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
     const std::string x = i < a.size() ? a[i] : "(nothing)", y = i < b.size() ? b[i] : "(nothing)";
     if (x != y) return "started with '" + x + "', resumed with '" + y + "'";

@@ -44,8 +44,11 @@ std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& tr
 // Why a run whose config.ini is `started` cannot be resumed with the config.ini text
 // `resumed`: the first line that differs, or nothing. Only train.total_steps (a larger
 // budget) and train.threads (the same results on any thread count) may change on resume.
+// A key missing from `started` (a run begun before the key existed) is no difference when
+// its line in `resumed` equals its line in `defaults` (the config.ini of default configs).
 std::optional<std::string> resume_config_mismatch(const std::string& started,
-                                                  const std::string& resumed);
+                                                  const std::string& resumed,
+                                                  const std::string& defaults = "");
 
 // "16,32" -> {16, 32}; empty on any malformed item.
 std::vector<int64_t> parse_int_list(const std::string& text);

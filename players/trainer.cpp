@@ -160,7 +160,8 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     // A resumed run must be the run that was started: same seed, scenario and training keys.
     if (!std::filesystem::exists(config_ini))
       throw FileError(config_ini + ": missing; cannot tell which run this directory holds");
-    if (auto why = resume_config_mismatch(read_file(config_ini), run_config_text))
+    const std::string defaults = run_config_ini(ScenarioConfig(), TrainConfig(), seed_);
+    if (auto why = resume_config_mismatch(read_file(config_ini), run_config_text, defaults))
       throw FileError(config_ini +
                       ": --resume with other settings than the run was started with (" + *why +
                       "); only train.total_steps and train.threads may change");

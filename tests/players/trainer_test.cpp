@@ -287,6 +287,19 @@ TEST(Trainer, ResumeConfigMismatchNamesTheFirstDifference) {
       "4\n\nseed = 3\n";
   EXPECT_TRUE(resume_config_mismatch(a, other).has_value());
   EXPECT_TRUE(resume_config_mismatch(a, a + "extra = 1\n").has_value());
+  // A run started before a key existed: the key at its default is no difference; at another
+  // value it is, and a key the started run had may not disappear either.
+  const std::string newer =
+      "[iot]\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = 4\n\n[d3qn]\n"
+      "expert_weight = 0\n\nseed = 3\n";
+  const std::string defaults = "[d3qn]\nexpert_weight = 0\n";
+  EXPECT_FALSE(resume_config_mismatch(a, newer, defaults));
+  EXPECT_TRUE(resume_config_mismatch(a, newer).has_value());
+  std::string changed = newer;
+  changed.replace(changed.find("expert_weight = 0"), 17, "expert_weight = 1");
+  EXPECT_EQ(resume_config_mismatch(a, changed, defaults).value_or(""),
+            "started with 'seed = 3', resumed with '[d3qn] expert_weight = 1'");
+  EXPECT_TRUE(resume_config_mismatch(newer, a, defaults).has_value());
 }
 
 // A "kill" (an exception out of the progress callback) in the middle of a segment, with
