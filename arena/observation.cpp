@@ -26,6 +26,11 @@ ObservationLayout::ObservationLayout(Role role, const ObservationSpec& spec)
     add("devices", spec.max_devices, {"mask", "px", "py", "active", "associated"});
     add("obstacles", spec.max_obstacles, {"mask", "px", "py"});
     add("time", 1, {"time_left", "slack", "collector_data_left"});
+    if (spec.collector_record)
+      add("collector_record", 1,
+          {"seen", "px", "py", "vx", "vy", "age", "served_mask", "served_px", "served_py",
+           "served_now"});
+    if (spec.action_mask != ActionMask::kNone) add("legal_actions", spec.mask_actions, {"legal"});
   }
 }
 
@@ -108,6 +113,12 @@ ObservationSpec jammer_spec(const ScenarioConfig& c) {
   s.max_peers = 0;
   s.active_devices_first = c.obs_device_order == "active_first";
   s.boundary_in_obstacles = c.obs_boundary;
+  s.action_mask = parse_action_mask(c.obs_jammer_action_mask);
+  if (s.action_mask != ActionMask::kNone) {
+    s.mask_actions = VelocitySet(c.jammer, c.step_s).size();
+    s.mask_clearance_m = c.obs_action_mask_clearance_m;
+  }
+  s.collector_record = c.obs_jammer_record;
   return s;
 }
 

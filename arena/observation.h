@@ -34,21 +34,26 @@ struct ObservationSpec {
   // no-fly zones for the obstacle slots (leaving the area ends the mission like an obstacle
   // does). False for checkpoints made before this option existed.
   bool boundary_in_obstacles = true;
-  // Collector only: one legal-action flag per action at the end of the state (block
-  // "legal_actions"), which a D3QN learner masks its argmax and exploration with. A flag is 1
-  // when the move keeps the collector in the area and clear of obstacles and no-fly zones
-  // (kGeometry), and with kTraffic also at least `mask_clearance_m` clear of every sensed UAV
-  // assumed to fly on at its current velocity. Never all 0 (docs/model.md, "Legal actions").
+  // One legal-action flag per action at the end of the state (block "legal_actions"), which
+  // a D3QN learner masks its argmax and exploration with. A flag is 1 when the move keeps the
+  // UAV in the area and clear of obstacles and no-fly zones (kGeometry), and with kTraffic
+  // also at least `mask_clearance_m` clear of every sensed UAV assumed to fly on at its
+  // current velocity (for the jammer: the T2 UAVs and the collectors). Never all 0
+  // (docs/model.md, "Legal actions").
   ActionMask action_mask = ActionMask::kNone;
-  int mask_actions = 0;  // size of the collector's action set when action_mask != kNone
+  int mask_actions = 0;  // size of the agent's action set when action_mask != kNone
   double mask_clearance_m = 0;
+  // Jammer only: the "collector_record" block (last sensed collector, the served device).
+  // False for checkpoints made before it existed.
+  bool collector_record = false;
 
   bool operator==(const ObservationSpec& o) const {
     return max_uavs == o.max_uavs && max_devices == o.max_devices &&
            max_obstacles == o.max_obstacles && jammer_history == o.jammer_history &&
            max_peers == o.max_peers && active_devices_first == o.active_devices_first &&
            boundary_in_obstacles == o.boundary_in_obstacles && action_mask == o.action_mask &&
-           mask_actions == o.mask_actions && mask_clearance_m == o.mask_clearance_m;
+           mask_actions == o.mask_actions && mask_clearance_m == o.mask_clearance_m &&
+           collector_record == o.collector_record;
   }
 };
 
@@ -80,8 +85,8 @@ class ObservationLayout {
   const ObservationBlock& block(const std::string& name) const;
   // Offset of field `field` of record `record` in block `name`.
   int offset(const std::string& name, int record, const std::string& field) const;
-  // Where the "legal_actions" flags start, or -1 when the layout has none (a jammer's, or
-  // obs.action_mask = none): a D3QN network's legal_actions_offset.
+  // Where the "legal_actions" flags start, or -1 when the layout has none: a D3QN network's
+  // legal_actions_offset.
   int legal_actions_offset() const;
   // Human-readable table (one line per block), for docs and `uavarena train --help`.
   std::string describe() const;
@@ -96,6 +101,7 @@ class ObservationLayout {
   static constexpr int kPeerWidth = 9;
   static constexpr int kCollectorTraceWidth = 6;
   static constexpr int kJammerDeviceWidth = 5;
+  static constexpr int kCollectorRecordWidth = 10;
 
  private:
   void add(const std::string& name, int count, std::vector<std::string> fields);

@@ -85,6 +85,9 @@ KeyRegistry<ScenarioConfig> make_keys() {
                "jammer's flight-time budget (its deadline)");
   UAVARENA_KEY(r, "jammer.start_min_distance_m", jammer_start_min_distance_m, "m",
                "jammer starts at least this far from the departure corner");
+  UAVARENA_KEY(r, "jammer.destination", jammer_destination, "",
+               "random (drawn per episode; arrival ends its flight) | none (flies until "
+               "flight_time_s)");
 
   UAVARENA_KEY(r, "obstacles.polygons", obstacles_polygons, "m",
                "buildings: 'x1 y1 x2 y2 ...; ...' convex, counterclockwise");
@@ -106,6 +109,11 @@ KeyRegistry<ScenarioConfig> make_keys() {
                "legal-action flags in the collector state: none | geometry | traffic");
   UAVARENA_KEY(r, "obs.action_mask_clearance_m", obs_action_mask_clearance_m, "m",
                "traffic mask: a move is illegal if it comes this close to a sensed UAV");
+  UAVARENA_KEY(r, "obs.jammer_action_mask", obs_jammer_action_mask, "",
+               "legal-action flags in the jammer state: none | geometry | traffic (jammer "
+               "scenario)");
+  UAVARENA_KEY(r, "obs.jammer_record", obs_jammer_record, "",
+               "jammer state: last sensed collector position, its age, and the served device");
 
   UAVARENA_KEY(r, "reward.data", reward.data, "",
                "x fraction of its group's bits collected this step");
@@ -126,6 +134,8 @@ KeyRegistry<ScenarioConfig> make_keys() {
   UAVARENA_KEY(r, "reward.jammer_distance", reward.jammer_distance, "",
                "x (range - d)/range per step, inside the jammer range");
   UAVARENA_KEY(r, "reward.jammer_range_m", reward.jammer_range_m, "m", "jammer distance range");
+  UAVARENA_KEY(r, "reward.data_on_success", reward.data_on_success, "",
+               "take a collector's data reward back when its flight ends without arrival");
   UAVARENA_KEY(r, "reward.peer_distance", reward.peer_distance, "",
                "x (range - d)/range per step, nearest other collector");
   UAVARENA_KEY(r, "reward.peer_range_m", reward.peer_range_m, "m", "peer distance range");
@@ -135,6 +145,10 @@ KeyRegistry<ScenarioConfig> make_keys() {
   UAVARENA_KEY(r, "reward.shaping_gamma", reward.shaping_gamma, "",
                "gamma of the shaping term; set it to d3qn.gamma for policy invariance");
 
+  UAVARENA_KEY(r, "jammer_reward.mode", jammer_reward.mode, "",
+               "paper (SINR-loss proxy) | game (minus the collectors' mission score)");
+  UAVARENA_KEY(r, "jammer_reward.score", jammer_reward.score, "",
+               "game mode: x minus the mission score, paid as data is collected");
   UAVARENA_KEY(r, "jammer_reward.sinr", jammer_reward.sinr, "",
                "x SINR loss caused at the collector (dB)/20, capped at 1");
   UAVARENA_KEY(r, "jammer_reward.distance", jammer_reward.distance, "",
@@ -195,7 +209,15 @@ std::optional<ScenarioConfig> scenario_preset(const std::string& name) {
     return c;
   }
   if (name == "jammer") {
+    // The game the league scores (docs/decisions.md, "The jammer plays the game"): both
+    // players' flags, the jammer's record of the collector, its payoff-aligned reward, no
+    // destination of its own.
     c.obs_jammer_history = 4;
+    c.obs_action_mask = "traffic";
+    c.obs_jammer_action_mask = "traffic";
+    c.obs_jammer_record = true;
+    c.jammer_reward.mode = "game";
+    c.jammer_destination = "none";
     return c;
   }
   return std::nullopt;
@@ -402,6 +424,17 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
   if ((e = check(c.obs_action_mask == "none" || c.obs_action_mask == "geometry" ||
                      c.obs_action_mask == "traffic",
                  "obs.action_mask", "must be none, geometry or traffic")))
+    return e;
+  if ((e = check(c.obs_jammer_action_mask == "none" || c.obs_jammer_action_mask == "geometry" ||
+                     c.obs_jammer_action_mask == "traffic",
+                 "obs.jammer_action_mask", "must be none, geometry or traffic")))
+    return e;
+  if ((e = check(c.jammer_destination == "random" || c.jammer_destination == "none",
+                 "jammer.destination", "must be random or none")))
+    return e;
+  if ((e = check(c.jammer_reward.mode == "paper" || c.jammer_reward.mode == "game",
+                 "jammer_reward.mode",
+                 "unknown mode '" + c.jammer_reward.mode + "' (paper or game)")))
     return e;
   if ((e = check(c.obs_action_mask_clearance_m >= 0, "obs.action_mask_clearance_m",
                  "must be >= 0")))

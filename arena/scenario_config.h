@@ -57,6 +57,10 @@ struct CollectorRewardConfig {
   double step = 0.01;             // per step
   double jammer_distance = 0.2;   // x (range - d) / range per step, inside the jammer range
   double jammer_range_m = 250.0;
+  // Payoff alignment: when a collector's flight ends without arrival, its data terms of the
+  // episode are taken back, so they sum to data x arrived x (its group's DR); with one
+  // collector that is data x the mission score (docs/model.md, "Rewards").
+  bool data_on_success = false;
   double peer_distance = 0.5;  // x (range - d) / range per step, nearest other collector
   double peer_range_m = 60.0;
   // Potential-based shaping (Ng et al. 1999): + shaping x (gamma Phi(s') - Phi(s)) with
@@ -67,10 +71,18 @@ struct CollectorRewardConfig {
   double shaping_gamma = 0.99;
 };
 
-// Weights of the jammer's reward terms.
+// Weights of the jammer's reward terms. Two modes (docs/model.md, "Rewards"):
+//  - paper: the seed paper's proxy (SINR loss it causes, distance to the collector, its own
+//    destination and flight time);
+//  - game: the game the league scores. Per step -score x the share of all bits collected that
+//    step; when the collectors' mission ends, +score x DR if it failed, so the sum is -score x
+//    (success x DR); if the jammer stops flying first it concedes the rest (-score x the share
+//    still uncollected). Only the safety terms (collision, obstacle) are paid beside it.
 struct JammerRewardConfig {
-  double sinr = 1.0;      // x SINR loss it causes at the collector (dB) / 20, capped at 1
-  double distance = 0.2;  // x -(d to collector) / world size, per step
+  std::string mode = "paper";  // paper | game
+  double score = 10.0;         // game mode: x minus the collectors' mission score
+  double sinr = 1.0;           // x SINR loss it causes at the collector (dB) / 20, capped at 1
+  double distance = 0.2;       // x -(d to collector) / world size, per step
   double collision = 10.0;
   double obstacle = 10.0;
   double missed_deadline = 5.0;
@@ -134,6 +146,10 @@ struct ScenarioConfig {
   double jammer_tx_power_dbm = -10.0;
   double jammer_flight_time_s = 300.0;         // = the deadline
   double jammer_start_min_distance_m = 300.0;  // from the collector's departure corner
+  // random: a destination drawn per episode, which ends its flight on arrival (the paper's
+  // jammer); none: it flies until its flight time ends, and its frame's reference point is
+  // the centre of the collectors' landing square.
+  std::string jammer_destination = "random";
 
   // obstacles and no-fly zones (fixed; from configs such as configs/urban.ini)
   std::string obstacles_polygons;  // "x1 y1 x2 y2 ...; x1 y1 ..." convex, counterclockwise
@@ -151,11 +167,18 @@ struct ScenarioConfig {
   // the area and out of obstacles) | traffic (geometry, and clear of sensed UAVs flying on).
   std::string obs_action_mask = "none";
   double obs_action_mask_clearance_m = 5.0;  // traffic mask: extra gap beyond the two radii
+  // The same flags for the jammer (traffic: clear of the T2 UAVs and of the collectors).
+  std::string obs_jammer_action_mask = "none";
+  // The jammer state's "collector_record" block: where and when the collector was last
+  // sensed, and the device it serves or served last (docs/model.md, "Observation").
+  bool obs_jammer_record = false;
 
   CollectorRewardConfig reward;
   JammerRewardConfig jammer_reward;
 
   bool has_jammer() const { return name == "jammer"; }
+  bool jammer_has_destination() const { return jammer_destination == "random"; }
+  bool jammer_game_reward() const { return jammer_reward.mode == "game"; }
 };
 
 // All scenario keys, with units and one-line docs.

@@ -66,7 +66,7 @@ const char* collector_term_name(int term) {
 
 const char* jammer_term_name(int term) {
   static const char* names[kJammerTermCount] = {
-      "sinr", "distance", "collision", "obstacle", "missed_deadline", "arrival", "step"};
+      "sinr", "distance", "collision", "obstacle", "missed_deadline", "arrival", "step", "score"};
   return names[term];
 }
 
@@ -176,6 +176,9 @@ void World::reset(uint64_t seed) {
       if (jammer_.position.norm() >= c.jammer_start_min_distance_m) break;
     }
     jammer_.goal = uniform_in_square(jammer_rng, 0.0, c.size_m);
+    // Without a destination the goal only fixes the frame: the landing square's centre.
+    if (!c.jammer_has_destination())
+      jammer_.goal = Vec2::Constant(c.size_m - 0.5 * c.landing_size_m);
     jammer_.heading = frame_angle_of(jammer_);
     keep_clear.push_back(jammer_.position);
   } else {
@@ -194,6 +197,10 @@ void World::reset(uint64_t seed) {
   std::fill(jammer_history_valid_.begin(), jammer_history_valid_.end(), 0);
   for (CollectorTrace& t : collector_history_) t.valid = false;
   history_head_ = 0;
+  // Before the jammer first senses the collector, the record holds what everyone knows:
+  // collectors take off from the departure square at time 0.
+  record_ = CollectorRecord();
+  record_.position = Vec2::Constant(0.5 * c.departure_size_m);
   metrics_ = EpisodeMetrics();
   for (const Device& d : devices_) metrics_.bits_available += d.initial_bits;
   time_s_ = 0;
@@ -331,6 +338,10 @@ void World::compute_collector_rewards() {
       double time_home = (u.goal - u.position).norm() / c.collector.max_speed_mps;
       if (time_left < w.deadline_margin * time_home) terms[kTermDeadline] = -w.deadline;
     }
+    // Payoff alignment: a flight that ends without arrival takes its data reward back.
+    if (w.data_on_success && !u.flying() && u.status != UavStatus::kArrived &&
+        group_bits_available_[i] > 0)
+      terms[kTermData] -= w.data * bits_collected(i) / group_bits_available_[i];
     if (u.status == UavStatus::kTimedOut) terms[kTermMissedDeadline] = -w.missed_deadline;
     if (u.status == UavStatus::kArrived) terms[kTermArrival] = w.arrival;
     terms[kTermStep] = -w.step;
@@ -364,7 +375,26 @@ void World::compute_jammer_reward() {
   jammer_step_.acted = acted;
   if (!acted) return;
   const UavState& target = collectors_[0];
-  if (was_flying_[0]) {
+  if (c.jammer_game_reward()) {
+    // Minus the mission score, paid as it accrues (docs/model.md, "Rewards"); per step the
+    // share of all bits collected, then the correction when the mission ends or the jammer
+    // stops flying first.
+    const double total = metrics_.bits_available;
+    double step_bits = 0;
+    for (double b : step_bits_) step_bits += b;
+    double score = total > 0 ? -w.score * step_bits / total : 0.0;
+    bool mission_over = true, success = true;
+    for (const UavState& u : collectors_) {
+      mission_over = mission_over && !u.flying();
+      success = success && u.status == UavStatus::kArrived;
+    }
+    if (total > 0 && mission_over && !success) score += w.score * bits_collected(-1) / total;
+    if (total > 0 && !mission_over && !jammer_.flying())
+      score -= w.score * (total - bits_collected(-1)) / total;  // it concedes the rest
+    jammer_terms_[kJamTermScore] = score;
+    if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
+    if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
+  } else if (was_flying_[0]) {
     // SINR loss it causes: only counts when the collector has a decodable device to lose.
     double snr_db = collector_snr_no_jam_db_[0];
     if (snr_db >= c.sinr_threshold_db && !is_obstacle_status(jammer_.status)) {
@@ -376,12 +406,14 @@ void World::compute_jammer_reward() {
     jammer_terms_[kJamTermDistance] =
         -w.distance * (jammer_.position - target.position).norm() / c.size_m;
   }
-  if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
-  if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
-  if (jammer_.status == UavStatus::kTimedOut)
-    jammer_terms_[kJamTermMissedDeadline] = -w.missed_deadline;
-  if (jammer_.status == UavStatus::kArrived) jammer_terms_[kJamTermArrival] = w.arrival;
-  jammer_terms_[kJamTermStep] = -w.step;
+  if (!c.jammer_game_reward()) {
+    if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
+    if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
+    if (jammer_.status == UavStatus::kTimedOut)
+      jammer_terms_[kJamTermMissedDeadline] = -w.missed_deadline;
+    if (jammer_.status == UavStatus::kArrived) jammer_terms_[kJamTermArrival] = w.arrival;
+    jammer_terms_[kJamTermStep] = -w.step;
+  }
   for (double t : jammer_terms_) jammer_step_.reward += t;
   jammer_step_.terminated = !jammer_.flying();
   metrics_.return_jammer += jammer_step_.reward;
@@ -397,6 +429,25 @@ void World::record_history() {
   bool associated = false;
   for (const Device& d : devices_) associated = associated || (d.group == 0 && d.associated);
   collector_history_[history_head_] = CollectorTrace{u.position, u.velocity, associated, sensed};
+  if (sensed) {
+    record_.seen = true;
+    record_.position = u.position;
+    record_.velocity = u.velocity;
+    record_.time_s = time_s_;
+  }
+  record_.serving = false;
+  for (size_t k = 0; k < devices_.size(); ++k)
+    if (devices_[k].group == 0 && devices_[k].associated) {
+      record_.served_device = static_cast<int>(k);
+      record_.serving = true;
+    }
+}
+
+double World::bits_collected(int group) const {
+  double bits = 0;
+  for (const Device& d : devices_)
+    if (group < 0 || d.group == group) bits += d.initial_bits - d.remaining_bits;
+  return bits;
 }
 
 void World::step(const int32_t* collector_actions, int32_t jammer_action) {
@@ -453,8 +504,9 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
     if (hits_obstacle(jammer_previous_, jammer_.position, rj))
       set_status(jammer_, UavStatus::kHitObstacle);
     if (out_of_bounds(jammer_.position)) set_status(jammer_, UavStatus::kOutOfBounds);
-    if (distance_sq_point_segment(jammer_previous_, jammer_.position, jammer_.goal) <=
-        square(c.arrival_radius_m))
+    if (c.jammer_has_destination() &&
+        distance_sq_point_segment(jammer_previous_, jammer_.position, jammer_.goal) <=
+            square(c.arrival_radius_m))
       set_status(jammer_, UavStatus::kArrived);
   }
 
@@ -476,7 +528,13 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
   for (const UavState& u : collectors_) all_done = all_done && !u.flying();
   if (!all_done) return;
   episode_over_ = true;
-  if (jammer_.flying() && has_jammer()) jammer_step_.truncated = jammer_step_.acted;
+  // The jammer flying on is cut short, unless it plays the game: then nothing is left to win.
+  if (jammer_.flying() && has_jammer()) {
+    if (c.jammer_game_reward())
+      jammer_step_.terminated = jammer_step_.acted;
+    else
+      jammer_step_.truncated = jammer_step_.acted;
+  }
   metrics_.success = true;
   metrics_.path_length_m = 0;
   for (const UavState& u : collectors_) {
@@ -683,16 +741,19 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
 // the peer collectors); the flags are then 1 for the actions of the highest grade some action
 // reaches. So a collector hemmed in by its peers still avoids the traffic, one boxed in by
 // traffic still gets the moves that keep it in the area, and one that cannot avoid leaving (a
-// fixed-wing UAV already committed) gets every action. Finished collectors get all 1s.
+// fixed-wing UAV already committed) gets every action. Finished agents get all 1s. For the
+// jammer (i = -1) the collectors count as traffic: it jams them, it does not ram them.
 void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) const {
   const ScenarioConfig& c = shared_->config;
-  const VelocitySet& set = shared_->collector_velocities;
+  const bool is_jammer = i < 0;
+  const VelocitySet& set = is_jammer ? shared_->jammer_velocities : shared_->collector_velocities;
+  const KinematicsConfig& kin = is_jammer ? c.jammer : c.collector;
   const int n = spec.mask_actions;
-  const UavState& u = collectors_[i];
+  const UavState& u = is_jammer ? jammer_ : collectors_[i];
   std::fill(p, p + n, 1.0f);
   if (!u.flying() || n != set.size()) return;
   const bool traffic = spec.action_mask == ActionMask::kTraffic;
-  const double rc = c.collector.radius_m, R = c.collector.sensing_radius_m;
+  const double rc = kin.radius_m, R = kin.sensing_radius_m;
 
   // The UAVs within sensing range, gathered once (T2 UAV t as t, collector j as T + j, the
   // jammer as -1); each is assumed to keep its velocity over the step.
@@ -705,7 +766,7 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
     for (int t = 0; t < T; ++t) sense(traffic_.position(t), t);
     for (int j = 0; j < collector_count(); ++j)
       if (j != i && collectors_[j].flying()) sense(collectors_[j].position, T + j);
-    if (jammer_active()) sense(jammer_.position, -1);
+    if (!is_jammer && jammer_active()) sense(jammer_.position, -1);
   }
   struct Sensed {
     Vec2 position, velocity;
@@ -714,12 +775,14 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
   auto sensed = [&](int id) -> Sensed {
     const double gap = rc + spec.mask_clearance_m;
     if (id < 0) return {jammer_.position, jammer_.velocity, gap + c.jammer.radius_m};
-    if (id >= T) return {collectors_[id - T].position, collectors_[id - T].velocity, gap + rc};
+    if (id >= T)
+      return {collectors_[id - T].position, collectors_[id - T].velocity,
+              gap + c.collector.radius_m};
     return {traffic_.position(id), traffic_.velocity(id), gap + traffic_.radius()};
   };
 
   // Fast path, exact: when nothing is within one step's reach, every action is legal.
-  const double reach = c.collector.max_speed_mps * c.step_s + rc, L = c.size_m;
+  const double reach = kin.max_speed_mps * c.step_s + rc, L = c.size_m;
   bool far = u.position.x() >= reach && u.position.y() >= reach && u.position.x() <= L - reach &&
              u.position.y() <= L - reach;
   for (size_t k = 0; far && k < shared_->polygons.size(); ++k)
@@ -740,7 +803,7 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
       const Sensed o = sensed(entry.second);
       if (min_distance_during_step(u.position, to, o.position, o.position + o.velocity * c.step_s) <
           o.min_gap) {
-        const bool peer = entry.second >= T;
+        const bool peer = !is_jammer && entry.second >= T;
         if (!peer) return 1;
         level = 2;
       }
@@ -827,6 +890,21 @@ void World::write_jammer_observation(const ObservationLayout& layout, float* out
   p[1] = static_cast<float>((time_left - (u.goal - u.position).norm() / c.jammer.max_speed_mps) /
                             c.jammer_flight_time_s);
   p[2] = static_cast<float>(metrics_.bits_available > 0 ? left / metrics_.bits_available : 0.0);
+  p += ObservationLayout::kTimeWidth;
+
+  if (spec.collector_record) {
+    p[0] = record_.seen ? 1.0f : 0.0f;
+    put_frame(p + 1, record_.position - u.position, ca, sa, half);
+    put_frame(p + 3, record_.velocity, ca, sa, kSpeedScale);
+    p[5] = static_cast<float>(std::min(1.0, (time_s_ - record_.time_s) / c.deadline_s));
+    if (record_.served_device >= 0) {
+      p[6] = 1.0f;
+      put_frame(p + 7, devices_[record_.served_device].position - u.position, ca, sa, half);
+      p[9] = record_.serving ? 1.0f : 0.0f;
+    }
+    p += ObservationLayout::kCollectorRecordWidth;
+  }
+  if (spec.action_mask != ActionMask::kNone) write_legal_actions(-1, spec, p);
 }
 
 void World::transform_for_test(double angle, const Vec2& translation) {
@@ -844,6 +922,8 @@ void World::transform_for_test(double angle, const Vec2& translation) {
     t.position = rotate(t.position, angle) + translation;
     t.velocity = rotate(t.velocity, angle);
   }
+  record_.position = rotate(record_.position, angle) + translation;
+  record_.velocity = rotate(record_.velocity, angle);
   traffic_.transform(angle, translation);
 }
 

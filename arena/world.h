@@ -49,6 +49,7 @@ enum JammerTerm : int {
   kJamTermMissedDeadline,
   kJamTermArrival,
   kJamTermStep,
+  kJamTermScore,  // game mode: minus the collectors' mission score as it accrues
   kJammerTermCount
 };
 const char* collector_term_name(int term);
@@ -198,8 +199,11 @@ class World {
   void write_obstacles(const Vec2& position, double ca, double sa, double range, int slots,
                        bool boundary, float* p) const;
   void record_history();
-  // The "legal_actions" block of collector i (ObservationSpec::action_mask).
+  // The "legal_actions" block (ObservationSpec::action_mask) of collector i, or of the jammer
+  // for i = -1.
   void write_legal_actions(int i, const ObservationSpec& spec, float* p) const;
+  // Bits collected so far from the devices of group i (all groups for i = -1).
+  double bits_collected(int group) const;
 
   std::shared_ptr<const Shared> shared_;
   Traffic traffic_;
@@ -232,6 +236,16 @@ class World {
   };
   std::vector<CollectorTrace> collector_history_;
   int history_head_ = 0;
+  // The jammer's record of collector 0 (its "collector_record" block): where it was last
+  // sensed and when, and the device it serves or served last (-1: none yet).
+  struct CollectorRecord {
+    bool seen = false;
+    Vec2 position = Vec2::Zero(), velocity = Vec2::Zero();
+    double time_s = 0;
+    int served_device = -1;
+    bool serving = false;
+  };
+  CollectorRecord record_;
   // A scratch buffer whose copies keep the capacity (not the contents), so that a copied
   // world does not allocate in step() or the observation writers either.
   template <typename T>

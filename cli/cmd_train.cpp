@@ -35,6 +35,8 @@ int cmd_train(int argc, char** argv) {
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
   if (vm.count("role")) train.role = vm["role"].as<std::string>();
+  if (train.role == "jammer")
+    apply_jammer_imitation_defaults(train, [&](const std::string& key) { return vm.count(key); });
   if (auto err = validate(train)) throw UsageError(*err);
   const uint64_t seed = seed_from(vm);
   const bool jammer_role = train.role == "jammer";

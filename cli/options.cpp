@@ -54,6 +54,11 @@ ScenarioConfig scenario_from(const po::variables_map& vm) {
   ScenarioConfig config = *preset;
   apply_keys(vm, scenario_keys(), config);
   if (auto err = validate(config)) throw UsageError(*err);
+  // Keys that only mean something with a jammer are refused when asked for without one.
+  for (const char* key : {"obs.jammer_action_mask", "obs.jammer_record"})
+    if (vm.count(key) && !config.has_jammer())
+      throw UsageError(std::string("config key '") + key + "': scenario '" + config.name +
+                       "' has no jammer (use scenario.name=jammer)");
   return config;
 }
 

@@ -256,6 +256,14 @@ ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::stri
       s.mask_clearance_m = clearance->get<double>();
     }
   }
+  // Newer still: the jammer's collector record (absent: none).
+  const auto record = it->find("collector_record");
+  if (record != it->end()) {
+    if (!record->is_boolean())
+      throw FileError(path + ": sidecar has no valid observation_spec ('collector_record' " +
+                      "must be true or false)");
+    s.collector_record = record->get<bool>();
+  }
   return s;
 }
 

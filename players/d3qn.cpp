@@ -801,6 +801,53 @@ nlohmann::json D3QNLearner::load(const std::string& path) {
   return ckpt.sidecar;
 }
 
+nlohmann::json D3QNLearner::load_mapped(const std::string& path, const ObservationLayout& layout) {
+  const std::string sc_path = checkpoint_files(path).sidecar;
+  D3QNCheckpoint ckpt = load_d3qn_checkpoint(path, -1, num_actions_);
+  const std::string role = ckpt.sidecar.value("role", std::string());
+  if (role != role_name(layout.role()))
+    throw FileError(sc_path + ": a warm start for the " + role_name(layout.role()) +
+                    " needs a checkpoint of that role (this one plays the " +
+                    (role.empty() ? "?" : role) + ")");
+  if (ckpt.network->hidden_sizes() != config_.hidden_sizes)
+    throw FileError(sc_path + ": hidden_sizes " + join(ckpt.network->hidden_sizes()) +
+                    " do not match the learner's " + join(config_.hidden_sizes));
+  const ObservationLayout parent(layout.role(), spec_from_sidecar(ckpt.sidecar, sc_path));
+  if (parent.size() != ckpt.network->obs_dim())
+    throw FileError(sc_path +
+                    ": observation layout in the sidecar does not match the network input");
+  // Input column of the parent -> input column here.
+  std::vector<int64_t> column(static_cast<size_t>(parent.size()), -1);
+  for (const ObservationBlock& b : parent.blocks()) {
+    if (b.count == 0) continue;
+    const ObservationBlock* to = nullptr;
+    for (const ObservationBlock& t : layout.blocks())
+      if (t.name == b.name) to = &t;
+    if (!to || to->fields != b.fields || to->count < b.count)
+      throw FileError(sc_path + ": cannot map the parent's block '" + b.name + "' (" +
+                      std::to_string(b.count) + " records) onto this layout" +
+                      (to ? " (" + std::to_string(to->count) + " records of other fields)"
+                          : " (no such block)"));
+    if (b.name == "legal_actions" && to->count != b.count)
+      throw FileError(sc_path + ": the parent has another action set");
+    for (int k = 0; k < b.count * b.width; ++k) column[b.offset + k] = to->offset + k;
+  }
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> dst = online_->parameters(), src = ckpt.network->parameters();
+  if (dst.size() != src.size()) throw FileError(sc_path + ": architectures differ");
+  for (size_t i = 0; i < dst.size(); ++i) {
+    if (i == 0) {  // the first layer's weight [hidden, inputs]
+      dst[i].zero_();
+      for (int64_t from = 0; from < parent.size(); ++from)
+        dst[i].select(1, column[from]).copy_(src[i].select(1, from));
+    } else {
+      dst[i].copy_(src[i]);
+    }
+  }
+  sync_q_network(target_, online_, 1.0);
+  return ckpt.sidecar;
+}
+
 void D3QNLearner::save_resume(const std::string& path, const nlohmann::json& caller_state) {
   nlohmann::json header = {{"format", "uavarena-d3qn-resume"},
                            {"obs_dim", obs_dim_},

@@ -255,6 +255,14 @@ class D3QNLearner {
   // optimizer and replay are unchanged. Validates as load_d3qn_checkpoint, and that the
   // architecture matches this learner. Returns the sidecar. Throws FileError.
   nlohmann::json load(const std::string& path);
+  // A warm start across layouts: loads a checkpoint whose observation layout (from its
+  // sidecar) may be narrower than `layout`, this learner's. Every block of the parent's layout
+  // must be in `layout` with the same fields and at least as many records; its first-layer
+  // columns are copied there and every other input's weights are 0, so the network computes
+  // what the parent did on the inputs it had. Deeper layers are copied as they are. A parent
+  // of the same layout loads as load() does. Throws FileError naming the file and the block
+  // that cannot be mapped, or the mismatch of role, actions or hidden sizes.
+  nlohmann::json load_mapped(const std::string& path, const ObservationLayout& layout);
 
   // Resume file for --resume: both networks, Adam state, counters, the sampling rng, the
   // whole replay buffer (pending n-step steps and priorities included) and `caller_state`

@@ -18,7 +18,8 @@ nlohmann::json spec_json(const ObservationSpec& s) {
           {"boundary_in_obstacles", s.boundary_in_obstacles},
           {"action_mask", action_mask_name(s.action_mask)},
           {"mask_actions", s.mask_actions},
-          {"mask_clearance_m", s.mask_clearance_m}};
+          {"mask_clearance_m", s.mask_clearance_m},
+          {"collector_record", s.collector_record}};
 }
 
 }  // namespace
@@ -53,8 +54,9 @@ std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
         role, role == Role::kCollector ? collector_spec(scenario) : jammer_spec(scenario));
     auto p = make_scripted_policy(name, role, scenario, layout, seed);
     if (!p)
-      throw FileError("policy '" + name + "' cannot play the " + role_name(role) +
-                      " (collectors: greedy, random, hover; jammers: chase, random, hover)");
+      throw FileError(
+          "policy '" + name + "' cannot play the " + role_name(role) +
+          " (collectors: greedy, evade, random, hover; jammers: chase, intercept, random, hover)");
     return p;
   }
   auto net = std::make_unique<D3QNPolicy>(name);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "arena/channel.h"
+
 namespace uavarena {
 namespace {
 
@@ -92,8 +94,88 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
   }
 }
 
-ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout)
-    : config_(config), layout_(layout), set_(config.jammer, config.step_s) {}
+EvadeCollector::EvadeCollector(const ScenarioConfig& config, const ObservationLayout& layout)
+    : config_(config),
+      layout_(layout),
+      set_(config.collector, config.step_s),
+      legal_actions_offset_(layout.legal_actions_offset()) {
+  for (const ObservationBlock& b : layout.blocks())
+    if (b.name == "jammer_trace" && b.count > 0) trace_offset_ = b.offset, trace_count_ = b.count;
+  // The channel over a device at hover, and the jammer distance that cuts it (bisection: the
+  // jammer's power falls with distance, so the rate is 0 inside the radius and > 0 outside).
+  ChannelModel ch(config_);
+  const double signal_mw = dbm_to_mw(ch.device_rx_dbm(0.0));
+  hover_rate_bps_ = ch.rate_bps(signal_mw / ch.noise_mw);
+  double lo = 1.0, hi = 100.0 * config.size_m;
+  for (int k = 0; k < 100; ++k) {
+    double mid = 0.5 * (lo + hi);
+    (ch.rate_bps(signal_mw / (ch.noise_mw + ch.jammer_rx_mw(mid))) > 0 ? hi : lo) = mid;
+  }
+  cutoff_m_ = hi;
+}
+
+void EvadeCollector::act(const float* observations, int count, int obs_dim, int32_t* actions) {
+  const ScenarioConfig& c = config_;
+  const double L = c.size_m, half = 0.5 * c.size_m, vmax = c.collector.max_speed_mps;
+  const double vj = c.jammer.max_speed_mps;
+  const double mean_bits = 0.5 * (c.iot_min_data_bits + c.iot_max_data_bits);
+  const double danger = cutoff_m_ + 30.0;  // a margin for the jammer's approach within a step
+  const ObservationBlock& self = layout_.block("self");
+  const ObservationBlock& devices = layout_.block("devices");
+  const ObservationBlock& time = layout_.block("time");
+  for (int i = 0; i < count; ++i) {
+    const float* obs = observations + static_cast<size_t>(i) * obs_dim;
+    Vec2 goal(obs[self.offset] * L, 0.0);
+    double heading = std::atan2(obs[self.offset + 6], obs[self.offset + 5]);
+    double time_left = obs[time.offset] * c.deadline_s;
+    const float* trace = trace_offset_ >= 0 ? obs + trace_offset_ : nullptr;
+    const bool jammer_known = trace && trace[0] > 0.5f;
+    const Vec2 jammer = jammer_known ? Vec2(read2(trace + 1) * half) : Vec2::Zero();
+    Vec2 target = goal;
+    bool hold = false;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < devices.count; ++k) {
+      const float* s = obs + devices.offset + k * devices.width;
+      if (s[0] < 0.5f) break;
+      if (s[3] < 0.5f) continue;  // no data left
+      Vec2 dev = read2(s + 1) * half;
+      double detour_s = (dev.norm() + (goal - dev).norm()) / vmax;
+      if (time_left < 1.15 * detour_s + 10.0 * c.step_s) continue;  // cannot afford it
+      double fly_s = dev.norm() / vmax;
+      double done_s = fly_s + s[6] * mean_bits / hover_rate_bps_;
+      double cost = fly_s;
+      if (jammer_known) {
+        // The upload time lost if the jammer heads for the device now.
+        double jammer_s = std::max(0.0, (jammer - dev).norm() - danger) / vj;
+        // Weighted well above flight time: a detour is cheap at 20 m/s against 12 m/s
+        // (weights 1-30 tried on validation seed 2000, docs/results.md).
+        cost += 30.0 * std::max(0.0, done_s - jammer_s);
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        target = dev;
+        hold = dev.norm() < 0.5 * vmax * c.step_s;
+      }
+    }
+    Vec2 desired = hold ? Vec2::Zero() : seek(target, vmax, c.step_s);
+    if (jammer_known && jammer.norm() < danger && jammer.norm() > 1e-9)
+      desired -= jammer.normalized() * vmax * (danger - jammer.norm()) / danger;
+    desired = repel(obs, layout_, c, c.collector.sensing_radius_m, vmax, desired);
+    const float* legal = legal_actions_offset_ >= 0 ? obs + legal_actions_offset_ : nullptr;
+    actions[i] = nearest_action(set_, desired, heading, legal);
+  }
+}
+
+ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
+                         bool intercept)
+    : config_(config),
+      layout_(layout),
+      set_(config.jammer, config.step_s),
+      legal_actions_offset_(layout.legal_actions_offset()) {
+  if (intercept)
+    for (const ObservationBlock& b : layout.blocks())
+      if (b.name == "collector_record") record_offset_ = b.offset;
+}
 
 void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t* actions) {
   const ScenarioConfig& c = config_;
@@ -109,7 +191,8 @@ void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t
     double heading = std::atan2(obs[self.offset + 6], obs[self.offset + 5]);
     double time_left = obs[time.offset] * c.jammer_flight_time_s;
     Vec2 target = goal;
-    bool going_home = time_left < 1.2 * goal.norm() / vmax + 5.0 * c.step_s;
+    bool going_home =
+        c.jammer_has_destination() && time_left < 1.2 * goal.norm() / vmax + 5.0 * c.step_s;
     if (!going_home) {
       // Not sensed: the device being served betrays where the collector is; failing that,
       // wait near the nearest device that still has data.
@@ -123,6 +206,19 @@ void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t
           break;
         }
         if (fallback < 0 && s[3] > 0.5f) fallback = k;
+      }
+      const bool serving =
+          fallback >= 0 && obs[devices.offset + fallback * devices.width + 4] > 0.5f;
+      if (record_offset_ >= 0 && !serving) {
+        // Intercept: the active device nearest to where the collector was last known to be.
+        const Vec2 last = read2(obs + record_offset_ + 1) * half;
+        double best = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < devices.count; ++k) {
+          const float* s = obs + devices.offset + k * devices.width;
+          if (s[0] < 0.5f) break;
+          double d = s[3] > 0.5f ? (read2(s + 1) * half - last).squaredNorm() : best;
+          if (d < best) best = d, fallback = k;
+        }
       }
       if (fallback >= 0) target = read2(obs + devices.offset + fallback * devices.width + 1) * half;
       for (int k = 0; k < trace.count; ++k) {
@@ -138,7 +234,8 @@ void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t
     }
     Vec2 desired = seek(target, vmax, c.step_s);
     desired = repel(obs, layout_, c, c.jammer.sensing_radius_m, vmax, desired);
-    actions[i] = nearest_action(set_, desired, heading);
+    const float* legal = legal_actions_offset_ >= 0 ? obs + legal_actions_offset_ : nullptr;
+    actions[i] = nearest_action(set_, desired, heading, legal);
   }
 }
 
@@ -151,8 +248,12 @@ std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
   if (name == "hover") return std::make_unique<HoverPolicy>();
   if (role == Role::kCollector && name == "greedy")
     return std::make_unique<GreedyCollector>(config, layout);
+  if (role == Role::kCollector && name == "evade")
+    return std::make_unique<EvadeCollector>(config, layout);
   if (role == Role::kJammer && name == "chase")
     return std::make_unique<ChaseJammer>(config, layout);
+  if (role == Role::kJammer && name == "intercept")
+    return std::make_unique<ChaseJammer>(config, layout, /*intercept=*/true);
   return nullptr;
 }
 

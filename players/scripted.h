@@ -5,9 +5,22 @@
 //    repulsion from sensed UAVs closer than a few seconds of flight. With legal-action flags
 //    in its observation (obs.action_mask) it picks among the flagged actions only, like the
 //    D3QN learner, so the two compare on equal terms.
+//  - evade collector: greedy that plans around the jammer (the fair baseline and teacher of
+//    the jammer-aware collector). It scores each device it can afford by flight time plus the
+//    upload time the jammer would cut (the jammer, from its last known position at its top
+//    speed, reaching the device's cut-off radius before the upload ends), takes the cheapest,
+//    and keeps out of the jammer's cut-off radius while flying. Needs obs.jammer_history >= 1;
+//    without the jammer trace it flies as greedy.
 //  - chase jammer: flies to a stand-off point next to the collector (last sensed position);
 //    when it does not sense the collector, to the device being served (or the nearest one
-//    with data left); heads for its own destination when its flight time runs short.
+//    with data left); heads for its own destination when its flight time runs short (only
+//    when it has one, jammer.destination = random). With legal-action flags it takes only
+//    flagged actions.
+//  - intercept jammer: chase, except that when it neither senses the collector nor sees a
+//    device being served it waits at the device with data left nearest to where the
+//    collector was last known to be (its state's collector_record; the departure square
+//    before it is first sensed): where a greedy collector goes next. Without the record it
+//    is chase.
 //  - random: uniform actions from a seeded generator.
 //  - hover: action 0 (hover for rotary-wing; slowest straight flight for fixed-wing).
 #pragma once
@@ -42,16 +55,38 @@ class GreedyCollector : public Policy {
   int legal_actions_offset_;  // -1: no flags in the observation
 };
 
+class EvadeCollector : public Policy {
+ public:
+  EvadeCollector(const ScenarioConfig& config, const ObservationLayout& layout);
+  std::string name() const override { return "evade"; }
+  void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
+  // The jammer distance within which it cuts the link of a collector hovering over a device.
+  double cutoff_radius_m() const { return cutoff_m_; }
+
+ private:
+  ScenarioConfig config_;
+  ObservationLayout layout_;
+  VelocitySet set_;
+  int legal_actions_offset_;
+  int trace_offset_ = -1, trace_count_ = 0;
+  double hover_rate_bps_;  // unjammed rate over a device
+  double cutoff_m_;
+};
+
 class ChaseJammer : public Policy {
  public:
-  ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout);
-  std::string name() const override { return "chase"; }
+  // intercept: the "intercept" variant (above).
+  ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
+              bool intercept = false);
+  std::string name() const override { return record_offset_ >= 0 ? "intercept" : "chase"; }
   void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
 
  private:
   ScenarioConfig config_;
   ObservationLayout layout_;
   VelocitySet set_;
+  int legal_actions_offset_;
+  int record_offset_ = -1;  // the collector_record block when intercepting, else -1
 };
 
 class RandomPolicy : public Policy {
@@ -75,8 +110,9 @@ class HoverPolicy : public Policy {
   }
 };
 
-// A scripted policy by name ("greedy", "random", "hover" for collectors; "chase", "random",
-// "hover" for the jammer), or null if the name is not a scripted policy for that role.
+// A scripted policy by name ("greedy", "evade", "random", "hover" for collectors; "chase",
+// "intercept", "random", "hover" for the jammer), or null if the name is not a scripted policy for
+// that role.
 std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
                                              const ScenarioConfig& config,
                                              const ObservationLayout& layout, uint64_t seed);

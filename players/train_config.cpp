@@ -28,6 +28,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "train.iot_counts", iot_counts, "",
                      "device counts the worlds cycle through, e.g. 10,20,30,40 (empty: iot.count)");
   UAVARENA_TRAIN_KEY(r, "train.hidden", hidden, "", "hidden layer widths, e.g. 256,256");
+  UAVARENA_TRAIN_KEY(r, "train.init", init, "",
+                     "checkpoint to start from; a parent with a narrower observation layout is "
+                     "mapped (new inputs start at weight 0); empty: from scratch");
   UAVARENA_TRAIN_KEY(r, "train.demo_policy", demo_policy, "",
                      "scripted policy acting during the first demo_steps: a name, or auto (greedy "
                      "for collectors, chase for jammers); empty: none");
@@ -69,6 +72,16 @@ KeyRegistry<TrainConfig> make_train_keys() {
 #undef UAVARENA_TRAIN_KEY
 
 }  // namespace
+
+void apply_jammer_imitation_defaults(TrainConfig& c,
+                                     const std::function<bool(const std::string&)>& is_set) {
+  if (!is_set("train.demo_policy")) c.demo_policy = "chase";
+  if (!is_set("train.demo_steps")) c.demo_steps = std::min<long long>(50000, c.total_steps / 4);
+  if (!is_set("train.demo_noise")) c.demo_noise = 0.1;
+  if (!is_set("d3qn.expert_weight")) c.d3qn.expert_weight = 1.0;
+  if (!is_set("d3qn.expert_margin")) c.d3qn.expert_margin = 0.8;
+  if (!is_set("d3qn.expert_decay_steps")) c.d3qn.expert_decay_steps = c.total_steps * 6 / 10;
+}
 
 std::vector<int64_t> parse_int_list(const std::string& text) {
   std::vector<int64_t> out;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,9 @@ struct TrainConfig {
   int eval_episodes = 100;
   std::string iot_counts;  // "10,20,30,40": worlds cycle through these device counts
   std::string hidden = "256,256";
+  // Warm start: the weights of this checkpoint, mapped onto this run's observation layout
+  // when the parent's is narrower (D3QNLearner::load_mapped). Empty: from scratch.
+  std::string init;
   // Warm start from demonstrations: for the first demo_steps learner steps the behaviour
   // policy is this scripted policy (with demo_noise random actions) instead of the learner;
   // the learner learns from those transitions off-policy. Empty: no demonstrations. It is
@@ -34,6 +38,14 @@ struct TrainConfig {
 };
 
 const KeyRegistry<TrainConfig>& train_keys();
+
+// A jammer starts where the scripted chaser is and RL takes it further: chase demonstrations
+// and the large-margin imitation loss toward chase, decaying to 0 over the first 60% of the
+// steps (docs/decisions.md, "Jammers imitate chase"). Sets each of train.demo_policy,
+// train.demo_steps, train.demo_noise, d3qn.expert_weight, d3qn.expert_margin and
+// d3qn.expert_decay_steps for which `is_set(key)` is false.
+void apply_jammer_imitation_defaults(TrainConfig& config,
+                                     const std::function<bool(const std::string&)>& is_set);
 
 // Checks the config; returns a message naming the key, or nothing.
 std::optional<std::string> validate(const TrainConfig& config);

@@ -151,6 +151,8 @@ void Trainer::evaluate_now() {
 }
 
 void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& progress) {
+  // The warm start comes before anything is written, so a bad parent leaves nothing behind.
+  if (!resume && !config_.init.empty()) learner_->load_mapped(config_.init, layout_);
   ensure_writable_dir(out_dir_);
   const std::string train_csv = out_dir_ + "/train.csv", eval_csv = out_dir_ + "/eval.csv";
   const std::string resume_file = out_dir_ + "/resume.bin";

@@ -36,10 +36,72 @@ TEST(LegalActions, LayoutHasOneFlagPerActionOnlyWhenAsked) {
   EXPECT_EQ(with.size(), without.size() + b.count);
   EXPECT_EQ(with.legal_actions_offset(), b.offset);
   EXPECT_EQ(without.legal_actions_offset(), -1);
-  // The jammer's state never has flags.
+  // The collector's key does not give the jammer flags; the jammer has a key of its own.
   EXPECT_THROW(
       ObservationLayout(Role::kJammer, jammer_spec(masked("traffic"))).block("legal_actions"),
       std::out_of_range);
+  ScenarioConfig j = *scenario_preset("jammer");
+  j.obs_jammer_action_mask = "geometry";
+  EXPECT_EQ(ObservationLayout(Role::kJammer, jammer_spec(j)).block("legal_actions").count,
+            VelocitySet(j.jammer, j.step_s).size());
+}
+
+std::vector<float> jammer_flags(const World& w) {
+  ObservationLayout l(Role::kJammer, jammer_spec(w.config()));
+  std::vector<float> obs(l.size(), -7.0f);
+  w.write_jammer_observation(l, obs.data());
+  const ObservationBlock& b = l.block("legal_actions");
+  return {obs.begin() + b.offset, obs.begin() + b.offset + b.count};
+}
+
+TEST(LegalActions, JammerFlagsKeepItInTheAreaAndClearOfTrafficAndCollectors) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  ASSERT_EQ(c.obs_jammer_action_mask, "traffic");
+  c.traffic_count = 1;
+  World w(c);
+  w.reset(3);
+  w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
+  w.set_traffic_for_test(0, {100, 900}, {100, 0}, 10);
+  // At the east edge: exactly the moves that leave the area are illegal.
+  w.set_jammer_for_test({995, 500}, {0, 0}, w.jammer().goal);
+  std::vector<float> flags = jammer_flags(w);
+  int illegal = 0;
+  for (int a = 0; a < static_cast<int>(flags.size()); ++a) {
+    World copy = w;
+    const int32_t hover = 0;
+    copy.step(&hover, a);
+    EXPECT_EQ(flags[a], copy.jammer().status == UavStatus::kOutOfBounds ? 0.0f : 1.0f)
+        << "action " << a;
+    illegal += flags[a] == 0.0f;
+  }
+  EXPECT_GT(illegal, 0);
+  // Next to a T2 UAV flying at it, and next to the collector: the moves into them are illegal.
+  for (bool collector : {false, true}) {
+    SCOPED_TRACE(collector ? "collector" : "traffic");
+    w.set_jammer_for_test({500, 500}, {0, 0}, w.jammer().goal);
+    if (collector) {
+      w.set_collector_for_test(0, {525, 500}, {0, 0}, {950, 950});
+      w.set_traffic_for_test(0, {100, 900}, {100, 0}, 10);
+    } else {
+      w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
+      w.set_traffic_for_test(0, {525, 500}, {0, 500}, 10);
+    }
+    flags = jammer_flags(w);
+    const Vec2 other = collector ? w.collectors()[0].position : w.traffic().position(0);
+    const Vec2 other_velocity = collector ? Vec2::Zero() : w.traffic().velocity(0);
+    const double needed = c.jammer.radius_m + 5.0 + c.obs_action_mask_clearance_m;
+    illegal = 0;
+    for (int a = 0; a < static_cast<int>(flags.size()); ++a) {
+      World copy = w;
+      const int32_t hover = 0;
+      copy.step(&hover, a);
+      const double gap = min_distance_during_step({500, 500}, copy.jammer().position, other,
+                                                  other + other_velocity * c.step_s);
+      EXPECT_EQ(flags[a], gap < needed ? 0.0f : 1.0f) << "action " << a << ", gap " << gap;
+      illegal += flags[a] == 0.0f;
+    }
+    EXPECT_GT(illegal, 0);
+  }
 }
 
 TEST(LegalActions, ConfigRejectsAnUnknownMaskAndANegativeClearance) {

@@ -94,6 +94,20 @@ TEST(ObservationLayout, CollectorWithJammerTraceAndPeers) {
 
 TEST(ObservationLayout, JammerBlocksByName) {
   ScenarioConfig c = *scenario_preset("jammer");
+  // The game's layout: the paper's blocks, then the collector record and the flags.
+  ObservationLayout game(Role::kJammer, jammer_spec(c));
+  std::vector<std::string> game_names;
+  for (const ObservationBlock& b : game.blocks()) game_names.push_back(b.name);
+  EXPECT_EQ(game_names,
+            (std::vector<std::string>{"self", "uavs", "collector_trace", "devices", "obstacles",
+                                      "time", "collector_record", "legal_actions"}));
+  EXPECT_EQ(game.block("collector_record").offset, 283);
+  EXPECT_EQ(game.block("collector_record").width, ObservationLayout::kCollectorRecordWidth);
+  EXPECT_EQ(game.legal_actions_offset(), 293);
+  EXPECT_EQ(game.block("legal_actions").count, VelocitySet(c.jammer, c.step_s).size());
+  // The paper's layout (and that of checkpoints made before the record and the flags).
+  c.obs_jammer_record = false;
+  c.obs_jammer_action_mask = "none";
   ObservationLayout l(Role::kJammer, jammer_spec(c));
   ASSERT_EQ(c.jammer_obs_history, 4);
   std::vector<std::string> names;
@@ -224,6 +238,8 @@ TEST(ObservationInvariance, SwarmOfThreeWithPeers) {
 TEST(ObservationInvariance, JammerAndCollectorUnderJamming) {
   ScenarioConfig c = *scenario_preset("jammer");
   c.obs_boundary = false;  // a rotation moves the entities relative to the area boundary
+  c.obs_action_mask = c.obs_jammer_action_mask = "none";  // the flags read the boundary too
+  ASSERT_TRUE(c.obs_jammer_record);
   ASSERT_GT(c.obs_jammer_history, 0);
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));
   for (uint64_t seed : {6, 7}) {
@@ -474,6 +490,57 @@ TEST(ObservationTraces, JammerSeesCollectorOnlyInsideSensingRadius) {
   EXPECT_EQ(at(o, jl, "collector_trace", 0, "mask"), 1.0f);
   EXPECT_EQ(at(o, jl, "collector_trace", 1, "mask"), 0.0f);
   EXPECT_EQ(at(o, jl, "collector_trace", 2, "mask"), 1.0f);
+}
+
+TEST(ObservationTraces, JammersRecordKeepsTheLastSensedCollectorAndTheServedDevice) {
+  World w = quiet_jammer_world(4);
+  const ScenarioConfig& c = w.config();
+  ObservationLayout jl(Role::kJammer, jammer_spec(c));
+  const Vec2 goal = w.jammer().goal;
+  const double half = 0.5 * c.size_m;
+  // Never sensed: the record holds the departure square's centre, "seen" 0, no device.
+  w.set_collector_for_test(0, {300, 300}, Vec2::Zero(), {950, 950});
+  w.set_jammer_for_test({800, 300}, Vec2::Zero(), goal);
+  for (size_t k = 0; k < w.devices().size(); ++k) {
+    w.set_device_position_for_test(static_cast<int>(k), k == 0 ? Vec2(700, 300) : Vec2(60, 940));
+    if (k > 0) w.set_device_remaining_for_test(static_cast<int>(k), 0);  // only device 0 serves
+  }
+  int32_t hover = kHover;
+  w.step(&hover, kHover);
+  std::vector<float> o = jammer_obs(w, jl);
+  double a = frame_angle({800, 300}, goal);
+  Vec2 departure = in_frame(Vec2::Constant(0.5 * c.departure_size_m) - Vec2(800, 300), a, half);
+  EXPECT_EQ(at(o, jl, "collector_record", 0, "seen"), 0.0f);
+  EXPECT_NEAR(at(o, jl, "collector_record", 0, "px"), departure.x(), 1e-6);
+  EXPECT_NEAR(at(o, jl, "collector_record", 0, "py"), departure.y(), 1e-6);
+  EXPECT_EQ(at(o, jl, "collector_record", 0, "served_mask"), 0.0f);
+  // Sensed (150 m; it cuts every link that close), flying east.
+  w.set_collector_for_test(0, {680, 300}, Vec2(10, 0), {950, 950});
+  w.set_jammer_for_test({830, 300}, Vec2::Zero(), goal);
+  w.step(&hover, kHover);
+  const Vec2 seen_at = w.collectors()[0].position;
+  // The jammer away: the collector, unseen, serves device 0 below it.
+  w.set_jammer_for_test({990, 990}, Vec2::Zero(), goal);
+  w.step(&hover, kHover);
+  ASSERT_TRUE(w.devices()[0].associated);
+  o = jammer_obs(w, jl);
+  EXPECT_EQ(at(o, jl, "collector_record", 0, "served_now"), 1.0f);
+  // Then 4 more steps elsewhere, the device finished: the record keeps both.
+  w.set_device_remaining_for_test(0, 0);
+  w.set_collector_for_test(0, {100, 900}, Vec2::Zero(), {950, 950});
+  for (int s = 0; s < 4; ++s) w.step(&hover, kHover);
+  o = jammer_obs(w, jl);
+  a = frame_angle({990, 990}, goal);
+  Vec2 expected = in_frame(seen_at - Vec2(990, 990), a, half);
+  EXPECT_EQ(at(o, jl, "collector_record", 0, "seen"), 1.0f);
+  EXPECT_NEAR(at(o, jl, "collector_record", 0, "px"), expected.x(), 1e-6);
+  EXPECT_NEAR(at(o, jl, "collector_record", 0, "py"), expected.y(), 1e-6);
+  EXPECT_NEAR(at(o, jl, "collector_record", 0, "age"), 5.0 * c.step_s / c.deadline_s, 1e-6);
+  Vec2 device = in_frame(Vec2(700, 300) - Vec2(990, 990), a, half);
+  EXPECT_EQ(at(o, jl, "collector_record", 0, "served_mask"), 1.0f);
+  EXPECT_NEAR(at(o, jl, "collector_record", 0, "served_px"), device.x(), 1e-6);
+  EXPECT_NEAR(at(o, jl, "collector_record", 0, "served_py"), device.y(), 1e-6);
+  EXPECT_EQ(at(o, jl, "collector_record", 0, "served_now"), 0.0f);
 }
 
 TEST(ObservationTraces, JammersCollectorTraceHasLengthTauNewestFirst) {

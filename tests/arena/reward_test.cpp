@@ -33,6 +33,16 @@ ScenarioConfig quiet(const std::string& name) {
   return c;
 }
 
+// The paper's jammer: the SINR-loss proxy reward and a destination of its own, no flags.
+ScenarioConfig paper_jammer() {
+  ScenarioConfig c = quiet("jammer");
+  c.jammer_reward.mode = "paper";
+  c.jammer_destination = "random";
+  c.obs_jammer_action_mask = "none";
+  c.obs_jammer_record = false;
+  return c;
+}
+
 void expect_breakdown_sums(const World& w) {
   for (int i = 0; i < w.collector_count(); ++i) {
     double sum = 0;
@@ -363,7 +373,7 @@ TEST(CollectorReward, DoneAgentsGetNothing) {
 // ---- jammer terms ------------------------------------------------------------------------------
 
 TEST(JammerReward, Sinr) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   k.setup = [](World& w) {
     w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
     device_below(w, {500, 500});
@@ -383,7 +393,7 @@ TEST(JammerReward, Sinr) {
 }
 
 TEST(JammerReward, JammingLowersTheCollectorsSinr) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   auto place = [](double jammer_x) {
     return [jammer_x](World& w) {
       w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
@@ -399,7 +409,7 @@ TEST(JammerReward, JammingLowersTheCollectorsSinr) {
 }
 
 TEST(JammerReward, Distance) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   k.setup = [](World& w) {
     w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
     w.set_jammer_for_test({800, 900}, {0, 0}, {900, 100});
@@ -409,7 +419,7 @@ TEST(JammerReward, Distance) {
 }
 
 TEST(JammerReward, Collision) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   k.action = fastest_toward_goal(k.config.collector);
   k.jammer_action = fastest_toward_goal(k.config.jammer);
   k.setup = [](World& w) {
@@ -425,7 +435,7 @@ TEST(JammerReward, Collision) {
 }
 
 TEST(JammerReward, ObstacleLeavingTheArea) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   k.jammer_action = fastest_away_from_goal(k.config.jammer);
   k.setup = [](World& w) {
     w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
@@ -440,7 +450,7 @@ TEST(JammerReward, ObstacleLeavingTheArea) {
 }
 
 TEST(JammerReward, ObstacleEnteringNoFlyCircle) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   k.config.nofly_circles = "700 700 40";
   k.jammer_action = fastest_toward_goal(k.config.jammer);
   k.setup = [](World& w) {
@@ -453,7 +463,7 @@ TEST(JammerReward, ObstacleEnteringNoFlyCircle) {
 }
 
 TEST(JammerReward, MissedDeadline) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   k.config.jammer_flight_time_s = 3;
   k.setup = [](World& w) { w.set_jammer_for_test({600, 600}, {0, 0}, {900, 100}); };
   k.steps = 2;
@@ -468,7 +478,7 @@ TEST(JammerReward, MissedDeadline) {
 }
 
 TEST(JammerReward, Arrival) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   k.jammer_action = fastest_toward_goal(k.config.jammer);
   k.setup = [](World& w) { w.set_jammer_for_test({585, 700}, {0, 0}, {600, 700}); };
   double value = expect_jammer_term(k, kJamTermArrival, &JammerRewardConfig::arrival, +1);
@@ -483,7 +493,7 @@ TEST(JammerReward, Arrival) {
 }
 
 TEST(JammerReward, Step) {
-  Case k{quiet("jammer")};
+  Case k{paper_jammer()};
   EXPECT_EQ(run(k).jammer_terms()[kJamTermStep], 0.0);  // default weight 0
   k.config.jammer_reward.step = 0.1;
   double value = expect_jammer_term(k, kJamTermStep, &JammerRewardConfig::step, -1);
@@ -496,6 +506,141 @@ TEST(JammerReward, NothingWithoutAJammer) {
   World w = run(k);
   for (double t : w.jammer_terms()) EXPECT_EQ(t, 0.0);
   EXPECT_FALSE(w.jammer_step().acted);
+}
+
+// ---- payoff alignment: the game reward of the jammer, the data_on_success collector ------------
+
+// Plays one episode of a jammer world to its end: the collector flies toward its goal for
+// `fly_steps`, hovers for `hover_steps` (long enough to miss the deadline when asked), then
+// flies on; the jammer hovers or flies `jammer_action`. Returns the sums of the jammer's score
+// terms and of the collector's data terms, and whether the jammer was flying when the mission
+// ended.
+struct EpisodeSums {
+  double jammer_score = 0, collector_data = 0;
+  bool jammer_flew_to_the_end = false;
+  EpisodeMetrics metrics;
+};
+EpisodeSums play_to_the_end(const ScenarioConfig& c, uint64_t seed, int fly_steps, int hover_steps,
+                            int32_t jammer_action) {
+  World w(c);
+  w.reset(seed);
+  EpisodeSums out;
+  int32_t toward = fastest_toward_goal(c.collector);
+  for (int step = 0; !w.episode_over(); ++step) {
+    int32_t a = step >= fly_steps && step < fly_steps + hover_steps ? kHover : toward;
+    w.step(&a, jammer_action);
+    out.jammer_score += w.jammer_terms()[kJamTermScore];
+    out.collector_data += w.collector_terms(0)[kTermData];
+    if (w.episode_over()) out.jammer_flew_to_the_end = w.jammer_step().acted;
+  }
+  out.metrics = w.metrics();
+  return out;
+}
+
+ScenarioConfig game() {
+  ScenarioConfig c = quiet("jammer");
+  c.reward.data_on_success = true;
+  return c;
+}
+
+TEST(JammerReward, GameModeSumsToMinusTheMissionScore) {
+  ScenarioConfig c = game();
+  ASSERT_FALSE(validate(c).has_value()) << *validate(c);
+  int successes = 0, failures = 0, scored = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    // Straight home (data from the devices it passes), or 20 steps out, then hovering past
+    // the deadline.
+    for (int hover : {0, 100, 300}) {
+      EpisodeSums e = play_to_the_end(c, seed, 20, hover, kHover);
+      ASSERT_TRUE(e.jammer_flew_to_the_end);
+      EXPECT_NEAR(e.jammer_score, -c.jammer_reward.score * e.metrics.mission_score(), 1e-9)
+          << "seed " << seed << " hover " << hover;
+      (e.metrics.success ? successes : failures) += 1;
+      scored += e.metrics.mission_score() > 0;
+    }
+  }
+  EXPECT_GT(successes, 0);
+  EXPECT_GT(failures, 0);
+  EXPECT_GT(scored, 0);
+}
+
+TEST(JammerReward, GameModeJammerThatStopsFlyingConcedesTheRest) {
+  ScenarioConfig c = game();
+  // Flying away from its frame's reference point, it leaves the area long before the
+  // collector, which waits 150 s first, lands.
+  EpisodeSums e = play_to_the_end(c, 3, 0, 150, fastest_away_from_goal(c.jammer));
+  ASSERT_FALSE(e.jammer_flew_to_the_end);
+  EXPECT_TRUE(e.metrics.success);
+  EXPECT_NEAR(e.jammer_score, -c.jammer_reward.score, 1e-9);  // as if the collector scored 1
+}
+
+TEST(JammerReward, GameModePaysOnlyTheScoreAndTheSafetyTerms) {
+  ScenarioConfig c = game();
+  World w(c);
+  w.reset(4);
+  Rng rng(5);
+  while (!w.episode_over()) {
+    int32_t a = static_cast<int32_t>(rng.index(w.collector_actions().size()));
+    w.step(&a, static_cast<int32_t>(rng.index(w.jammer_actions().size())));
+    for (int t :
+         {kJamTermSinr, kJamTermDistance, kJamTermMissedDeadline, kJamTermArrival, kJamTermStep})
+      EXPECT_EQ(w.jammer_terms()[t], 0.0) << jammer_term_name(t);
+    expect_breakdown_sums(w);
+  }
+}
+
+TEST(JammerReward, GameModeEndsTheJammersEpisodeWithTheMission) {
+  ScenarioConfig c = game();
+  World w(c);
+  w.reset(2);
+  int32_t toward = fastest_toward_goal(c.collector);
+  while (!w.episode_over()) w.step(&toward, kHover);
+  ASSERT_TRUE(w.jammer_step().acted);
+  EXPECT_TRUE(w.jammer_step().terminated);  // nothing is left to win: no bootstrap
+  EXPECT_FALSE(w.jammer_step().truncated);
+  c.jammer_reward.mode = "paper";
+  World p(c);
+  p.reset(2);
+  while (!p.episode_over()) p.step(&toward, kHover);
+  EXPECT_TRUE(p.jammer_step().truncated);
+}
+
+TEST(JammerReward, WithoutADestinationTheJammerNeverArrives) {
+  ScenarioConfig c = quiet("jammer");
+  ASSERT_EQ(c.jammer_destination, "none");
+  Case k{c};
+  k.jammer_action = fastest_toward_goal(c.jammer);
+  // Its goal is the landing square's centre, only the frame's reference point.
+  k.setup = [&](World& w) {
+    EXPECT_EQ(w.jammer().goal, Vec2::Constant(c.size_m - 0.5 * c.landing_size_m));
+    w.set_jammer_for_test({935, 950}, {0, 0}, w.jammer().goal);
+  };
+  k.steps = 3;
+  World w = run(k);
+  EXPECT_TRUE(w.jammer().flying());
+  EXPECT_EQ(w.jammer_terms()[kJamTermArrival], 0.0);
+}
+
+TEST(CollectorReward, DataOnSuccessSumsToDataTimesTheMissionScore) {
+  ScenarioConfig c = game();
+  c.name = "single";
+  int failures = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed)
+    for (int hover : {0, 300}) {
+      EpisodeSums e = play_to_the_end(c, seed, 20, hover, kHover);
+      EXPECT_NEAR(e.collector_data, c.reward.data * e.metrics.mission_score(), 1e-9);
+      if (!e.metrics.success) {
+        ++failures;
+        EXPECT_GT(e.metrics.bits_collected, 0.0);  // it did collect, and was paid nothing
+      }
+    }
+  EXPECT_GT(failures, 0);
+  // Off (the default), a failed mission keeps its data reward.
+  c.reward.data_on_success = false;
+  EpisodeSums e = play_to_the_end(c, 1, 20, 300, kHover);
+  ASSERT_FALSE(e.metrics.success);
+  EXPECT_NEAR(e.collector_data, c.reward.data * e.metrics.bits_collected / e.metrics.bits_available,
+              1e-9);
 }
 
 // ---- breakdown over random play ----------------------------------------------------------------

@@ -38,6 +38,16 @@ ScenarioConfig preset(const char* name) {
   return *scenario_preset(name);
 }
 
+// The jammer scenario as it was before the game's settings (the paper's jammer reward and
+// destination, no flags, no record): the world that older checkpoints were trained in.
+void paper_jammer(ScenarioConfig& c) {
+  if (!c.has_jammer()) return;
+  c.jammer_reward.mode = "paper";
+  c.jammer_destination = "random";
+  c.obs_action_mask = c.obs_jammer_action_mask = "none";
+  c.obs_jammer_record = false;
+}
+
 // ---- golden hashes -----------------------------------------------------------------------------
 
 // Hash of a 1,000-step trajectory of 8 worlds with random actions: every observation (current
@@ -99,8 +109,8 @@ uint64_t vec_world_hash(const ScenarioConfig& c, int threads, int steps = 1000) 
 // policies see other states.
 constexpr uint64_t kGoldenVecSingle = 0x780eb64c577cbd29ULL;
 constexpr uint64_t kGoldenVecSwarm = 0x42e27f93288da9feULL;
-constexpr uint64_t kGoldenVecJammer = 0xa646c94d91c23fd4ULL;
-constexpr uint64_t kGoldenScripted = 0x35be57d6a578ec3eULL;
+constexpr uint64_t kGoldenVecJammer = 0xb1c07494a5b73f5dULL;  // the game settings (session 6)
+constexpr uint64_t kGoldenScripted = 0x0f2e6f7ecd987650ULL;   // the game settings (session 6)
 constexpr uint64_t kGoldenVecSingleNearest = 0x27b765fed36b3588ULL;
 constexpr uint64_t kGoldenVecSwarmNearest = 0xaa34194254fe8d5bULL;
 constexpr uint64_t kGoldenVecJammerNearest = 0x55b6d2468c43d913ULL;
@@ -122,6 +132,7 @@ TEST(Determinism, VecWorldGoldenHashSameRunToRunAndAcrossThreads) {
     ScenarioConfig c = preset(k.name);
     c.obs_device_order = k.device_order;
     c.obs_boundary = std::string(k.device_order) == "active_first";  // nearest = legacy layout
+    if (!c.obs_boundary) paper_jammer(c);
     uint64_t one = vec_world_hash(c, 1);
     EXPECT_EQ(vec_world_hash(c, 1), one) << k.name << ": run to run";
     EXPECT_EQ(vec_world_hash(c, 2), one) << k.name << ": 1 vs 2 threads";
@@ -149,6 +160,7 @@ uint64_t scripted_episode_hash(uint64_t seed, EpisodeMetrics* out = nullptr,
   ScenarioConfig c = preset("jammer");
   c.obs_device_order = device_order;
   c.obs_boundary = std::string(device_order) == "active_first";
+  if (!c.obs_boundary) paper_jammer(c);
   World w(c);
   w.reset(seed);
   ObservationLayout cl(Role::kCollector, collector_spec(c)), jl(Role::kJammer, jammer_spec(c));

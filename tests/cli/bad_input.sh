@@ -152,6 +152,15 @@ JT=(train --scenario.name=jammer --train.role=jammer "${TINY[@]}")
 expect train-missing-checkpoint 2 "$T/nope" "${JT[@]}" --out "$T/never_a" --collector "$T/nope"
 expect train-jammer-as-collector 2 "$T/jam|jammer" "${JT[@]}" --out "$T/never_c" \
   --collector "$T/jam"
+# --- The jammer's game: reward mode, flags without a jammer, warm starts across layouts. ---
+expect train-jammer-unknown-reward-mode 2 "jammer_reward.mode|proxy" "${JT[@]}" \
+  --out "$T/never_m" --collector greedy --jammer_reward.mode=proxy
+expect eval-jammer-flags-without-jammer 2 "obs.jammer_action_mask|no jammer" eval \
+  --collector greedy --obs.jammer_action_mask=traffic
+expect train-init-other-role 2 "$T/jam|jammer" train --out "$T/never_i" "${TINY[@]}" \
+  --train.init="$T/jam"
+expect train-init-unmappable-layout 2 "$T/jam/policy.json|devices" "${JT[@]}" \
+  --out "$T/never_l" --collector greedy --obs.max_devices=30 --train.init="$T/jam"
 
 # --- orca. ---
 expect orca-missing-file 2 "$T/none.scn" orca "$T/none.scn"

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "players/atomic_file.h"
+#include "players/policy_factory.h"
 
 namespace uavarena {
 namespace {
@@ -649,6 +650,57 @@ TEST(D3QN, LegalActionsOffsetSurvivesACheckpointAndMustMatch) {
   text.replace(text.find(field), field.size(), "\"legal_actions_offset\": 4");
   write_file_atomic(temp.path + "/masked.json", text);
   expect_file_error([&] { D3QNPolicy bad(path); }, {"masked.json", "legal_actions_offset"});
+}
+
+// A warm start across layouts: a parent without the jammer trace, mapped onto a state with it,
+// computes the parent's Q-values whatever the new inputs hold; a layout it cannot be mapped
+// onto is refused naming the file and the block.
+TEST(D3QN, WarmStartAcrossLayoutsKeepsTheParentsQValues) {
+  TempDir temp;
+  const std::string path = temp.path + "/parent.pt";
+  ScenarioConfig single = *scenario_preset("single");
+  ScenarioConfig jam = *scenario_preset("jammer");
+  jam.obs_action_mask = "none";
+  const ObservationLayout parent_layout(Role::kCollector, collector_spec(single));
+  const ObservationLayout child_layout(Role::kCollector, collector_spec(jam));
+  ASSERT_GT(child_layout.size(), parent_layout.size());
+  D3QNLearner parent(parent_layout.size(), 4, small_config());
+  parent.save(path, checkpoint_sidecar(Role::kCollector, parent_layout.spec(), single));
+
+  D3QNLearner child(child_layout.size(), 4, [] {
+    D3QNConfig c = small_config();
+    c.seed = 123;
+    return c;
+  }());
+  child.load_mapped(path, child_layout);
+  EXPECT_TRUE(same_parameters(child.online(), child.target()));
+  std::mt19937_64 data(8);
+  std::normal_distribution<float> normal;
+  const int n = 8;
+  std::vector<float> child_obs(n * child_layout.size()), parent_obs(n * parent_layout.size());
+  for (float& x : child_obs) x = normal(data);
+  for (int r = 0; r < n; ++r)
+    for (const ObservationBlock& b : parent_layout.blocks()) {
+      const ObservationBlock& to = child_layout.block(b.name);
+      for (int k = 0; k < b.count * b.width; ++k)
+        parent_obs[r * parent_layout.size() + b.offset + k] =
+            child_obs[r * child_layout.size() + to.offset + k];
+    }
+  std::vector<float> q_parent(n * 4), q_child(n * 4);
+  parent.q_values(parent_obs.data(), n, q_parent.data());
+  child.q_values(child_obs.data(), n, q_child.data());
+  for (int k = 0; k < n * 4; ++k) EXPECT_NEAR(q_child[k], q_parent[k], 1e-4) << k;
+
+  // Fewer device slots than the parent had: refused.
+  ScenarioConfig narrow = jam;
+  narrow.obs_max_devices = 30;
+  const ObservationLayout narrow_layout(Role::kCollector, collector_spec(narrow));
+  D3QNLearner cramped(narrow_layout.size(), 4, small_config());
+  expect_file_error([&] { cramped.load_mapped(path, narrow_layout); }, {"parent.json", "devices"});
+  // Another role: refused.
+  const ObservationLayout jammer_layout(Role::kJammer, jammer_spec(jam));
+  D3QNLearner jammer(jammer_layout.size(), 4, small_config());
+  expect_file_error([&] { jammer.load_mapped(path, jammer_layout); }, {"parent.json", "jammer"});
 }
 
 TEST(D3QN, BadCheckpointsGiveFileErrorNamingTheFile) {

@@ -1,5 +1,6 @@
-// Scripted collectors and legal-action flags: greedy with obs.action_mask flags picks only
-// flagged actions, the nearest of them to the velocity it wants.
+// Scripted policies: greedy (and chase) with legal-action flags pick only flagged actions, the
+// nearest of them to the velocity they want; evade plans around the jammer; intercept waits
+// where the collector goes next.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -78,6 +79,126 @@ TEST(GreedyCollector, WithTrafficFlagsTakesOnlyLegalActions) {
   EXPECT_GT(acted, 1000);
   EXPECT_GT(restricted, 0);
   EXPECT_GT(would_break_a_flag, 0);
+}
+
+// Chase in the game's jammer scenario (flags on by default) among T2 traffic: every action it
+// takes is flagged legal, and the flags did restrict it in some states.
+TEST(ChaseJammer, WithTrafficFlagsTakesOnlyLegalActions) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  ASSERT_EQ(c.obs_jammer_action_mask, "traffic");
+  c.traffic_count = 30;
+  VecWorld env(c, 8, 1, collector_spec(c), jammer_spec(c));
+  const ObservationLayout& jl = env.jammer_layout();
+  const int legal_at = jl.legal_actions_offset();
+  ASSERT_GE(legal_at, 0);
+  ChaseJammer chase(c, jl);
+  GreedyCollector greedy(c, env.collector_layout());
+  const int rows = env.num_worlds(), dim = jl.size(), cdim = env.collector_layout().size();
+  std::vector<int32_t> jam(rows), col(rows);
+  env.reset(5);
+  long long acted = 0, restricted = 0;
+  for (int step = 0; step < 300; ++step) {
+    chase.act(env.jammer_obs(), rows, dim, jam.data());
+    greedy.act(env.collector_obs(), rows, cdim, col.data());
+    for (int r = 0; r < rows; ++r) {
+      if (!env.jammer_live()[r]) continue;
+      const float* flags = env.jammer_obs() + static_cast<size_t>(r) * dim + legal_at;
+      ++acted;
+      bool all = true;
+      for (int a = 0; a < jl.block("legal_actions").count; ++a) all &= flags[a] > 0.5f;
+      restricted += !all;
+      EXPECT_GT(flags[jam[r]], 0.5f) << "step " << step << " row " << r;
+    }
+    env.step(col.data(), jam.data());
+  }
+  EXPECT_GT(acted, 1000);
+  EXPECT_GT(restricted, 0);
+}
+
+// A world with one collector at (500, 500) hovering, two devices with data (A near it and near
+// the jammer, B farther away on the other side) and the rest finished far off.
+World two_device_world(const Vec2& jammer) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.traffic_count = 0;
+  World w(c);
+  w.reset(3);
+  w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
+  w.set_jammer_for_test(jammer, {0, 0}, w.jammer().goal);
+  for (size_t k = 0; k < w.devices().size(); ++k) {
+    const int i = static_cast<int>(k);
+    w.set_device_position_for_test(i, k == 0   ? Vec2(580, 500)
+                                      : k == 1 ? Vec2(300, 500)
+                                               : Vec2(60, 940));
+    if (k > 1) w.set_device_remaining_for_test(i, 0);
+  }
+  const int32_t hover = 0;
+  w.step(&hover, 0);  // the collector's jammer trace now holds the jammer
+  return w;
+}
+
+// The x the collector reaches in one step with the action `policy` picks.
+double next_x(const World& w, Policy& policy, const ObservationLayout& l) {
+  std::vector<float> obs(l.size());
+  w.write_collector_observation(0, l, obs.data());
+  int32_t action = -1;
+  policy.act(obs.data(), 1, l.size(), &action);
+  World copy = w;
+  copy.step(&action, 0);
+  return copy.collectors()[0].position.x();
+}
+
+TEST(EvadeCollector, LeavesTheDeviceTheJammerCanReachForOneItCannot) {
+  const World w = two_device_world({760, 500});  // 180 m from A, 460 m from B
+  const ScenarioConfig& c = w.config();
+  ObservationLayout l(Role::kCollector, collector_spec(c));
+  GreedyCollector greedy(c, l);
+  EvadeCollector evade(c, l);
+  EXPECT_GT(evade.cutoff_radius_m(), 100.0);
+  EXPECT_LT(evade.cutoff_radius_m(), 400.0);
+  EXPECT_GT(next_x(w, greedy, l), 500.0);  // the nearest device, A
+  EXPECT_LT(next_x(w, evade, l), 500.0);   // B, away from the jammer
+  // With the jammer far from both, evade goes to the nearest, as greedy does.
+  const World far = two_device_world({950, 60});
+  EXPECT_GT(next_x(far, evade, l), 500.0);
+  // Without the jammer trace in its state it is greedy.
+  ScenarioConfig blind = c;
+  blind.obs_jammer_history = 0;
+  ObservationLayout bl(Role::kCollector, collector_spec(blind));
+  EvadeCollector evade_blind(blind, bl);
+  EXPECT_GT(next_x(w, evade_blind, bl), 500.0);
+}
+
+TEST(InterceptJammer, WaitsAtTheDeviceNearestToTheCollectorsLastKnownPosition) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.traffic_count = 0;
+  World w(c);
+  w.reset(3);
+  // Never sensed: the collector was last known in the departure square. Device 0 lies near
+  // it, device 1 near the jammer; neither is being served.
+  w.set_collector_for_test(0, {50, 50}, {0, 0}, {950, 950});
+  w.set_jammer_for_test({700, 700}, {0, 0}, w.jammer().goal);
+  for (size_t k = 0; k < w.devices().size(); ++k)
+    w.set_device_position_for_test(static_cast<int>(k), k == 0   ? Vec2(600, 200)
+                                                        : k == 1 ? Vec2(760, 700)
+                                                                 : Vec2(940, 60));
+  for (size_t k = 2; k < w.devices().size(); ++k)
+    w.set_device_remaining_for_test(static_cast<int>(k), 0);
+  ObservationLayout l(Role::kJammer, jammer_spec(c));
+  std::vector<float> obs(l.size());
+  w.write_jammer_observation(l, obs.data());
+  ASSERT_EQ(obs[l.offset("collector_record", 0, "seen")], 0.0f);
+  auto next_position = [&](Policy& p) {
+    int32_t action = -1;
+    p.act(obs.data(), 1, l.size(), &action);
+    World copy = w;
+    const int32_t hover = 0;
+    copy.step(&hover, action);
+    return copy.jammer().position;
+  };
+  ChaseJammer chase(c, l), intercept(c, l, /*intercept=*/true);
+  EXPECT_EQ(intercept.name(), "intercept");
+  EXPECT_GT(next_position(chase).x(), 700.0);      // chase: its own nearest device, 1
+  EXPECT_LT(next_position(intercept).y(), 700.0);  // intercept: device 0, to the south
 }
 
 }  // namespace
