@@ -56,7 +56,7 @@ std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
     if (!p)
       throw FileError(
           "policy '" + name + "' cannot play the " + role_name(role) +
-          " (collectors: greedy, evade, random, hover; jammers: chase, intercept, random, hover)");
+          " (collectors: greedy, evade, random, hover; jammers: chase, guard, random, hover)");
     return p;
   }
   auto net = std::make_unique<D3QNPolicy>(name);

@@ -22,9 +22,9 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed);
 
-// The scripted policy names (greedy, evade, chase, intercept, random, hover).
+// The scripted policy names (greedy, evade, chase, guard, random, hover).
 inline bool is_scripted_name(const std::string& name) {
-  return name == "greedy" || name == "evade" || name == "chase" || name == "intercept" ||
+  return name == "greedy" || name == "evade" || name == "chase" || name == "guard" ||
          name == "random" || name == "hover";
 }
 

@@ -166,16 +166,12 @@ void EvadeCollector::act(const float* observations, int count, int obs_dim, int3
   }
 }
 
-ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
-                         bool intercept)
+ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout, bool guard)
     : config_(config),
       layout_(layout),
       set_(config.jammer, config.step_s),
-      legal_actions_offset_(layout.legal_actions_offset()) {
-  if (intercept)
-    for (const ObservationBlock& b : layout.blocks())
-      if (b.name == "collector_record") record_offset_ = b.offset;
-}
+      legal_actions_offset_(layout.legal_actions_offset()),
+      guard_(guard) {}
 
 void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t* actions) {
   const ScenarioConfig& c = config_;
@@ -207,20 +203,21 @@ void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t
         }
         if (fallback < 0 && s[3] > 0.5f) fallback = k;
       }
+      if (fallback >= 0) target = read2(obs + devices.offset + fallback * devices.width + 1) * half;
       const bool serving =
           fallback >= 0 && obs[devices.offset + fallback * devices.width + 4] > 0.5f;
-      if (record_offset_ >= 0 && !serving) {
-        // Intercept: the active device nearest to where the collector was last known to be.
-        const Vec2 last = read2(obs + record_offset_ + 1) * half;
-        double best = std::numeric_limits<double>::infinity();
+      if (guard_ && !serving) {
+        // Guard: the centre of the devices with data left, the point that threatens most of
+        // what the collector has still to collect.
+        Vec2 sum = Vec2::Zero();
+        int active = 0;
         for (int k = 0; k < devices.count; ++k) {
           const float* s = obs + devices.offset + k * devices.width;
           if (s[0] < 0.5f) break;
-          double d = s[3] > 0.5f ? (read2(s + 1) * half - last).squaredNorm() : best;
-          if (d < best) best = d, fallback = k;
+          if (s[3] > 0.5f) sum += read2(s + 1) * half, ++active;
         }
+        if (active > 0) target = sum / active;
       }
-      if (fallback >= 0) target = read2(obs + devices.offset + fallback * devices.width + 1) * half;
       for (int k = 0; k < trace.count; ++k) {
         const float* s = obs + trace.offset + k * trace.width;
         if (s[0] < 0.5f) continue;
@@ -252,8 +249,8 @@ std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
     return std::make_unique<EvadeCollector>(config, layout);
   if (role == Role::kJammer && name == "chase")
     return std::make_unique<ChaseJammer>(config, layout);
-  if (role == Role::kJammer && name == "intercept")
-    return std::make_unique<ChaseJammer>(config, layout, /*intercept=*/true);
+  if (role == Role::kJammer && name == "guard")
+    return std::make_unique<ChaseJammer>(config, layout, /*guard=*/true);
   return nullptr;
 }
 

@@ -16,11 +16,10 @@
 //    with data left); heads for its own destination when its flight time runs short (only
 //    when it has one, jammer.destination = random). With legal-action flags it takes only
 //    flagged actions.
-//  - intercept jammer: chase, except that when it neither senses the collector nor sees a
-//    device being served it waits at the device with data left nearest to where the
-//    collector was last known to be (its state's collector_record; the departure square
-//    before it is first sensed): where a greedy collector goes next. Without the record it
-//    is chase.
+//  - guard jammer: chase, except that when it neither senses the collector nor sees a device
+//    being served it waits at the centre of the devices with data left, where it threatens
+//    most of what the collector has still to collect (a collector that evades the jammer
+//    must then leave that data, or come to it).
 //  - random: uniform actions from a seeded generator.
 //  - hover: action 0 (hover for rotary-wing; slowest straight flight for fixed-wing).
 #pragma once
@@ -75,10 +74,9 @@ class EvadeCollector : public Policy {
 
 class ChaseJammer : public Policy {
  public:
-  // intercept: the "intercept" variant (above).
-  ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
-              bool intercept = false);
-  std::string name() const override { return record_offset_ >= 0 ? "intercept" : "chase"; }
+  // guard: the "guard" variant (above).
+  ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout, bool guard = false);
+  std::string name() const override { return guard_ ? "guard" : "chase"; }
   void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
 
  private:
@@ -86,7 +84,7 @@ class ChaseJammer : public Policy {
   ObservationLayout layout_;
   VelocitySet set_;
   int legal_actions_offset_;
-  int record_offset_ = -1;  // the collector_record block when intercepting, else -1
+  bool guard_;
 };
 
 class RandomPolicy : public Policy {
@@ -111,7 +109,7 @@ class HoverPolicy : public Policy {
 };
 
 // A scripted policy by name ("greedy", "evade", "random", "hover" for collectors; "chase",
-// "intercept", "random", "hover" for the jammer), or null if the name is not a scripted policy for
+// "guard", "random", "hover" for the jammer), or null if the name is not a scripted policy for
 // that role.
 std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
                                              const ScenarioConfig& config,

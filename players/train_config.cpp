@@ -75,7 +75,7 @@ KeyRegistry<TrainConfig> make_train_keys() {
 
 void apply_jammer_imitation_defaults(TrainConfig& c,
                                      const std::function<bool(const std::string&)>& is_set) {
-  if (!is_set("train.demo_policy")) c.demo_policy = "chase";
+  if (!is_set("train.demo_policy")) c.demo_policy = "guard";
   if (!is_set("train.demo_steps")) c.demo_steps = std::min<long long>(50000, c.total_steps / 4);
   if (!is_set("train.demo_noise")) c.demo_noise = 0.1;
   if (!is_set("d3qn.expert_weight")) c.d3qn.expert_weight = 1.0;

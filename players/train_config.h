@@ -39,10 +39,10 @@ struct TrainConfig {
 
 const KeyRegistry<TrainConfig>& train_keys();
 
-// A jammer starts where the scripted chaser is and RL takes it further: chase demonstrations
-// and the large-margin imitation loss toward chase, decaying to 0 over the first 60% of the
-// steps (docs/decisions.md, "Jammers imitate chase"). Sets each of train.demo_policy,
-// train.demo_steps, train.demo_noise, d3qn.expert_weight, d3qn.expert_margin and
+// A jammer starts where the strongest scripted jammer is and RL takes it further: guard
+// demonstrations and the large-margin imitation loss toward guard, decaying to 0 over the
+// first 60% of the steps (docs/decisions.md, "Jammers imitate the strongest script"). Sets each of
+// train.demo_policy, train.demo_steps, train.demo_noise, d3qn.expert_weight, d3qn.expert_margin and
 // d3qn.expert_decay_steps for which `is_set(key)` is false.
 void apply_jammer_imitation_defaults(TrainConfig& config,
                                      const std::function<bool(const std::string&)>& is_set);

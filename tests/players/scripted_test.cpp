@@ -1,6 +1,6 @@
 // Scripted policies: greedy (and chase) with legal-action flags pick only flagged actions, the
-// nearest of them to the velocity they want; evade plans around the jammer; intercept waits
-// where the collector goes next.
+// nearest of them to the velocity they want; evade plans around the jammer; guard waits
+// at the centre of the data left.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -168,25 +168,25 @@ TEST(EvadeCollector, LeavesTheDeviceTheJammerCanReachForOneItCannot) {
   EXPECT_GT(next_x(w, evade_blind, bl), 500.0);
 }
 
-TEST(InterceptJammer, WaitsAtTheDeviceNearestToTheCollectorsLastKnownPosition) {
+TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
   ScenarioConfig c = *scenario_preset("jammer");
   c.traffic_count = 0;
   World w(c);
   w.reset(3);
-  // Never sensed: the collector was last known in the departure square. Device 0 lies near
-  // it, device 1 near the jammer; neither is being served.
+  // The collector far off and unseen, no device being served: device 1 is the jammer's nearest,
+  // the centre of the three with data lies to the south-west.
   w.set_collector_for_test(0, {50, 50}, {0, 0}, {950, 950});
   w.set_jammer_for_test({700, 700}, {0, 0}, w.jammer().goal);
   for (size_t k = 0; k < w.devices().size(); ++k)
-    w.set_device_position_for_test(static_cast<int>(k), k == 0   ? Vec2(600, 200)
+    w.set_device_position_for_test(static_cast<int>(k), k == 0   ? Vec2(300, 300)
                                                         : k == 1 ? Vec2(760, 700)
+                                                        : k == 2 ? Vec2(400, 200)
                                                                  : Vec2(940, 60));
-  for (size_t k = 2; k < w.devices().size(); ++k)
+  for (size_t k = 3; k < w.devices().size(); ++k)
     w.set_device_remaining_for_test(static_cast<int>(k), 0);
   ObservationLayout l(Role::kJammer, jammer_spec(c));
   std::vector<float> obs(l.size());
   w.write_jammer_observation(l, obs.data());
-  ASSERT_EQ(obs[l.offset("collector_record", 0, "seen")], 0.0f);
   auto next_position = [&](Policy& p) {
     int32_t action = -1;
     p.act(obs.data(), 1, l.size(), &action);
@@ -195,10 +195,13 @@ TEST(InterceptJammer, WaitsAtTheDeviceNearestToTheCollectorsLastKnownPosition) {
     copy.step(&hover, action);
     return copy.jammer().position;
   };
-  ChaseJammer chase(c, l), intercept(c, l, /*intercept=*/true);
-  EXPECT_EQ(intercept.name(), "intercept");
-  EXPECT_GT(next_position(chase).x(), 700.0);      // chase: its own nearest device, 1
-  EXPECT_LT(next_position(intercept).y(), 700.0);  // intercept: device 0, to the south
+  ChaseJammer chase(c, l), guard(c, l, /*guard=*/true);
+  EXPECT_EQ(chase.name(), "chase");
+  EXPECT_EQ(guard.name(), "guard");
+  EXPECT_GT(next_position(chase).x(), 700.0);  // chase: its own nearest device, 1
+  const Vec2 g = next_position(guard);         // guard: toward (487, 400)
+  EXPECT_LT(g.x(), 700.0);
+  EXPECT_LT(g.y(), 700.0);
 }
 
 }  // namespace
