@@ -68,6 +68,9 @@ p1=$!
 p2=$!
 wait $p1 || fail "tiny collector training failed: $(tail -5 "$T/train_run.log")"
 wait $p2 || fail "tiny jammer training failed: $(tail -5 "$T/train_jam.log")"
+# train --role jammer imitates guard by default (players/train_config.h).
+grep -q "^demo_policy = guard$" "$T/jam/config.ini" ||
+  fail "the tiny jammer run did not default to guard imitation: $(grep demo_policy "$T/jam/config.ini")"
 for f in policy.pt policy.json resume.bin train.csv; do
   [[ -s $T/run/$f ]] || fail "tiny training did not write $T/run/$f"
 done

@@ -137,6 +137,27 @@ size_t line_count(const std::string& path) {
   return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
+TEST(TrainConfig, JammerTrainingImitatesGuardUnlessTheUserSaysOtherwise) {
+  TrainConfig c;
+  c.total_steps = 1000000;
+  apply_jammer_imitation_defaults(c, [](const std::string&) { return false; });
+  EXPECT_EQ(c.demo_policy, "guard");
+  EXPECT_EQ(c.demo_steps, 50000);
+  EXPECT_EQ(c.d3qn.expert_weight, 1.0);
+  EXPECT_EQ(c.d3qn.expert_decay_steps, 600000);
+  EXPECT_FALSE(validate(c).has_value());
+  // Keys the user set are kept, even when they switch imitation off.
+  TrainConfig mine;
+  mine.d3qn.expert_weight = 0;
+  mine.demo_policy = "chase";
+  apply_jammer_imitation_defaults(mine, [](const std::string& key) {
+    return key == "d3qn.expert_weight" || key == "train.demo_policy";
+  });
+  EXPECT_EQ(mine.d3qn.expert_weight, 0.0);
+  EXPECT_EQ(mine.demo_policy, "chase");
+  EXPECT_EQ(mine.demo_steps, std::min<long long>(50000, mine.total_steps / 4));
+}
+
 TEST(Trainer, ResumedRunWithALargerBudgetEqualsTheUninterruptedRun) {
   TempDir tmp;
   const ScenarioConfig scenario = tiny_scenario();
