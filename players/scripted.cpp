@@ -39,6 +39,13 @@ Vec2 repel(const float* obs, const ObservationLayout& layout, const ScenarioConf
   return n > max_speed ? Vec2(desired * (max_speed / n)) : desired;
 }
 
+// Whether a collector can visit the device at `dev` and still land in time (agent frame,
+// metres), with a margin for the upload and for detours around traffic.
+bool can_afford(const Vec2& dev, const Vec2& goal, double time_left, double vmax, double step_s) {
+  double detour_s = (dev.norm() + (goal - dev).norm()) / vmax;
+  return time_left >= 1.15 * detour_s + 10.0 * step_s;
+}
+
 }  // namespace
 
 int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame,
@@ -81,8 +88,7 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
       if (s[0] < 0.5f) break;
       if (s[3] < 0.5f) continue;  // no data left
       Vec2 dev = read2(s + 1) * half;
-      double detour_s = (dev.norm() + (goal - dev).norm()) / vmax;
-      if (time_left < 1.15 * detour_s + 10.0 * c.step_s) continue;  // cannot afford it
+      if (!can_afford(dev, goal, time_left, vmax, c.step_s)) continue;
       target = dev;
       hold = dev.norm() < 0.5 * vmax * c.step_s;  // above it: hover while it uploads
       break;
@@ -139,8 +145,7 @@ void EvadeCollector::act(const float* observations, int count, int obs_dim, int3
       if (s[0] < 0.5f) break;
       if (s[3] < 0.5f) continue;  // no data left
       Vec2 dev = read2(s + 1) * half;
-      double detour_s = (dev.norm() + (goal - dev).norm()) / vmax;
-      if (time_left < 1.15 * detour_s + 10.0 * c.step_s) continue;  // cannot afford it
+      if (!can_afford(dev, goal, time_left, vmax, c.step_s)) continue;
       double fly_s = dev.norm() / vmax;
       double done_s = fly_s + s[6] * mean_bits / hover_rate_bps_;
       double cost = fly_s;
