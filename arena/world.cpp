@@ -426,21 +426,20 @@ void World::record_history() {
   const UavState& u = collectors_[0];
   bool sensed = jammer_active() && u.flying() &&
                 (u.position - jammer_.position).norm() <= shared_->config.jammer.sensing_radius_m;
-  bool associated = false;
-  for (const Device& d : devices_) associated = associated || (d.group == 0 && d.associated);
-  collector_history_[history_head_] = CollectorTrace{u.position, u.velocity, associated, sensed};
+  record_.serving = false;  // TDMA: at most one device of group 0 is served
+  for (size_t k = 0; k < devices_.size(); ++k)
+    if (devices_[k].group == 0 && devices_[k].associated) {
+      record_.served_device = static_cast<int>(k);
+      record_.serving = true;
+    }
+  collector_history_[history_head_] =
+      CollectorTrace{u.position, u.velocity, record_.serving, sensed};
   if (sensed) {
     record_.seen = true;
     record_.position = u.position;
     record_.velocity = u.velocity;
     record_.time_s = time_s_;
   }
-  record_.serving = false;
-  for (size_t k = 0; k < devices_.size(); ++k)
-    if (devices_[k].group == 0 && devices_[k].associated) {
-      record_.served_device = static_cast<int>(k);
-      record_.serving = true;
-    }
 }
 
 double World::bits_collected(int group) const {
