@@ -64,49 +64,15 @@ int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_i
   return best;
 }
 
-GreedyCollector::GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout)
+GreedyCollector::GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout,
+                                 bool evade)
     : config_(config),
       layout_(layout),
       set_(config.collector, config.step_s),
-      legal_actions_offset_(layout.legal_actions_offset()) {}
-
-void GreedyCollector::act(const float* observations, int count, int obs_dim, int32_t* actions) {
-  const ScenarioConfig& c = config_;
-  const double L = c.size_m, half = 0.5 * c.size_m, vmax = c.collector.max_speed_mps;
-  const ObservationBlock& self = layout_.block("self");
-  const ObservationBlock& devices = layout_.block("devices");
-  const ObservationBlock& time = layout_.block("time");
-  for (int i = 0; i < count; ++i) {
-    const float* obs = observations + static_cast<size_t>(i) * obs_dim;
-    Vec2 goal(obs[self.offset] * L, 0.0);  // agent frame: the goal lies on the x-axis
-    double heading = std::atan2(obs[self.offset + 6], obs[self.offset + 5]);
-    double time_left = obs[time.offset] * c.deadline_s;
-    Vec2 target = goal;
-    bool hold = false;
-    for (int k = 0; k < devices.count; ++k) {
-      const float* s = obs + devices.offset + k * devices.width;
-      if (s[0] < 0.5f) break;
-      if (s[3] < 0.5f) continue;  // no data left
-      Vec2 dev = read2(s + 1) * half;
-      if (!can_afford(dev, goal, time_left, vmax, c.step_s)) continue;
-      target = dev;
-      hold = dev.norm() < 0.5 * vmax * c.step_s;  // above it: hover while it uploads
-      break;
-    }
-    Vec2 desired = hold ? Vec2::Zero() : seek(target, vmax, c.step_s);
-    desired = repel(obs, layout_, c, c.collector.sensing_radius_m, vmax, desired);
-    const float* legal = legal_actions_offset_ >= 0 ? obs + legal_actions_offset_ : nullptr;
-    actions[i] = nearest_action(set_, desired, heading, legal);
-  }
-}
-
-EvadeCollector::EvadeCollector(const ScenarioConfig& config, const ObservationLayout& layout)
-    : config_(config),
-      layout_(layout),
-      set_(config.collector, config.step_s),
-      legal_actions_offset_(layout.legal_actions_offset()) {
+      legal_actions_offset_(layout.legal_actions_offset()),
+      evade_(evade) {
   for (const ObservationBlock& b : layout.blocks())
-    if (b.name == "jammer_trace" && b.count > 0) trace_offset_ = b.offset, trace_count_ = b.count;
+    if (evade && b.name == "jammer_trace" && b.count > 0) trace_offset_ = b.offset;
   // The channel over a device at hover, and the jammer distance that cuts it (bisection: the
   // jammer's power falls with distance, so the rate is 0 inside the radius and > 0 outside).
   ChannelModel ch(config_);
@@ -120,7 +86,7 @@ EvadeCollector::EvadeCollector(const ScenarioConfig& config, const ObservationLa
   cutoff_m_ = hi;
 }
 
-void EvadeCollector::act(const float* observations, int count, int obs_dim, int32_t* actions) {
+void GreedyCollector::act(const float* observations, int count, int obs_dim, int32_t* actions) {
   const ScenarioConfig& c = config_;
   const double L = c.size_m, half = 0.5 * c.size_m, vmax = c.collector.max_speed_mps;
   const double vj = c.jammer.max_speed_mps;
@@ -131,7 +97,7 @@ void EvadeCollector::act(const float* observations, int count, int obs_dim, int3
   const ObservationBlock& time = layout_.block("time");
   for (int i = 0; i < count; ++i) {
     const float* obs = observations + static_cast<size_t>(i) * obs_dim;
-    Vec2 goal(obs[self.offset] * L, 0.0);
+    Vec2 goal(obs[self.offset] * L, 0.0);  // agent frame: the goal lies on the x-axis
     double heading = std::atan2(obs[self.offset + 6], obs[self.offset + 5]);
     double time_left = obs[time.offset] * c.deadline_s;
     const float* trace = trace_offset_ >= 0 ? obs + trace_offset_ : nullptr;
@@ -159,8 +125,9 @@ void EvadeCollector::act(const float* observations, int count, int obs_dim, int3
       if (cost < best_cost) {
         best_cost = cost;
         target = dev;
-        hold = dev.norm() < 0.5 * vmax * c.step_s;
+        hold = dev.norm() < 0.5 * vmax * c.step_s;  // above it: hover while it uploads
       }
+      if (!jammer_known) break;  // greedy: the nearest device it can afford (slots: nearest first)
     }
     Vec2 desired = hold ? Vec2::Zero() : seek(target, vmax, c.step_s);
     if (jammer_known && jammer.norm() < danger && jammer.norm() > 1e-9)
@@ -248,10 +215,8 @@ std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
   if (name == "random")
     return std::make_unique<RandomPolicy>(VelocitySet(k, config.step_s).size(), seed);
   if (name == "hover") return std::make_unique<HoverPolicy>();
-  if (role == Role::kCollector && name == "greedy")
-    return std::make_unique<GreedyCollector>(config, layout);
-  if (role == Role::kCollector && name == "evade")
-    return std::make_unique<EvadeCollector>(config, layout);
+  if (role == Role::kCollector && (name == "greedy" || name == "evade"))
+    return std::make_unique<GreedyCollector>(config, layout, /*evade=*/name == "evade");
   if (role == Role::kJammer && name == "chase")
     return std::make_unique<ChaseJammer>(config, layout);
   if (role == Role::kJammer && name == "guard")

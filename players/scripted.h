@@ -43,21 +43,10 @@ int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_i
 
 class GreedyCollector : public Policy {
  public:
-  GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout);
-  std::string name() const override { return "greedy"; }
-  void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
-
- private:
-  ScenarioConfig config_;
-  ObservationLayout layout_;
-  VelocitySet set_;
-  int legal_actions_offset_;  // -1: no flags in the observation
-};
-
-class EvadeCollector : public Policy {
- public:
-  EvadeCollector(const ScenarioConfig& config, const ObservationLayout& layout);
-  std::string name() const override { return "evade"; }
+  // evade: the "evade" variant (above); without the jammer trace in the layout it is greedy.
+  GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout,
+                  bool evade = false);
+  std::string name() const override { return evade_ ? "evade" : "greedy"; }
   void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
   // The jammer distance within which it cuts the link of a collector hovering over a device.
   double cutoff_radius_m() const { return cutoff_m_; }
@@ -66,8 +55,9 @@ class EvadeCollector : public Policy {
   ScenarioConfig config_;
   ObservationLayout layout_;
   VelocitySet set_;
-  int legal_actions_offset_;
-  int trace_offset_ = -1, trace_count_ = 0;
+  int legal_actions_offset_;  // -1: no flags in the observation
+  bool evade_;
+  int trace_offset_ = -1;  // evade: the jammer trace, when the layout has one
   double hover_rate_bps_;  // unjammed rate over a device
   double cutoff_m_;
 };

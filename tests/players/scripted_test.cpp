@@ -147,12 +147,12 @@ double next_x(const World& w, Policy& policy, const ObservationLayout& l) {
   return copy.collectors()[0].position.x();
 }
 
-TEST(EvadeCollector, LeavesTheDeviceTheJammerCanReachForOneItCannot) {
+TEST(GreedyCollector, EvadeLeavesTheDeviceTheJammerCanReachForOneItCannot) {
   const World w = two_device_world({760, 500});  // 180 m from A, 460 m from B
   const ScenarioConfig& c = w.config();
   ObservationLayout l(Role::kCollector, collector_spec(c));
   GreedyCollector greedy(c, l);
-  EvadeCollector evade(c, l);
+  GreedyCollector evade(c, l, /*evade=*/true);
   EXPECT_GT(evade.cutoff_radius_m(), 100.0);
   EXPECT_LT(evade.cutoff_radius_m(), 400.0);
   EXPECT_GT(next_x(w, greedy, l), 500.0);  // the nearest device, A
@@ -164,7 +164,7 @@ TEST(EvadeCollector, LeavesTheDeviceTheJammerCanReachForOneItCannot) {
   ScenarioConfig blind = c;
   blind.obs_jammer_history = 0;
   ObservationLayout bl(Role::kCollector, collector_spec(blind));
-  EvadeCollector evade_blind(blind, bl);
+  GreedyCollector evade_blind(blind, bl, /*evade=*/true);
   EXPECT_GT(next_x(w, evade_blind, bl), 500.0);
 }
 
