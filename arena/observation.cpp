@@ -89,6 +89,28 @@ ActionMask parse_action_mask(const std::string& text) {
   throw std::invalid_argument("unknown action mask '" + text + "' (none, geometry or traffic)");
 }
 
+std::optional<std::string> map_layout(const ObservationLayout& from, const ObservationLayout& to,
+                                      std::vector<int>* columns) {
+  if (from.role() != to.role())
+    return std::string("a ") + role_name(from.role()) + " layout cannot become a " +
+           role_name(to.role()) + "'s";
+  if (columns) columns->assign(static_cast<size_t>(from.size()), -1);
+  for (const ObservationBlock& b : from.blocks()) {
+    if (b.count == 0) continue;
+    const ObservationBlock* t = nullptr;
+    for (const ObservationBlock& candidate : to.blocks())
+      if (candidate.name == b.name) t = &candidate;
+    if (!t) return "block '" + b.name + "' is not in this layout";
+    if (t->fields != b.fields) return "block '" + b.name + "' has other fields here";
+    if (t->count < b.count || (b.name == "legal_actions" && t->count != b.count))
+      return "block '" + b.name + "' has " + std::to_string(b.count) + " records, this layout " +
+             std::to_string(t->count);
+    if (columns)
+      for (int k = 0; k < b.count * b.width; ++k) (*columns)[b.offset + k] = t->offset + k;
+  }
+  return std::nullopt;
+}
+
 ObservationSpec collector_spec(const ScenarioConfig& c) {
   ObservationSpec s;
   s.max_uavs = c.obs_max_uavs;

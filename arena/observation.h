@@ -5,6 +5,7 @@
 // and normalisation: docs/model.md, "Observation".
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,13 @@ class ObservationLayout {
   int size_ = 0;
   std::vector<ObservationBlock> blocks_;
 };
+
+// Where each float of layout `from` lies in layout `to`, for a warm start across layouts:
+// every block of `from` must be in `to` with the same fields and at least as many records
+// (exactly as many legal-action flags). Fills `columns` (index in `to` of each float of
+// `from`) and returns nothing, or returns why the first block that cannot be mapped cannot.
+std::optional<std::string> map_layout(const ObservationLayout& from, const ObservationLayout& to,
+                                      std::vector<int>* columns = nullptr);
 
 // The layouts a scenario config asks for.
 ObservationSpec collector_spec(const ScenarioConfig& c);

@@ -186,8 +186,9 @@ PoolMember Runner::train_member(Role role, int g) {
   D3QNLearner& learner = trainer.learner();
 
   // Parent: the same-role member with the highest meta-strategy weight among those whose
-  // weights the learner can take (checkpoints of the same architecture: a naive collector
-  // may read another observation layout or have other widths); ties go to the newest. When
+  // weights the learner can take (checkpoints of the same widths and action set whose
+  // observation layout is this one or maps onto it, D3QNLearner::load_mapped); ties go to
+  // the newest. When
   // no member qualifies (generation 1 after scripted initial members), the highest-weight
   // member is recorded as the parent and the training starts from scratch.
   std::string warm_note = "from scratch";
@@ -201,10 +202,18 @@ PoolMember Runner::train_member(Role role, int g) {
       } catch (const json::exception& e) {
         throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
       }
-      return sidecar.is_object() && sidecar.value("obs_dim", -1LL) == learner.obs_dim() &&
-             sidecar.value("num_actions", -1LL) == learner.num_actions() &&
-             sidecar.contains("hidden_sizes") &&
-             sidecar["hidden_sizes"] == json(learner.config().hidden_sizes);
+      if (!sidecar.is_object() || sidecar.value("num_actions", -1LL) != learner.num_actions() ||
+          !sidecar.contains("hidden_sizes") ||
+          sidecar["hidden_sizes"] != json(learner.config().hidden_sizes))
+        return false;
+      if (sidecar.value("obs_dim", -1LL) == learner.obs_dim()) return true;
+      // A narrower parent whose blocks all map onto this layout (D3QNLearner::load_mapped).
+      try {
+        const ObservationLayout from(role, spec_from_sidecar(sidecar, sidecar_path));
+        return !map_layout(from, trainer.layout()).has_value();
+      } catch (const FileError&) {
+        return false;
+      }
     };
     int best = -1, best_any = 0;
     for (int i = 0; i < static_cast<int>(own_w.size()); ++i) {
@@ -214,7 +223,8 @@ PoolMember Runner::train_member(Role role, int g) {
     const PoolMember& parent = member(role, best >= 0 ? best : best_any);
     m.parent = parent.id;
     if (best >= 0) {
-      if (!resume) learner.load(dir_ + "/" + parent.checkpoint);  // resume restores its own
+      const std::string path = dir_ + "/" + parent.checkpoint;
+      if (!resume) learner.load_mapped(path, trainer.layout());  // resume restores its own
       m.warm_started = true;
       warm_note = "warm start from " + parent.id + " (weight " + fmt(own_w[best], 3) + ")";
     } else {

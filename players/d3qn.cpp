@@ -816,22 +816,10 @@ nlohmann::json D3QNLearner::load_mapped(const std::string& path, const Observati
   if (parent.size() != ckpt.network->obs_dim())
     throw FileError(sc_path +
                     ": observation layout in the sidecar does not match the network input");
-  // Input column of the parent -> input column here.
-  std::vector<int64_t> column(static_cast<size_t>(parent.size()), -1);
-  for (const ObservationBlock& b : parent.blocks()) {
-    if (b.count == 0) continue;
-    const ObservationBlock* to = nullptr;
-    for (const ObservationBlock& t : layout.blocks())
-      if (t.name == b.name) to = &t;
-    if (!to || to->fields != b.fields || to->count < b.count)
-      throw FileError(sc_path + ": cannot map the parent's block '" + b.name + "' (" +
-                      std::to_string(b.count) + " records) onto this layout" +
-                      (to ? " (" + std::to_string(to->count) + " records of other fields)"
-                          : " (no such block)"));
-    if (b.name == "legal_actions" && to->count != b.count)
-      throw FileError(sc_path + ": the parent has another action set");
-    for (int k = 0; k < b.count * b.width; ++k) column[b.offset + k] = to->offset + k;
-  }
+  std::vector<int> column;  // input of the parent -> input here
+  if (auto why = map_layout(parent, layout, &column))
+    throw FileError(sc_path +
+                    ": cannot map the parent's observation layout onto this one: " + *why);
   torch::NoGradGuard no_grad;
   std::vector<torch::Tensor> dst = online_->parameters(), src = ckpt.network->parameters();
   if (dst.size() != src.size()) throw FileError(sc_path + ": architectures differ");

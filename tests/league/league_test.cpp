@@ -245,6 +245,26 @@ TEST_F(LeagueTest, InitialCollectorFromACheckpointIsCopiedIntoTheLeague) {
   EXPECT_EQ(load_league(dir).payoff.size(), 2u);
 }
 
+TEST_F(LeagueTest, ACollectorOfANarrowerLayoutIsWarmStartedAcrossLayouts) {
+  const std::string dir = fresh_dir("narrower_parent");
+  LeagueSettings s = tiny_settings();
+  s.league.generations = 1;
+  s.league.initial_collector = baseline_dir_ + "/policies/c2.pt";
+  // The league's collectors see two more jammer positions than c2 was trained with.
+  s.scenario.obs_jammer_history = tiny_settings().scenario.obs_jammer_history + 2;
+  LeagueState state = run_league(s, dir, false);
+  ASSERT_EQ(state.collectors.size(), 2u);
+  EXPECT_TRUE(state.collectors[1].warm_started);  // mapped from c0 (D3QNLearner::load_mapped)
+  EXPECT_EQ(state.collectors[1].parent, "c0");
+  // A wider parent cannot be mapped onto a narrower layout: that start is from scratch.
+  const std::string narrow = fresh_dir("wider_parent");
+  LeagueSettings n = tiny_settings();
+  n.league.generations = 1;
+  n.league.initial_collector = dir + "/policies/c1.pt";
+  LeagueState from_wide = run_league(n, narrow, false);
+  EXPECT_FALSE(from_wide.collectors[1].warm_started);
+}
+
 // Each corruption of a copy of the finished league must give a FileError naming
 // manifest.json and containing `expect`.
 void expect_refused(const std::string& dir, const std::string& expect) {
