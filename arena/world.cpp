@@ -76,7 +76,9 @@ World::Shared::Shared(const ScenarioConfig& c)
       jammer_velocities(c.jammer, c.step_s),
       channel(config),
       polygons(parse_polygons(c.obstacles_polygons)),
-      circles(parse_circles(c.nofly_circles)) {}
+      circles(parse_circles(c.nofly_circles)),
+      jammer_game_reward(c.jammer_game_reward()),
+      jammer_has_destination(c.jammer_has_destination()) {}
 
 World::World(const ScenarioConfig& config) : shared_(std::make_shared<const Shared>(config)) {
   const ScenarioConfig& c = shared_->config;
@@ -375,7 +377,7 @@ void World::compute_jammer_reward() {
   jammer_step_.acted = acted;
   if (!acted) return;
   const UavState& target = collectors_[0];
-  if (c.jammer_game_reward()) {
+  if (shared_->jammer_game_reward) {
     // Minus the mission score, paid as it accrues (docs/model.md, "Rewards"); per step the
     // share of all bits collected, then the correction when the mission ends or the jammer
     // stops flying first.
@@ -406,7 +408,7 @@ void World::compute_jammer_reward() {
     jammer_terms_[kJamTermDistance] =
         -w.distance * (jammer_.position - target.position).norm() / c.size_m;
   }
-  if (!c.jammer_game_reward()) {
+  if (!shared_->jammer_game_reward) {
     if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
     if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
     if (jammer_.status == UavStatus::kTimedOut)
@@ -503,7 +505,7 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
     if (hits_obstacle(jammer_previous_, jammer_.position, rj))
       set_status(jammer_, UavStatus::kHitObstacle);
     if (out_of_bounds(jammer_.position)) set_status(jammer_, UavStatus::kOutOfBounds);
-    if (c.jammer_has_destination() &&
+    if (shared_->jammer_has_destination &&
         distance_sq_point_segment(jammer_previous_, jammer_.position, jammer_.goal) <=
             square(c.arrival_radius_m))
       set_status(jammer_, UavStatus::kArrived);
@@ -529,7 +531,7 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
   episode_over_ = true;
   // The jammer flying on is cut short, unless it plays the game: then nothing is left to win.
   if (jammer_.flying() && has_jammer()) {
-    if (c.jammer_game_reward())
+    if (shared_->jammer_game_reward)
       jammer_step_.terminated = jammer_step_.acted;
     else
       jammer_step_.truncated = jammer_step_.acted;

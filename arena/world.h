@@ -184,6 +184,8 @@ class World {
     ChannelModel channel;
     std::vector<Polygon> polygons;
     std::vector<Circle> circles;
+    // The config's string switches, read once: the step asks them every step.
+    bool jammer_game_reward, jammer_has_destination;
   };
 
   void place_layout(Rng& rng);
