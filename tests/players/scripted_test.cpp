@@ -153,8 +153,10 @@ TEST(GreedyCollector, EvadeLeavesTheDeviceTheJammerCanReachForOneItCannot) {
   ObservationLayout l(Role::kCollector, collector_spec(c));
   GreedyCollector greedy(c, l);
   GreedyCollector evade(c, l, /*evade=*/true);
-  EXPECT_GT(evade.cutoff_radius_m(), 100.0);
-  EXPECT_LT(evade.cutoff_radius_m(), 400.0);
+  // By hand: the device overhead arrives at -89.47 dBm (FSPL 78.46 dB at 100 m and 2 GHz, LoS
+  // excess 1 dB), so SINR >= 5 dB needs noise (-107 dBm) + jammer <= -94.47 dBm, a jammer of
+  // -94.72 dBm: -10 dBm over free space at 205.35 m.
+  EXPECT_NEAR(evade.cutoff_radius_m(), 205.35, 0.05);
   EXPECT_GT(next_x(w, greedy, l), 500.0);  // the nearest device, A
   EXPECT_LT(next_x(w, evade, l), 500.0);   // B, away from the jammer
   // With the jammer far from both, evade goes to the nearest, as greedy does.
