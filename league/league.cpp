@@ -186,15 +186,18 @@ PoolMember Runner::train_member(Role role, int g) {
   D3QNLearner& learner = trainer.learner();
 
   // Parent: the same-role member with the highest meta-strategy weight among those whose
-  // weights the learner can take (checkpoints of the same widths and action set whose
-  // observation layout is this one or maps onto it, D3QNLearner::load_mapped); ties go to
-  // the newest. When
-  // no member qualifies (generation 1 after scripted initial members), the highest-weight
-  // member is recorded as the parent and the training starts from scratch.
+  // weights the learner can take (checkpoints of the same widths and action set whose input
+  // has this size, or whose narrower observation layout maps onto this one,
+  // D3QNLearner::load_mapped); ties go to the newest. When no member qualifies (generation 1
+  // after scripted initial members), the highest-weight member is recorded as the parent and
+  // the training starts from scratch.
   std::string warm_note = "from scratch";
   if (S.league.warm_start == "parent") {
-    auto compatible = [&](const PoolMember& p) {
-      if (p.checkpoint.empty()) return false;
+    // How a member's weights can be taken: not at all, as they are (an input of this size), or
+    // mapped from a narrower layout.
+    enum class Fit { kNone, kSameSize, kMapped };
+    auto fit = [&](const PoolMember& p) {
+      if (p.checkpoint.empty()) return Fit::kNone;
       const std::string sidecar_path = checkpoint_files(dir_ + "/" + p.checkpoint).sidecar;
       json sidecar;
       try {
@@ -205,26 +208,32 @@ PoolMember Runner::train_member(Role role, int g) {
       if (!sidecar.is_object() || sidecar.value("num_actions", -1LL) != learner.num_actions() ||
           !sidecar.contains("hidden_sizes") ||
           sidecar["hidden_sizes"] != json(learner.config().hidden_sizes))
-        return false;
-      if (sidecar.value("obs_dim", -1LL) == learner.obs_dim()) return true;
-      // A narrower parent whose blocks all map onto this layout (D3QNLearner::load_mapped).
+        return Fit::kNone;
+      if (sidecar.value("obs_dim", -1LL) == learner.obs_dim()) return Fit::kSameSize;
       try {
         const ObservationLayout from(role, spec_from_sidecar(sidecar, sidecar_path));
-        return !map_layout(from, trainer.layout()).has_value();
+        return map_layout(from, trainer.layout()) ? Fit::kNone : Fit::kMapped;
       } catch (const FileError&) {
-        return false;
+        return Fit::kNone;
       }
     };
     int best = -1, best_any = 0;
+    Fit best_fit = Fit::kNone;
     for (int i = 0; i < static_cast<int>(own_w.size()); ++i) {
       if (own_w[i] >= own_w[best_any] - 1e-12) best_any = i;
-      if (compatible(member(role, i)) && (best < 0 || own_w[i] >= own_w[best] - 1e-12)) best = i;
+      const Fit f = fit(member(role, i));
+      if (f != Fit::kNone && (best < 0 || own_w[i] >= own_w[best] - 1e-12)) best = i, best_fit = f;
     }
     const PoolMember& parent = member(role, best >= 0 ? best : best_any);
     m.parent = parent.id;
     if (best >= 0) {
       const std::string path = dir_ + "/" + parent.checkpoint;
-      if (!resume) learner.load_mapped(path, trainer.layout());  // resume restores its own
+      if (!resume) {  // resume restores its own weights
+        if (best_fit == Fit::kSameSize)
+          learner.load(path);
+        else
+          learner.load_mapped(path, trainer.layout());
+      }
       m.warm_started = true;
       warm_note = "warm start from " + parent.id + " (weight " + fmt(own_w[best], 3) + ")";
     } else {

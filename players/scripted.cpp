@@ -119,7 +119,7 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
         // The upload time lost if the jammer heads for the device now.
         double jammer_s = std::max(0.0, (jammer - dev).norm() - danger) / vj;
         // Weighted well above flight time: a detour is cheap at 20 m/s against 12 m/s
-        // (weights 1-30 tried on validation seed 2000, docs/results.md).
+        // (weights 1-30 tried on validation seed 2000, docs/decisions.md).
         cost += 30.0 * std::max(0.0, done_s - jammer_s);
       }
       if (cost < best_cost) {
