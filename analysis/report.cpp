@@ -290,6 +290,15 @@ size_t heaviest(const std::vector<double>& w) {
   return best;
 }
 
+std::string training_label(const ResponseTraining& r) {
+  std::string out = std::to_string(r.steps) + " steps, exploration from " +
+                    fmt(r.epsilon_start, 2) + ", teacher " + r.teacher;
+  if (r.teacher != "none")
+    out += " (imitation weight " + fmt(r.expert_weight, 2) + " over " +
+           fmt(100 * r.expert_decay, 0) + "% of the steps)";
+  return out + ", warm start " + r.warm_start;
+}
+
 std::string payoff_label(const LeagueSettings& s) {
   return s.league.payoff == "sr" ? "success rate" : "mission score (success x DR)";
 }
@@ -608,8 +617,9 @@ ReportFiles write_league_report(const std::string& league_dir, const std::string
     md << "**Status:** in progress: generations 0 to "
        << (last ? std::to_string(last->generation) : "none") << " of " << S.league.generations
        << " done; generation " << p.generation << " in flight (new collector "
-       << (p.collector ? p.collector->id + " ready" : "training") << ", new jammer "
-       << (p.jammer ? p.jammer->id + " ready" : "training") << ", " << p.cells.size()
+       << (!p.collectors.empty() ? p.collectors.back().id + " ready" : "training")
+       << ", new jammer " << (!p.jammers.empty() ? p.jammers.back().id + " ready" : "training")
+       << ", " << p.cells.size()
        << " of its cells evaluated). Only completed generations are reported.\n\n";
   }
   md << "| setting | value |\n|---|---|\n"
@@ -620,8 +630,8 @@ ReportFiles write_league_report(const std::string& league_dir, const std::string
      << "| meta-solver | " << S.league.meta_solver << " |\n"
      << "| payoff | " << payoff_label(S) << ", " << S.league.eval_episodes
      << " episodes per cell, evaluation seed " << effective_eval_seed(S) << " |\n"
-     << "| training budget | collectors " << S.league.collector_steps << " steps, jammers "
-     << S.league.jammer_steps << " steps, warm start: " << S.league.warm_start << " |\n"
+     << "| training | collectors " << training_label(S.league.collector) << "; jammers "
+     << training_label(S.league.jammer) << " |\n"
      << "| learner | hidden layers " << S.train.hidden << ", " << S.train.worlds << " worlds |\n"
      << "| seed | " << S.seed << " |\n\n";
 

@@ -40,10 +40,11 @@ int cmd_eval(int argc, char** argv) {
     throw UsageError("--jammer " + jammer_text + " needs scenario.name=jammer");
   EvalOptions options = eval_options_from(vm, 1000);
   if (vm.count("episodes-csv")) ensure_writable_parent(vm["episodes-csv"].as<std::string>());
-  PolicySide collector =
-      parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, options.seed);
+  const std::string collector_text = vm["collector"].as<std::string>();
+  LoadedMixture collector =
+      load_policy_option(collector_text, Role::kCollector, config, options.seed);
   if (collector.side.members.empty()) throw UsageError("--collector cannot be none");
-  PolicySide jammer = parse_policy_side(jammer_text, Role::kJammer, config, options.seed + 7);
+  LoadedMixture jammer = load_policy_option(jammer_text, Role::kJammer, config, options.seed + 7);
   Progress progress;
   options.progress = [&](int64_t done, int64_t total) {
     progress.update("eval: " + std::to_string(done) + "/" + std::to_string(total) + " episodes, " +
@@ -71,7 +72,7 @@ int cmd_eval(int argc, char** argv) {
   if (vm.count("json")) {
     std::cout << to_json(summary) << "\n";
   } else {
-    std::cout << "collector " << collector.description << ", jammer " << jammer_text << ", "
+    std::cout << "collector " << collector_text << ", jammer " << jammer_text << ", "
               << config.iot_count << " devices\n"
               << to_text(summary);
   }

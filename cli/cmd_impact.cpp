@@ -25,13 +25,6 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return out;
 }
 
-std::string mixture_text(const MixtureSpec& mix) {
-  std::string out;
-  for (const PolicySpec& p : mix)
-    out += (out.empty() ? "" : ",") + p.policy + ":" + std::to_string(p.weight);
-  return out;
-}
-
 std::string cell(double v, const Interval& ci) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3f [%.3f, %.3f]", v, ci.lo, ci.hi);
@@ -60,18 +53,17 @@ int cmd_impact(int argc, char** argv) {
     return 0;
   ScenarioConfig config = scenario_from(vm);
   if (!config.has_jammer()) throw UsageError("impact needs scenario.name=jammer");
-  std::vector<std::pair<std::string, std::string>> collectors, jammers;  // (label, policy text)
+  std::vector<std::pair<std::string, Mixture>> collectors, jammers;  // (label, mixture)
   for (const std::string& c : split(vm["collectors"].as<std::string>(), ';'))
-    collectors.push_back({c, c});
+    collectors.push_back({c, mixture_option("collectors", c)});
   for (const std::string& j : split(vm["jammers"].as<std::string>(), ';'))
-    jammers.push_back({j, j});
+    jammers.push_back({j, mixture_option("jammers", j)});
   if (vm.count("league")) {
     const std::string dir = vm["league"].as<std::string>();
     LeagueState state = load_league(dir);
-    collectors.push_back({"league Nash collector",
-                          mixture_text(league_mixture(state, dir, Role::kCollector, "nash"))});
-    jammers.push_back(
-        {"league Nash jammer", mixture_text(league_mixture(state, dir, Role::kJammer, "nash"))});
+    collectors.push_back(
+        {"league Nash collector", league_mixture(state, dir, Role::kCollector, "nash")});
+    jammers.push_back({"league Nash jammer", league_mixture(state, dir, Role::kJammer, "nash")});
   }
   if (collectors.empty() || jammers.empty())
     throw UsageError("need at least one collector and one jammer");
@@ -87,11 +79,12 @@ int cmd_impact(int argc, char** argv) {
   const size_t C = jammers.size();
   // Plays episodes [first, end) of cell (collector i, jammer j) = i * C + j.
   auto play = [&](int64_t cell, int64_t first, int64_t end) {
-    const auto& [clabel, ctext] = collectors[static_cast<size_t>(cell) / C];
-    const auto& [jlabel, jtext] = jammers[static_cast<size_t>(cell) % C];
-    const ScenarioConfig& scenario = jtext == "none" ? no_jammer : config;
-    PolicySide c = parse_policy_side(ctext, Role::kCollector, scenario, options.seed);
-    PolicySide j = parse_policy_side(jtext, Role::kJammer, scenario, options.seed + 7);
+    const auto& [clabel, cmix] = collectors[static_cast<size_t>(cell) / C];
+    const auto& [jlabel, jmix] = jammers[static_cast<size_t>(cell) % C];
+    const ScenarioConfig& scenario = jmix.empty() ? no_jammer : config;
+    auto seeds = [](uint64_t seed) { return [seed](size_t k) { return seed + 1000 * (k + 1); }; };
+    LoadedMixture c = load_mixture(cmix, Role::kCollector, scenario, seeds(options.seed));
+    LoadedMixture j = load_mixture(jmix, Role::kJammer, scenario, seeds(options.seed + 7));
     EvalOptions slice = options;
     slice.first_episode = first;
     slice.end_episode = end;

@@ -15,15 +15,17 @@ namespace {
 const char* kLeagueUsage =
     "--config FILE.ini --out DIR [--resume] [--section.key=value ...]\n\n"
     "Alternates collector and jammer D3QN training against pools of past opponents (see\n"
-    "league/league.h). Generation 0 is league.initial_collector vs league.initial_jammer;\n"
-    "each generation g >= 1 trains a new collector against the jammer meta-strategy and a\n"
-    "new jammer against the collector meta-strategy (both from the payoff matrix after\n"
-    "generation g-1), then evaluates only the new row and column, league.eval_episodes\n"
-    "episodes per cell with the same seeds in every cell.\n\n"
+    "league/league.h). Generation 0 is league.initial_collector vs league.initial_jammer\n"
+    "(one or more members each, comma-separated); each generation g >= 1 trains a new\n"
+    "collector against the jammer meta-strategy and a new jammer against the collector\n"
+    "meta-strategy (both from the payoff matrix after generation g-1), then evaluates only\n"
+    "the new row and column, league.eval_episodes episodes per cell with the same seeds in\n"
+    "every cell.\n\n"
     "The scenario is the jammer scenario (scenario.name defaults to jammer here).\n"
-    "train.* and d3qn.* keys set the hyperparameters of every training; the budgets are\n"
-    "league.collector_steps and league.jammer_steps (train.role and train.total_steps are\n"
-    "set by the league).\n\n"
+    "train.* and d3qn.* keys set the hyperparameters shared by every training; what differs\n"
+    "by role is in league.collector_* and league.jammer_* (budget, exploration, teacher and\n"
+    "imitation, warm start): each new member imitates the pool's strongest member of its\n"
+    "role against its opponents unless league.<role>_teacher says otherwise.\n\n"
     "DIR receives manifest.json (the whole state), payoff.csv (means, then standard errors\n"
     "in columns se:<jammer>), meta/gen_NNN.json, policies/<id>.pt (+ .json) and league.log.\n"
     "--resume continues a killed league from DIR/manifest.json (config from the manifest;\n"
@@ -57,11 +59,14 @@ int cmd_league(int argc, char** argv) {
   if (!vm.count("out")) throw UsageError("missing --out DIR");
   const std::string out = vm["out"].as<std::string>();
   const bool resume = vm.count("resume") > 0;
-  for (const char* key : {"train.role", "train.total_steps"})
+  for (const char* key : {"train.role", "train.total_steps", "train.init", "train.demo_policy",
+                          "train.demo_steps", "train.demo_noise", "d3qn.epsilon_start",
+                          "d3qn.expert_weight", "d3qn.expert_margin", "d3qn.expert_decay_steps"})
     if (vm.count(key))
       throw UsageError(std::string("config key '") + key +
-                       "' is set by the league; use league.collector_steps and "
-                       "league.jammer_steps for the training budgets");
+                       "' is set by the league for each role; use the league.collector_* and "
+                       "league.jammer_* keys (budget, epsilon_start, teacher, demo_steps, "
+                       "demo_noise, expert_weight, expert_margin, expert_decay, warm_start)");
 
   LeagueSettings settings;
   if (resume) {
@@ -106,12 +111,10 @@ int cmd_league(int argc, char** argv) {
     progress.update(line);
   };
   hooks.on_eval_progress = [&](int row, int col, int64_t done, int64_t total) {
-    // Generation g evaluates its new row (g, 0..g), then its new column (0..g-1, g).
-    const int g = std::max(row, col), k = row == g ? col + 1 : g + 2 + row;
     char line[200];
     std::snprintf(line, sizeof line,
-                  "league gen %d/%d: eval cell %d/%d, c%d vs j%d: %lld/%lld episodes", g, G, k,
-                  2 * g + 1, row, col, static_cast<long long>(done), static_cast<long long>(total));
+                  "league: eval cell (collector %d, jammer %d of the pools): %lld/%lld episodes",
+                  row, col, static_cast<long long>(done), static_cast<long long>(total));
     progress.update(line, done == total);
   };
 

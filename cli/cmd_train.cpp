@@ -43,14 +43,14 @@ int cmd_train(int argc, char** argv) {
   if (jammer_role && !config.has_jammer())
     throw UsageError("train.role=jammer needs scenario.name=jammer");
 
-  PolicySide opponents;
+  LoadedMixture opponents;
   if (jammer_role) {
     if (!vm.count("collector")) throw UsageError("train.role=jammer needs --collector POLICY");
     opponents =
-        parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, seed);
+        load_policy_option(vm["collector"].as<std::string>(), Role::kCollector, config, seed);
   } else if (config.has_jammer()) {
     std::string j = vm.count("jammer") ? vm["jammer"].as<std::string>() : "chase";
-    opponents = parse_policy_side(j, Role::kJammer, config, seed);
+    opponents = load_policy_option(j, Role::kJammer, config, seed);
   }
 
   // Held-out evaluation episodes: a seed stream training never uses.

@@ -29,14 +29,13 @@ int cmd_trajectory(int argc, char** argv) {
                                                : (config.has_jammer() ? "chase" : "none");
   if (jammer_text == "none" && config.has_jammer()) config.name = "single";
   uint64_t seed = seed_from(vm);
-  PolicySide collector =
-      parse_policy_side(vm["collector"].as<std::string>(), Role::kCollector, config, seed);
-  PolicySide jammer = parse_policy_side(jammer_text, Role::kJammer, config, seed + 7);
+  const std::string collector_text = vm["collector"].as<std::string>();
+  LoadedMixture collector = load_policy_option(collector_text, Role::kCollector, config, seed);
+  LoadedMixture jammer = load_policy_option(jammer_text, Role::kJammer, config, seed + 7);
   int64_t episode = int_option(vm, "episode", 0, 0);
   Trajectory t = record_trajectory(config, collector.side, jammer.side, seed, episode);
-  std::string title = vm.count("title")
-                          ? vm["title"].as<std::string>()
-                          : "collector " + collector.description + ", jammer " + jammer_text;
+  std::string title = vm.count("title") ? vm["title"].as<std::string>()
+                                        : "collector " + collector_text + ", jammer " + jammer_text;
   std::cout << "wrote " << plot_trajectory(t, vm["out"].as<std::string>(), title) << "\n";
   return 0;
 }

@@ -17,6 +17,7 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
 #include "players/atomic_file.h"
@@ -181,9 +182,13 @@ int cmd_tune(int argc, char** argv) {
         score = settings.objective == "sr" ? m.sr : settings.objective == "dr" ? m.dr : m.score;
         return nlohmann::json::parse(to_json(m));
       };
-      Trainer trainer(config, train, Side{}, dir, derive_seed(settings.tuner.seed, 1000 + s),
-                      evaluator);
-      trainer.run(false, [&](const TrainProgress& p) {
+      ResponseJob job;
+      job.scenario = config;
+      job.train = train;
+      job.dir = dir;
+      job.seed = derive_seed(settings.tuner.seed, 1000 + s);
+      job.evaluator = evaluator;
+      train_response(job, /*resume=*/false, [&](const TrainProgress& p) {
         progress.update("tune: evaluation " + std::to_string(id) + ", training seed " +
                         std::to_string(s + 1) + "/" + std::to_string(settings.train_seeds) + ": " +
                         std::to_string(p.steps) + "/" + std::to_string(p.total_steps) + " steps");

@@ -1,24 +1,20 @@
-// Policy arguments: "NAME", or a mixture "A,B,C" (uniform) or "A:0.2,B:0.8" (weights), where
-// each entry is a scripted name or a checkpoint path. "none" (jammer) means no jammer.
+// Policy options (--collector, --jammer, ...): a mixture in the text form of
+// players/mixture.h, loaded for one role. "none" (jammer) means no jammer.
 #pragma once
 
-#include <memory>
 #include <string>
-#include <vector>
 
 #include "arena/scenario_config.h"
-#include "players/rollout.h"
+#include "players/mixture.h"
 
 namespace uavarena::cli {
 
-struct PolicySide {
-  std::vector<std::unique_ptr<Policy>> owned;
-  Side side;
-  std::string description;
-};
-
+// The mixture `text` of `role`, every member loaded (entry k with seed + 1000 * (k + 1)).
 // Throws UsageError / FileError naming the bad entry.
-PolicySide parse_policy_side(const std::string& text, Role role, const ScenarioConfig& scenario,
-                             uint64_t seed);
+LoadedMixture load_policy_option(const std::string& text, Role role, const ScenarioConfig& scenario,
+                                 uint64_t seed);
+
+// Parses `text` as the option `option`; throws UsageError naming it.
+Mixture mixture_option(const std::string& option, const std::string& text);
 
 }  // namespace uavarena::cli

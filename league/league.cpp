@@ -14,6 +14,7 @@
 
 #include "arena/rng.h"
 #include "arena/vec_world.h"
+#include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
 #include "players/atomic_file.h"
@@ -82,7 +83,12 @@ class Runner {
   }
   bool root() const { return comm_.is_root(); }
   const PoolMember& member(Role role, int index) const;
-  PoolMember initial_member(Role role);
+  // Pool and ready new members together (the indices of the payoff matrix being filled).
+  int members_known(Role role) const {
+    return static_cast<int>(s_.pool(role).size() +
+                            (s_.progress ? s_.progress->members(role).size() : 0));
+  }
+  PoolMember initial_member(Role role, int k, const std::string& source);
   PoolMember train_member(Role role, int generation);
   // Trains the missing members of generation g, the k-th missing one on rank k % P, at the
   // same time; the root stores each as it is ready (its own first, then those it receives).
@@ -92,6 +98,9 @@ class Runner {
   void sync();
   CellResult evaluate_cell(int row, int col);
   void commit(int generation);
+  // The payoff, for `role`, of each of its pool members against the other role's strategy
+  // `opponent_weights` (the collector's mission score, the jammer's negative).
+  std::vector<double> payoff_against(Role role, const std::vector<double>& opponent_weights) const;
   void remove_resume_file(const PoolMember& m) {
     std::error_code ignored;
     fs::remove(dir_ + "/policies/" + m.id + ".run/resume.bin", ignored);
@@ -106,11 +115,19 @@ class Runner {
 };
 
 const PoolMember& Runner::member(Role role, int index) const {
-  const std::vector<PoolMember>& pool = role == Role::kCollector ? s_.collectors : s_.jammers;
+  const std::vector<PoolMember>& pool = s_.pool(role);
   if (index < static_cast<int>(pool.size())) return pool[index];
-  const std::optional<PoolMember>& m =
-      role == Role::kCollector ? s_.progress->collector : s_.progress->jammer;
-  return *m;
+  return s_.progress->members(role).at(index - pool.size());
+}
+
+std::vector<double> Runner::payoff_against(Role role, const std::vector<double>& w) const {
+  const bool collector = role == Role::kCollector;
+  const std::vector<PoolMember>& pool = s_.pool(role);
+  std::vector<double> out(pool.size(), 0.0);
+  for (size_t i = 0; i < pool.size(); ++i)
+    for (size_t k = 0; k < w.size(); ++k)
+      out[i] += w[k] * (collector ? s_.payoff[i][k].mean : -s_.payoff[k][i].mean);
+  return out;
 }
 
 void copy_checkpoint(const std::string& from, const std::string& to_weights) {
@@ -127,13 +144,12 @@ void copy_checkpoint(const std::string& from, const std::string& to_weights) {
   write_file_atomic(dst.sidecar, sidecar.dump(2) + "\n");
 }
 
-PoolMember Runner::initial_member(Role role) {
-  const LeagueConfig& L = s_.settings.league;
+PoolMember Runner::initial_member(Role role, int k, const std::string& source) {
   PoolMember m;
-  m.id = member_id(role, 0);
+  m.id = member_id(role, 0, k);
   m.role = role;
   m.generation = 0;
-  m.source = role == Role::kCollector ? L.initial_collector : L.initial_jammer;
+  m.source = source;
   if (is_scripted_name(m.source)) {
     m.scripted = m.source;
     load(m);  // checks that it can play the role
@@ -152,13 +168,13 @@ PoolMember Runner::train_member(Role role, int g) {
   const bool collector = role == Role::kCollector;
   const Role other = collector ? Role::kJammer : Role::kCollector;
   const std::vector<double>& opp_w = collector ? meta.jammers : meta.collectors;
-  const std::vector<double>& own_w = collector ? meta.collectors : meta.jammers;
+  const ResponseTraining& rt = S.league.training(role);
 
   PoolMember m;
   m.id = member_id(role, g);
   m.role = role;
   m.generation = g;
-  m.budget_steps = collector ? S.league.collector_steps : S.league.jammer_steps;
+  m.budget_steps = rt.steps;
 
   // Opponents: the other pool's meta-strategy, members with positive weight.
   std::vector<std::unique_ptr<Policy>> owned;
@@ -173,82 +189,65 @@ PoolMember Runner::train_member(Role role, int g) {
     against += (against.empty() ? "" : " ") + o.id + ":" + fmt(opp_w[i], 3);
   }
 
-  TrainConfig t = S.train;
-  t.role = role_name(role);
-  t.total_steps = m.budget_steps;
-  t.eval_every = t.checkpoint_every;  // no periodic evaluation: the league evaluates
-  const std::string run_dir = dir_ + "/policies/" + m.id + ".run";
-  const bool resume = fs::exists(run_dir + "/resume.bin");
-  // A training killed before its first checkpoint left only logs: start it again afresh.
-  if (!resume) fs::remove_all(run_dir);
-  const uint64_t seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));
-  Trainer trainer(scenario(), t, opponents, run_dir, seed, TrainEvaluator());
-  D3QNLearner& learner = trainer.learner();
-
-  // Parent: the same-role member with the highest meta-strategy weight among those whose
-  // weights the learner can take (checkpoints of the same widths and action set whose input
-  // has this size, or whose narrower observation layout maps onto this one,
-  // D3QNLearner::load_mapped); ties go to the newest. When no member qualifies (generation 1
-  // after scripted initial members), the highest-weight member is recorded as the parent and
-  // the training starts from scratch.
-  std::string warm_note = "from scratch";
-  if (S.league.warm_start == "parent") {
-    // How a member's weights can be taken: not at all, as they are (an input of this size), or
-    // mapped from a narrower layout.
-    enum class Fit { kNone, kSameSize, kMapped };
-    auto fit = [&](const PoolMember& p) {
-      if (p.checkpoint.empty()) return Fit::kNone;
-      const std::string sidecar_path = checkpoint_files(dir_ + "/" + p.checkpoint).sidecar;
-      json sidecar;
-      try {
-        sidecar = json::parse(read_file(sidecar_path));
-      } catch (const json::exception& e) {
-        throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
-      }
-      if (!sidecar.is_object() || sidecar.value("num_actions", -1LL) != learner.num_actions() ||
-          !sidecar.contains("hidden_sizes") ||
-          sidecar["hidden_sizes"] != json(learner.config().hidden_sizes))
-        return Fit::kNone;
-      if (sidecar.value("obs_dim", -1LL) == learner.obs_dim()) return Fit::kSameSize;
-      try {
-        const ObservationLayout from(role, spec_from_sidecar(sidecar, sidecar_path));
-        return map_layout(from, trainer.layout()) ? Fit::kNone : Fit::kMapped;
-      } catch (const FileError&) {
-        return Fit::kNone;
-      }
-    };
-    int best = -1, best_any = 0;
-    Fit best_fit = Fit::kNone;
-    for (int i = 0; i < static_cast<int>(own_w.size()); ++i) {
-      if (own_w[i] >= own_w[best_any] - 1e-12) best_any = i;
-      const Fit f = fit(member(role, i));
-      if (f != Fit::kNone && (best < 0 || own_w[i] >= own_w[best] - 1e-12)) best = i, best_fit = f;
-    }
-    const PoolMember& parent = member(role, best >= 0 ? best : best_any);
-    m.parent = parent.id;
+  // The strongest known members of the role against those opponents, by the payoff matrix:
+  // the teacher (any member, league.<role>_teacher = auto) and the parent (the strongest
+  // checkpoint whose weights fit, league.<role>_warm_start = parent). Ties go to the newest.
+  const std::vector<double> value = payoff_against(role, opp_w);
+  const std::vector<PoolMember>& pool = s_.pool(role);
+  std::string teacher, teacher_note = "no teacher";
+  if (rt.teacher == "auto") {
+    std::vector<bool> can_teach(pool.size(), true);
+    for (size_t i = 0; i < pool.size(); ++i)
+      if (pool[i].scripted.empty())
+        can_teach[i] = teacher_fits(dir_ + "/" + pool[i].checkpoint, role, scenario());
+    const int best = strongest(value, can_teach);
     if (best >= 0) {
-      const std::string path = dir_ + "/" + parent.checkpoint;
-      if (!resume) {  // resume restores its own weights
-        if (best_fit == Fit::kSameSize)
-          learner.load(path);
-        else
-          learner.load_mapped(path, trainer.layout());
-      }
+      const PoolMember& t = pool[best];
+      teacher = t.scripted.empty() ? dir_ + "/" + t.checkpoint : t.scripted;
+      m.teacher = t.id;
+      teacher_note = "imitating " + t.id + " (" + fmt(value[best], 3) + ")";
+    }
+  } else if (rt.teacher != "none") {
+    teacher = rt.teacher;
+    m.teacher = rt.teacher;
+    teacher_note = "imitating " + rt.teacher;
+  }
+  const TrainConfig base = response_train_config(S.train, role, rt, teacher, "");
+  std::string init, warm_note = "from scratch";
+  if (rt.warm_start == "parent") {
+    std::vector<bool> fits(pool.size(), false);
+    for (size_t i = 0; i < pool.size(); ++i)
+      fits[i] = !pool[i].checkpoint.empty() &&
+                warm_start_fits(dir_ + "/" + pool[i].checkpoint, role, scenario(), base);
+    const int best = strongest(value, fits);
+    if (best >= 0) {
+      m.parent = pool[best].id;
       m.warm_started = true;
-      warm_note = "warm start from " + parent.id + " (weight " + fmt(own_w[best], 3) + ")";
+      init = dir_ + "/" + pool[best].checkpoint;
+      warm_note = "warm start from " + m.parent + " (" + fmt(value[best], 3) + ")";
     } else {
       warm_note = "from scratch (no checkpoint of this architecture to start from)";
     }
   }
+
+  ResponseJob job;
+  job.scenario = scenario();
+  job.train = response_train_config(S.train, role, rt, teacher, init);
+  job.train.eval_every =
+      job.train.checkpoint_every;  // no periodic evaluation: the league evaluates
+  job.opponents = opponents;
+  job.dir = dir_ + "/policies/" + m.id + ".run";
+  job.seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));
+  const bool resuming = fs::exists(job.dir + "/resume.bin");
   log("gen " + std::to_string(g) + ": training " + m.id + " for " + std::to_string(m.budget_steps) +
-      " steps, " + warm_note + ", against " + against +
-      (resume ? " (resuming " + m.id + ".run)" : ""));
+      " steps, " + warm_note + ", " + teacher_note + ", against " + against +
+      (resuming ? " (resuming " + m.id + ".run)" : ""));
   auto start = Clock::now();
-  trainer.run(resume, [&](const TrainProgress& p) {
+  const TrainedResponse trained = train_response(job, /*resume=*/true, [&](const TrainProgress& p) {
     if (hooks_.on_train_progress) hooks_.on_train_progress(m.id, p);
   });
   m.checkpoint = "policies/" + m.id + ".pt";
-  copy_checkpoint(run_dir + "/policy.pt", dir_ + "/" + m.checkpoint);
+  copy_checkpoint(trained.checkpoint, dir_ + "/" + m.checkpoint);
   log("gen " + std::to_string(g) + ": trained " + m.id + " in " +
       fmt(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s");
   return m;
@@ -341,16 +340,17 @@ void Runner::write_derived_files() {
 
 void Runner::commit(int g) {
   LeagueProgress& p = *s_.progress;
-  const size_t n = s_.collectors.size() + 1;
   std::map<std::pair<int, int>, CellResult> cells;
   for (const CellResult& c : p.cells) cells[{c.row, c.col}] = c;
-  s_.collectors.push_back(*p.collector);
-  s_.jammers.push_back(*p.jammer);
-  for (auto& row : s_.payoff) row.emplace_back();
-  s_.payoff.emplace_back(n);
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = 0; j < n; ++j) {
-      if (i != n - 1 && j != n - 1) continue;
+  const size_t old_rows = s_.collectors.size(), old_cols = s_.jammers.size();
+  for (const PoolMember& m : p.collectors) s_.collectors.push_back(m);
+  for (const PoolMember& m : p.jammers) s_.jammers.push_back(m);
+  const size_t rows = s_.collectors.size(), cols = s_.jammers.size();
+  for (auto& row : s_.payoff) row.resize(cols);
+  s_.payoff.resize(rows, std::vector<PayoffCell>(cols));
+  for (size_t i = 0; i < rows; ++i)
+    for (size_t j = 0; j < cols; ++j) {
+      if (i < old_rows && j < old_cols) continue;
       const CellResult& c = cells.at({static_cast<int>(i), static_cast<int>(j)});
       s_.payoff[i][j] = PayoffCell{c.mean, c.se, g};
     }
@@ -362,9 +362,9 @@ void Runner::commit(int g) {
   save();
   const GenerationRecord& r = s_.generations.back();
   std::string weights;
-  for (size_t i = 0; i < n; ++i)
+  for (size_t i = 0; i < rows; ++i)
     weights += " " + s_.collectors[i].id + ":" + fmt(r.collectors[i], 3);
-  for (size_t j = 0; j < n; ++j) weights += " " + s_.jammers[j].id + ":" + fmt(r.jammers[j], 3);
+  for (size_t j = 0; j < cols; ++j) weights += " " + s_.jammers[j].id + ":" + fmt(r.jammers[j], 3);
   log("gen " + std::to_string(g) + ": done; " + r.meta_solver + " meta-strategies" + weights +
       "; Nash value " + fmt(r.nash.value) + ", NashConv " + fmt(r.nash_conv));
   LeagueEvent e;
@@ -374,7 +374,7 @@ void Runner::commit(int g) {
 }
 
 void Runner::member_ready(int g, Role role, const PoolMember& m) {
-  (role == Role::kCollector ? s_.progress->collector : s_.progress->jammer) = m;
+  s_.progress->members(role).push_back(m);
   save();
   LeagueEvent e;
   e.kind = LeagueEvent::Kind::kMemberReady;
@@ -385,8 +385,8 @@ void Runner::member_ready(int g, Role role, const PoolMember& m) {
 
 void Runner::train_missing(int g) {
   std::vector<Role> missing;
-  if (!s_.progress->collector) missing.push_back(Role::kCollector);
-  if (!s_.progress->jammer) missing.push_back(Role::kJammer);
+  for (Role role : {Role::kCollector, Role::kJammer})
+    if (s_.progress->members(role).empty()) missing.push_back(role);
   const int P = comm_.size();
   for (size_t k = 0; k < missing.size(); ++k) {
     if (static_cast<int>(k) % P != comm_.rank()) continue;
@@ -445,8 +445,9 @@ void Runner::sync() {
     std::vector<const PoolMember*> members;
     for (const PoolMember& m : s_.collectors) members.push_back(&m);
     for (const PoolMember& m : s_.jammers) members.push_back(&m);
-    if (s_.progress && s_.progress->collector) members.push_back(&*s_.progress->collector);
-    if (s_.progress && s_.progress->jammer) members.push_back(&*s_.progress->jammer);
+    if (s_.progress)
+      for (Role role : {Role::kCollector, Role::kJammer})
+        for (const PoolMember& m : s_.progress->members(role)) members.push_back(&m);
     for (const PoolMember* m : members) {
       if (m->checkpoint.empty()) continue;
       const CheckpointFiles f = checkpoint_files(m->checkpoint);
@@ -473,8 +474,8 @@ void Runner::sync() {
 void Runner::run() {
   const int G = s_.settings.league.generations;
   if (root()) {
-    if (!s_.progress && static_cast<int>(s_.collectors.size()) <= G) {
-      s_.progress = LeagueProgress{static_cast<int>(s_.collectors.size()), {}, {}, {}};
+    if (!s_.progress && static_cast<int>(s_.generations.size()) <= G) {
+      s_.progress = LeagueProgress{static_cast<int>(s_.generations.size()), {}, {}, {}};
       save();
     }
     for (const PoolMember& m : s_.collectors) remove_resume_file(m);
@@ -486,22 +487,28 @@ void Runner::run() {
     const int g = s_.progress->generation;
     if (g == 0) {
       if (root())
-        for (Role role : {Role::kCollector, Role::kJammer})
-          if (!(role == Role::kCollector ? s_.progress->collector : s_.progress->jammer))
-            member_ready(g, role, initial_member(role));
+        for (Role role : {Role::kCollector, Role::kJammer}) {
+          const std::vector<std::string> names = initial_members(s_.settings.league, role);
+          for (size_t k = s_.progress->members(role).size(); k < names.size(); ++k)
+            member_ready(g, role, initial_member(role, static_cast<int>(k), names[k]));
+        }
     } else {
       train_missing(g);
     }
-    if (root()) {
-      remove_resume_file(*s_.progress->collector);
-      remove_resume_file(*s_.progress->jammer);
-    }
+    if (root())
+      for (Role role : {Role::kCollector, Role::kJammer})
+        for (const PoolMember& m : s_.progress->members(role)) remove_resume_file(m);
     sync();  // the new members, for the evaluation
-    // The new row (g, 0..g), then the new column (0..g-1, g); each cell's episodes are shared
-    // between the ranks.
+    // The new rows (against every jammer), then the new columns (against the older
+    // collectors); each cell's episodes are shared between the ranks.
+    const int old_rows = static_cast<int>(s_.collectors.size()),
+              old_cols = static_cast<int>(s_.jammers.size());
+    const int rows = members_known(Role::kCollector), cols = members_known(Role::kJammer);
     std::vector<std::pair<int, int>> todo;
-    for (int j = 0; j <= g; ++j) todo.emplace_back(g, j);
-    for (int i = 0; i < g; ++i) todo.emplace_back(i, g);
+    for (int i = old_rows; i < rows; ++i)
+      for (int j = 0; j < cols; ++j) todo.emplace_back(i, j);
+    for (int i = 0; i < old_rows; ++i)
+      for (int j = old_cols; j < cols; ++j) todo.emplace_back(i, j);
     for (auto [row, col] : todo) {
       bool done = false;
       for (const CellResult& c : s_.progress->cells) done |= c.row == row && c.col == col;

@@ -15,8 +15,18 @@
 
 namespace uavarena {
 
-std::string member_id(Role role, int generation) {
-  return (role == Role::kCollector ? "c" : "j") + std::to_string(generation);
+std::string member_id(Role role, int generation, int k) {
+  std::string id = (role == Role::kCollector ? "c" : "j") + std::to_string(generation);
+  if (k > 0) id += static_cast<char>('a' + k);
+  return id;
+}
+
+std::vector<std::string> initial_members(const LeagueConfig& config, Role role) {
+  std::vector<std::string> out;
+  std::stringstream in(role == Role::kCollector ? config.initial_collector : config.initial_jammer);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(trim(item));
+  return out;
 }
 
 std::string manifest_path(const std::string& dir) {
@@ -28,7 +38,10 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-constexpr int kManifestVersion = 1;
+// Version 2: several generation-0 members per role; progress lists its ready members
+// ("collectors", "jammers"). Version 1 (one member per generation, progress "collector" and
+// "jammer") is still read.
+constexpr int kManifestVersion = 2;
 constexpr const char* kManifestFormat = "uavarena-league";
 
 #define UAVARENA_LEAGUE_KEY(reg, key, field, unit, doc) \
@@ -49,16 +62,35 @@ KeyRegistry<LeagueConfig> make_league_keys() {
                       "seed of the evaluation episodes, the same in every cell; 0: from seed");
   UAVARENA_LEAGUE_KEY(r, "league.eval_worlds", eval_worlds, "", "worlds stepped together (eval)");
   UAVARENA_LEAGUE_KEY(r, "league.eval_threads", eval_threads, "", "threads over worlds (eval)");
-  UAVARENA_LEAGUE_KEY(r, "league.collector_steps", collector_steps, "",
-                      "training budget of each new collector (learner steps)");
-  UAVARENA_LEAGUE_KEY(r, "league.jammer_steps", jammer_steps, "",
-                      "training budget of each new jammer (learner steps)");
-  UAVARENA_LEAGUE_KEY(r, "league.warm_start", warm_start, "",
-                      "parent (weights of the highest-weight member of the role) | scratch");
+#define UAVARENA_LEAGUE_ROLE_KEYS(reg, role)                                                    \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_steps", role.steps, "",                            \
+                      "training budget of each new " #role " (learner steps)");                 \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_epsilon_start", role.epsilon_start, "",            \
+                      "exploration at the start of each new " #role "'s training");             \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_teacher", role.teacher, "",                        \
+                      "demonstrations and imitation toward: auto (the pool's strongest " #role  \
+                      " against the opponents' meta-strategy) | none | scripted name | "        \
+                      "checkpoint");                                                            \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_demo_steps", role.demo_steps, "",                  \
+                      "learner steps of the teacher's demonstrations (at most a quarter)");     \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_demo_noise", role.demo_noise, "",                  \
+                      "share of random actions in the demonstrations");                         \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_weight", role.expert_weight, "",            \
+                      "weight of the large-margin imitation loss toward the teacher; 0 = off"); \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_margin", role.expert_margin, "",            \
+                      "margin of the imitation loss");                                          \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_decay", role.expert_decay, "",              \
+                      "share of the budget over which the imitation weight falls to 0");        \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_warm_start", role.warm_start, "",                  \
+                      "parent (the pool's strongest " #role                                     \
+                      " checkpoint that fits, by the payoff matrix) | scratch")
+  UAVARENA_LEAGUE_ROLE_KEYS(r, collector);
+  UAVARENA_LEAGUE_ROLE_KEYS(r, jammer);
+#undef UAVARENA_LEAGUE_ROLE_KEYS
   UAVARENA_LEAGUE_KEY(r, "league.initial_collector", initial_collector, "",
-                      "generation-0 collector: scripted name or checkpoint (a naive collector)");
+                      "generation-0 collectors: scripted names or checkpoints, comma-separated");
   UAVARENA_LEAGUE_KEY(r, "league.initial_jammer", initial_jammer, "",
-                      "generation-0 jammer: scripted name or checkpoint");
+                      "generation-0 jammers: scripted names or checkpoints, comma-separated");
   return r;
 }
 #undef UAVARENA_LEAGUE_KEY
@@ -78,7 +110,8 @@ json member_json(const PoolMember& m) {
           {"budget_steps", m.budget_steps},
           {"checkpoint", optional_string(m.checkpoint)},
           {"scripted", optional_string(m.scripted)},
-          {"source", optional_string(m.source)}};
+          {"source", optional_string(m.source)},
+          {"teacher", optional_string(m.teacher)}};
 }
 
 json cell_json(const CellResult& c) {
@@ -213,9 +246,6 @@ PoolMember read_member(const Reader& r, const json& j, const std::string& where,
   if (g < 0) r.fail("member " + m.id + " has a negative generation (" + std::to_string(g) + ")");
   if (g > 1000000) r.fail("member " + m.id + " has an implausible generation");
   m.generation = static_cast<int>(g);
-  if (m.id != member_id(role, m.generation))
-    r.fail("member " + m.id + " of generation " + std::to_string(g) + " should be called " +
-           member_id(role, m.generation));
   m.parent = r.nullable_string(j, "parent", where);
   m.warm_started = r.boolean(j, "warm_started", where);
   m.budget_steps = r.integer(j, "budget_steps", where);
@@ -223,6 +253,7 @@ PoolMember read_member(const Reader& r, const json& j, const std::string& where,
   m.checkpoint = r.nullable_string(j, "checkpoint", where);
   m.scripted = r.nullable_string(j, "scripted", where);
   m.source = r.nullable_string(j, "source", where);
+  if (j.is_object() && j.contains("teacher")) m.teacher = r.nullable_string(j, "teacher", where);
   if (m.checkpoint.empty() == m.scripted.empty())
     r.fail("member " + m.id + " must have exactly one of 'checkpoint' and 'scripted'");
   if (!m.scripted.empty() && !is_scripted_name(m.scripted))
@@ -273,14 +304,20 @@ std::optional<std::string> validate(const LeagueConfig& c) {
     return bad("league.eval_worlds", "must be in 1..4096");
   if (c.eval_threads < 1 || c.eval_threads > 256)
     return bad("league.eval_threads", "must be in 1..256");
-  if (c.collector_steps < 1) return bad("league.collector_steps", "must be positive");
-  if (c.jammer_steps < 1) return bad("league.jammer_steps", "must be positive");
-  if (c.warm_start != "parent" && c.warm_start != "scratch")
-    return bad("league.warm_start", "must be parent or scratch");
-  if (c.initial_collector.empty() || c.initial_collector == "none")
-    return bad("league.initial_collector", "must name a policy (scripted name or checkpoint)");
-  if (c.initial_jammer.empty() || c.initial_jammer == "none")
-    return bad("league.initial_jammer", "must name a policy (scripted name or checkpoint)");
+  if (auto err = validate(c.collector, "league.collector_")) return err;
+  if (auto err = validate(c.jammer, "league.jammer_")) return err;
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    const std::string key = std::string("league.initial_") + role_name(role);
+    const std::vector<std::string> names = initial_members(c, role);
+    if (names.empty()) return bad(key, "must name a policy (scripted name or checkpoint)");
+    if (names.size() > 26) return bad(key, "at most 26 members");
+    std::set<std::string> seen;
+    for (const std::string& n : names) {
+      if (n.empty() || n == "none")
+        return bad(key, "must name policies (scripted names or checkpoints, comma-separated)");
+      if (!seen.insert(n).second) return bad(key, "names '" + n + "' twice");
+    }
+  }
   return std::nullopt;
 }
 
@@ -291,9 +328,8 @@ std::optional<std::string> validate(const LeagueSettings& s) {
            s.scenario.name + "')";
   if (auto err = validate(s.league)) return err;
   for (const char* role : {"collector", "jammer"}) {
-    TrainConfig t = s.train;
-    t.role = role;
-    t.total_steps = t.role == "collector" ? s.league.collector_steps : s.league.jammer_steps;
+    const Role r = std::string(role) == "collector" ? Role::kCollector : Role::kJammer;
+    TrainConfig t = response_train_config(s.train, r, s.league.training(r), "", "");
     t.eval_every = t.checkpoint_every;
     if (auto err = validate(t)) return err;
   }
@@ -352,6 +388,10 @@ LeagueSettings settings_from_ini(const std::string& text, const std::string& sou
       err = train_keys().set(s.train, k, v);
     } else if (league_keys().find(k)) {
       err = league_keys().set(s.league, k, v);
+    } else if (k == "league.warm_start") {
+      // Version-1 manifests: one warm-start rule for both roles.
+      err = league_keys().set(s.league, "league.collector_warm_start", v);
+      if (!err) err = league_keys().set(s.league, "league.jammer_warm_start", v);
     } else {
       err = "unknown config key '" + k + "'";
     }
@@ -409,9 +449,12 @@ json to_json(const LeagueState& s) {
     const LeagueProgress& p = *s.progress;
     json cells = json::array();
     for (const CellResult& c : p.cells) cells.push_back(cell_json(c));
+    json collectors = json::array(), jammers = json::array();
+    for (const PoolMember& m : p.collectors) collectors.push_back(member_json(m));
+    for (const PoolMember& m : p.jammers) jammers.push_back(member_json(m));
     progress = {{"generation", p.generation},
-                {"collector", p.collector ? member_json(*p.collector) : json(nullptr)},
-                {"jammer", p.jammer ? member_json(*p.jammer) : json(nullptr)},
+                {"collectors", collectors},
+                {"jammers", jammers},
                 {"cells", cells}};
   }
   return {{"format", kManifestFormat},
@@ -445,7 +488,7 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
   if (r.string(j, "format", "") != kManifestFormat)
     r.fail("field 'format' is not '" + std::string(kManifestFormat) + "'");
   long long version = r.integer(j, "version", "");
-  if (version != kManifestVersion)
+  if (version != kManifestVersion && version != 1)
     r.fail("version " + std::to_string(version) + " is not supported (this build reads " +
            std::to_string(kManifestVersion) + ")");
 
@@ -455,33 +498,56 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
   if (r.unsigned_integer(j, "seed", "") != s.settings.seed)
     r.fail("field 'seed' differs from the seed in config_ini");
 
+  // Pools: the generation-0 members (as many as the config names), then one member per
+  // generation, in order; ids from member_id.
   const json& pools = r.at(j, "pools", "");
   std::set<std::string> ids;
+  const size_t initial_c = initial_members(s.settings.league, Role::kCollector).size(),
+               initial_j = initial_members(s.settings.league, Role::kJammer).size();
+  auto expected_id = [](Role role, int generation, size_t position) {
+    return generation == 0 ? member_id(role, 0, static_cast<int>(position))
+                           : member_id(role, generation);
+  };
+  auto check_parent = [&](const PoolMember& m, const std::vector<PoolMember>& pool) {
+    if (m.parent.empty()) return;
+    bool earlier = false;
+    for (const PoolMember& p : pool) earlier |= p.id == m.parent;
+    if (!earlier)
+      r.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
+             role_name(m.role) + " in the pool");
+  };
   for (Role role : {Role::kCollector, Role::kJammer}) {
     const std::string where = std::string("pools.") + role_name(role);
     const json& a = r.array(pools, role_name(role), "pools");
     std::vector<PoolMember>& pool = role == Role::kCollector ? s.collectors : s.jammers;
+    const size_t initial = role == Role::kCollector ? initial_c : initial_j;
+    if (!a.empty() && a.size() < initial)
+      r.fail(where + " has " + std::to_string(a.size()) + " members but generation 0 has " +
+             std::to_string(initial));
     for (size_t i = 0; i < a.size(); ++i) {
       PoolMember m =
           read_member(r, a[i], where + "[" + std::to_string(i) + "]", role, dir, file_exists);
-      if (m.generation != static_cast<int>(i))
+      const int generation = i < initial ? 0 : static_cast<int>(i - initial + 1);
+      if (m.generation != generation)
         r.fail("member " + m.id + " is at position " + std::to_string(i) + " of " + where +
-               " but has generation " + std::to_string(m.generation));
-      if (!m.parent.empty()) {
-        bool earlier = false;
-        for (const PoolMember& p : pool) earlier |= p.id == m.parent;
-        if (!earlier)
-          r.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
-                 role_name(role) + " in the pool");
-      }
+               " but has generation " + std::to_string(m.generation) + " (expected " +
+               std::to_string(generation) + ")");
+      const std::string id = expected_id(role, generation, i);
+      if (m.id != id)
+        r.fail("member " + m.id + " at position " + std::to_string(i) + " of " + where +
+               " should be called " + id);
+      check_parent(m, pool);
       if (!ids.insert(m.id).second) r.fail("member " + m.id + " appears twice");
       pool.push_back(std::move(m));
     }
   }
-  if (s.collectors.size() != s.jammers.size())
-    r.fail("the pools have " + std::to_string(s.collectors.size()) + " collectors but " +
-           std::to_string(s.jammers.size()) + " jammers (each generation adds one of each)");
-  const size_t n = s.collectors.size();
+  // Generations done: every pool holds generations 0..n-1.
+  const size_t n = s.collectors.empty() ? 0 : s.collectors.size() - initial_c + 1;
+  const size_t n_jammers = s.jammers.empty() ? 0 : s.jammers.size() - initial_j + 1;
+  if (n != n_jammers)
+    r.fail("the pools hold " + std::to_string(n) + " generations of collectors but " +
+           std::to_string(n_jammers) + " of jammers (each generation adds one of each)");
+  const size_t rows = s.collectors.size(), cols = s.jammers.size();
 
   const json& payoff = r.at(j, "payoff", "");
   if (r.string(payoff, "metric", "payoff") != s.settings.league.payoff)
@@ -500,18 +566,19 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
       if (ids_json[i] != pool[i].id)
         r.fail(std::string("payoff.") + key + "[" + std::to_string(i) + "] is not " + pool[i].id);
   }
-  auto mean = r.matrix(payoff, "mean", "payoff", n, n);
-  auto se = r.matrix(payoff, "se", "payoff", n, n);
-  auto gen = r.matrix(payoff, "generation", "payoff", n, n);
-  s.payoff.assign(n, std::vector<PayoffCell>(n));
-  for (size_t i = 0; i < n; ++i)
-    for (size_t k = 0; k < n; ++k) {
+  auto mean = r.matrix(payoff, "mean", "payoff", rows, cols);
+  auto se = r.matrix(payoff, "se", "payoff", rows, cols);
+  auto gen = r.matrix(payoff, "generation", "payoff", rows, cols);
+  s.payoff.assign(rows, std::vector<PayoffCell>(cols));
+  for (size_t i = 0; i < rows; ++i)
+    for (size_t k = 0; k < cols; ++k) {
       if (se[i][k] < 0)
         r.fail("payoff.se[" + std::to_string(i) + "][" + std::to_string(k) + "] is negative");
-      if (gen[i][k] != static_cast<double>(std::max(i, k)))
+      const int g = std::max(s.collectors[i].generation, s.jammers[k].generation);
+      if (gen[i][k] != static_cast<double>(g))
         r.fail("payoff.generation[" + std::to_string(i) + "][" + std::to_string(k) +
-               "] should be " + std::to_string(std::max(i, k)));
-      s.payoff[i][k] = PayoffCell{mean[i][k], se[i][k], static_cast<int>(std::max(i, k))};
+               "] should be " + std::to_string(g));
+      s.payoff[i][k] = PayoffCell{mean[i][k], se[i][k], g};
     }
 
   const json& gens = r.array(j, "generations", "");
@@ -533,12 +600,13 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
     } catch (const std::invalid_argument& e) {
       r.fail("field '" + where + ".meta_solver': " + e.what());
     }
-    out.collectors = r.probabilities(rec, "collectors", where, g + 1);
-    out.jammers = r.probabilities(rec, "jammers", where, g + 1);
+    const size_t rows_g = initial_c + g, cols_g = initial_j + g;
+    out.collectors = r.probabilities(rec, "collectors", where, rows_g);
+    out.jammers = r.probabilities(rec, "jammers", where, cols_g);
     out.nash.value = r.number(rec, "nash_value", where);
     const json& nash = r.at(rec, "nash", where);
-    out.nash.row = r.probabilities(nash, "collectors", where + ".nash", g + 1);
-    out.nash.col = r.probabilities(nash, "jammers", where + ".nash", g + 1);
+    out.nash.row = r.probabilities(nash, "collectors", where + ".nash", rows_g);
+    out.nash.col = r.probabilities(nash, "jammers", where + ".nash", cols_g);
     out.nash_conv = r.number(rec, "nash_conv", where);
     s.generations.push_back(std::move(out));
   }
@@ -551,26 +619,51 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
       r.fail("field 'progress.generation' is " + std::to_string(g) + " but the pools hold " +
              std::to_string(n) + " generations (expected " + std::to_string(n) + ")");
     p.generation = static_cast<int>(g);
+    // The ready members: version 1 had one field per role ("collector", "jammer").
     for (Role role : {Role::kCollector, Role::kJammer}) {
-      const json& m = r.at(progress, role_name(role), "progress");
-      if (m.is_null()) continue;
-      PoolMember member =
-          read_member(r, m, std::string("progress.") + role_name(role), role, dir, file_exists);
-      if (member.generation != p.generation)
-        r.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
-      if (!ids.insert(member.id).second) r.fail("member " + member.id + " appears twice");
-      (role == Role::kCollector ? p.collector : p.jammer) = member;
+      const size_t initial = role == Role::kCollector ? initial_c : initial_j;
+      const size_t wanted = g == 0 ? initial : 1;
+      std::vector<json> listed;
+      if (version == 1) {
+        const json& m = r.at(progress, role_name(role), "progress");
+        if (!m.is_null()) listed.push_back(m);
+      } else {
+        const json& a = r.array(progress, std::string(role_name(role)) + "s", "progress");
+        listed.assign(a.begin(), a.end());
+      }
+      if (listed.size() > wanted)
+        r.fail("progress lists " + std::to_string(listed.size()) + " new " + role_name(role) +
+               "s but generation " + std::to_string(g) + " has " + std::to_string(wanted));
+      std::vector<PoolMember>& out = p.members(role);
+      for (size_t k = 0; k < listed.size(); ++k) {
+        PoolMember member =
+            read_member(r, listed[k],
+                        std::string("progress.") + role_name(role) + "s[" + std::to_string(k) + "]",
+                        role, dir, file_exists);
+        if (member.generation != p.generation)
+          r.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
+        const std::string id = expected_id(role, p.generation, k);
+        if (member.id != id) r.fail("progress member " + member.id + " should be called " + id);
+        check_parent(member, s.pool(role));
+        if (!ids.insert(member.id).second) r.fail("member " + member.id + " appears twice");
+        out.push_back(std::move(member));
+      }
     }
+    const bool ready = p.collectors.size() == (g == 0 ? initial_c : 1) &&
+                       p.jammers.size() == (g == 0 ? initial_j : 1);
+    const long long all_rows = static_cast<long long>(rows + (g == 0 ? initial_c : 1)),
+                    all_cols = static_cast<long long>(cols + (g == 0 ? initial_j : 1));
     const json& cells = r.array(progress, "cells", "progress");
     std::set<std::pair<long long, long long>> seen;
     for (size_t c = 0; c < cells.size(); ++c) {
       const std::string where = "progress.cells[" + std::to_string(c) + "]";
       CellResult cell;
       long long row = r.integer(cells[c], "row", where), col = r.integer(cells[c], "col", where);
-      if (row < 0 || col < 0 || row > g || col > g || (row != g && col != g))
+      if (row < 0 || col < 0 || row >= all_rows || col >= all_cols ||
+          (row < static_cast<long long>(rows) && col < static_cast<long long>(cols)))
         r.fail(where + " (" + std::to_string(row) + ", " + std::to_string(col) +
-               ") is not a cell of generation " + std::to_string(g) + "'s new row or column");
-      if (!p.collector || !p.jammer)
+               ") is not a cell of generation " + std::to_string(g) + "'s new members");
+      if (!ready)
         r.fail(where + " is evaluated but generation " + std::to_string(g) +
                "'s members are not ready");
       if (!seen.insert({row, col}).second) r.fail(where + " evaluates a cell twice");

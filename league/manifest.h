@@ -21,20 +21,30 @@
 namespace uavarena {
 
 struct LeagueConfig {
-  int generations = 6;                       // generations after generation 0
-  std::string meta_solver = "nash";          // uniform | nash | pfsp_hard | pfsp_var | latest
-  double pfsp_p = 2.0;                       // exponent of pfsp_hard
-  std::string payoff = "score";              // score (success x DR) | sr (success)
-  long long eval_episodes = 100;             // E episodes per payoff cell
-  unsigned long eval_seed = 0;               // seed of the evaluation episodes; 0: from seed
-  int eval_worlds = 16;                      // worlds stepped together while evaluating
-  int eval_threads = 1;                      // threads over worlds while evaluating
-  long long collector_steps = 200000;        // training budget of each new collector
-  long long jammer_steps = 200000;           // training budget of each new jammer
-  std::string warm_start = "parent";         // parent | scratch
-  std::string initial_collector = "greedy";  // generation 0: scripted name or checkpoint
-  std::string initial_jammer = "chase";      // generation 0: scripted name or checkpoint
+  int generations = 6;               // generations after generation 0
+  std::string meta_solver = "nash";  // uniform | nash | pfsp_hard | pfsp_var | latest
+  double pfsp_p = 2.0;               // exponent of pfsp_hard
+  std::string payoff = "score";      // score (success x DR) | sr (success)
+  long long eval_episodes = 100;     // E episodes per payoff cell
+  unsigned long eval_seed = 0;       // seed of the evaluation episodes; 0: from seed
+  int eval_worlds = 16;              // worlds stepped together while evaluating
+  int eval_threads = 1;              // threads over worlds while evaluating
+  // Each generation's new members: role-specific training (league.collector_* and
+  // league.jammer_* keys; players/train_config.h).
+  ResponseTraining collector = default_response_training(Role::kCollector);
+  ResponseTraining jammer = default_response_training(Role::kJammer);
+  // Generation 0: one or more members per role, comma-separated scripted names or
+  // checkpoints (for example "models/collector_single.pt,evade").
+  std::string initial_collector = "greedy";
+  std::string initial_jammer = "chase";
+
+  const ResponseTraining& training(Role role) const {
+    return role == Role::kCollector ? collector : jammer;
+  }
 };
+
+// The generation-0 members of a role: league.initial_collector / initial_jammer split at ','.
+std::vector<std::string> initial_members(const LeagueConfig& config, Role role);
 
 const KeyRegistry<LeagueConfig>& league_keys();
 
@@ -72,6 +82,7 @@ struct PoolMember {
   std::string checkpoint;      // relative to the league dir; empty for scripted members
   std::string scripted;        // scripted policy name; empty for checkpoints
   std::string source;          // initial members: the name or path the config gave
+  std::string teacher;         // trained members: the member id (or policy) it imitated
 };
 
 struct PayoffCell {
@@ -95,8 +106,17 @@ struct GenerationRecord {
 
 struct LeagueProgress {
   int generation = 0;
-  std::optional<PoolMember> collector, jammer;  // new members that are ready
-  std::vector<CellResult> cells;                // cells of the new row / column that are done
+  // The generation's new members that are ready: generation 0 has the initial members,
+  // every later generation one per role.
+  std::vector<PoolMember> collectors, jammers;
+  std::vector<CellResult> cells;  // cells with a new member that are done
+
+  std::vector<PoolMember>& members(Role role) {
+    return role == Role::kCollector ? collectors : jammers;
+  }
+  const std::vector<PoolMember>& members(Role role) const {
+    return role == Role::kCollector ? collectors : jammers;
+  }
 };
 
 struct LeagueState {
@@ -108,6 +128,13 @@ struct LeagueState {
 
   std::vector<std::vector<double>> mean_matrix() const;
   bool complete() const { return !progress.has_value(); }
+  const std::vector<PoolMember>& pool(Role role) const {
+    return role == Role::kCollector ? collectors : jammers;
+  }
+  // Pool sizes after generation g (the generation-0 members, then one per generation).
+  size_t pool_size(Role role, int generation) const {
+    return initial_members(settings.league, role).size() + static_cast<size_t>(generation);
+  }
 };
 
 nlohmann::json to_json(const LeagueState& state);
@@ -132,9 +159,10 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
 // config keys. Throws FileError whose message names manifest.json and the problem.
 LeagueState load_league(const std::string& dir);
 
-// dir + "/manifest.json"; "c3" / "j3" for the members of generation 3.
+// dir + "/manifest.json"; "c3" / "j3" for the members of generation 3; the k-th initial
+// member of a role is "c0", "c0b", "c0c", ... (k < 26).
 std::string manifest_path(const std::string& dir);
-std::string member_id(Role role, int generation);
+std::string member_id(Role role, int generation, int k = 0);
 // `s` without surrounding blanks.
 std::string trim(const std::string& s);
 

@@ -54,9 +54,9 @@ std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
         role, role == Role::kCollector ? collector_spec(scenario) : jammer_spec(scenario));
     auto p = make_scripted_policy(name, role, scenario, layout, seed);
     if (!p)
-      throw FileError(
-          "policy '" + name + "' cannot play the " + role_name(role) +
-          " (collectors: greedy, evade, random, hover; jammers: chase, guard, random, hover)");
+      throw FileError("policy '" + name + "' cannot play the " + role_name(role) +
+                      " (collectors: greedy, evade, random, hover; jammers: chase, guard, "
+                      "intercept, random, hover)");
     return p;
   }
   auto net = std::make_unique<D3QNPolicy>(name);

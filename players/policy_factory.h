@@ -22,10 +22,10 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed);
 
-// The scripted policy names (greedy, evade, chase, guard, random, hover).
+// The scripted policy names (greedy, evade, chase, guard, intercept, random, hover).
 inline bool is_scripted_name(const std::string& name) {
   return name == "greedy" || name == "evade" || name == "chase" || name == "guard" ||
-         name == "random" || name == "hover";
+         name == "intercept" || name == "random" || name == "hover";
 }
 
 }  // namespace uavarena

@@ -138,12 +138,27 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
   }
 }
 
-ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout, bool guard)
+ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
+                         Waiting waiting)
     : config_(config),
       layout_(layout),
       set_(config.jammer, config.step_s),
       legal_actions_offset_(layout.legal_actions_offset()),
-      guard_(guard) {}
+      waiting_(waiting) {
+  for (const ObservationBlock& b : layout.blocks())
+    if (b.name == "collector_record") record_offset_ = b.offset;
+}
+
+std::string ChaseJammer::name() const {
+  switch (waiting_) {
+    case Waiting::kGuard:
+      return "guard";
+    case Waiting::kIntercept:
+      return "intercept";
+    default:
+      return "chase";
+  }
+}
 
 void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t* actions) {
   const ScenarioConfig& c = config_;
@@ -178,7 +193,26 @@ void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t
       if (fallback >= 0) target = read2(obs + devices.offset + fallback * devices.width + 1) * half;
       const bool serving =
           fallback >= 0 && obs[devices.offset + fallback * devices.width + 4] > 0.5f;
-      if (guard_ && !serving) {
+      // A record older than this says little about where the collector is now: guard instead.
+      constexpr double kFreshRecordS = 15.0;
+      const bool fresh = record_offset_ >= 0 && obs[record_offset_] > 0.5f &&
+                         obs[record_offset_ + 5] * c.deadline_s < kFreshRecordS;
+      if (waiting_ == Waiting::kIntercept && !serving && fresh) {
+        // Intercept: where the collector is now by its record, then the device with data
+        // left nearest to that point (what a collector flying to the nearest device picks).
+        const float* r = obs + record_offset_;
+        const double age_s = std::min<double>(r[5] * c.deadline_s, 10.0);
+        const Vec2 collector = read2(r + 1) * half + read2(r + 3) * kSpeedScale * age_s;
+        double best = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < devices.count; ++k) {
+          const float* s = obs + devices.offset + k * devices.width;
+          if (s[0] < 0.5f) break;
+          if (s[3] < 0.5f) continue;
+          const Vec2 device = read2(s + 1) * half;
+          const double d = (device - collector).norm();
+          if (d < best) best = d, target = device;
+        }
+      } else if (waiting_ != Waiting::kNearest && !serving) {
         // Guard: the centre of the devices with data left, the point that threatens most of
         // what the collector has still to collect.
         Vec2 sum = Vec2::Zero();
@@ -220,7 +254,9 @@ std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
   if (role == Role::kJammer && name == "chase")
     return std::make_unique<ChaseJammer>(config, layout);
   if (role == Role::kJammer && name == "guard")
-    return std::make_unique<ChaseJammer>(config, layout, /*guard=*/true);
+    return std::make_unique<ChaseJammer>(config, layout, ChaseJammer::Waiting::kGuard);
+  if (role == Role::kJammer && name == "intercept")
+    return std::make_unique<ChaseJammer>(config, layout, ChaseJammer::Waiting::kIntercept);
   return nullptr;
 }
 

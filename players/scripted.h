@@ -20,6 +20,10 @@
 //    being served it waits at the centre of the devices with data left, where it threatens
 //    most of what the collector has still to collect (a collector that evades the jammer
 //    must then leave that data, or come to it).
+//  - intercept jammer: guard, except that when the collector was sensed less than 15 s ago it
+//    waits by the device the collector will most likely serve next: the one with data left
+//    nearest to where the collector is now by its record (last sensed position moved on by
+//    its velocity then, for at most 10 s). Needs obs.jammer_record; without it, guard.
 //  - random: uniform actions from a seeded generator.
 //  - hover: action 0 (hover for rotary-wing; slowest straight flight for fixed-wing).
 #pragma once
@@ -64,9 +68,10 @@ class GreedyCollector : public Policy {
 
 class ChaseJammer : public Policy {
  public:
-  // guard: the "guard" variant (above).
-  ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout, bool guard = false);
-  std::string name() const override { return guard_ ? "guard" : "chase"; }
+  enum class Waiting { kNearest, kGuard, kIntercept };  // chase, guard, intercept (above)
+  ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
+              Waiting waiting = Waiting::kNearest);
+  std::string name() const override;
   void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
 
  private:
@@ -74,7 +79,8 @@ class ChaseJammer : public Policy {
   ObservationLayout layout_;
   VelocitySet set_;
   int legal_actions_offset_;
-  bool guard_;
+  Waiting waiting_;
+  int record_offset_ = -1;  // intercept: the collector record, when the layout has one
 };
 
 class RandomPolicy : public Policy {

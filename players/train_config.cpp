@@ -1,6 +1,7 @@
 #include "players/train_config.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -83,6 +84,52 @@ void apply_jammer_imitation_defaults(TrainConfig& c,
   if (!is_set("d3qn.expert_decay_steps")) c.d3qn.expert_decay_steps = c.total_steps * 6 / 10;
 }
 
+ResponseTraining default_response_training(Role role) {
+  ResponseTraining r;
+  r.epsilon_start = role == Role::kCollector ? 0.1 : 0.3;
+  return r;
+}
+
+std::optional<std::string> validate(const ResponseTraining& r, const std::string& prefix) {
+  auto bad = [&](const std::string& key, const std::string& what) {
+    return std::optional<std::string>("config key '" + prefix + key + "': " + what);
+  };
+  if (r.steps < 1) return bad("steps", "must be positive");
+  if (!(r.epsilon_start >= 0 && r.epsilon_start <= 1))
+    return bad("epsilon_start", "must be in [0, 1]");
+  if (r.teacher.empty())
+    return bad("teacher", "must be auto, none, a scripted name or a checkpoint");
+  if (r.demo_steps < 0) return bad("demo_steps", "must be >= 0");
+  if (!(r.demo_noise >= 0 && r.demo_noise <= 1)) return bad("demo_noise", "must be in [0, 1]");
+  if (!(r.expert_weight >= 0) || !std::isfinite(r.expert_weight))
+    return bad("expert_weight", "must be >= 0");
+  if (!(r.expert_margin >= 0) || !std::isfinite(r.expert_margin))
+    return bad("expert_margin", "must be >= 0");
+  if (!(r.expert_decay >= 0 && r.expert_decay <= 1))
+    return bad("expert_decay", "must be in [0, 1]");
+  if (r.warm_start != "parent" && r.warm_start != "scratch")
+    return bad("warm_start", "must be parent or scratch");
+  return std::nullopt;
+}
+
+TrainConfig response_train_config(TrainConfig t, Role role, const ResponseTraining& r,
+                                  const std::string& teacher, const std::string& init) {
+  t.role = role_name(role);
+  t.total_steps = r.steps;
+  t.init = init;
+  t.d3qn.epsilon_start = r.epsilon_start;
+  t.demo_policy = teacher;
+  t.demo_steps = teacher.empty() ? 0 : std::min(r.demo_steps, r.steps / 4);
+  t.demo_noise = r.demo_noise;
+  t.d3qn.expert_weight = teacher.empty() ? 0.0 : r.expert_weight;
+  t.d3qn.expert_margin = r.expert_margin;
+  // At least one step, since 0 would mean "constant".
+  t.d3qn.expert_decay_steps =
+      r.expert_decay > 0 ? std::max<long long>(1, static_cast<long long>(r.expert_decay * r.steps))
+                         : 0;
+  return t;
+}
+
 std::vector<int64_t> parse_int_list(const std::string& text) {
   std::vector<int64_t> out;
   std::stringstream in(text);
@@ -117,9 +164,13 @@ std::optional<std::string> validate(const TrainConfig& c) {
   if (c.demo_steps < 0) return bad("train.demo_steps", "must be >= 0");
   if (!(c.demo_noise >= 0 && c.demo_noise <= 1))
     return bad("train.demo_noise", "must be in [0, 1]");
-  if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy))
+  const bool checkpoint =
+      c.demo_policy.size() > 3 && c.demo_policy.compare(c.demo_policy.size() - 3, 3, ".pt") == 0;
+  if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy) &&
+      !checkpoint)
     return bad("train.demo_policy",
-               "must be auto or a scripted policy (greedy, chase, random, hover)");
+               "must be auto, a scripted policy (greedy, evade, chase, guard, intercept, random, "
+               "hover) or a checkpoint (.pt)");
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
     return bad("d3qn.expert_weight", "needs an expert: set train.demo_policy");
   if (!c.iot_counts.empty()) {

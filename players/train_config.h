@@ -39,6 +39,37 @@ struct TrainConfig {
 
 const KeyRegistry<TrainConfig>& train_keys();
 
+// What differs between a collector's and a jammer's training when a best response is trained
+// (league/best_response.h): the budget, exploration, the teacher and its imitation, the warm
+// start. Everything else comes from the [train] and [d3qn] keys.
+struct ResponseTraining {
+  long long steps = 200000;    // learner steps
+  double epsilon_start = 0.3;  // d3qn.epsilon_start of the response
+  // Demonstrations and the large-margin imitation loss toward this policy: "auto" (the
+  // strongest known policy of the role against the target: the league's pool, exploit's
+  // candidates), "none", or a scripted name / checkpoint.
+  std::string teacher = "auto";
+  long long demo_steps = 50000;  // at most a quarter of the steps
+  double demo_noise = 0.1;
+  double expert_weight = 1.0;  // 0: no imitation loss
+  double expert_margin = 0.8;
+  double expert_decay = 0.6;  // share of the steps over which the imitation weight falls to 0
+  // "parent": the weights of the strongest same-role checkpoint that fits; "scratch".
+  std::string warm_start = "parent";
+};
+
+// The defaults of a role: a collector fine-tunes (exploration from 0.1), a jammer explores
+// more (0.3); both imitate their teacher.
+ResponseTraining default_response_training(Role role);
+
+// Checks the settings; `prefix` (e.g. "league.collector_") names the keys in messages.
+std::optional<std::string> validate(const ResponseTraining& r, const std::string& prefix);
+
+// `base` with the response's role, budget, exploration, teacher (empty: none) and imitation,
+// and warm start (`init`: a checkpoint, empty: from scratch) applied.
+TrainConfig response_train_config(TrainConfig base, Role role, const ResponseTraining& r,
+                                  const std::string& teacher, const std::string& init);
+
 // A jammer starts where the strongest scripted jammer is and RL takes it further: guard
 // demonstrations and the large-margin imitation loss toward guard, decaying to 0 over the
 // first 60% of the steps (docs/decisions.md, "Jammers imitate the strongest script"). Sets each of

@@ -25,6 +25,29 @@ std::string rng_state(const std::mt19937_64& rng) {
   return o.str();
 }
 
+// A teacher that reads a narrower observation layout than the learner's (a pool member
+// trained before the learner's state was widened): it acts on the learner's observations
+// projected onto its own layout (the inputs map_layout maps it to).
+class ProjectedPolicy : public Policy {
+ public:
+  ProjectedPolicy(std::unique_ptr<Policy> inner, std::vector<int> column)
+      : inner_(std::move(inner)), column_(std::move(column)) {}
+  std::string name() const override { return inner_->name(); }
+  void act(const float* observations, int count, int obs_dim, int32_t* actions) override {
+    const size_t width = column_.size();
+    buffer_.resize(static_cast<size_t>(count) * width);  // grows once, then reused
+    for (int r = 0; r < count; ++r)
+      for (size_t i = 0; i < width; ++i)
+        buffer_[r * width + i] = observations[static_cast<size_t>(r) * obs_dim + column_[i]];
+    inner_->act(buffer_.data(), count, static_cast<int>(width), actions);
+  }
+
+ private:
+  std::unique_ptr<Policy> inner_;
+  std::vector<int> column_;
+  std::vector<float> buffer_;
+};
+
 }  // namespace
 
 // The learner as a rollout policy: epsilon-greedy while training, or a demonstrator with
@@ -87,6 +110,15 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
     std::string name = config_.demo_policy;
     if (name == "auto") name = role_ == Role::kCollector ? "greedy" : "chase";
     demonstrator_ = load_policy(name, role_, scenario_, derive_seed(seed, 78));
+    if (std::optional<ObservationSpec> own = demonstrator_->observation_spec();
+        own && !(*own == layout_.spec())) {
+      const ObservationLayout teacher(role_, *own);
+      std::vector<int> column;
+      if (auto why = map_layout(teacher, layout_, &column))
+        throw FileError(name + ": the teacher's observation layout cannot be read from the " +
+                        "learner's (train.demo_policy): " + *why);
+      demonstrator_ = std::make_unique<ProjectedPolicy>(std::move(demonstrator_), column);
+    }
     if (config_.demo_steps > 0)
       policy_->set_demonstrator(demonstrator_.get(), config_.demo_steps, config_.demo_noise);
     if (imitate) {

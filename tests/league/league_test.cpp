@@ -96,17 +96,27 @@ TEST_F(LeagueTest, RunsEndToEndAndEvaluatesOnlyNewCells) {
   for (int g = 1; g <= 2; ++g) {
     EXPECT_EQ(s.collectors[g].checkpoint, "policies/c" + std::to_string(g) + ".pt");
     EXPECT_EQ(s.collectors[g].budget_steps, 1000);
-    EXPECT_FALSE(s.collectors[g].parent.empty());
     EXPECT_TRUE(fs::exists(baseline_dir_ + "/policies/j" + std::to_string(g) + ".json"));
   }
-  // Uniform meta-strategies: the parent is the newest member (ties go to the newest); a
-  // checkpoint parent of the same architecture is a warm start, a scripted one is not.
-  EXPECT_EQ(s.collectors[1].parent, "c0");
+  // The parent is the strongest checkpoint of the role that fits: generation 1 has none (the
+  // scripted members cannot start a network), generation 2 has one, the member of
+  // generation 1.
+  EXPECT_EQ(s.collectors[1].parent, "");
   EXPECT_FALSE(s.collectors[1].warm_started);
   EXPECT_EQ(s.collectors[2].parent, "c1");
   EXPECT_TRUE(s.collectors[2].warm_started);
   EXPECT_EQ(s.jammers[2].parent, "j1");
   EXPECT_TRUE(s.jammers[2].warm_started);
+  // The teacher (league.<role>_teacher = auto) is the strongest member against the
+  // opponents' meta-strategy by the payoff matrix: generation 1 has only the scripted one.
+  EXPECT_EQ(s.collectors[1].teacher, "c0");
+  EXPECT_EQ(s.jammers[1].teacher, "j0");
+  {
+    const std::vector<std::vector<double>> a = s.mean_matrix();
+    const std::vector<double>& jw = s.generations[1].jammers;  // uniform over j0, j1
+    auto vs = [&](int i) { return jw[0] * a[i][0] + jw[1] * a[i][1]; };
+    EXPECT_EQ(s.collectors[2].teacher, vs(1) >= vs(0) - 1e-12 ? "c1" : "c0");
+  }
   // Generation g evaluates exactly its new row and column: 2g + 1 cells, in this order.
   std::map<int, std::vector<std::string>> want = {
       {0, {"0,0"}}, {1, {"1,0", "1,1", "0,1"}}, {2, {"2,0", "2,1", "2,2", "0,2", "1,2"}}};
@@ -256,6 +266,8 @@ TEST_F(LeagueTest, ACollectorOfANarrowerLayoutIsWarmStartedAcrossLayouts) {
   ASSERT_EQ(state.collectors.size(), 2u);
   EXPECT_TRUE(state.collectors[1].warm_started);  // mapped from c0 (D3QNLearner::load_mapped)
   EXPECT_EQ(state.collectors[1].parent, "c0");
+  // ... and taught by it, reading the learner's observations projected onto its layout.
+  EXPECT_EQ(state.collectors[1].teacher, "c0");
   // A wider parent cannot be mapped onto a narrower layout: that start is from scratch.
   const std::string narrow = fresh_dir("wider_parent");
   LeagueSettings n = tiny_settings();
@@ -263,6 +275,116 @@ TEST_F(LeagueTest, ACollectorOfANarrowerLayoutIsWarmStartedAcrossLayouts) {
   n.league.initial_collector = dir + "/policies/c1.pt";
   LeagueState from_wide = run_league(n, narrow, false);
   EXPECT_FALSE(from_wide.collectors[1].warm_started);
+  EXPECT_EQ(from_wide.collectors[1].teacher, "");  // nor can it teach
+}
+
+// Several generation-0 members per role (scripted baselines beside a checkpoint): ids c0, c0b,
+// ..., every pair of them evaluated in generation 0, then one new row and column per
+// generation; a kill during generation 0 resumes to the same manifest.
+TEST_F(LeagueTest, GenerationZeroHoldsSeveralMembersPerRole) {
+  LeagueSettings s = tiny_settings();
+  s.league.generations = 1;
+  s.league.initial_collector = "greedy," + baseline_dir_ + "/policies/c2.pt";
+  s.league.initial_jammer = "chase,guard,hover";
+  std::vector<std::string> cells;
+  LeagueHooks hooks;
+  hooks.on_phase = [&](const LeagueEvent& e) {
+    if (e.kind == LeagueEvent::Kind::kCellDone) cells.push_back(cell_key(e));
+  };
+  const std::string dir = fresh_dir("several_initial");
+  LeagueState state = run_league(s, dir, false, hooks);
+  ASSERT_EQ(state.collectors.size(), 3u);
+  ASSERT_EQ(state.jammers.size(), 4u);
+  EXPECT_EQ(state.collectors[1].id, "c0b");
+  EXPECT_EQ(state.collectors[1].checkpoint, "policies/c0b.pt");
+  EXPECT_EQ(state.jammers[2].id, "j0c");
+  EXPECT_EQ(state.jammers[2].scripted, "hover");
+  EXPECT_EQ(state.collectors[2].id, "c1");
+  EXPECT_EQ(state.jammers[3].id, "j1");
+  const std::vector<std::string> want = {"0,0", "0,1", "0,2", "1,0", "1,1", "1,2",   // gen 0
+                                         "2,0", "2,1", "2,2", "2,3", "0,3", "1,3"};  // gen 1
+  EXPECT_EQ(cells, want);
+  // The collector's parent is the only checkpoint, c0b; hovering is the jammers' weakest.
+  EXPECT_EQ(state.collectors[2].parent, "c0b");
+  EXPECT_TRUE(state.collectors[2].warm_started);
+  ASSERT_EQ(state.generations.size(), 2u);
+  EXPECT_EQ(state.generations[0].collectors.size(), 2u);
+  EXPECT_EQ(state.generations[0].jammers.size(), 3u);
+  EXPECT_EQ(state.generations[1].jammers.size(), 4u);
+  for (size_t i = 0; i < 3; ++i)
+    for (size_t j = 0; j < 4; ++j)
+      EXPECT_EQ(state.payoff[i][j].generation, i == 2 || j == 3 ? 1 : 0);
+  const std::string manifest = read_file(dir + "/manifest.json");
+  EXPECT_EQ(to_json(load_league(dir)).dump(1) + "\n", manifest);
+  // Killed after the second member of generation 0 and after its third cell.
+  const std::string killed = fresh_dir("several_initial_killed");
+  bool resume = false;
+  for (int kill : {2, 7, 0}) {
+    int phases = 0;
+    LeagueHooks k;
+    k.on_phase = [&](const LeagueEvent&) {
+      if (kill > 0 && ++phases == kill) throw Killed{};
+    };
+    if (kill > 0) {
+      EXPECT_THROW(run_league(s, killed, resume, k), Killed);
+    } else {
+      run_league(s, killed, resume, k);
+    }
+    resume = true;
+  }
+  EXPECT_EQ(read_file(killed + "/manifest.json"), manifest);
+}
+
+TEST_F(LeagueTest, RoleSettingsReachEachTraining) {
+  LeagueSettings s = tiny_settings();
+  s.league.generations = 1;
+  s.league.collector.teacher = "none";
+  s.league.jammer.teacher = "guard";
+  s.league.jammer.epsilon_start = 0.7;
+  s.league.jammer.warm_start = "scratch";
+  const std::string dir = fresh_dir("role_settings");
+  LeagueState state = run_league(s, dir, false);
+  EXPECT_EQ(state.collectors[1].teacher, "");
+  EXPECT_EQ(state.jammers[1].teacher, "guard");
+  // Each training's config.ini holds its role's settings.
+  const std::string c = read_file(dir + "/policies/c1.run/config.ini"),
+                    j = read_file(dir + "/policies/j1.run/config.ini");
+  EXPECT_NE(c.find("demo_policy = \n"), std::string::npos) << c;
+  EXPECT_NE(c.find("expert_weight = 0\n"), std::string::npos) << c;
+  EXPECT_NE(c.find("epsilon_start = 0.10000000000000001\n"), std::string::npos) << c;
+  EXPECT_NE(j.find("demo_policy = guard\n"), std::string::npos) << j;
+  EXPECT_NE(j.find("epsilon_start = 0.69999999999999996\n"), std::string::npos) << j;
+  EXPECT_NE(j.find("expert_weight = 1\n"), std::string::npos) << j;
+  // A bad role key names itself.
+  LeagueSettings bad = tiny_settings();
+  bad.league.jammer.warm_start = "sideways";
+  auto err = validate(bad);
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->find("league.jammer_warm_start"), std::string::npos) << *err;
+  bad = tiny_settings();
+  bad.league.initial_jammer = "chase,chase";
+  err = validate(bad);
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->find("league.initial_jammer"), std::string::npos) << *err;
+}
+
+// A version-1 manifest (one generation-0 member per role, progress "collector"/"jammer",
+// league.warm_start) still reads, for report, exploit and impact.
+TEST(LeagueManifest, ReadsVersionOne) {
+  const std::string path = std::string(UAVARENA_TEST_DATA) + "/fuzz/manifest/complete.json";
+  LeagueState s =
+      parse_manifest(read_file(path), path, "/nowhere", [](const std::string&) { return true; });
+  EXPECT_TRUE(s.complete());
+  ASSERT_EQ(s.collectors.size(), 3u);
+  EXPECT_EQ(s.collectors[0].id, "c0");
+  EXPECT_EQ(s.settings.league.collector.warm_start, "parent");
+  const std::string in_progress =
+      std::string(UAVARENA_TEST_DATA) + "/fuzz/manifest/in_progress.json";
+  LeagueState p = parse_manifest(read_file(in_progress), in_progress, "/nowhere",
+                                 [](const std::string&) { return true; });
+  ASSERT_TRUE(p.progress);
+  EXPECT_EQ(p.progress->collectors.size(), 1u);
+  EXPECT_EQ(p.progress->jammers.size(), 1u);
 }
 
 // Each corruption of a copy of the finished league must give a FileError naming
@@ -299,8 +421,8 @@ TEST_F(LeagueTest, CorruptOrEditedManifestsAreRefused) {
     // (tests/data/fuzz/manifest/crash-number-overflow.json).
     std::string dir = copy_baseline("number_overflow");
     std::string text = manifest_;
-    ASSERT_NE(text.find("\"version\": 1"), std::string::npos);
-    text.replace(text.find("\"version\": 1"), 12, "\"version\": 1e400");
+    ASSERT_NE(text.find("\"version\": 2"), std::string::npos);
+    text.replace(text.find("\"version\": 2"), 12, "\"version\": 1e400");
     write_file_atomic(dir + "/manifest.json", text);
     expect_refused(dir, "not valid JSON");
   }
@@ -313,7 +435,7 @@ TEST_F(LeagueTest, CorruptOrEditedManifestsAreRefused) {
       edit("negative_generation", [](json& j) { j["pools"]["jammer"][1]["generation"] = -1; }),
       "negative generation");
   expect_refused(edit("pool_sizes", [](json& j) { j["pools"]["jammer"].erase(2); }),
-                 "3 collectors but 2 jammers");
+                 "3 generations of collectors but 2 of jammers");
   expect_refused(edit("version", [](json& j) { j["version"] = 99; }), "version 99");
   expect_refused(edit("bad_config", [](json& j) { j["config_ini"] = "[league]\nfoo = 1\n"; }),
                  "unknown config key 'league.foo'");

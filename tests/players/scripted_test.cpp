@@ -197,13 +197,76 @@ TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
     copy.step(&hover, action);
     return copy.jammer().position;
   };
-  ChaseJammer chase(c, l), guard(c, l, /*guard=*/true);
+  ChaseJammer chase(c, l), guard(c, l, ChaseJammer::Waiting::kGuard),
+      intercept(c, l, ChaseJammer::Waiting::kIntercept);
+  // Before the collector is ever sensed, intercept waits where guard does.
+  EXPECT_EQ(next_position(intercept), next_position(guard));
   EXPECT_EQ(chase.name(), "chase");
   EXPECT_EQ(guard.name(), "guard");
   EXPECT_GT(next_position(chase).x(), 700.0);  // chase: its own nearest device, 1
   const Vec2 g = next_position(guard);         // guard: toward (487, 400)
   EXPECT_LT(g.x(), 700.0);
   EXPECT_LT(g.y(), 700.0);
+}
+
+TEST(InterceptJammer, WaitsByTheDeviceNearestTheCollectorsRecord) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.traffic_count = 0;
+  World w(c);
+  w.reset(3);
+  w.set_collector_for_test(0, {50, 50}, {0, 0}, {950, 950});
+  w.set_jammer_for_test({700, 700}, {0, 0}, w.jammer().goal);
+  for (size_t k = 0; k < w.devices().size(); ++k)
+    w.set_device_position_for_test(static_cast<int>(k), k == 0   ? Vec2(300, 300)
+                                                        : k == 1 ? Vec2(760, 700)
+                                                        : k == 2 ? Vec2(400, 200)
+                                                                 : Vec2(940, 60));
+  for (size_t k = 3; k < w.devices().size(); ++k)
+    w.set_device_remaining_for_test(static_cast<int>(k), 0);
+  ObservationLayout l(Role::kJammer, jammer_spec(c));
+  std::vector<float> obs(l.size());
+  w.write_jammer_observation(l, obs.data());
+  // The record says: the collector was sensed a second ago at (420, 190), next to device 2.
+  const int r = l.block("collector_record").offset;
+  const Vec2 d = w.jammer().goal - w.jammer().position;
+  const double a = std::atan2(d.y(), d.x()), half = 0.5 * c.size_m;
+  const Vec2 rel = Vec2(420, 190) - w.jammer().position;
+  obs[r] = 1.0f;
+  obs[r + 1] = static_cast<float>((std::cos(a) * rel.x() + std::sin(a) * rel.y()) / half);
+  obs[r + 2] = static_cast<float>((-std::sin(a) * rel.x() + std::cos(a) * rel.y()) / half);
+  obs[r + 3] = obs[r + 4] = 0.0f;
+  obs[r + 5] = static_cast<float>(1.0 / c.deadline_s);
+  auto step_of = [&](Policy& p, const std::vector<float>& o) {
+    int32_t action = -1;
+    p.act(o.data(), 1, l.size(), &action);
+    World copy = w;
+    const int32_t hover = 0;
+    copy.step(&hover, action);
+    return Vec2(copy.jammer().position - w.jammer().position);
+  };
+  ChaseJammer chase(c, l), guard(c, l, ChaseJammer::Waiting::kGuard),
+      intercept(c, l, ChaseJammer::Waiting::kIntercept);
+  EXPECT_EQ(intercept.name(), "intercept");
+  const Vec2 i = step_of(intercept, obs), g = step_of(guard, obs), n = step_of(chase, obs);
+  EXPECT_GT(n.x(), 0.0);           // chase: its own nearest device, 1 (east)
+  EXPECT_LT(i.y(), i.x() - 2.0);   // intercept: device 2, south-south-west (239 degrees)
+  EXPECT_NEAR(g.x(), g.y(), 1.0);  // guard: the centre (487, 400), south-west (235 degrees)
+  // A record older than 15 s says little: intercept waits where guard does.
+  std::vector<float> old = obs;
+  old[r + 5] = static_cast<float>(20.0 / c.deadline_s);
+  EXPECT_EQ(step_of(intercept, old), step_of(guard, old));
+  // Without the record in its state, intercept is guard.
+  ScenarioConfig blind = c;
+  blind.obs_jammer_record = false;
+  ObservationLayout bl(Role::kJammer, jammer_spec(blind));
+  ChaseJammer blind_intercept(blind, bl, ChaseJammer::Waiting::kIntercept),
+      blind_guard(blind, bl, ChaseJammer::Waiting::kGuard);
+  std::vector<float> blind_obs(bl.size());
+  w.write_jammer_observation(bl, blind_obs.data());
+  int32_t x = -1, y = -2;
+  blind_intercept.act(blind_obs.data(), 1, bl.size(), &x);
+  blind_guard.act(blind_obs.data(), 1, bl.size(), &y);
+  EXPECT_EQ(x, y);
 }
 
 }  // namespace

@@ -1,0 +1,82 @@
+#include "players/mixture.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "players/policy_factory.h"
+
+namespace uavarena {
+
+std::string Mixture::text() const {
+  if (entries.empty()) return "none";
+  if (entries.size() == 1) return entries[0].policy;
+  std::string out;
+  for (const MixtureEntry& e : entries) {
+    char w[32];
+    std::snprintf(w, sizeof w, "%.6g", e.weight);
+    out += (out.empty() ? "" : ",") + e.policy + ":" + w;
+  }
+  return out;
+}
+
+std::vector<double> Mixture::normalised_weights(const std::string& what) const {
+  if (entries.empty()) throw std::invalid_argument(what + ": the mixture has no members");
+  double sum = 0;
+  for (const MixtureEntry& e : entries) {
+    if (e.policy.empty()) throw std::invalid_argument(what + ": a member has no policy name");
+    if (e.policy == "none")
+      throw std::invalid_argument(what + ": 'none' (nobody acts) cannot be a member");
+    if (!std::isfinite(e.weight) || e.weight < 0)
+      throw std::invalid_argument(what + ": weight of '" + e.policy + "' must be finite and >= 0");
+    sum += e.weight;
+  }
+  if (!(sum > 0)) throw std::invalid_argument(what + ": the weights sum to zero");
+  std::vector<double> w;
+  for (const MixtureEntry& e : entries) w.push_back(e.weight / sum);
+  return w;
+}
+
+Mixture parse_mixture(const std::string& text) {
+  Mixture out;
+  if (text == "none") return out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    MixtureEntry e;
+    const size_t colon = item.rfind(':');
+    if (colon != std::string::npos) {
+      const std::string w = item.substr(colon + 1);
+      char* end = nullptr;
+      e.weight = std::strtod(w.c_str(), &end);
+      if (w.empty() || *end != '\0' || !(e.weight >= 0) || !std::isfinite(e.weight))
+        throw std::invalid_argument("policy mixture entry '" + item +
+                                    "': weight must be a number >= 0");
+      item = item.substr(0, colon);
+    }
+    if (item.empty()) throw std::invalid_argument("policy list '" + text + "' has an empty entry");
+    if (item == "none")
+      throw std::invalid_argument("policy list '" + text +
+                                  "': 'none' (nobody acts) cannot be a member of a mixture");
+    e.policy = item;
+    out.entries.push_back(std::move(e));
+  }
+  if (out.entries.empty()) throw std::invalid_argument("policy list is empty");
+  return out;
+}
+
+LoadedMixture load_mixture(const Mixture& mixture, Role role, const ScenarioConfig& scenario,
+                           const std::function<uint64_t(size_t)>& member_seed) {
+  LoadedMixture out;
+  for (size_t k = 0; k < mixture.entries.size(); ++k) {
+    const MixtureEntry& e = mixture.entries[k];
+    out.owned.push_back(load_policy(e.policy, role, scenario, member_seed(k)));
+    out.side.members.push_back(out.owned.back().get());
+    out.side.weights.push_back(e.weight);
+  }
+  return out;
+}
+
+}  // namespace uavarena
