@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "analysis/exploit.h"
 #include "analysis/trajectory.h"
 #include "arena/rng.h"
 #include "league/league.h"
@@ -396,16 +397,34 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
     w.skip("meta_game.png, meta_weights.png: no generation completed");
     return;
   }
-  md << "| generation | pools | Nash value | NashConv | collector meta-strategy | jammer "
-        "meta-strategy |\n|---:|---:|---:|---:|---|---|\n";
+  md << "Exploitability by a fresh best response: the next generation's member of the other "
+        "role was trained against this generation's meta-strategy; what it takes beyond the best "
+        "of the pool is the exploitability (>= 0 by construction: the best of the pool and the "
+        "new member), and its own figure (pool's best minus the new member's, < 0 when the new "
+        "member is weaker than the pool's best) is in parentheses. The last generation has no "
+        "next one (`uavarena exploit --league DIR --side meta` trains one).\n\n";
+  md << "| generation | pools | Nash value | NashConv | collector exploitability (own) | jammer "
+        "exploitability (own) | collector meta-strategy | jammer meta-strategy |\n"
+        "|---:|---:|---:|---:|---:|---:|---|---|\n";
+  const LeagueExploitability ex = league_exploitability(s);
   std::ostringstream dat;
-  dat << "# generation nash_value nash_conv\n";
-  for (const GenerationRecord& g : s.generations) {
+  dat << "# generation nash_value nash_conv collector_exploitability jammer_exploitability "
+         "('?': no next generation)\n";
+  for (size_t k = 0; k < s.generations.size(); ++k) {
+    const GenerationRecord& g = s.generations[k];
+    const GenerationExploitability& e = ex.generations.at(k);
+    auto gain = [&](double x, double own, const std::string& by) {
+      return e.has_next ? fmt(x, 4) + " (" + fmt(own, 4) + ", " + by + ")" : std::string("—");
+    };
     md << "| " << g.generation << " | " << g.collectors.size() << " x " << g.jammers.size() << " | "
        << fmt(g.nash.value, 4) << " | " << fmt(g.nash_conv, 4) << " | "
+       << gain(e.collector_exploitability, e.collector_br_own, e.next_jammer) << " | "
+       << gain(e.jammer_exploitability, e.jammer_br_own, e.next_collector) << " | "
        << weights_text(g.collectors, s.collectors) << " | " << weights_text(g.jammers, s.jammers)
        << " |\n";
-    dat << g.generation << " " << num(g.nash.value) << " " << num(g.nash_conv) << "\n";
+    dat << g.generation << " " << num(g.nash.value) << " " << num(g.nash_conv) << " "
+        << (e.has_next ? num(e.collector_exploitability) : "?") << " "
+        << (e.has_next ? num(e.jammer_exploitability) : "?") << "\n";
   }
   md << "\n";
   w.write("meta_game.dat", dat.str());
@@ -416,11 +435,16 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
      << "set xlabel 'generation'\nset ylabel " << gp_string(payoff_label(s.settings)) << "\n"
      << "set xrange [-0.3:" << last_gen + 0.3 << "]\nset xtics 1\nset grid\n"
      << "set offsets 0, 0, graph 0.05, graph 0.05\n"
-     << "set bmargin 5\nset key at screen 0.5, 0.01 center bottom horizontal\n"
+     << "set datafile missing '?'\n"
+     << "set key below center horizontal maxcols 2\n"
      << "plot 'meta_game.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
         "title 'Nash value', \\\n"
      << "     '' using 1:3 with linespoints lw 2 pt 5 dt 2 lc rgb '#de2d26' "
-        "title 'NashConv of the meta-strategies'\n";
+        "title 'NashConv of the meta-strategies', \\\n"
+     << "     '' using 1:4 with linespoints lw 2 pt 9 lc rgb '#31a354' "
+        "title 'collector exploitability (fresh jammer)', \\\n"
+     << "     '' using 1:5 with linespoints lw 2 pt 11 dt 3 lc rgb '#756bb1' "
+        "title 'jammer exploitability (fresh collector)'\n";
   w.figure("meta_game", 820, 520, gp.str());
   md << "![Nash value and NashConv per generation](meta_game.png)\n\n";
 

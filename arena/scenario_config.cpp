@@ -337,7 +337,10 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
   if ((e = check(c.name == "single" || c.name == "swarm" || c.name == "jammer", "scenario.name",
                  "unknown scenario '" + c.name + "' (single, swarm, jammer)")))
     return e;
-  if ((e = check(c.size_m > 0, "world.size_m", "must be positive"))) return e;
+  // The upper bound keeps the spatial grids of traffic and devices to a sane size (1e12 m
+  // ended in a failed allocation).
+  if ((e = check(c.size_m > 0 && c.size_m <= 100000, "world.size_m", "must be in (0, 100000]")))
+    return e;
   if ((e = check(c.altitude_m > 0, "world.altitude_m", "must be positive"))) return e;
   if ((e = check(c.step_s > 0, "world.step_s", "must be positive"))) return e;
   if ((e = check(c.deadline_s >= c.step_s, "world.deadline_s", "must be at least one step")))

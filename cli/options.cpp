@@ -17,7 +17,17 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
     po::command_line_parser parser(argc, argv);
     parser.options(desc);
     if (positional) parser.positional(*positional);
-    po::store(parser.run(), vm);
+    po::parsed_options parsed = parser.run();
+    // Without a positional argument, a bare word is a mistake (`simulate episodes 10` would
+    // otherwise run the default episodes and exit 0).
+    if (!positional) {
+      const std::vector<std::string> extra =
+          po::collect_unrecognized(parsed.options, po::include_positional);
+      if (!extra.empty())
+        throw UsageError("unexpected argument '" + extra.front() +
+                         "' (options start with --; see " + "uavarena " + command + " --help)");
+    }
+    po::store(parsed, vm);
     if (vm.count("help")) {
       std::cout << "usage: uavarena " << command << " " << usage << "\n\n" << desc << "\n";
       return false;

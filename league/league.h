@@ -1,17 +1,22 @@
 // The league: population training of collectors and jammers against pools of their past
 // opponents (PSRO with a choice of meta-solver).
 //
-// Each role has a pool of frozen snapshots. Generation 0 holds the initial members
-// (league.initial_collector, default the scripted greedy collector or a naive checkpoint;
-// league.initial_jammer, default the scripted chasing jammer). Generation g >= 1:
+// Each role has a pool of frozen snapshots. Generation 0 holds the initial members, one or
+// more per role (league.initial_collector, default the scripted greedy collector, for example
+// "models/collector_single.pt,evade"; league.initial_jammer, default the scripted chasing
+// jammer; ids c0, c0b, c0c, ...), and every pair of them is evaluated. Generation g >= 1:
 //   1. meta-strategies of both pools from the empirical payoff matrix after generation g-1
 //      (rows collectors, columns jammers, entry = mean mission score over E episodes);
 //   2. a new collector trains against the jammer meta-strategy (a mixture sampled per
 //      episode) and a new jammer against the collector meta-strategy -- both from the same
-//      matrix, so the two trainings are independent of each other;
-//      warm start from the parent (the same-role member with the highest meta-strategy
-//      weight among the checkpoints of the learner's architecture; ties to the newest) or
-//      from scratch (league.warm_start = scratch, or no such member yet);
+//      matrix, so the two trainings are independent of each other -- through the
+//      best-response oracle (league/best_response.h) with the role's settings
+//      (league.collector_* / league.jammer_*): it imitates the teacher, the pool's strongest
+//      member of its role against those opponents by the matrix (league.<role>_teacher =
+//      auto), and starts from the parent, the strongest of the role's checkpoints whose
+//      weights fit (same widths and action set, this layout or a narrower one that maps:
+//      D3QNLearner::load_mapped); ties go to the newest; no such checkpoint (or
+//      league.<role>_warm_start = scratch): from scratch;
 //   3. only the new row and the new column are evaluated: E episodes per cell with the same
 //      evaluation seed in every cell (common random numbers); mean and standard error kept;
 //   4. the new members join the pools and the manifest is rewritten atomically.
@@ -23,8 +28,9 @@
 //   policies/<id>.pt    frozen snapshots (+ .json sidecar); trainings run in policies/<id>.run/
 //   league.log          one line per phase, with wall-clock times
 //
-// manifest.json (version 1):
-//   {"format": "uavarena-league", "version": 1,
+// manifest.json (version 2; version 1, with one generation-0 member per role and progress
+// fields "collector" / "jammer", is still read):
+//   {"format": "uavarena-league", "version": 2,
 //    "config_ini": "seed = ...\n[scenario]\n...",   every key: scenario, train, d3qn, league
 //    "seed": S,
 //    "pools": {"collector": [MEMBER...], "jammer": [MEMBER...]},
@@ -32,16 +38,17 @@
 //               "rows": [ids], "cols": [ids], "mean": [[..]], "se": [[..]],
 //               "generation": [[..]]},           generation in which each cell was evaluated
 //    "generations": [GEN...],                       one per completed generation 0..g
-//    "progress": null | {"generation": g, "collector": MEMBER|null, "jammer": MEMBER|null,
+//    "progress": null | {"generation": g, "collectors": [MEMBER...], "jammers": [MEMBER...],
 //                        "cells": [{"row", "col", "mean", "se"}...]}}
 //   MEMBER = {"id": "c3", "role": "collector", "generation": 3, "parent": "c1"|null,
 //             "warm_started": bool, "budget_steps": N, "checkpoint": "policies/c3.pt"|null,
-//             "scripted": "greedy"|null, "source": "..."|null}
+//             "scripted": "greedy"|null, "source": "..."|null, "teacher": "c0b"|null}
 //   GEN = {"generation": g, "meta_solver": "nash", "collectors": [w...], "jammers": [w...],
 //          "collector_ids": [..], "jammer_ids": [..], "nash_value": v,
 //          "nash": {"collectors": [..], "jammers": [..]}, "nash_conv": x}
-//   `progress` is the generation in flight: which new members are ready and which of its
-//   cells are done. It is null when the league has reached league.generations.
+//   `progress` is the generation in flight: which of its new members are ready (generation 0:
+//   the initial members; later ones: one per role) and which of its cells are done. It is null when
+//   the league has reached league.generations.
 //
 // Resume: run_league(..., resume = true) continues from the manifest. A training cut midway
 // resumes its Trainer from policies/<id>.run/resume.bin; finished cells are not evaluated

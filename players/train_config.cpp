@@ -76,12 +76,16 @@ KeyRegistry<TrainConfig> make_train_keys() {
 
 void apply_jammer_imitation_defaults(TrainConfig& c,
                                      const std::function<bool(const std::string&)>& is_set) {
-  if (!is_set("train.demo_policy")) c.demo_policy = "guard";
-  if (!is_set("train.demo_steps")) c.demo_steps = std::min<long long>(50000, c.total_steps / 4);
-  if (!is_set("train.demo_noise")) c.demo_noise = 0.1;
-  if (!is_set("d3qn.expert_weight")) c.d3qn.expert_weight = 1.0;
-  if (!is_set("d3qn.expert_margin")) c.d3qn.expert_margin = 0.8;
-  if (!is_set("d3qn.expert_decay_steps")) c.d3qn.expert_decay_steps = c.total_steps * 6 / 10;
+  // The role's response defaults (one place for the numbers), with guard as the teacher.
+  ResponseTraining r = default_response_training(Role::kJammer);
+  r.steps = c.total_steps;
+  const TrainConfig d = response_train_config(c, Role::kJammer, r, "guard", c.init);
+  if (!is_set("train.demo_policy")) c.demo_policy = d.demo_policy;
+  if (!is_set("train.demo_steps")) c.demo_steps = d.demo_steps;
+  if (!is_set("train.demo_noise")) c.demo_noise = d.demo_noise;
+  if (!is_set("d3qn.expert_weight")) c.d3qn.expert_weight = d.d3qn.expert_weight;
+  if (!is_set("d3qn.expert_margin")) c.d3qn.expert_margin = d.d3qn.expert_margin;
+  if (!is_set("d3qn.expert_decay_steps")) c.d3qn.expert_decay_steps = d.d3qn.expert_decay_steps;
 }
 
 ResponseTraining default_response_training(Role role) {

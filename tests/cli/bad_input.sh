@@ -103,6 +103,7 @@ VALUE_CASES=(
   "not-a-number|traffic.count|--traffic.count=many"
   "unknown-action-mask|obs.action_mask|--obs.action_mask=sideways"
   "negative-mask-clearance|obs.action_mask_clearance_m|--obs.action_mask_clearance_m=-1"
+  "huge-world|world.size_m|--world.size_m=1e12"
 )
 i=0
 for cmd in simulate eval train bench; do
@@ -136,6 +137,19 @@ expect train-expert-without-policy 2 "d3qn.expert_weight" train --out "$T/never_
 expect train-negative-expert-margin 2 "expert_margin" train --out "$T/never_margin" \
   "${TINY[@]}" --train.demo_policy=greedy --d3qn.expert_weight=1 --d3qn.expert_margin=-1
 expect bench-negative-repeats 2 "repeats" bench --repeats -3
+expect simulate-stray-argument 2 "unexpected argument 'episodes'" simulate episodes 10
+expect eval-stray-argument 2 "unexpected argument 'chase'" eval --collector greedy chase
+# --- The league's per-role settings and generation-0 lists; exploit's budgets. ---
+expect league-role-key-in-train 2 "d3qn.epsilon_start|league.collector_" league \
+  --out "$T/never_league_eps" --d3qn.epsilon_start=0.5
+expect league-bad-warm-start 2 "league.jammer_warm_start" league --out "$T/never_league_ws" \
+  --league.jammer_warm_start=sideways
+expect league-duplicate-initial 2 "league.initial_jammer|twice" league \
+  --out "$T/never_league_dup" --league.initial_jammer=chase,chase
+expect exploit-descending-budgets 2 "budget|ascending" exploit --collector greedy \
+  --budget 500,100 --out "$T/never_exploit_b"
+expect exploit-unknown-teacher 2 "nosuch" exploit --collector greedy --budget 100 \
+  --teacher nosuch --out "$T/never_exploit_t"
 expect train-resume-nothing 2 "$T/never_resume|resume" train --out "$T/never_resume" --resume \
   "${TINY[@]}"
 check_all
