@@ -385,6 +385,16 @@ TEST(LeagueManifest, ReadsVersionOne) {
   ASSERT_TRUE(p.progress);
   EXPECT_EQ(p.progress->collectors.size(), 1u);
   EXPECT_EQ(p.progress->jammers.size(), 1u);
+  // And a version-2 one with several generation-0 members (configs/league-full.ini's).
+  const std::string v2 =
+      std::string(UAVARENA_TEST_DATA) + "/fuzz/manifest/complete_v2_initial.json";
+  LeagueState w =
+      parse_manifest(read_file(v2), v2, "/nowhere", [](const std::string&) { return true; });
+  ASSERT_EQ(w.collectors.size(), 2u);
+  ASSERT_EQ(w.jammers.size(), 3u);
+  EXPECT_EQ(w.collectors[1].scripted, "evade");
+  EXPECT_EQ(w.jammers[2].id, "j0c");
+  EXPECT_EQ(w.payoff[1].size(), 3u);
 }
 
 // Each corruption of a copy of the finished league must give a FileError naming
