@@ -18,7 +18,7 @@
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
 #include "players/atomic_file.h"
-#include "players/d3qn.h"
+#include "players/checkpoint_format.h"
 #include "players/policy_factory.h"
 #include "players/rollout.h"
 
