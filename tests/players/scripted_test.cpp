@@ -170,13 +170,9 @@ TEST(GreedyCollector, EvadeLeavesTheDeviceTheJammerCanReachForOneItCannot) {
   EXPECT_GT(next_x(w, evade_blind, bl), 500.0);
 }
 
-TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
-  ScenarioConfig c = *scenario_preset("jammer");
-  c.traffic_count = 0;
-  World w(c);
-  w.reset(3);
-  // The collector far off and unseen, no device being served: device 1 is the jammer's nearest,
-  // the centre of the three with data lies to the south-west.
+// The collector far off at (50, 50), the jammer at (700, 700), and data left on three devices
+// only: (300, 300), (760, 700) and (400, 200).
+void place_collector_jammer_and_three_devices(World& w) {
   w.set_collector_for_test(0, {50, 50}, {0, 0}, {950, 950});
   w.set_jammer_for_test({700, 700}, {0, 0}, w.jammer().goal);
   for (size_t k = 0; k < w.devices().size(); ++k)
@@ -186,6 +182,16 @@ TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
                                                                  : Vec2(940, 60));
   for (size_t k = 3; k < w.devices().size(); ++k)
     w.set_device_remaining_for_test(static_cast<int>(k), 0);
+}
+
+TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.traffic_count = 0;
+  World w(c);
+  w.reset(3);
+  // The collector far off and unseen, no device being served: device 1 is the jammer's nearest,
+  // the centre of the three with data lies to the south-west.
+  place_collector_jammer_and_three_devices(w);
   ObservationLayout l(Role::kJammer, jammer_spec(c));
   std::vector<float> obs(l.size());
   w.write_jammer_observation(l, obs.data());
@@ -214,15 +220,7 @@ TEST(InterceptJammer, WaitsByTheDeviceNearestTheCollectorsRecord) {
   c.traffic_count = 0;
   World w(c);
   w.reset(3);
-  w.set_collector_for_test(0, {50, 50}, {0, 0}, {950, 950});
-  w.set_jammer_for_test({700, 700}, {0, 0}, w.jammer().goal);
-  for (size_t k = 0; k < w.devices().size(); ++k)
-    w.set_device_position_for_test(static_cast<int>(k), k == 0   ? Vec2(300, 300)
-                                                        : k == 1 ? Vec2(760, 700)
-                                                        : k == 2 ? Vec2(400, 200)
-                                                                 : Vec2(940, 60));
-  for (size_t k = 3; k < w.devices().size(); ++k)
-    w.set_device_remaining_for_test(static_cast<int>(k), 0);
+  place_collector_jammer_and_three_devices(w);
   ObservationLayout l(Role::kJammer, jammer_spec(c));
   std::vector<float> obs(l.size());
   w.write_jammer_observation(l, obs.data());
