@@ -1,0 +1,20 @@
+# trajectory.png: redraw with `gnuplot trajectory.gp` in this directory.
+set terminal pngcairo size 760,760 font 'sans,10'
+if (!exists('outfile')) outfile = 'trajectory.png'
+set output outfile
+set title "collector c1 vs jammer j1 (Nash-heaviest), evaluation episode 0\nsuccess 1, DR 0.4461, path 3995 m" noenhanced
+set xrange [0:1000]
+set yrange [0:1000]
+set size square
+set xlabel 'x (m)'
+set ylabel 'y (m)'
+set key outside bottom center horizontal
+set object 1 rect from 0,0 to 100,100 fc rgb '#9ecae1' fs solid 0.6 noborder behind
+set object 2 rect from 900,900 to 1000,1000 fc rgb '#a1d99b' fs solid 0.6 noborder behind
+set palette defined (0 '#08306b', 1 '#e6550d', 2 '#31a354', 3 '#756bb1', 4 '#636363')
+set cbrange [0:4]
+unset colorbox
+plot 'trajectory_traffic.dat' with linespoints dt 2 lc rgb '#444444' pt 7 ps 0.2 title 'T2 UAVs', \
+     'trajectory_collectors.dat' using 1:2:3 with linespoints lw 2 pt 7 ps 0.3 lc palette title 'collectors', \
+     'trajectory_jammer.dat' with linespoints lw 2 pt 7 ps 0.3 lc rgb '#de2d26' title 'jammer', \
+     'trajectory_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices'
