@@ -131,10 +131,6 @@ struct LeagueState {
   const std::vector<PoolMember>& pool(Role role) const {
     return role == Role::kCollector ? collectors : jammers;
   }
-  // Pool sizes after generation g (the generation-0 members, then one per generation).
-  size_t pool_size(Role role, int generation) const {
-    return initial_members(settings.league, role).size() + static_cast<size_t>(generation);
-  }
 };
 
 nlohmann::json to_json(const LeagueState& state);
