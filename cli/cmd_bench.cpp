@@ -146,7 +146,15 @@ int cmd_bench(int argc, char** argv) {
   out["vec_speedup_2_over_1"] = v2["median"].get<double>() / v1["median"].get<double>();
   for (int n : {10, 100, 1000})
     out["orca_" + std::to_string(n) + "_agents"] = bench_orca(n, repeats);
-  if (!vm.count("skip-players")) out["players"] = bench_players(repeats, quick);
+  if (!vm.count("skip-players")) {
+    out["players"] = bench_players(repeats, quick);
+    // Learner steps/s of a whole training, one and two threads side by side (issue 23).
+    const long long train_steps = quick ? 6000 : 30000;
+    out["train_1thread"] = bench_training(1, repeats, train_steps);
+    out["train_2threads"] = bench_training(2, repeats, train_steps);
+    out["train_speedup_2_over_1"] = out["train_2threads"]["median"].get<double>() /
+                                    out["train_1thread"]["median"].get<double>();
+  }
   std::cout << out.dump(2) << "\n";
   return 0;
 }

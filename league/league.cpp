@@ -104,6 +104,7 @@ class Runner {
   void remove_resume_file(const PoolMember& m) {
     std::error_code ignored;
     fs::remove(dir_ + "/policies/" + m.id + ".run/resume.bin", ignored);
+    fs::remove_all(dir_ + "/policies/" + m.id + ".run/resume.replay", ignored);  // its rows
   }
 
   LeagueState& s_;

@@ -43,11 +43,15 @@ void sync_parent_dir(const std::string& path) {
 }  // namespace
 
 void write_file_atomic(const std::string& path, const std::string& contents) {
+  write_file_atomic(path, std::vector<std::string_view>{contents});
+}
+
+void write_file_atomic(const std::string& path, const std::vector<std::string_view>& parts) {
   std::string tmp = path + ".tmp." + std::to_string(::getpid());
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw FileError(path + ": cannot create temporary file: " + errno_text());
   try {
-    write_all(fd, contents.data(), contents.size(), path);
+    for (std::string_view part : parts) write_all(fd, part.data(), part.size(), path);
     if (::fsync(fd) != 0) throw FileError(path + ": fsync failed: " + errno_text());
   } catch (...) {
     ::close(fd);

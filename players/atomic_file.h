@@ -5,6 +5,8 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace uavarena {
 
@@ -19,6 +21,9 @@ class FileError : public std::runtime_error {
 // Throws FileError naming the path on failure; the previous content of `path`, if any, is
 // left untouched and no temporary file is left behind.
 void write_file_atomic(const std::string& path, const std::string& contents);
+// The same for a file made of several pieces of memory, written in order without first
+// copying them into one string (the replay's row blocks).
+void write_file_atomic(const std::string& path, const std::vector<std::string_view>& parts);
 
 // Reads a whole file. Throws FileError naming the path when it is missing or unreadable.
 std::string read_file(const std::string& path);

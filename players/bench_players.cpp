@@ -1,11 +1,16 @@
 #include "players/bench_players.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <random>
 
 #include "players/blas_info.h"
 #include "players/d3qn.h"
+#include "players/trainer.h"
 
 namespace uavarena {
 namespace {
@@ -58,6 +63,39 @@ nlohmann::json bench_players(int repeats, bool quick, int obs_dim, int num_actio
       time_us(repeats, calls, [&] { learner.act_greedy(obs.data(), 64, actions.data()); });
   out["update_batch64"] = time_us(repeats, quick ? 10 : 100, [&] { learner.update(); });
   return out;
+}
+
+nlohmann::json bench_training(int threads, int repeats, long long steps) {
+  namespace fs = std::filesystem;
+  ScenarioConfig scenario = *scenario_preset("single");
+  TrainConfig config;
+  config.total_steps = steps;
+  config.checkpoint_every = std::max(1LL, steps / 2);
+  config.eval_every = config.checkpoint_every;
+  config.threads = threads;
+  config.d3qn.update_shards = threads;
+  const std::string dir =
+      (fs::temp_directory_path() / ("uavarena_bench_train_" + std::to_string(::getpid()))).string();
+  const char* phases[] = {"arena", "acting", "replay", "gradient_updates", "checkpoints"};
+  std::vector<double> rates;
+  std::map<std::string, std::vector<double>> shares;
+  for (int r = 0; r < repeats; ++r) {
+    fs::remove_all(dir);
+    Trainer trainer(scenario, config, Side{}, dir, 11, nullptr);
+    trainer.run(false, nullptr);
+    std::ifstream in(dir + "/summary.json");
+    nlohmann::json summary = nlohmann::json::parse(in);
+    const nlohmann::json& t = summary.at("time_breakdown_s");
+    const double total = t.at("this_session_total").get<double>();
+    rates.push_back(static_cast<double>(steps) / total);
+    for (const char* phase : phases) shares[phase].push_back(t.at(phase).get<double>() / total);
+  }
+  fs::remove_all(dir);
+  nlohmann::json share_json;
+  for (const char* phase : phases) share_json[phase] = median(shares[phase]);
+  return {{"median", median(rates)},  {"unit", "learner steps/s"}, {"repeats", rates},
+          {"threads", threads},       {"update_shards", threads},  {"steps", steps},
+          {"phase_share", share_json}};
 }
 
 }  // namespace uavarena

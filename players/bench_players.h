@@ -9,4 +9,11 @@ namespace uavarena {
 // obs_dim and num_actions default to the single scenario's collector.
 nlohmann::json bench_players(int repeats, bool quick, int obs_dim = 390, int num_actions = 81);
 
+// End-to-end learner steps/s of the default single-collector training (TrainConfig's
+// defaults, `steps` learner steps, a checkpoint half-way and at the end, no evaluation) on
+// `threads` threads with as many update shards (players/d3qn.h: the worlds and each update's
+// batch shards both run on them). Median of `repeats` runs, each a fresh training in a
+// temporary directory, and the median share of each phase of the wall time.
+nlohmann::json bench_training(int threads, int repeats, long long steps);
+
 }  // namespace uavarena

@@ -22,6 +22,8 @@ void D3QNConfig::validate() const {
   if (!(adam_epsilon > 0)) fail("adam_epsilon", "> 0", adam_epsilon);
   if (!(gamma >= 0 && gamma <= 1)) fail("gamma", "in [0, 1]", gamma);
   if (batch_size <= 0) fail("batch_size", "> 0", static_cast<double>(batch_size));
+  if (update_shards < 1 || update_shards > batch_size)
+    fail("update_shards", "in [1, batch_size]", static_cast<double>(update_shards));
   if (!(huber_delta > 0)) fail("huber_delta", "> 0", huber_delta);
   if (std::isnan(grad_norm_clip)) fail("grad_norm_clip", "a number", grad_norm_clip);
   if (replay_capacity < batch_size)

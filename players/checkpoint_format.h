@@ -27,6 +27,11 @@ struct D3QNConfig {
   int64_t batch_size = 64;       // transitions per gradient step
   double huber_delta = 1.0;      // Huber loss: quadratic for |TD error| <= delta, linear beyond
   double grad_norm_clip = 10.0;  // max global L2 norm of the gradient; <= 0 disables clipping
+  // The batch is split into this many equal shards, each with its own forward and backward
+  // pass (on its own thread when the learner has a thread pool), and their gradients are
+  // summed in shard order. The result depends on the shard count (float sums in another
+  // order), never on the thread count; 1 is the plain update.
+  int64_t update_shards = 1;
   // Replay and update schedule.
   int64_t replay_capacity = 100000;  // transitions kept; the oldest is overwritten when full
   int64_t learning_starts = 5000;    // env steps collected before the first update

@@ -9,4 +9,11 @@ namespace uavarena {
 // One intra-op thread for LibTorch and one BLAS thread; process-wide.
 void use_one_compute_thread();
 
+// Keeps freed heap memory in the process for the next allocation instead of handing it back
+// to the kernel. LibTorch allocates and frees the same few hundred-kilobyte tensors on every
+// gradient step; with glibc's defaults each of them was a fresh mmap or a trimmed heap top,
+// and the page faults took half the update time. Process-wide, idempotent; the results are
+// unchanged (only where memory comes from).
+void keep_freed_memory();
+
 }  // namespace uavarena

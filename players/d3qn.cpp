@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <sstream>
@@ -14,55 +15,26 @@
 #include <torch/optim/adam.h>
 #include <torch/serialize.h>
 
+#include "arena/thread_pool.h"
 #include "players/atomic_file.h"
+#include "players/binary_io.h"
 #include "players/blas_info.h"
+#include "players/compute_threads.h"
+#include "players/replay_files.h"
 
 namespace uavarena {
 namespace {
 
+using binary::get;
+using binary::get_section;
+using binary::put;
+using binary::put_section;
+
 constexpr char kResumeMagic[8] = {'U', 'A', 'V', 'D', '3', 'Q', 'N', 'R'};
-constexpr uint32_t kResumeVersion = 1;
+// Version 2 keeps the replay's rows in segment files beside the resume file
+// (players/replay_files.h); version 1 held them inline and is still read.
+constexpr uint32_t kResumeVersion = 2;
 constexpr size_t kResumeHeaderBytes = 8 + 4 + 8 + 8;
-
-// ---- little binary writer / reader for the replay and resume files ----
-
-template <typename T>
-void put(std::string& out, const T& value) {
-  out.append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-template <typename T>
-void put_array(std::string& out, const T* data, size_t count) {
-  out.append(reinterpret_cast<const char*>(data), count * sizeof(T));
-}
-void put_section(std::string& out, const std::string& bytes) {
-  put<uint64_t>(out, bytes.size());
-  out += bytes;
-}
-
-void need(const char* data, const char* end, size_t bytes) {
-  if (static_cast<size_t>(end - data) < bytes) throw std::runtime_error("unexpected end of data");
-}
-template <typename T>
-T get(const char*& data, const char* end) {
-  need(data, end, sizeof(T));
-  T value;
-  std::memcpy(&value, data, sizeof(T));
-  data += sizeof(T);
-  return value;
-}
-template <typename T>
-void get_array(const char*& data, const char* end, T* out, size_t count) {
-  need(data, end, count * sizeof(T));
-  std::memcpy(out, data, count * sizeof(T));
-  data += count * sizeof(T);
-}
-std::string get_section(const char*& data, const char* end) {
-  uint64_t size = get<uint64_t>(data, end);
-  need(data, end, size);
-  std::string bytes(data, size);
-  data += size;
-  return bytes;
-}
 
 std::string first_line(const std::string& text) {
   return text.substr(0, text.find('\n'));
@@ -234,240 +206,6 @@ void sync_q_network(QNetwork& to, QNetwork& from, double tau) {
   }
 }
 
-// ---------------------------------------------------------------- replay
-
-ReplayBuffer::ReplayBuffer(int64_t capacity, int64_t obs_dim, int n_step, double gamma,
-                           bool prioritized, double per_alpha, double per_epsilon)
-    : capacity_(capacity),
-      obs_dim_(obs_dim),
-      n_step_(n_step),
-      gamma_(gamma),
-      prioritized_(prioritized),
-      alpha_(per_alpha),
-      per_eps_(per_epsilon) {
-  if (capacity <= 0 || obs_dim <= 0 || n_step < 1)
-    throw std::invalid_argument("ReplayBuffer: capacity, obs_dim and n_step must be positive");
-  obs_.assign(static_cast<size_t>(capacity * obs_dim), 0.0f);
-  next_obs_.assign(static_cast<size_t>(capacity * obs_dim), 0.0f);
-  rewards_.assign(capacity, 0.0f);
-  discounts_.assign(capacity, 0.0f);
-  actions_.assign(capacity, 0);
-  terminated_.assign(capacity, 0);
-  if (prioritized_) {
-    tree_size_ = 1;
-    while (tree_size_ < capacity_) tree_size_ *= 2;
-    sum_tree_.assign(2 * tree_size_, 0.0);
-    min_tree_.assign(2 * tree_size_, std::numeric_limits<double>::infinity());
-  }
-}
-
-void ReplayBuffer::set_priority(int64_t slot, double p_alpha) {
-  int64_t i = slot + tree_size_;
-  sum_tree_[i] = p_alpha;
-  min_tree_[i] = p_alpha;
-  for (i /= 2; i >= 1; i /= 2) {
-    sum_tree_[i] = sum_tree_[2 * i] + sum_tree_[2 * i + 1];
-    min_tree_[i] = std::min(min_tree_[2 * i], min_tree_[2 * i + 1]);
-  }
-}
-
-double ReplayBuffer::priority(int64_t slot) const {
-  return prioritized_ ? sum_tree_[slot + tree_size_] : 0.0;
-}
-
-void ReplayBuffer::emit(Stream& s, int first, int count, const float* next_obs, bool terminated) {
-  double ret = 0.0, discount = 1.0;
-  for (int k = 0; k < count; ++k) {
-    ret += discount * s.rewards[(first + k) % n_step_];
-    discount *= gamma_;
-  }
-  const int64_t slot = next_;
-  std::memcpy(&obs_[slot * obs_dim_], &s.obs[static_cast<size_t>(first) * obs_dim_],
-              sizeof(float) * obs_dim_);
-  std::memcpy(&next_obs_[slot * obs_dim_], next_obs, sizeof(float) * obs_dim_);
-  actions_[slot] = s.actions[first];
-  rewards_[slot] = static_cast<float>(ret);
-  discounts_[slot] = static_cast<float>(discount);
-  terminated_[slot] = terminated ? 1 : 0;
-  if (prioritized_) set_priority(slot, std::pow(max_priority_, alpha_));
-  next_ = (next_ + 1) % capacity_;
-  size_ = std::min(size_ + 1, capacity_);
-  ++total_added_;
-}
-
-void ReplayBuffer::add(int stream, const float* obs, int32_t action, float reward,
-                       const float* next_obs, bool terminated, bool episode_ended) {
-  if (stream < 0) throw std::invalid_argument("ReplayBuffer::add: negative stream index");
-  if (static_cast<size_t>(stream) >= streams_.size()) streams_.resize(stream + 1);
-  Stream& s = streams_[stream];
-  if (s.obs.empty()) {
-    s.obs.assign(static_cast<size_t>(n_step_) * obs_dim_, 0.0f);
-    s.actions.assign(n_step_, 0);
-    s.rewards.assign(n_step_, 0.0f);
-  }
-  const int idx = (s.head + s.length) % n_step_;
-  std::memcpy(&s.obs[static_cast<size_t>(idx) * obs_dim_], obs, sizeof(float) * obs_dim_);
-  s.actions[idx] = action;
-  s.rewards[idx] = reward;
-  ++s.length;
-  episode_ended = episode_ended || terminated;
-  if (s.length == n_step_) {
-    emit(s, s.head, s.length, next_obs, terminated);
-    s.head = (s.head + 1) % n_step_;
-    --s.length;
-  }
-  if (episode_ended) {
-    while (s.length > 0) {
-      emit(s, s.head, s.length, next_obs, terminated);
-      s.head = (s.head + 1) % n_step_;
-      --s.length;
-    }
-    s.head = 0;
-  }
-}
-
-ReplayBuffer::Row ReplayBuffer::row(int64_t slot) const {
-  if (slot < 0 || slot >= size_) throw std::out_of_range("ReplayBuffer::row: slot out of range");
-  return {&obs_[slot * obs_dim_],      actions_[slot],         rewards_[slot],
-          &next_obs_[slot * obs_dim_], terminated_[slot] != 0, discounts_[slot]};
-}
-
-void ReplayBuffer::sample_uniform(int64_t batch, std::mt19937_64& rng, int64_t* slots) const {
-  if (size_ == 0) throw std::logic_error("ReplayBuffer: sampling from an empty buffer");
-  std::uniform_int_distribution<int64_t> pick(0, size_ - 1);
-  for (int64_t i = 0; i < batch; ++i) slots[i] = pick(rng);
-}
-
-void ReplayBuffer::sample_prioritized(int64_t batch, double beta, std::mt19937_64& rng,
-                                      int64_t* slots, float* weights) const {
-  if (!prioritized_) throw std::logic_error("ReplayBuffer: not a prioritised buffer");
-  if (size_ == 0) throw std::logic_error("ReplayBuffer: sampling from an empty buffer");
-  const double total = sum_tree_[1];
-  const double segment = total / static_cast<double>(batch);
-  const double n = static_cast<double>(size_);
-  const double max_weight = std::pow(n * min_tree_[1] / total, -beta);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  for (int64_t b = 0; b < batch; ++b) {
-    double prefix = segment * (static_cast<double>(b) + uniform(rng));
-    int64_t i = 1;
-    while (i < tree_size_) {
-      if (prefix < sum_tree_[2 * i]) {
-        i = 2 * i;
-      } else {
-        prefix -= sum_tree_[2 * i];
-        i = 2 * i + 1;
-      }
-    }
-    int64_t slot = std::min(i - tree_size_, size_ - 1);
-    slots[b] = slot;
-    const double p = sum_tree_[slot + tree_size_] / total;
-    weights[b] = static_cast<float>(std::pow(n * p, -beta) / max_weight);
-  }
-}
-
-void ReplayBuffer::update_priorities(const int64_t* slots, const float* abs_td, int64_t count) {
-  if (!prioritized_) return;
-  for (int64_t i = 0; i < count; ++i) {
-    const double p = static_cast<double>(abs_td[i]) + per_eps_;
-    max_priority_ = std::max(max_priority_, p);
-    set_priority(slots[i], std::pow(p, alpha_));
-  }
-}
-
-void ReplayBuffer::gather(const int64_t* slots, int64_t count, float* obs, int64_t* actions,
-                          float* rewards, float* next_obs, float* bootstrap) const {
-  const size_t row_bytes = sizeof(float) * obs_dim_;
-  for (int64_t i = 0; i < count; ++i) {
-    const int64_t s = slots[i];
-    std::memcpy(obs + i * obs_dim_, &obs_[s * obs_dim_], row_bytes);
-    std::memcpy(next_obs + i * obs_dim_, &next_obs_[s * obs_dim_], row_bytes);
-    actions[i] = actions_[s];
-    rewards[i] = rewards_[s];
-    bootstrap[i] = terminated_[s] ? 0.0f : discounts_[s];
-  }
-}
-
-void ReplayBuffer::serialize(std::string& out) const {
-  put<int64_t>(out, capacity_);
-  put<int64_t>(out, obs_dim_);
-  put<int32_t>(out, n_step_);
-  put<uint8_t>(out, prioritized_ ? 1 : 0);
-  put<int64_t>(out, size_);
-  put<int64_t>(out, next_);
-  put<int64_t>(out, total_added_);
-  put_array(out, obs_.data(), static_cast<size_t>(size_ * obs_dim_));
-  put_array(out, next_obs_.data(), static_cast<size_t>(size_ * obs_dim_));
-  put_array(out, actions_.data(), size_);
-  put_array(out, rewards_.data(), size_);
-  put_array(out, discounts_.data(), size_);
-  put_array(out, terminated_.data(), size_);
-  put<uint64_t>(out, streams_.size());
-  for (const Stream& s : streams_) {
-    put<int32_t>(out, s.length);
-    for (int k = 0; k < s.length; ++k) {
-      const int idx = (s.head + k) % n_step_;
-      put_array(out, &s.obs[static_cast<size_t>(idx) * obs_dim_], obs_dim_);
-      put<int32_t>(out, s.actions[idx]);
-      put<float>(out, s.rewards[idx]);
-    }
-  }
-  if (prioritized_) {
-    put_array(out, &sum_tree_[tree_size_], size_);
-    put<double>(out, max_priority_);
-  }
-}
-
-void ReplayBuffer::deserialize(const char*& data, const char* end) {
-  auto check = [](const char* what, int64_t file, int64_t mine) {
-    if (file != mine) {
-      throw std::runtime_error(std::string("replay ") + what + " is " + std::to_string(file) +
-                               " in the file but " + std::to_string(mine) + " in this learner");
-    }
-  };
-  check("capacity", get<int64_t>(data, end), capacity_);
-  check("obs_dim", get<int64_t>(data, end), obs_dim_);
-  check("n_step", get<int32_t>(data, end), n_step_);
-  check("prioritized", get<uint8_t>(data, end), prioritized_ ? 1 : 0);
-  size_ = get<int64_t>(data, end);
-  next_ = get<int64_t>(data, end);
-  total_added_ = get<int64_t>(data, end);
-  if (size_ < 0 || size_ > capacity_ || next_ < 0 || next_ >= capacity_ || total_added_ < size_)
-    throw std::runtime_error("replay counters out of range");
-  get_array(data, end, obs_.data(), static_cast<size_t>(size_ * obs_dim_));
-  get_array(data, end, next_obs_.data(), static_cast<size_t>(size_ * obs_dim_));
-  get_array(data, end, actions_.data(), size_);
-  get_array(data, end, rewards_.data(), size_);
-  get_array(data, end, discounts_.data(), size_);
-  get_array(data, end, terminated_.data(), size_);
-  const uint64_t num_streams = get<uint64_t>(data, end);
-  if (num_streams > (1u << 24)) throw std::runtime_error("replay stream count out of range");
-  streams_.assign(num_streams, Stream{});
-  for (Stream& s : streams_) {
-    s.length = get<int32_t>(data, end);
-    if (s.length < 0 || s.length >= n_step_)
-      throw std::runtime_error("replay pending n-step length out of range");
-    s.obs.assign(static_cast<size_t>(n_step_) * obs_dim_, 0.0f);
-    s.actions.assign(n_step_, 0);
-    s.rewards.assign(n_step_, 0.0f);
-    for (int k = 0; k < s.length; ++k) {
-      get_array(data, end, &s.obs[static_cast<size_t>(k) * obs_dim_], obs_dim_);
-      s.actions[k] = get<int32_t>(data, end);
-      s.rewards[k] = get<float>(data, end);
-    }
-  }
-  if (prioritized_) {
-    std::fill(sum_tree_.begin(), sum_tree_.end(), 0.0);
-    std::fill(min_tree_.begin(), min_tree_.end(), std::numeric_limits<double>::infinity());
-    get_array(data, end, &sum_tree_[tree_size_], size_);
-    for (int64_t i = 0; i < size_; ++i) min_tree_[tree_size_ + i] = sum_tree_[tree_size_ + i];
-    for (int64_t i = tree_size_ - 1; i >= 1; --i) {
-      sum_tree_[i] = sum_tree_[2 * i] + sum_tree_[2 * i + 1];
-      min_tree_[i] = std::min(min_tree_[2 * i], min_tree_[2 * i + 1]);
-    }
-    max_priority_ = get<double>(data, end);
-  }
-}
-
 // ---------------------------------------------------------------- learner
 
 D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config,
@@ -480,8 +218,8 @@ D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config
   if (obs_dim <= 0 || num_actions <= 0 || num_actions > std::numeric_limits<int32_t>::max())
     throw std::invalid_argument("D3QNLearner: obs_dim and num_actions must be positive");
   // One intra-op thread per learner (process-wide setting; see the header).
-  torch::set_num_threads(1);
-  set_blas_threads(1);
+  use_one_compute_thread();
+  keep_freed_memory();
 
   online_ = QNetwork(obs_dim, num_actions, config_.hidden_sizes, legal_offset_);
   init_q_network(online_, config_.seed);
@@ -508,6 +246,9 @@ D3QNLearner::D3QNLearner(int64_t obs_dim, int64_t num_actions, D3QNConfig config
   batch_abs_td_.assign(b, 0.0f);
   expert_actions_.assign(b, 0);
   batch_expert_actions_ = torch::zeros({b}, torch::kInt64);
+  for (int64_t k = 1; k < config_.update_shards; ++k)
+    shard_networks_.push_back(QNetwork(obs_dim, num_actions, config_.hidden_sizes, legal_offset_));
+  shard_results_.resize(config_.update_shards);
 }
 
 void D3QNLearner::set_expert(Expert expert) {
@@ -620,8 +361,14 @@ double D3QNLearner::per_beta() const {
 
 torch::Tensor D3QNLearner::td_targets(const torch::Tensor& rewards, const torch::Tensor& next_obs,
                                       const torch::Tensor& bootstrap) {
+  return td_targets(online_, rewards, next_obs, bootstrap);
+}
+
+torch::Tensor D3QNLearner::td_targets(QNetwork& chooser, const torch::Tensor& rewards,
+                                      const torch::Tensor& next_obs,
+                                      const torch::Tensor& bootstrap) {
   torch::NoGradGuard no_grad;
-  torch::Tensor best = online_->forward(next_obs).argmax(1, /*keepdim=*/true);
+  torch::Tensor best = chooser->forward(next_obs).argmax(1, /*keepdim=*/true);
   torch::Tensor q_next = target_->forward(next_obs).gather(1, best).squeeze(1);
   return rewards + bootstrap * q_next;
 }
@@ -630,10 +377,7 @@ void D3QNLearner::sync_target() {
   sync_q_network(target_, online_, config_.target_tau);
 }
 
-// DQfD's large-margin loss on the batch: the expert's action must beat every other legal
-// action by the margin. Illegal actions are left out of the max (the expert takes legal ones;
-// if it does not, its action still counts).
-torch::Tensor D3QNLearner::imitation_loss(const torch::Tensor& q_all) {
+void D3QNLearner::label_batch_with_expert() {
   const int64_t b = config_.batch_size;
   expert_(batch_obs_.data_ptr<float>(), static_cast<int>(b), expert_actions_.data());
   int64_t* a = batch_expert_actions_.data_ptr<int64_t>();
@@ -643,15 +387,53 @@ torch::Tensor D3QNLearner::imitation_loss(const torch::Tensor& q_all) {
                              std::to_string(expert_actions_[i]));
     a[i] = expert_actions_[i];
   }
-  torch::Tensor expert = batch_expert_actions_.unsqueeze(1);
+}
+
+// DQfD's large-margin loss on the rows: the expert's action must beat every other legal
+// action by the margin. Illegal actions are left out of the max (the expert takes legal ones;
+// if it does not, its action still counts).
+torch::Tensor D3QNLearner::imitation_loss(const torch::Tensor& q_all, int64_t begin, int64_t rows) {
+  torch::Tensor expert = batch_expert_actions_.narrow(0, begin, rows).unsqueeze(1);
   torch::Tensor margins = torch::full_like(q_all, config_.expert_margin).scatter_(1, expert, 0.0);
   torch::Tensor candidates = q_all + margins;
   if (legal_offset_ >= 0) {
-    torch::Tensor legal = batch_obs_.narrow(1, legal_offset_, num_actions_) > 0.5f;
+    torch::Tensor legal =
+        batch_obs_.narrow(0, begin, rows).narrow(1, legal_offset_, num_actions_) > 0.5f;
     legal.scatter_(1, expert, true);
     candidates = candidates.masked_fill(legal.logical_not(), -1e9);
   }
   return (std::get<0>(candidates.max(1)) - q_all.gather(1, expert).squeeze(1)).mean();
+}
+
+D3QNLearner::ShardResult D3QNLearner::update_shard(QNetwork& net, int64_t begin, int64_t rows,
+                                                   double expert_weight) {
+  auto part = [&](const torch::Tensor& t) { return t.narrow(0, begin, rows); };
+  torch::Tensor y =
+      td_targets(net, part(batch_rewards_), part(batch_next_obs_), part(batch_bootstrap_));
+  // Unmasked: a demonstrator may have taken an action the flags call illegal.
+  torch::Tensor q_all = net->unmasked(part(batch_obs_));
+  torch::Tensor q = q_all.gather(1, part(batch_actions_).unsqueeze(1)).squeeze(1);
+  torch::Tensor elementwise = at::huber_loss(q, y, at::Reduction::None, config_.huber_delta);
+  torch::Tensor loss =
+      config_.prioritized ? (elementwise * part(batch_weights_)).mean() : elementwise.mean();
+  if (expert_weight > 0) loss = loss + expert_weight * imitation_loss(q_all, begin, rows);
+  // Shard means weighted by their share of the batch sum to the batch mean (exactly, for one
+  // shard: the scale is 1).
+  const int64_t b = config_.batch_size;
+  if (rows != b) loss = loss * (static_cast<double>(rows) / static_cast<double>(b));
+  ShardResult result;
+  result.loss = loss.item<double>();
+  if (!std::isfinite(result.loss)) {
+    result.q_finite = torch::isfinite(q_all).all().item<bool>();
+    result.targets_finite = torch::isfinite(y).all().item<bool>();
+    return result;
+  }
+  loss.backward();
+  if (config_.prioritized) {
+    torch::Tensor abs_td = (q.detach() - y).abs().contiguous();
+    std::memcpy(batch_abs_td_.data() + begin, abs_td.data_ptr<float>(), sizeof(float) * rows);
+  }
+  return result;
 }
 
 double D3QNLearner::update() {
@@ -669,27 +451,63 @@ double D3QNLearner::update() {
   replay_->gather(batch_slots_.data(), b, batch_obs_.data_ptr<float>(),
                   batch_actions_.data_ptr<int64_t>(), batch_rewards_.data_ptr<float>(),
                   batch_next_obs_.data_ptr<float>(), batch_bootstrap_.data_ptr<float>());
+  const double expert_weight = this->expert_weight();
+  if (expert_weight > 0) label_batch_with_expert();  // on this thread: policies act serially
 
-  torch::Tensor y = td_targets(batch_rewards_, batch_next_obs_, batch_bootstrap_);
-  // Unmasked: a demonstrator may have taken an action the flags call illegal.
-  torch::Tensor q_all = online_->unmasked(batch_obs_);
-  torch::Tensor q = q_all.gather(1, batch_actions_.unsqueeze(1)).squeeze(1);
-  torch::Tensor elementwise = at::huber_loss(q, y, at::Reduction::None, config_.huber_delta);
-  torch::Tensor loss =
-      config_.prioritized ? (elementwise * batch_weights_).mean() : elementwise.mean();
-  if (const double w = expert_weight(); w > 0) loss = loss + w * imitation_loss(q_all);
-  const double loss_value = loss.item<double>();
+  // Shard k takes rows [k b / S, (k+1) b / S) on its own network: online_ for shard 0, for
+  // the others a network whose parameters share online_'s storage (re-pointed every update,
+  // as loading a checkpoint replaces online_'s tensors) but have their own gradients.
+  const int64_t shards = config_.update_shards;
+  optimizer_->zero_grad();
+  for (QNetwork& shard : shard_networks_) {
+    auto to = shard->parameters(), from = online_->parameters();
+    for (size_t i = 0; i < to.size(); ++i) {
+      to[i].set_data(from[i]);
+      if (to[i].grad().defined()) to[i].mutable_grad().zero_();
+    }
+  }
+  auto run_shards = [&](int first, int last) {
+    for (int k = first; k < last; ++k) {
+      const int64_t begin = k * b / shards, end = (k + 1) * b / shards;
+      QNetwork& net = k == 0 ? online_ : shard_networks_[k - 1];
+      try {
+        shard_results_[k] = update_shard(net, begin, end - begin, expert_weight);
+      } catch (...) {
+        shard_results_[k].error = std::current_exception();  // rethrown on this thread
+      }
+    }
+  };
+  if (pool_ != nullptr && shards > 1) {
+    pool_->parallel_for(static_cast<int>(shards), run_shards);
+  } else {
+    run_shards(0, static_cast<int>(shards));
+  }
+  for (const ShardResult& r : shard_results_)
+    if (r.error) std::rethrow_exception(r.error);
+
+  double loss_value = 0;
+  bool q_ok = true, y_ok = true;
+  for (const ShardResult& r : shard_results_) {
+    loss_value += r.loss;
+    q_ok = q_ok && r.q_finite;
+    y_ok = y_ok && r.targets_finite;
+  }
   if (!std::isfinite(loss_value)) {
-    const bool q_ok = torch::isfinite(q_all).all().item<bool>();
-    const bool y_ok = torch::isfinite(y).all().item<bool>();
+    optimizer_->zero_grad();
     throw std::runtime_error("D3QNLearner::update " + std::to_string(updates_ + 1) +
                              ": non-finite loss " + std::to_string(loss_value) + " (online Q " +
                              (q_ok ? "finite" : "NON-FINITE") + ", TD targets " +
                              (y_ok ? "finite" : "NON-FINITE") +
                              "); weights left unchanged, resume from the last good checkpoint");
   }
-  optimizer_->zero_grad();
-  loss.backward();
+  if (!shard_networks_.empty()) {
+    torch::NoGradGuard no_grad;
+    auto to = online_->parameters();
+    for (QNetwork& copy : shard_networks_) {  // in shard order: a fixed float sum
+      auto from = copy->parameters();
+      for (size_t i = 0; i < to.size(); ++i) to[i].mutable_grad().add_(from[i].grad());
+    }
+  }
   if (config_.grad_norm_clip > 0) {
     const double norm =
         torch::nn::utils::clip_grad_norm_(online_->parameters(), config_.grad_norm_clip);
@@ -701,11 +519,7 @@ double D3QNLearner::update() {
   }
   optimizer_->step();
 
-  if (config_.prioritized) {
-    torch::Tensor abs_td = (q.detach() - y).abs().contiguous();
-    std::memcpy(batch_abs_td_.data(), abs_td.data_ptr<float>(), sizeof(float) * b);
-    replay_->update_priorities(batch_slots_.data(), batch_abs_td_.data(), b);
-  }
+  if (config_.prioritized) replay_->update_priorities(batch_slots_.data(), batch_abs_td_.data(), b);
   ++updates_;
   if (updates_ % config_.target_update_interval == 0) sync_target();
   return loss_value;
@@ -860,9 +674,10 @@ void D3QNLearner::save_resume(const std::string& path, const nlohmann::json& cal
     torch::save(*optimizer_, out);
     put_section(payload, out.str());
   }
-  std::string replay;
-  replay_->serialize(replay);
-  put_section(payload, replay);
+  std::string replay_state;
+  replay_->serialize_state(replay_state);
+  put_section(payload, replay_state);
+  put_section(payload, replay_files_.write(*replay_, path));  // the new rows, before the root
 
   std::string file(kResumeMagic, sizeof kResumeMagic);
   put<uint32_t>(file, kResumeVersion);
@@ -870,6 +685,7 @@ void D3QNLearner::save_resume(const std::string& path, const nlohmann::json& cal
   put<uint64_t>(file, fnv1a64(payload));
   file += payload;
   write_file_atomic(path, file);
+  replay_files_.prune();
 }
 
 nlohmann::json D3QNLearner::load_resume(const std::string& path) {
@@ -879,7 +695,7 @@ nlohmann::json D3QNLearner::load_resume(const std::string& path) {
   const char* p = bytes.data() + 8;
   const char* end = bytes.data() + bytes.size();
   const uint32_t version = get<uint32_t>(p, end);
-  if (version != kResumeVersion) {
+  if (version != kResumeVersion && version != 1) {
     throw FileError(path + ": resume format version " + std::to_string(version) +
                     " is not supported (this build reads " + std::to_string(kResumeVersion) + ")");
   }
@@ -936,12 +752,18 @@ nlohmann::json D3QNLearner::load_resume(const std::string& path) {
     auto replay = std::make_unique<ReplayBuffer>(config_.replay_capacity, obs_dim_, config_.n_step,
                                                  config_.gamma, config_.prioritized,
                                                  config_.per_alpha, config_.per_epsilon);
+    ReplayFiles replay_files;
     {
       const std::string section = get_section(p, end);
       const char* rp = section.data();
-      replay->deserialize(rp, section.data() + section.size());
+      if (version == 1) {
+        replay->deserialize(rp, section.data() + section.size());
+      } else {
+        replay->deserialize_state(rp, section.data() + section.size());
+      }
       if (rp != section.data() + section.size())
         throw std::runtime_error("trailing bytes after replay state");
+      if (version >= 2) replay_files.read(get_section(p, end), path, *replay);
     }
     std::mt19937_64 rng;
     {
@@ -958,6 +780,7 @@ nlohmann::json D3QNLearner::load_resume(const std::string& path) {
     target_ = target;
     optimizer_ = std::move(optimizer);
     replay_ = std::move(replay);
+    replay_files_ = std::move(replay_files);
     rng_ = rng;
     env_steps_ = env_steps;
     updates_ = updates;
@@ -974,6 +797,7 @@ nlohmann::json D3QNLearner::load_resume(const std::string& path) {
 D3QNPolicy::D3QNPolicy(const std::string& path, int64_t expected_obs_dim,
                        int64_t expected_num_actions)
     : name_("d3qn:" + path) {
+  keep_freed_memory();
   D3QNCheckpoint ckpt = load_d3qn_checkpoint(path, expected_obs_dim, expected_num_actions);
   network_ = ckpt.network;
   sidecar_ = std::move(ckpt.sidecar);

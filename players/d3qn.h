@@ -19,13 +19,18 @@
 // Threads: constructing a D3QNLearner calls torch::set_num_threads(1) and limits OpenBLAS to
 // one thread (both are process-wide settings). Each learner then computes on the thread that
 // calls it, so M learners or M rollout threads use M cores and never oversubscribe the
-// machine; this is also what makes update() bit-reproducible.
+// machine; this is also what makes update() bit-reproducible. One learner can use more cores
+// through update shards (D3QNConfig::update_shards) run on a thread pool (set_thread_pool):
+// each shard of the batch has its own forward and backward pass, and the gradients are summed
+// in shard order, so the result depends on the shard count and never on the thread count.
+// (Multi-threaded OpenBLAS was 3x slower on these small matrices and not reproducible.)
 //
 // Not thread-safe: one learner is driven by one thread at a time. D3QNPolicy::act may be
 // called from several threads at once (it only reads the network).
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -40,12 +45,16 @@
 
 #include "players/checkpoint_format.h"
 #include "players/policy.h"
+#include "players/replay_buffer.h"
+#include "players/replay_files.h"
 
 namespace torch::optim {
 class Adam;
 }
 
 namespace uavarena {
+
+class ThreadPool;
 
 // Dueling Q-network: obs [B, obs_dim] -> Q [B, num_actions].
 //
@@ -91,88 +100,6 @@ void init_q_network(QNetwork& net, uint64_t seed);
 // otherwise to <- tau*from + (1-tau)*to.
 void sync_q_network(QNetwork& to, QNetwork& from, double tau);
 
-// Fixed-capacity transition store. Transitions arrive one env step at a time per stream
-// (a world, or a world x agent slot); each stream keeps its last n-1 steps pending until
-// their n-step return is known, and flushes them when the episode ends. Stored rows are
-// (obs, action, return, next_obs, terminated, discount) with discount = gamma^k for the k
-// steps summed into the return; the learner's target is
-//   y = return + (terminated ? 0 : discount) * Q_target(next_obs, argmax_a Q_online(next_obs, a)).
-class ReplayBuffer {
- public:
-  ReplayBuffer(int64_t capacity, int64_t obs_dim, int n_step, double gamma, bool prioritized,
-               double per_alpha, double per_epsilon);
-
-  // One env step of stream `stream`: obs, action, reward, next_obs (for the final step of an
-  // episode: the final observation, not the auto-reset one), terminated (true terminal: no
-  // bootstrap), episode_ended (terminated or truncated: flush the stream's pending steps).
-  void add(int stream, const float* obs, int32_t action, float reward, const float* next_obs,
-           bool terminated, bool episode_ended);
-
-  int64_t size() const { return size_; }
-  int64_t capacity() const { return capacity_; }
-  int64_t obs_dim() const { return obs_dim_; }
-  int n_step() const { return n_step_; }
-  bool prioritized() const { return prioritized_; }
-  // Rows written so far, including overwritten ones; row i lives at slot i % capacity.
-  int64_t total_added() const { return total_added_; }
-
-  struct Row {
-    const float* obs;
-    int32_t action;
-    float reward;  // the (n-step) discounted return
-    const float* next_obs;
-    bool terminated;
-    float discount;  // gamma^k, k = steps summed into `reward`
-  };
-  Row row(int64_t slot) const;
-
-  // Uniform sampling with replacement: `batch` slots.
-  void sample_uniform(int64_t batch, std::mt19937_64& rng, int64_t* slots) const;
-  // Stratified proportional sampling; also writes importance weights
-  // w_i = (N P(i))^-beta / max_j (N P(j))^-beta (max over the whole buffer).
-  void sample_prioritized(int64_t batch, double beta, std::mt19937_64& rng, int64_t* slots,
-                          float* weights) const;
-  // Sets the priority of each slot to (|td| + eps)^alpha.
-  void update_priorities(const int64_t* slots, const float* abs_td, int64_t count);
-  // Priority^alpha of a slot (0 when prioritized is false).
-  double priority(int64_t slot) const;
-
-  // Copies rows into batch arrays: obs/next_obs [count, obs_dim], bootstrap = discount or 0.
-  void gather(const int64_t* slots, int64_t count, float* obs, int64_t* actions, float* rewards,
-              float* next_obs, float* bootstrap) const;
-
-  // Binary (de)serialisation of the whole state, pending n-step steps and priorities included.
-  void serialize(std::string& out) const;
-  // Reads what serialize wrote; throws std::runtime_error on a mismatch or a short buffer.
-  void deserialize(const char*& data, const char* end);
-
- private:
-  struct Stream {
-    std::vector<float> obs;  // n_step rows
-    std::vector<int32_t> actions;
-    std::vector<float> rewards;
-    int length = 0;  // pending steps
-    int head = 0;    // ring index of the oldest pending step
-  };
-  void emit(Stream& s, int first, int count, const float* next_obs, bool terminated);
-  void set_priority(int64_t slot, double p_alpha);
-
-  int64_t capacity_, obs_dim_;
-  int n_step_;
-  double gamma_;
-  bool prioritized_;
-  double alpha_, per_eps_;
-  int64_t size_ = 0, next_ = 0, total_added_ = 0;
-  std::vector<float> obs_, next_obs_, rewards_, discounts_;
-  std::vector<int32_t> actions_;
-  std::vector<uint8_t> terminated_;
-  std::vector<Stream> streams_;
-  // Sum-tree and min-tree over priority^alpha: leaves at [tree_size_, 2 tree_size_).
-  int64_t tree_size_ = 0;
-  std::vector<double> sum_tree_, min_tree_;
-  double max_priority_ = 1.0;  // raw |td| + eps; new rows get max_priority_^alpha
-};
-
 class D3QNLearner {
  public:
   // Builds online and target networks (identical, initialised from config.seed), Adam, and
@@ -211,6 +138,10 @@ class D3QNLearner {
   void set_expert(Expert expert);
   // Weight of the imitation loss at the current env step (0 when off or decayed).
   double expert_weight() const;
+
+  // Runs the update's batch shards (D3QNConfig::update_shards) on `pool`'s threads; nullptr
+  // (the default) runs them on the calling thread. Not owned; the results are the same.
+  void set_thread_pool(ThreadPool* pool) { pool_ = pool; }
 
   // One gradient step on a sampled batch; returns the (importance-weighted) Huber loss, plus
   // the weighted imitation loss when there is an expert.
@@ -265,9 +196,11 @@ class D3QNLearner {
   nlohmann::json load_mapped(const std::string& path, const ObservationLayout& layout);
 
   // Resume file for --resume: both networks, Adam state, counters, the sampling rng, the
-  // whole replay buffer (pending n-step steps and priorities included) and `caller_state`
-  // (e.g. the training loop's own rng and world seeds). Loading it into a learner built
-  // with the same config continues bit-exactly. One file, written atomically, checksummed.
+  // replay's state (pending n-step steps and priorities included) and the index of its rows,
+  // and `caller_state` (e.g. the training loop's own rng and world seeds). The rows go to
+  // segment files in "<stem>.replay/" beside it, only those added since the last save
+  // (players/replay_files.h). Loading it into a learner built with the same config continues
+  // bit-exactly. Written atomically, checksummed; the segments are checksummed too.
   void save_resume(const std::string& path,
                    const nlohmann::json& caller_state = nlohmann::json::object());
   // Restores a resume file; returns the caller_state. Throws FileError naming the file when
@@ -277,16 +210,34 @@ class D3QNLearner {
 
  private:
   void check_finite_q(const float* q, int64_t count, const char* where) const;
-  // The large-margin imitation loss of the sampled batch (batch_obs_), given its Q-values.
-  torch::Tensor imitation_loss(const torch::Tensor& q_all);
+  // The expert's actions on the sampled batch, into batch_expert_actions_.
+  void label_batch_with_expert();
+  // The large-margin imitation loss of batch rows [begin, begin + rows), given their Q-values.
+  torch::Tensor imitation_loss(const torch::Tensor& q_all, int64_t begin, int64_t rows);
+  // td_targets with `chooser` (online_ or an update shard's copy of it) taking the argmax.
+  torch::Tensor td_targets(QNetwork& chooser, const torch::Tensor& rewards,
+                           const torch::Tensor& next_obs, const torch::Tensor& bootstrap);
+  // One shard of update(): loss of batch rows [begin, begin + rows) scaled by rows / batch,
+  // and, when it is finite, its backward pass into `net`'s gradients.
+  struct ShardResult {
+    double loss = 0;
+    bool q_finite = true, targets_finite = true;
+    std::exception_ptr error;  // thrown on a pool thread, rethrown by update()
+  };
+  ShardResult update_shard(QNetwork& net, int64_t begin, int64_t rows, double expert_weight);
   // Uniform among the legal actions of an observation row (any action if none is legal).
   int32_t random_legal_action(const float* row, std::mt19937_64& rng) const;
 
   int64_t obs_dim_, num_actions_, legal_offset_;
   D3QNConfig config_;
   QNetwork online_{nullptr}, target_{nullptr};
+  // Copies of online_ for update shards 1.. (shard 0 is online_), refreshed every update.
+  std::vector<QNetwork> shard_networks_;
+  std::vector<ShardResult> shard_results_;
+  ThreadPool* pool_ = nullptr;
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<ReplayBuffer> replay_;
+  ReplayFiles replay_files_;  // the segment files of the last resume file written or read
   std::mt19937_64 rng_;
   int64_t env_steps_ = 0, updates_ = 0;
   // Preallocated batch staging, gathered into from replay every update.

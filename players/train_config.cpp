@@ -42,6 +42,10 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
   UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
   UAVARENA_TRAIN_KEY(r, "d3qn.batch_size", d3qn.batch_size, "", "transitions per update");
+  UAVARENA_TRAIN_KEY(r, "d3qn.update_shards", d3qn.update_shards, "",
+                     "shards of each batch, forward and backward in parallel over train.threads "
+                     "(2 with train.threads=2 uses both cores); results depend on the shard "
+                     "count, not on the thread count");
   UAVARENA_TRAIN_KEY(r, "d3qn.huber_delta", d3qn.huber_delta, "", "Huber loss delta");
   UAVARENA_TRAIN_KEY(r, "d3qn.grad_norm_clip", d3qn.grad_norm_clip, "",
                      "gradient-norm clip, <= 0 off");

@@ -252,6 +252,12 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   for (int w = 0; w < config_.worlds && !counts.empty(); ++w)
     configs[w].iot_count = static_cast<int>(counts[w % counts.size()]);
   VecWorld env(configs, config_.threads, collector_spec(scenario_), jammer_spec(scenario_));
+  // The update's batch shards run on the worlds' threads (they never run at the same time).
+  learner_->set_thread_pool(&env.pool());
+  struct Unset {
+    D3QNLearner& learner;
+    ~Unset() { learner.set_thread_pool(nullptr); }
+  } unset_pool{*learner_};
   Side mine = Side::single(policy_.get());
   Rollout rollout(env, role_ == Role::kCollector ? mine : opponents_,
                   role_ == Role::kJammer ? mine : opponents_);

@@ -13,30 +13,17 @@
 #include <random>
 #include <sstream>
 
+#include "arena/thread_pool.h"
 #include "players/atomic_file.h"
 #include "players/policy_factory.h"
+#include "tests/temp_dir.h"
 
 namespace uavarena {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh, empty directory per test, removed when the test ends.
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path = (fs::temp_directory_path() /
-            ("uavarena_d3qn_" + std::to_string(::getpid()) + "_" + info->name()))
-               .string();
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-};
+using test_support::TempDir;
 
 void set_linear(torch::nn::Linear& layer, std::vector<float> weight, std::vector<float> bias) {
   torch::NoGradGuard no_grad;
@@ -932,6 +919,63 @@ TEST(D3QN, ResumeIsBitExactPrioritizedNStepHard) {
   c.n_step = 3;
   c.target_update_interval = 20;
   expect_resume_is_bit_exact(c, 150);
+}
+
+// Update shards: the same result on any thread count, and the batch gradient up to float
+// rounding (the shards' means, weighted by their share, sum to the batch mean).
+std::vector<torch::Tensor> after_updates(int64_t shards, int threads, bool prioritized,
+                                         bool imitate, int updates, double* loss = nullptr) {
+  D3QNConfig c = small_config();
+  c.update_shards = shards;
+  c.prioritized = prioritized;
+  c.expert_weight = imitate ? 1.0 : 0.0;
+  D3QNLearner learner(5, 4, c);
+  if (imitate)
+    learner.set_expert([](const float*, int count, int32_t* actions) {
+      for (int i = 0; i < count; ++i) actions[i] = i % 4;
+    });
+  ThreadPool pool(threads);
+  learner.set_thread_pool(&pool);
+  fill_random(learner, 64, 5);
+  for (int u = 0; u < updates; ++u) {
+    const double l = learner.update();
+    if (loss) *loss = l;
+  }
+  return snapshot(learner.online());
+}
+
+TEST(D3QN, UpdateShardsGiveTheSameResultOnAnyThreadCount) {
+  for (bool prioritized : {false, true}) {
+    for (bool imitate : {false, true}) {
+      auto one_thread = after_updates(2, 1, prioritized, imitate, 30);
+      auto two_threads = after_updates(2, 2, prioritized, imitate, 30);
+      for (size_t i = 0; i < one_thread.size(); ++i)
+        EXPECT_TRUE(torch::equal(one_thread[i], two_threads[i])) << "parameter " << i;
+      auto four_shards = after_updates(4, 1, prioritized, imitate, 30);
+      auto four_on_two = after_updates(4, 2, prioritized, imitate, 30);
+      for (size_t i = 0; i < four_shards.size(); ++i)
+        EXPECT_TRUE(torch::equal(four_shards[i], four_on_two[i])) << "parameter " << i;
+    }
+  }
+}
+
+TEST(D3QN, ShardedUpdateIsTheBatchUpdateUpToRounding) {
+  for (bool imitate : {false, true}) {
+    double loss_whole = 0, loss_halves = 0, loss_eighths = 0;
+    auto whole = after_updates(1, 1, false, imitate, 1, &loss_whole);
+    auto halves = after_updates(2, 2, false, imitate, 1, &loss_halves);
+    auto eighths = after_updates(8, 2, false, imitate, 1, &loss_eighths);
+    EXPECT_GT(loss_whole, 0.01);
+    EXPECT_NEAR(loss_halves, loss_whole, 1e-6 * loss_whole);
+    EXPECT_NEAR(loss_eighths, loss_whole, 1e-6 * loss_whole);
+    for (size_t i = 0; i < whole.size(); ++i) {
+      EXPECT_TRUE(torch::allclose(whole[i], halves[i], 0, 1e-6)) << "parameter " << i;
+      EXPECT_TRUE(torch::allclose(whole[i], eighths[i], 0, 1e-6)) << "parameter " << i;
+    }
+  }
+  D3QNConfig c = small_config();
+  c.update_shards = 9;  // more shards than rows
+  EXPECT_THROW(D3QNLearner(5, 4, c), std::invalid_argument);
 }
 
 double greedy_return(D3QNLearner& learner) {

@@ -22,29 +22,14 @@
 #include "players/d3qn.h"
 #include "players/policy_factory.h"
 #include "players/scripted.h"
+#include "tests/temp_dir.h"
 
 namespace uavarena {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh, empty directory per test, removed when the test ends.
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path = (fs::temp_directory_path() /
-            ("uavarena_trainer_" + std::to_string(::getpid()) + "_" + info->name()))
-               .string();
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-  std::string sub(const std::string& name) const { return path + "/" + name; }
-};
+using test_support::TempDir;
 
 ScenarioConfig tiny_scenario() {
   ScenarioConfig s = *scenario_preset("single");
