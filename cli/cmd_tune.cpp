@@ -1,7 +1,10 @@
-// uavarena tune: NLopt over reward weights. Each evaluation trains a fresh policy with the
-// candidate weights for a fixed budget, once per training seed, and scores the greedy policy
-// on the same validation episodes (common random numbers); the objective is the mean over
-// training seeds. Every evaluation is logged (evals.csv) and --resume reuses them.
+// uavarena tune: NLopt over reward weights, for either role. Each evaluation trains a fresh
+// policy of train.role with the candidate weights for a fixed budget (against the fixed
+// opponent mixture tune.opponents, imitating tune.teacher when one is given), once per
+// training seed, and scores the greedy policy on the same validation episodes (common random
+// numbers); the objective is the mean over training seeds of the role's game value: the
+// collector's mission score (or SR, DR), or for a jammer 1 minus the collector's. Every
+// evaluation is logged (evals.csv) and --resume reuses them.
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -21,6 +24,8 @@
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
 #include "players/atomic_file.h"
+#include "players/mixture.h"
+#include "players/policy_factory.h"
 #include "players/trainer.h"
 
 namespace uavarena::cli {
@@ -29,7 +34,9 @@ namespace {
 struct TuneSettings {
   TuneConfig tuner;
   std::string params;  // "reward.data:1:40:10, reward.collision:1:30:10" (name:lo:hi:initial)
-  std::string objective = "score";  // score | sr | dr
+  std::string objective = "score";  // score | sr | dr (of the collector; a jammer gets 1 - it)
+  std::string opponents = "auto";   // the other role's mixture; auto: chase or greedy, or none
+  std::string teacher = "none";     // imitated by every training (ResponseTraining defaults)
   int train_seeds = 2;
   long long budget_steps = 50000;
   int eval_episodes = 100;
@@ -53,7 +60,14 @@ const KeyRegistry<TuneSettings>& tune_keys() {
     TUNE_KEY(r, "tune.max_seconds", tuner.max_seconds,
              "wall-time budget in seconds (0 = unlimited)");
     TUNE_KEY(r, "tune.params", params, "weights to tune: 'key:lower:upper:initial, ...'");
-    TUNE_KEY(r, "tune.objective", objective, "score (success x DR) | sr | dr");
+    TUNE_KEY(r, "tune.objective", objective,
+             "score (success x DR) | sr | dr, of the collector; a jammer maximises 1 minus it");
+    TUNE_KEY(r, "tune.opponents", opponents,
+             "fixed mixture of the other role ('A,B:0.5'); auto: chase against a collector, "
+             "greedy against a jammer, none without a jammer");
+    TUNE_KEY(r, "tune.teacher", teacher,
+             "policy every training imitates (demonstrations and the large-margin loss, the "
+             "best-response defaults), so that short budgets say something; none: plain RL");
     TUNE_KEY(r, "tune.train_seeds", train_seeds, "trainings per evaluation (averaged)");
     TUNE_KEY(r, "tune.budget_steps", budget_steps, "learner steps per training");
     TUNE_KEY(r, "tune.eval_episodes", eval_episodes, "validation episodes per training");
@@ -126,12 +140,34 @@ int cmd_tune(int argc, char** argv) {
   if (!vm.count("out")) throw UsageError("missing --out DIR");
   const std::string out = vm["out"].as<std::string>();
   ScenarioConfig base = scenario_from(vm);
-  if (base.has_jammer())
-    throw UsageError("tune supports the single and swarm scenarios (collector weights)");
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
   TuneSettings settings;
   apply_keys(vm, tune_keys(), settings);
+  if (train.role != "collector" && train.role != "jammer")
+    throw UsageError("config key 'train.role': must be collector or jammer");
+  const Role role = train.role == "jammer" ? Role::kJammer : Role::kCollector;
+  if (role == Role::kJammer && !base.has_jammer())
+    throw UsageError("train.role=jammer needs scenario.name=jammer");
+  const Role other = role == Role::kJammer ? Role::kCollector : Role::kJammer;
+  if (settings.opponents == "auto")
+    settings.opponents = !base.has_jammer() ? "none" : role == Role::kJammer ? "greedy" : "chase";
+  const Mixture opponents = mixture_option("tune.opponents", settings.opponents);
+  if (role == Role::kJammer && opponents.empty())
+    throw UsageError("config key 'tune.opponents': a jammer needs collectors to play against");
+  if (!base.has_jammer() && !opponents.empty())
+    throw UsageError("config key 'tune.opponents': scenario '" + base.name +
+                     "' has no jammer; use none");
+  // Load once here so that a bad opponent or teacher fails before anything is written.
+  load_mixture(opponents, other, base, [](size_t) { return 1; });
+  if (settings.teacher != "none") {
+    ResponseTraining r = default_response_training(role);
+    r.steps = settings.budget_steps;
+    r.teacher = settings.teacher;
+    if (auto err = validate(r, "tune.")) throw UsageError(*err);
+    load_policy(settings.teacher, role, base, 1);
+    train = response_train_config(train, role, r, settings.teacher, train.init);
+  }
   settings.tuner.params = parse_params(settings.params);
   settings.tuner.seed = seed_from(vm);
   if (settings.train_seeds < 1) throw UsageError("config key 'tune.train_seeds': must be >= 1");
@@ -176,15 +212,25 @@ int cmd_tune(int argc, char** argv) {
       eval.episodes = settings.eval_episodes;
       eval.seed = static_cast<uint64_t>(settings.eval_seed);
       double score = 0;
+      // Fresh opponents for the evaluation and for the training (scripted ones keep state).
+      auto member_seed = [&](size_t k) { return derive_seed(settings.tuner.seed, 7000 + k); };
       TrainEvaluator evaluator = [&](Policy& greedy) {
+        LoadedMixture against = load_mixture(opponents, other, config, member_seed);
+        const Side mine = Side::single(&greedy);
         MetricSummary m =
-            summarize(metrics_of(evaluate(config, Side::single(&greedy), Side{}, eval)));
-        score = settings.objective == "sr" ? m.sr : settings.objective == "dr" ? m.dr : m.score;
+            summarize(metrics_of(evaluate(config, role == Role::kCollector ? mine : against.side,
+                                          role == Role::kJammer ? mine : against.side, eval)));
+        const double collector = settings.objective == "sr"   ? m.sr
+                                 : settings.objective == "dr" ? m.dr
+                                                              : m.score;
+        score = role == Role::kJammer ? 1.0 - collector : collector;
         return nlohmann::json::parse(to_json(m));
       };
+      LoadedMixture training_opponents = load_mixture(opponents, other, config, member_seed);
       ResponseJob job;
       job.scenario = config;
       job.train = train;
+      job.opponents = training_opponents.side;
       job.dir = dir;
       job.seed = derive_seed(settings.tuner.seed, 1000 + s);
       job.evaluator = evaluator;
@@ -194,6 +240,13 @@ int cmd_tune(int argc, char** argv) {
                         std::to_string(p.steps) + "/" + std::to_string(p.total_steps) + " steps");
       });
       scores << s << " " << double_bits(score) << "\n";
+      if (comm.is_root()) {  // the policy (not the replay), for held-out checks of any point
+        const std::string kept =
+            out + "/policies/eval_" + std::to_string(id) + "_seed" + std::to_string(s);
+        std::filesystem::create_directories(out + "/policies");
+        write_file_atomic(kept + ".json", read_file(dir + "/policy.json"));
+        write_file_atomic(kept + ".pt", read_file(dir + "/policy.pt"));
+      }
       std::filesystem::remove_all(dir);  // keep the tuning directory small
     }
     return scores.str();

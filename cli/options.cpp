@@ -10,8 +10,10 @@ namespace uavarena::cli {
 bool parse_command_line(int argc, char** argv, const std::string& command, const std::string& usage,
                         po::options_description& desc, po::variables_map& vm,
                         po::positional_options_description* positional) {
-  desc.add_options()("help,h", "show this help")("config", po::value<std::string>(),
-                                                 "INI file of config keys ([section] key = value)")(
+  desc.add_options()("help,h", "show this help")(
+      "config", po::value<std::vector<std::string>>()->composing(),
+      "INI file of config keys ([section] key = value); several are applied in order (a later "
+      "file overrides an earlier one, the command line overrides them all)")(
       "seed", po::value<std::string>(), "seed of the run (unsigned 64-bit), default 1");
   try {
     po::command_line_parser parser(argc, argv);
@@ -32,8 +34,12 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
       std::cout << "usage: uavarena " << command << " " << usage << "\n\n" << desc << "\n";
       return false;
     }
-    if (vm.count("config")) {
-      std::string path = vm["config"].as<std::string>();
+    // The first value stored wins (Boost), so the files go in from the last to the first.
+    const std::vector<std::string> files = vm.count("config")
+                                               ? vm["config"].as<std::vector<std::string>>()
+                                               : std::vector<std::string>{};
+    for (auto file = files.rbegin(); file != files.rend(); ++file) {
+      const std::string& path = *file;
       if (!std::filesystem::is_regular_file(path))
         throw UsageError("config file '" + path + "' does not exist or is not a file");
       std::ifstream in(path);

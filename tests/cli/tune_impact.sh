@@ -42,6 +42,43 @@ cp "$T/run/evals.csv" "$T/first.csv"
 [ "$(wc -l <"$T/run/evals.csv")" -eq 6 ] || fail "resume should add exactly 2 evaluations: $(cat "$T/run/evals.csv")"
 [ "$(head -4 "$T/run/evals.csv")" == "$(cat "$T/first.csv")" ] || fail "resume changed the logged evaluations"
 
+# The tiny world and learner without the tune keys.
+J=(--world.size_m=300 --world.deadline_s=60 --world.departure_size_m=50 --world.landing_size_m=50
+   --traffic.count=1 --iot.count=2 --iot.edge_margin_m=20 --train.worlds=4 --train.hidden=16
+   --d3qn.learning_starts=100 --d3qn.batch_size=16 --d3qn.replay_capacity=2000 --seed 3)
+
+# Several --config files apply in order: the base, then best.ini over it; the command line
+# overrides both. The run's config.ini says which values were used.
+printf '[reward]\ndata = 3\ncollision = 7\n' >"$T/base.ini"
+printf '[reward]\ndata = 11\n' >"$T/best.ini"
+"$BIN" train "${J[@]}" --config "$T/base.ini" --config "$T/best.ini" --train.total_steps=200 \
+  --train.checkpoint_every=200 --train.eval_every=200 --train.eval_episodes=2 --out "$T/combined" >"$T/o" 2>"$T/e" ||
+  fail "train with two --config files failed: $(tail -c 800 "$T/e")"
+grep -A30 '^\[reward\]' "$T/combined/config.ini" | grep -q '^data = 11$' || fail "the later --config did not override: $(cat "$T/combined/config.ini")"
+grep -A30 '^\[reward\]' "$T/combined/config.ini" | grep -q '^collision = 7$' || fail "the earlier --config was lost: $(cat "$T/combined/config.ini")"
+
+# The jammer's weights: its objective is 1 minus the collector's mission score against the
+# fixed opponent, on the validation episodes; the kept policy reproduces it with eval.
+"$BIN" tune "${J[@]}" --scenario.name=jammer --train.role=jammer --tune.opponents=greedy \
+  --tune.teacher=chase --tune.params="jammer_reward.score:1:20:10" --tune.max_evals=1 --tune.train_seeds=1 \
+  --tune.budget_steps=400 --tune.eval_episodes=6 --tune.eval_seed=77 --out "$T/jam" >"$T/o" 2>"$T/e" ||
+  fail "jammer tune failed: $(tail -c 800 "$T/e")"
+value=$(awk -F, 'NR == 2 {print $3}' "$T/jam/evals.csv")
+"$BIN" eval "${J[@]:0:7}" --scenario.name=jammer --collector greedy --jammer "$T/jam/policies/eval_0_seed0.pt" \
+  --episodes 6 --seed 77 --json >"$T/jam.json" 2>"$T/e" || fail "eval of the kept jammer failed: $(cat "$T/e")"
+python3 - "$T/jam.json" "$value" <<'PY' || fail "the jammer's objective is not 1 - the collector's score"
+import json, sys
+score = json.load(open(sys.argv[1]))["score"]
+assert abs((1 - score) - float(sys.argv[2])) < 1e-9, (score, sys.argv[2])
+PY
+"$BIN" tune "${J[@]}" --train.role=jammer --tune.params="jammer_reward.score:1:20:10" --out "$T/nojam" >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "a jammer tune outside the jammer scenario: exit code not 2"
+"$BIN" tune "${J[@]}" --scenario.name=jammer --train.role=jammer --tune.opponents=nobody \
+  --tune.params="jammer_reward.score:1:20:10" --out "$T/badopp" >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "an unknown opponent: exit code not 2"
+grep -q "nobody" "$T/e" || fail "an unknown opponent: message does not name it: $(cat "$T/e")"
+[ ! -e "$T/badopp" ] || fail "a bad opponent left a directory behind"
+
 # impact: a header, a separator and 2 x 2 rows.
 "$BIN" impact --scenario.name=jammer --collectors "greedy;hover" --jammers "none;chase" --episodes 3 >"$T/impact.md" 2>"$T/e" ||
   fail "impact failed: $(cat "$T/e")"
