@@ -14,7 +14,9 @@ namespace uavarena::cli {
 int cmd_train(int argc, char** argv) {
   po::options_description desc("train options");
   desc.add_options()("out", po::value<std::string>(), "output directory (required)")(
-      "resume", "continue the run in --out from its last checkpoint")(
+      "resume",
+      "continue the run in --out from its last checkpoint, with the configuration saved in "
+      "--out/config.ini (only train.total_steps and train.threads may change)")(
       "role", po::value<std::string>(), "collector | jammer (same as train.role)")(
       "collector", po::value<std::string>(),
       "collector policy or mixture the jammer trains against (jammer role)")(
@@ -31,6 +33,10 @@ int cmd_train(int argc, char** argv) {
   const std::string out = vm["out"].as<std::string>();
   if (vm.count("resume") && !std::filesystem::exists(out + "/resume.bin"))
     throw UsageError("--resume: '" + out + "' holds no training run to resume (no resume.bin)");
+  // A resumed run reads its configuration from the run directory: the keys not given here
+  // take the run's values (keys given here must match them; see Trainer::run).
+  if (vm.count("resume") && std::filesystem::exists(out + "/config.ini"))
+    store_config_file(out + "/config.ini", desc, vm);
   ScenarioConfig config = scenario_from(vm);
   TrainConfig train;
   apply_keys(vm, train_keys(), train);

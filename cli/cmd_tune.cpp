@@ -123,6 +123,10 @@ double bits_double(uint64_t bits) {
 
 }  // namespace
 
+bool is_tune_key(const std::string& key) {
+  return tune_keys().find(key) != nullptr;
+}
+
 int cmd_tune(int argc, char** argv) {
   po::options_description desc("tune options");
   desc.add_options()("out", po::value<std::string>(), "output directory (required)")(

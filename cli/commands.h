@@ -3,6 +3,8 @@
 // UsageError or FileError, which main turns into a message and exit code 2.
 #pragma once
 
+#include <string>
+
 namespace uavarena::cli {
 
 int cmd_orca(int argc, char** argv);
@@ -12,6 +14,8 @@ int cmd_train(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_trajectory(int argc, char** argv);
 int cmd_tune(int argc, char** argv);
+// Whether `key` is one of tune's own config keys (tune.*).
+bool is_tune_key(const std::string& key);
 int cmd_impact(int argc, char** argv);
 int cmd_h2h(int argc, char** argv);
 int cmd_league(int argc, char** argv);

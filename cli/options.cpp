@@ -5,7 +5,33 @@
 #include <fstream>
 #include <iostream>
 
+#include "cli/commands.h"
+#include "league/manifest.h"
+#include "players/train_config.h"
+
 namespace uavarena::cli {
+
+bool is_config_key_of_any_command(const std::string& key) {
+  return key == "seed" || scenario_keys().find(key) || train_keys().find(key) ||
+         league_keys().find(key) || is_tune_key(key);
+}
+
+void store_config_file(const std::string& path, const po::options_description& desc,
+                       po::variables_map& vm) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("config file '" + path + "' cannot be read");
+  try {
+    po::parsed_options parsed = po::parse_config_file(in, desc, /*allow_unregistered=*/true);
+    // A key of another command is left to it (a run's config.ini holds the training keys,
+    // which eval does not take); a key no command knows is a mistake.
+    for (const po::option& o : parsed.options)
+      if (o.unregistered && !is_config_key_of_any_command(o.string_key))
+        throw UsageError(path + ": unknown config key '" + o.string_key + "'");
+    po::store(parsed, vm);
+  } catch (const po::error& e) {
+    throw UsageError(path + ": " + e.what());
+  }
+}
 
 bool parse_command_line(int argc, char** argv, const std::string& command, const std::string& usage,
                         po::options_description& desc, po::variables_map& vm,
@@ -42,15 +68,7 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
       const std::string& path = *file;
       if (!std::filesystem::is_regular_file(path))
         throw UsageError("config file '" + path + "' does not exist or is not a file");
-      std::ifstream in(path);
-      if (!in) throw UsageError("config file '" + path + "' cannot be read");
-      try {
-        po::store(po::parse_config_file(in, desc, false), vm);
-      } catch (const po::unknown_option& e) {
-        throw UsageError(path + ": unknown config key '" + e.get_option_name() + "'");
-      } catch (const po::error& e) {
-        throw UsageError(path + ": " + e.what());
-      }
+      store_config_file(path, desc, vm);
     }
     po::notify(vm);
   } catch (const po::unknown_option& e) {
@@ -70,9 +88,11 @@ ScenarioConfig scenario_from(const po::variables_map& vm) {
   ScenarioConfig config = *preset;
   apply_keys(vm, scenario_keys(), config);
   if (auto err = validate(config)) throw UsageError(*err);
-  // Keys that only mean something with a jammer are refused when asked for without one.
+  // Keys that only mean something with a jammer are refused when asked for without one (a
+  // saved config.ini lists them at the preset's value, which asks for nothing).
   for (const char* key : {"obs.jammer_action_mask", "obs.jammer_record"})
-    if (vm.count(key) && !config.has_jammer())
+    if (vm.count(key) && !config.has_jammer() &&
+        scenario_keys().find(key)->get(config) != scenario_keys().find(key)->get(*preset))
       throw UsageError(std::string("config key '") + key + "': scenario '" + config.name +
                        "' has no jammer (use scenario.name=jammer)");
   return config;

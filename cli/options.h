@@ -47,6 +47,15 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
                         po::options_description& desc, po::variables_map& vm,
                         po::positional_options_description* positional = nullptr);
 
+// Stores the keys of an INI file into vm where vm has none yet (so flags and files stored
+// earlier win). Keys that another command takes are skipped; unknown keys throw UsageError
+// naming the file and the key.
+void store_config_file(const std::string& path, const po::options_description& desc,
+                       po::variables_map& vm);
+
+// Whether `key` is a config key of some command (scenario, train, league, tune) or `seed`.
+bool is_config_key_of_any_command(const std::string& key);
+
 // The scenario: preset of scenario.name, then every scenario key from vm; validated.
 ScenarioConfig scenario_from(const po::variables_map& vm);
 

@@ -206,8 +206,9 @@ std::optional<std::string> validate(const TrainConfig& c) {
 
 std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& train,
                            uint64_t seed) {
-  return scenario_keys().to_ini(scenario) + "\n" + train_keys().to_ini(train) +
-         "\nseed = " + std::to_string(seed) + "\n";
+  // The seed first: after a [section] it would read as a key of that section.
+  return "seed = " + std::to_string(seed) + "\n\n" + scenario_keys().to_ini(scenario) + "\n" +
+         train_keys().to_ini(train);
 }
 
 std::optional<std::string> resume_config_mismatch(const std::string& started,
@@ -231,7 +232,21 @@ std::optional<std::string> resume_config_mismatch(const std::string& started,
     }
     return out;
   };
-  const std::vector<std::string> a = lines(started), all_b = lines(resumed), d = lines(defaults);
+  // The seed line, wherever it is (before the sections since session 8, after them before).
+  auto take_seed = [](std::vector<std::string>& v) {
+    std::string seed = "(no seed)";
+    for (auto it = v.begin(); it != v.end(); ++it)
+      if (it->rfind("seed = ", 0) == 0) {
+        seed = *it;
+        v.erase(it);
+        break;
+      }
+    return seed;
+  };
+  std::vector<std::string> a = lines(started), all_b = lines(resumed), d = lines(defaults);
+  const std::string seed_a = take_seed(a), seed_b = take_seed(all_b);
+  take_seed(d);
+  if (seed_a != seed_b) return "started with '" + seed_a + "', resumed with '" + seed_b + "'";
   // A key the started file lacks (it was added to the code later) is dropped from the
   // comparison when its resumed line is the default's: the old run behaved as the default.
   auto key_of = [](const std::string& line) { return line.substr(0, line.find(" = ")); };

@@ -1,0 +1,51 @@
+#!/bin/bash
+# The command conventions of README's "Commands" section, one case per point of issue 22:
+#   1. a run's saved config.ini is accepted by --config of train (to repeat the run) and of
+#      the other commands (they skip the keys they do not take; an unknown key still fails);
+#   3. train --resume reads its configuration from the run directory;
+#   several --config files apply in order (tests/cli/tune_impact.sh).
+#   bash tests/cli/conventions.sh UAVARENA_BINARY SOURCE_DIR
+set -u
+BIN=${1:?usage: conventions.sh UAVARENA_BINARY SOURCE_DIR}
+T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_conventions.XXXXXX") || exit 1
+trap 'rm -rf "$T"' EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+
+TINY=(--world.size_m=300 --world.deadline_s=60 --world.departure_size_m=50 --world.landing_size_m=50
+      --traffic.count=1 --iot.count=2 --iot.edge_margin_m=20 --train.worlds=4 --train.hidden=16
+      --d3qn.learning_starts=100 --d3qn.batch_size=16 --d3qn.replay_capacity=2000
+      --train.checkpoint_every=200 --train.eval_every=200 --train.eval_episodes=2
+      --d3qn.epsilon_decay_steps=300)  # a schedule that does not move with the budget
+
+"$BIN" train "${TINY[@]}" --train.iot_counts=2,3 --train.total_steps=400 --seed 9 --out "$T/a" >"$T/o" 2>"$T/e" ||
+  fail "tiny training failed: $(tail -c 600 "$T/e")"
+
+# 1. The saved configuration repeats the run, byte for byte.
+"$BIN" train --config "$T/a/config.ini" --out "$T/b" >"$T/o" 2>"$T/e" ||
+  fail "train --config RUN/config.ini failed: $(tail -c 600 "$T/e")"
+cmp -s "$T/a/config.ini" "$T/b/config.ini" || fail "the repeated run has another config.ini"
+cmp -s "$T/a/policy.pt" "$T/b/policy.pt" || fail "the repeated run has other weights"
+# ... and other commands take it (eval skips the training keys).
+"$BIN" eval --config "$T/a/config.ini" --collector "$T/a/policy.pt" --episodes 2 --json >"$T/o" 2>"$T/e" ||
+  fail "eval --config RUN/config.ini failed: $(tail -c 600 "$T/e")"
+printf '[train]\ntotl_steps = 5\n' >"$T/typo.ini"
+"$BIN" eval --config "$T/typo.ini" --collector greedy --episodes 2 >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "an unknown key in a config file: exit code not 2"
+grep -q "train.totl_steps" "$T/e" || fail "an unknown key: the message does not name it: $(cat "$T/e")"
+
+# 3. train --resume without repeating the options: the run's config.ini supplies them; a
+# larger budget is the one change allowed, and a changed key is refused naming it.
+"$BIN" train --resume --out "$T/a" --train.total_steps=600 >"$T/o" 2>"$T/e" ||
+  fail "train --resume with only --out failed: $(tail -c 600 "$T/e")"
+grep -q "^total_steps = 600" "$T/a/config.ini" || fail "the resumed run did not take the new budget"
+"$BIN" train "${TINY[@]}" --train.iot_counts=2,3 --train.total_steps=600 --seed 9 --out "$T/c" >"$T/o" 2>"$T/e" ||
+  fail "the uninterrupted 600-step run failed: $(tail -c 600 "$T/e")"
+cmp -s "$T/a/policy.pt" "$T/c/policy.pt" || fail "resumed with only --out, the weights differ from the uninterrupted run"
+"$BIN" train --resume --out "$T/a" --train.total_steps=800 --train.iot_counts=3 >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "resume with another train.iot_counts: exit code not 2"
+grep -q "iot_counts" "$T/e" || fail "resume with another key: the message does not name it: $(cat "$T/e")"
+
+echo "conventions: ok"
