@@ -32,12 +32,11 @@ int cmd_eval(int argc, char** argv) {
                           vm))
     return 0;
   if (!vm.count("collector")) throw UsageError("missing --collector POLICY");
-  ScenarioConfig config = scenario_from(vm);
+  ScenarioConfig config =
+      scenario_from(vm, vm.count("jammer") ? vm["jammer"].as<std::string>() : "");
   std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
                                                : (config.has_jammer() ? "chase" : "none");
   if (jammer_text == "none" && config.has_jammer()) config.name = "single";
-  if (jammer_text != "none" && !config.has_jammer())
-    throw UsageError("--jammer " + jammer_text + " needs scenario.name=jammer");
   EvalOptions options = eval_options_from(vm, 1000);
   if (vm.count("episodes-csv")) ensure_writable_parent(vm["episodes-csv"].as<std::string>());
   const std::string collector_text = vm["collector"].as<std::string>();

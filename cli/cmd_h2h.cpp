@@ -85,6 +85,9 @@ int cmd_h2h(int argc, char** argv) {
 
   const bool root = parallel::world().is_root();
   // The output is the root's alone (only its host needs the directory).
+  if (vm.count("out") && std::filesystem::is_directory(vm["out"].as<std::string>()))
+    throw UsageError("option 'out': '" + vm["out"].as<std::string>() +
+                     "' is a directory; give a file (DIR/payoff.csv)");
   if (vm.count("out") && root) {
     std::filesystem::path parent = std::filesystem::path(vm["out"].as<std::string>()).parent_path();
     if (!parent.empty() && !std::filesystem::is_directory(parent))

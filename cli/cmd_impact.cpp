@@ -51,7 +51,7 @@ int cmd_impact(int argc, char** argv) {
   if (!parse_command_line(argc, argv, "impact", "--collectors 'A;B' --jammers 'none;chase;J'", desc,
                           vm))
     return 0;
-  ScenarioConfig config = scenario_from(vm);
+  ScenarioConfig config = scenario_from(vm, "jammers");  // the table is about jamming
   if (!config.has_jammer()) throw UsageError("impact needs scenario.name=jammer");
   std::vector<std::pair<std::string, Mixture>> collectors, jammers;  // (label, mixture)
   for (const std::string& c : split(vm["collectors"].as<std::string>(), ';'))

@@ -15,8 +15,8 @@ int cmd_simulate(int argc, char** argv) {
   desc.add_options()("collector", po::value<std::string>()->default_value("greedy"),
                      "scripted collector: greedy | random | hover")(
       "jammer", po::value<std::string>()->default_value("chase"),
-      "scripted jammer in the jammer scenario: chase | random | hover | none")(
-      "episodes", po::value<std::string>(), "episodes to run (default 100)")(
+      "scripted jammer: chase | guard | intercept | random | hover | none (given: the jammer "
+      "scenario)")("episodes", po::value<std::string>(), "episodes to run (default 100)")(
       "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)")(
       "json", "print one JSON object instead of text");
@@ -25,7 +25,9 @@ int cmd_simulate(int argc, char** argv) {
   desc.add(keys);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "simulate", "[options]", desc, vm)) return 0;
-  ScenarioConfig config = scenario_from(vm);
+  // --jammer given means the jammer scenario; its default (chase) plays only there.
+  ScenarioConfig config =
+      scenario_from(vm, vm["jammer"].defaulted() ? "" : vm["jammer"].as<std::string>());
   std::string jammer_name = vm["jammer"].as<std::string>();
   if (jammer_name == "none" && config.has_jammer()) config.name = "single";
 

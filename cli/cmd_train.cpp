@@ -37,10 +37,13 @@ int cmd_train(int argc, char** argv) {
   // take the run's values (keys given here must match them; see Trainer::run).
   if (vm.count("resume") && std::filesystem::exists(out + "/config.ini"))
     store_config_file(out + "/config.ini", desc, vm);
-  ScenarioConfig config = scenario_from(vm);
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
   if (vm.count("role")) train.role = vm["role"].as<std::string>();
+  // A jammer (trained, or given to train against) means the jammer scenario.
+  ScenarioConfig config = scenario_from(vm, train.role == "jammer" ? "the trained jammer"
+                                            : vm.count("jammer")   ? vm["jammer"].as<std::string>()
+                                                                   : "");
   if (train.role == "jammer")
     apply_jammer_imitation_defaults(train, [&](const std::string& key) { return vm.count(key); });
   if (auto err = validate(train)) throw UsageError(*err);

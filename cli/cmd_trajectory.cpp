@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <iostream>
 
 #include "analysis/trajectory.h"
@@ -23,8 +24,11 @@ int cmd_trajectory(int argc, char** argv) {
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "trajectory", "--out PREFIX [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out PREFIX");
-  ensure_writable_parent(vm["out"].as<std::string>());
-  ScenarioConfig config = scenario_from(vm);
+  const std::string out = vm["out"].as<std::string>();
+  if (std::filesystem::is_directory(out))
+    throw UsageError("--out '" + out + "' is a directory; give a file prefix (DIR/name)");
+  ScenarioConfig config =
+      scenario_from(vm, vm.count("jammer") ? vm["jammer"].as<std::string>() : "");
   std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
                                                : (config.has_jammer() ? "chase" : "none");
   if (jammer_text == "none" && config.has_jammer()) config.name = "single";
@@ -33,10 +37,13 @@ int cmd_trajectory(int argc, char** argv) {
   LoadedMixture collector = load_policy_option(collector_text, Role::kCollector, config, seed);
   LoadedMixture jammer = load_policy_option(jammer_text, Role::kJammer, config, seed + 7);
   int64_t episode = int_option(vm, "episode", 0, 0);
+  // Every input is valid: create the prefix's directory (a file in its way is an error).
+  const std::string parent = std::filesystem::path(out).parent_path().string();
+  if (!parent.empty()) ensure_writable_dir(parent);
   Trajectory t = record_trajectory(config, collector.side, jammer.side, seed, episode);
   std::string title = vm.count("title") ? vm["title"].as<std::string>()
                                         : "collector " + collector_text + ", jammer " + jammer_text;
-  std::cout << "wrote " << plot_trajectory(t, vm["out"].as<std::string>(), title) << "\n";
+  std::cout << "wrote " << plot_trajectory(t, out, title) << "\n";
   return 0;
 }
 

@@ -143,9 +143,9 @@ int cmd_tune(int argc, char** argv) {
     return 0;
   if (!vm.count("out")) throw UsageError("missing --out DIR");
   const std::string out = vm["out"].as<std::string>();
-  ScenarioConfig base = scenario_from(vm);
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
+  ScenarioConfig base = scenario_from(vm, train.role == "jammer" ? "the trained jammer" : "");
   TuneSettings settings;
   apply_keys(vm, tune_keys(), settings);
   if (train.role != "collector" && train.role != "jammer")

@@ -79,8 +79,14 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
   return true;
 }
 
-ScenarioConfig scenario_from(const po::variables_map& vm) {
-  std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : "single";
+ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jammer) {
+  const bool wants_jammer = !jammer.empty() && jammer != "none";
+  std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>()
+                     : wants_jammer            ? "jammer"
+                                               : "single";
+  if (wants_jammer && name != "jammer")
+    throw UsageError("a jammer ('" + jammer + "') plays only in the jammer scenario, and " +
+                     "config key 'scenario.name' is '" + name + "' (leave it out, or use jammer)");
   std::optional<ScenarioConfig> preset = scenario_preset(name);
   if (!preset)
     throw UsageError("config key 'scenario.name': unknown scenario '" + name +

@@ -56,8 +56,10 @@ void store_config_file(const std::string& path, const po::options_description& d
 // Whether `key` is a config key of some command (scenario, train, league, tune) or `seed`.
 bool is_config_key_of_any_command(const std::string& key);
 
-// The scenario: preset of scenario.name, then every scenario key from vm; validated.
-ScenarioConfig scenario_from(const po::variables_map& vm);
+// The scenario: preset of scenario.name, then every scenario key from vm; validated. A
+// command that was given a jammer (`jammer`: its text, other than empty or "none") plays the
+// jammer scenario: the default scenario.name becomes jammer, and another one is an error.
+ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jammer = "");
 
 // `seed` as an unsigned 64-bit integer (default 1).
 uint64_t seed_from(const po::variables_map& vm);

@@ -3,6 +3,10 @@
 #   1. a run's saved config.ini is accepted by --config of train (to repeat the run) and of
 #      the other commands (they skip the keys they do not take; an unknown key still fails);
 #   3. train --resume reads its configuration from the run directory;
+#  11. h2h --out DIR is refused before any episode runs; trajectory creates its directory and
+#      refuses a directory as its prefix;
+#   6. a jammer given means the jammer scenario (simulate, eval, trajectory, train, impact);
+#      a jammer with another scenario.name is an error naming it;
 #   several --config files apply in order (tests/cli/tune_impact.sh).
 #   bash tests/cli/conventions.sh UAVARENA_BINARY SOURCE_DIR
 set -u
@@ -47,5 +51,39 @@ cmp -s "$T/a/policy.pt" "$T/c/policy.pt" || fail "resumed with only --out, the w
 "$BIN" train --resume --out "$T/a" --train.total_steps=800 --train.iot_counts=3 >"$T/o" 2>"$T/e"
 [ $? -eq 2 ] || fail "resume with another train.iot_counts: exit code not 2"
 grep -q "iot_counts" "$T/e" || fail "resume with another key: the message does not name it: $(cat "$T/e")"
+
+# 6. A jammer given means the jammer scenario.
+"$BIN" simulate --jammer chase --episodes 4 >"$T/sim.txt" 2>"$T/e" || fail "simulate --jammer chase failed: $(cat "$T/e")"
+grep -q "^scenario jammer" "$T/sim.txt" || fail "simulate --jammer chase did not play the jammer scenario: $(head -3 "$T/sim.txt")"
+"$BIN" simulate --episodes 4 >"$T/sim0.txt" 2>"$T/e" || fail "plain simulate failed"
+grep -q "^scenario single" "$T/sim0.txt" || fail "simulate without a jammer left the single scenario: $(head -3 "$T/sim0.txt")"
+"$BIN" eval --collector greedy --jammer chase --episodes 4 --json >"$T/o" 2>"$T/e" ||
+  fail "eval --jammer chase without scenario.name failed: $(cat "$T/e")"
+"$BIN" impact --collectors greedy --jammers "none;chase" --episodes 2 >"$T/o" 2>"$T/e" ||
+  fail "impact without scenario.name failed: $(cat "$T/e")"
+"$BIN" trajectory --collector greedy --jammer chase --out "$T/traj/one" >"$T/o" 2>"$T/e" ||
+  fail "trajectory --jammer chase failed: $(cat "$T/e")"
+[ "$(grep -c . "$T/traj/one_jammer.dat" 2>/dev/null || echo 0)" -gt 1 ] ||
+  fail "trajectory --jammer chase drew no jammer track: $(ls "$T/traj")"
+"$BIN" train "${TINY[@]}" --role jammer --collector greedy --train.total_steps=200 --out "$T/jam" >"$T/o" 2>"$T/e" ||
+  fail "train --role jammer without scenario.name failed: $(tail -c 600 "$T/e")"
+for cmd in "simulate --jammer chase --episodes 2" "eval --collector greedy --jammer chase --episodes 2" \
+  "trajectory --jammer chase --out $T/t2/x"; do
+  "$BIN" $cmd --scenario.name=single >"$T/o" 2>"$T/e"
+  [ $? -eq 2 ] || fail "$cmd with scenario.name=single: exit code not 2"
+  grep -q "scenario.name" "$T/e" || fail "$cmd with scenario.name=single: the message does not name the key: $(cat "$T/e")"
+done
+
+# 11. Outputs: checked before the work, parent directories created.
+mkdir -p "$T/adir"
+start=$(date +%s)
+"$BIN" h2h --collectors greedy --jammers chase --episodes 400 --out "$T/adir" >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "h2h --out DIR: exit code not 2"
+grep -q "is a directory" "$T/e" || fail "h2h --out DIR: the message does not say why: $(cat "$T/e")"
+"$BIN" trajectory --collector greedy --out "$T/adir" >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "trajectory --out DIR: exit code not 2"
+"$BIN" trajectory --collector nosuchpolicy --out "$T/never/x" >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "trajectory with a bad collector: exit code not 2"
+[ ! -e "$T/never" ] || fail "trajectory with a bad collector created its directory"
 
 echo "conventions: ok"

@@ -71,7 +71,7 @@ import json, sys
 score = json.load(open(sys.argv[1]))["score"]
 assert abs((1 - score) - float(sys.argv[2])) < 1e-9, (score, sys.argv[2])
 PY
-"$BIN" tune "${J[@]}" --train.role=jammer --tune.params="jammer_reward.score:1:20:10" --out "$T/nojam" >"$T/o" 2>"$T/e"
+"$BIN" tune "${J[@]}" --scenario.name=single --train.role=jammer --tune.params="jammer_reward.score:1:20:10" --out "$T/nojam" >"$T/o" 2>"$T/e"
 [ $? -eq 2 ] || fail "a jammer tune outside the jammer scenario: exit code not 2"
 "$BIN" tune "${J[@]}" --scenario.name=jammer --train.role=jammer --tune.opponents=nobody \
   --tune.params="jammer_reward.score:1:20:10" --out "$T/badopp" >"$T/o" 2>"$T/e"
