@@ -53,12 +53,15 @@ std::string to_json(const MetricSummary& s) {
   j["episodes"] = s.episodes;
   j["sr"] = s.sr;
   j["sr_ci"] = pair(s.sr_ci);
-  j["dr"] = s.dr;
-  j["dr_ci"] = pair(s.dr_ci);
+  // DR and APL are means over successful missions: without one they are undefined (null),
+  // not a certain zero.
+  const bool any_success = s.successes > 0;
+  j["dr"] = any_success ? nlohmann::json(s.dr) : nlohmann::json(nullptr);
+  j["dr_ci"] = any_success ? pair(s.dr_ci) : nlohmann::json(nullptr);
   j["cr"] = s.cr;
   j["cr_ci"] = pair(s.cr_ci);
-  j["apl"] = s.apl;
-  j["apl_ci"] = pair(s.apl_ci);
+  j["apl"] = any_success ? nlohmann::json(s.apl) : nlohmann::json(nullptr);
+  j["apl_ci"] = any_success ? pair(s.apl_ci) : nlohmann::json(nullptr);
   j["score"] = s.score;
   j["score_ci"] = pair(s.score_ci);
   j["obstacle_rate"] = s.obstacle_rate;
@@ -73,17 +76,28 @@ std::string to_text(const MetricSummary& s) {
   std::ostringstream o;
   o.setf(std::ios::fixed);
   o.precision(4);
+  const bool any_success = s.successes > 0;
   o << "episodes " << s.episodes << "\n"
-    << "SR   " << s.sr << "  [" << s.sr_ci.lo << ", " << s.sr_ci.hi << "]\n"
-    << "DR   " << s.dr << "  [" << s.dr_ci.lo << ", " << s.dr_ci.hi << "]  (successful missions)\n"
-    << "CR   " << s.cr << "  [" << s.cr_ci.lo << ", " << s.cr_ci.hi << "]\n";
+    << "SR   " << s.sr << "  [" << s.sr_ci.lo << ", " << s.sr_ci.hi << "]\n";
+  if (any_success)
+    o << "DR   " << s.dr << "  [" << s.dr_ci.lo << ", " << s.dr_ci.hi
+      << "]  (successful missions)\n";
+  else
+    o << "DR   n/a (no successful mission)\n";
+  o << "CR   " << s.cr << "  [" << s.cr_ci.lo << ", " << s.cr_ci.hi << "]\n";
   o.precision(1);
-  o << "APL  " << s.apl << " m  [" << s.apl_ci.lo << ", " << s.apl_ci.hi << "]\n";
+  if (any_success)
+    o << "APL  " << s.apl << " m  [" << s.apl_ci.lo << ", " << s.apl_ci.hi << "]\n";
+  else
+    o << "APL  n/a (no successful mission)\n";
   o.precision(4);
   o << "score " << s.score << "  [" << s.score_ci.lo << ", " << s.score_ci.hi << "]\n"
     << "obstacle/out-of-area " << s.obstacle_rate << ", timed out " << s.timeout_rate << "\n";
   o.precision(2);
-  o << "mean SINR while associated " << s.mean_sinr_db << " dB\n";
+  if (std::isnan(s.mean_sinr_db))
+    o << "mean SINR while associated n/a (never associated)\n";
+  else
+    o << "mean SINR while associated " << s.mean_sinr_db << " dB\n";
   return o.str();
 }
 

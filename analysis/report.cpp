@@ -808,6 +808,12 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
         {"mean_return", "mean episode return"}};
     std::vector<std::string> shown;
     auto row = [&](const std::string& key, const std::string& label) {
+      if (e.contains(key) && e[key].is_null()) {  // undefined (DR, APL without a success)
+        md << "| " << label << " | n/a | |\n";
+        shown.push_back(key);
+        shown.push_back(key + "_ci");
+        return;
+      }
       if (!e.contains(key) || !e[key].is_number()) return;
       md << "| " << label << " | " << fmt(e[key].get<double>(), key == "apl" ? 1 : 3) << " | ";
       const std::string ci = key + "_ci";

@@ -1,6 +1,7 @@
 // uavarena impact: the SR/DR impact table of jamming, collectors x jammers, every cell on the
 // same episodes (common random numbers), with the league's Nash mixtures as an extra row and
 // column when --league is given. One command for the table of docs/results.md.
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -110,10 +111,15 @@ int cmd_impact(int argc, char** argv) {
           s.dr_ci.lo, s.dr_ci.hi, s.cr, s.cr_ci.lo, s.cr_ci.hi, s.apl, s.score, s.score_ci.lo,
           s.score_ci.hi, s.mean_sinr_db);
     } else {
-      std::printf("| %s | %s | %s | %s | %s | %.0f | %s | %.2f |\n", clabel.c_str(), jlabel.c_str(),
-                  cell(s.sr, s.sr_ci).c_str(), cell(s.dr, s.dr_ci).c_str(),
-                  cell(s.cr, s.cr_ci).c_str(), s.apl, cell(s.score, s.score_ci).c_str(),
-                  s.mean_sinr_db);
+      // DR and APL are over successful missions, the SINR over associated steps: n/a without.
+      const bool any = s.successes > 0;
+      char apl[32], sinr[32];
+      std::snprintf(apl, sizeof apl, "%.0f", s.apl);
+      std::snprintf(sinr, sizeof sinr, "%.2f", s.mean_sinr_db);
+      std::printf("| %s | %s | %s | %s | %s | %s | %s | %s |\n", clabel.c_str(), jlabel.c_str(),
+                  cell(s.sr, s.sr_ci).c_str(), any ? cell(s.dr, s.dr_ci).c_str() : "n/a",
+                  cell(s.cr, s.cr_ci).c_str(), any ? apl : "n/a", cell(s.score, s.score_ci).c_str(),
+                  std::isnan(s.mean_sinr_db) ? "n/a" : sinr);
     }
     std::fflush(stdout);
   }

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "players/atomic_file.h"
@@ -174,10 +175,15 @@ void Trainer::evaluate_now() {
   times_.eval_s += since(t);
   std::ostringstream line;
   line.precision(6);
-  line << learner_->env_steps() << "," << previous_wall_s_ + times_.total_s << ","
-       << last_eval_.value("sr", 0.0) << "," << last_eval_.value("dr", 0.0) << ","
-       << last_eval_.value("cr", 0.0) << "," << last_eval_.value("apl", 0.0) << ","
-       << last_eval_.value("score", 0.0);
+  // An undefined metric (null: DR and APL without a successful mission) is written as nan.
+  auto number = [&](const char* key) {
+    const auto it = last_eval_.find(key);
+    return it != last_eval_.end() && it->is_number() ? it->get<double>()
+                                                     : std::numeric_limits<double>::quiet_NaN();
+  };
+  line << learner_->env_steps() << "," << previous_wall_s_ + times_.total_s << "," << number("sr")
+       << "," << number("dr") << "," << number("cr") << "," << number("apl") << ","
+       << number("score");
   append_line_durable(out_dir_ + "/eval.csv", line.str());
   ++eval_csv_lines_;
 }

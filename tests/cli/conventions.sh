@@ -3,6 +3,7 @@
 #   1. a run's saved config.ini is accepted by --config of train (to repeat the run) and of
 #      the other commands (they skip the keys they do not take; an unknown key still fails);
 #   3. train --resume reads its configuration from the run directory;
+#   8. undefined metrics (DR and APL without a successful mission) are null in JSON, n/a in text;
 #  11. h2h --out DIR is refused before any episode runs; trajectory creates its directory and
 #      refuses a directory as its prefix;
 #   6. a jammer given means the jammer scenario (simulate, eval, trajectory, train, impact);
@@ -85,5 +86,20 @@ grep -q "is a directory" "$T/e" || fail "h2h --out DIR: the message does not say
 "$BIN" trajectory --collector nosuchpolicy --out "$T/never/x" >"$T/o" 2>"$T/e"
 [ $? -eq 2 ] || fail "trajectory with a bad collector: exit code not 2"
 [ ! -e "$T/never" ] || fail "trajectory with a bad collector created its directory"
+
+# 8. Undefined metrics: hover never lands, so DR and APL have no successful mission to average.
+"$BIN" eval --collector hover --episodes 4 --json >"$T/hover.json" 2>"$T/e" || fail "eval hover failed: $(cat "$T/e")"
+python3 - "$T/hover.json" <<'PY' || fail "eval --json gives certain numbers for undefined metrics: $(cat "$T/hover.json")"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["sr"] == 0, j["sr"]
+for key in ("dr", "dr_ci", "apl", "apl_ci"):
+    assert j[key] is None, (key, j[key])
+assert j["score"] == 0 and j["cr"] is not None
+PY
+"$BIN" eval --collector hover --episodes 4 >"$T/hover.txt" 2>"$T/e" || fail "eval hover (text) failed"
+grep -q "^DR   n/a" "$T/hover.txt" && grep -q "^APL  n/a" "$T/hover.txt" || fail "eval text shows numbers for undefined metrics: $(cat "$T/hover.txt")"
+"$BIN" impact --collectors hover --jammers none --episodes 2 >"$T/hover.md" 2>"$T/e" || fail "impact hover failed: $(cat "$T/e")"
+grep -q "| hover | none | .* | n/a | .* | n/a |" "$T/hover.md" || fail "impact shows numbers for undefined metrics: $(cat "$T/hover.md")"
 
 echo "conventions: ok"
