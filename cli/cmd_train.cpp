@@ -84,12 +84,13 @@ int cmd_train(int argc, char** argv) {
   Progress progress;
   trainer.run(vm.count("resume") > 0, [&](const TrainProgress& p) {
     char line[256];
+    // SR and DR are always the collector's (a jammer's progress shows its opponent's).
     std::snprintf(line, sizeof line,
-                  "train %s: %lld/%lld steps, %lld episodes, %.0f steps/s, SR %.3f DR %.3f (last "
-                  "100), eps %.3f, loss %.4f, ETA %s",
+                  "train %s: %lld/%lld steps, %lld episodes, %.0f steps/s, %s SR %.3f DR %.3f "
+                  "(last 100), eps %.3f, loss %.4f, ETA %s",
                   train.role.c_str(), p.steps, p.total_steps, p.episodes, p.steps_per_s,
-                  p.recent_sr, p.recent_dr, p.epsilon, p.last_loss,
-                  Progress::duration(p.eta_s).c_str());
+                  jammer_role ? "collector's" : "its", p.recent_sr, p.recent_dr, p.epsilon,
+                  p.last_loss, Progress::duration(p.eta_s).c_str());
     progress.update(line);
   });
   progress.done();

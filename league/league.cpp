@@ -206,7 +206,8 @@ PoolMember Runner::train_member(Role role, int g) {
       const PoolMember& t = pool[best];
       teacher = t.scripted.empty() ? dir_ + "/" + t.checkpoint : t.scripted;
       m.teacher = t.id;
-      teacher_note = "imitating " + t.id + " (" + fmt(value[best], 3) + ")";
+      teacher_note = "imitating " + t.id + " (payoff " + fmt(value[best], 3) +
+                     " against the opponents' meta-strategy)";
     }
   } else if (rt.teacher != "none") {
     teacher = rt.teacher;
@@ -225,7 +226,8 @@ PoolMember Runner::train_member(Role role, int g) {
       m.parent = pool[best].id;
       m.warm_started = true;
       init = dir_ + "/" + pool[best].checkpoint;
-      warm_note = "warm start from " + m.parent + " (" + fmt(value[best], 3) + ")";
+      warm_note = "warm start from " + m.parent + " (payoff " + fmt(value[best], 3) +
+                  " against the opponents' meta-strategy)";
     } else {
       warm_note = "from scratch (no checkpoint of this architecture to start from)";
     }
