@@ -150,16 +150,17 @@ KeyRegistry<ScenarioConfig> make_keys() {
   UAVARENA_KEY(r, "jammer_reward.score", jammer_reward.score, "",
                "game mode: x minus the mission score, paid as data is collected");
   UAVARENA_KEY(r, "jammer_reward.sinr", jammer_reward.sinr, "",
-               "x SINR loss caused at the collector (dB)/20, capped at 1");
+               "paper mode: x SINR loss caused at the collector (dB)/20, capped at 1");
   UAVARENA_KEY(r, "jammer_reward.distance", jammer_reward.distance, "",
-               "x -(distance to collector)/world size per step");
+               "paper mode: x -(distance to collector)/world size per step");
   UAVARENA_KEY(r, "jammer_reward.collision", jammer_reward.collision, "", "penalty on collision");
   UAVARENA_KEY(r, "jammer_reward.obstacle", jammer_reward.obstacle, "",
                "penalty on obstacle / no-fly zone / leaving the area");
   UAVARENA_KEY(r, "jammer_reward.missed_deadline", jammer_reward.missed_deadline, "",
-               "penalty when its flight time runs out before arrival");
-  UAVARENA_KEY(r, "jammer_reward.arrival", jammer_reward.arrival, "", "bonus on arrival");
-  UAVARENA_KEY(r, "jammer_reward.step", jammer_reward.step, "", "penalty per step");
+               "paper mode: penalty when its flight time runs out before arrival");
+  UAVARENA_KEY(r, "jammer_reward.arrival", jammer_reward.arrival, "",
+               "paper mode: bonus on arrival");
+  UAVARENA_KEY(r, "jammer_reward.step", jammer_reward.step, "", "paper mode: penalty per step");
   return r;
 }
 #undef UAVARENA_KEY
