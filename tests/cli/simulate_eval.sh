@@ -25,7 +25,8 @@ run() {
 }
 
 # check_json NAME EPISODES: $T/NAME.json is one JSON object with the eval contract's keys,
-# `episodes` = EPISODES, rates in [0, 1] and each value inside its 95% interval.
+# `episodes` = EPISODES, rates in [0, 1] and each value inside its 95% interval (DR and APL
+# null without a successful mission).
 check_json() {
   python3 - "$T/$1.json" "$2" <<'EOF' || fail "$1: bad JSON output: $(head -c 1500 "$T/$1.json")"
 import json, math, sys
@@ -35,9 +36,13 @@ assert isinstance(j, dict), "not an object"
 for key in ["episodes", "sr", "dr", "cr", "apl", "sr_ci", "dr_ci", "cr_ci", "apl_ci"]:
     assert key in j, "missing key " + key
 assert j["episodes"] == int(sys.argv[2]), "episodes = %r" % j["episodes"]
-for key in ["sr", "dr", "cr"]:
+# DR and APL are over successful missions: null (with their intervals) when there is none.
+undefined = {"dr", "apl"} if j["sr"] == 0 else set()
+for key in undefined:
+    assert j[key] is None and j[key + "_ci"] is None, "%s = %r without a success" % (key, j[key])
+for key in {"sr", "dr", "cr"} - undefined:
     assert 0 <= j[key] <= 1, "%s = %r" % (key, j[key])
-for key in ["sr", "dr", "cr", "apl"]:
+for key in {"sr", "dr", "cr", "apl"} - undefined:
     lo, hi = j[key + "_ci"]
     assert math.isfinite(lo) and math.isfinite(hi), key
     assert lo - 1e-9 <= j[key] <= hi + 1e-9, "%s = %r outside %r" % (key, j[key], [lo, hi])

@@ -304,8 +304,17 @@ TEST(Trainer, ResumeConfigMismatchNamesTheFirstDifference) {
   std::string changed = newer;
   changed.replace(changed.find("expert_weight = 0"), 17, "expert_weight = 1");
   EXPECT_EQ(resume_config_mismatch(a, changed, defaults).value_or(""),
-            "started with 'seed = 3', resumed with '[d3qn] expert_weight = 1'");
+            "started with '(nothing)', resumed with '[d3qn] expert_weight = 1'");
   EXPECT_TRUE(resume_config_mismatch(newer, a, defaults).has_value());
+  // The seed is compared wherever it is: config.ini puts it first since session 8, after
+  // the sections before.
+  const std::string seed_first =
+      "seed = 3\n\n[iot]\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = 4\n";
+  EXPECT_FALSE(resume_config_mismatch(a, seed_first));
+  std::string other_seed = seed_first;
+  other_seed.replace(0, 8, "seed = 4");
+  EXPECT_EQ(resume_config_mismatch(a, other_seed).value_or(""),
+            "started with 'seed = 3', resumed with 'seed = 4'");
 }
 
 // A "kill" (an exception out of the progress callback) in the middle of a segment, with
