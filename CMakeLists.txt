@@ -125,6 +125,13 @@ if(UAVARENA_WITH_TORCH)
   file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
   add_executable(uavarena ${CLI_SOURCES})
   target_link_libraries(uavarena PRIVATE uavarena_analysis Boost::program_options)
+  # The source commit for the provenance of JSON results (cli/options.cpp), on every build.
+  add_custom_target(uavarena_source_commit
+    COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/source_commit.h
+            -P ${CMAKE_SOURCE_DIR}/cmake/source_commit.cmake
+    BYPRODUCTS ${CMAKE_BINARY_DIR}/source_commit.h)
+  add_dependencies(uavarena uavarena_source_commit)
+  target_include_directories(uavarena PRIVATE ${CMAKE_BINARY_DIR})
 
   foreach(layer players league analysis)
     file(GLOB LAYER_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)

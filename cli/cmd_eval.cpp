@@ -69,7 +69,10 @@ int cmd_eval(int argc, char** argv) {
   }
   MetricSummary summary = summarize(metrics_of(episodes), options.seed);
   if (vm.count("json")) {
-    std::cout << to_json(summary) << "\n";
+    nlohmann::json j = nlohmann::json::parse(to_json(summary));
+    j["provenance"] = provenance("eval", config, options.seed, options.episodes,
+                                 {{"collector", collector_text}, {"jammer", jammer_text}});
+    std::cout << j.dump(2) << "\n";
   } else {
     std::cout << "collector " << collector_text << ", jammer " << jammer_text << ", "
               << config.iot_count << " devices\n"

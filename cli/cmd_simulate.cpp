@@ -57,9 +57,13 @@ int cmd_simulate(int argc, char** argv) {
       config, Side::single(collector.get()), jammer ? Side::single(jammer.get()) : Side{}, options);
   progress.done();
   MetricSummary summary = summarize(metrics_of(episodes), options.seed);
-  if (vm.count("json"))
-    std::cout << to_json(summary) << "\n";
-  else
+  if (vm.count("json")) {
+    nlohmann::json j = nlohmann::json::parse(to_json(summary));
+    j["provenance"] =
+        provenance("simulate", config, options.seed, options.episodes,
+                   {{"collector", collector_name}, {"jammer", jammer ? jammer_name : "none"}});
+    std::cout << j.dump(2) << "\n";
+  } else
     std::cout << "scenario " << config.name << ", " << config.iot_count << " devices, "
               << config.traffic_count << " T2 UAVs, collector " << collector_name
               << (config.has_jammer() ? ", jammer " + jammer_name : "") << "\n"

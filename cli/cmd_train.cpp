@@ -31,11 +31,18 @@ int cmd_train(int argc, char** argv) {
   if (!parse_command_line(argc, argv, "train", "--out DIR [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out DIR");
   const std::string out = vm["out"].as<std::string>();
-  if (vm.count("resume") && !std::filesystem::exists(out + "/resume.bin"))
-    throw UsageError("--resume: '" + out + "' holds no training run to resume (no resume.bin)");
+  bool restart_before_first_checkpoint = false;
+  bool resume = vm.count("resume") > 0;
+  if (resume && !std::filesystem::exists(out + "/resume.bin")) {
+    // A run stopped before its first checkpoint has nothing to resume: --resume starts it
+    // again in the same directory (as league and tune do), after its configuration is read.
+    if (!std::filesystem::exists(out + "/train.csv"))
+      throw UsageError("--resume: '" + out + "' holds no training run to resume (no resume.bin)");
+    restart_before_first_checkpoint = true;
+  }
   // A resumed run reads its configuration from the run directory: the keys not given here
   // take the run's values (keys given here must match them; see Trainer::run).
-  if (vm.count("resume") && std::filesystem::exists(out + "/config.ini"))
+  if (resume && std::filesystem::exists(out + "/config.ini"))
     store_config_file(out + "/config.ini", desc, vm);
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
@@ -81,8 +88,16 @@ int cmd_train(int argc, char** argv) {
   };
 
   Trainer trainer(config, train, opponents.side, out, seed, evaluator);
+  if (restart_before_first_checkpoint) {
+    // Every input is valid: drop what the stopped run wrote and start it again.
+    std::cerr << "train: " << out << " never reached a checkpoint; starting the run again\n";
+    for (const char* name : {"train.csv", "eval.csv", "config.ini", "policy.pt", "policy.json"})
+      std::filesystem::remove(out + "/" + name);
+    std::filesystem::remove_all(out + "/resume.replay");
+    resume = false;
+  }
   Progress progress;
-  trainer.run(vm.count("resume") > 0, [&](const TrainProgress& p) {
+  trainer.run(resume, [&](const TrainProgress& p) {
     char line[256];
     // SR and DR are always the collector's (a jammer's progress shows its opponent's).
     std::snprintf(line, sizeof line,

@@ -7,9 +7,24 @@
 
 #include "cli/commands.h"
 #include "league/manifest.h"
+#include "players/checkpoint_format.h"
 #include "players/train_config.h"
+#include "source_commit.h"  // generated in the build directory (CMakeLists.txt)
 
 namespace uavarena::cli {
+
+nlohmann::json provenance(const std::string& command, const ScenarioConfig& scenario, uint64_t seed,
+                          int64_t episodes, const nlohmann::json& extra) {
+  nlohmann::json p = {{"command", command},
+                      {"binary", std::string("uavarena, source commit ") + UAVARENA_SOURCE_COMMIT},
+                      {"scenario", scenario.name},
+                      {"iot.count", scenario.iot_count},
+                      {"scenario_config_fnv1a64", hex64(fnv1a64(scenario_keys().to_ini(scenario)))},
+                      {"seed", seed},
+                      {"episodes", episodes}};
+  for (const auto& [key, value] : extra.items()) p[key] = value;
+  return p;
+}
 
 bool is_config_key_of_any_command(const std::string& key) {
   return key == "seed" || scenario_keys().find(key) || train_keys().find(key) ||

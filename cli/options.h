@@ -5,6 +5,7 @@
 
 #include <boost/program_options.hpp>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -52,6 +53,13 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
 // naming the file and the key.
 void store_config_file(const std::string& path, const po::options_description& desc,
                        po::variables_map& vm);
+
+// What a JSON result was computed from, for its "provenance" object: the command, the
+// binary, the scenario (name, devices, and a checksum of its whole configuration), the seed
+// and the episodes, plus `extra` (the players). Nothing that leaves results unchanged
+// (threads, worlds, MPI ranks) is in it, so equal results print equal JSON.
+nlohmann::json provenance(const std::string& command, const ScenarioConfig& scenario, uint64_t seed,
+                          int64_t episodes, const nlohmann::json& extra);
 
 // Whether `key` is a config key of some command (scenario, train, league, tune) or `seed`.
 bool is_config_key_of_any_command(const std::string& key);

@@ -617,6 +617,20 @@ LeagueState run_league(const LeagueSettings& settings, const std::string& dir, b
     if (fs::exists(manifest_path(dir)))
       throw FileError(dir +
                       ": already holds a league (manifest.json); use --resume or another --out");
+    // Generation 0 must load before anything is written: a bad member found after the
+    // manifest would leave a league that neither starts again nor resumes.
+    for (Role role : {Role::kCollector, Role::kJammer})
+      for (const std::string& name : initial_members(settings.league, role)) {
+        try {
+          load_policy(name, role, settings.scenario, 1);
+        } catch (const std::invalid_argument& e) {
+          throw FileError(std::string("config key 'league.initial_") + role_name(role) +
+                          "': " + e.what());
+        } catch (const FileError& e) {
+          throw FileError(std::string("config key 'league.initial_") + role_name(role) +
+                          "': " + e.what());
+        }
+      }
     ensure_writable_dir(dir);
     if (fs::exists(dir + "/policies") && !fs::is_empty(dir + "/policies"))
       throw FileError(dir +

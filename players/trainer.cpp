@@ -245,8 +245,8 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     // overwrite them silently either.
     if (std::filesystem::exists(train_csv))
       throw FileError(out_dir_ +
-                      ": holds train.csv of a run that never reached a checkpoint; remove the "
-                      "directory or use another --out");
+                      ": holds train.csv of a run that never reached a checkpoint; --resume "
+                      "starts it again, or use another --out");
     write_file_atomic(train_csv, kTrainCsvHeader);
     write_file_atomic(eval_csv, kEvalCsvHeader);
   }

@@ -2,8 +2,11 @@
 # The command conventions of README's "Commands" section, one case per point of issue 22:
 #   1. a run's saved config.ini is accepted by --config of train (to repeat the run) and of
 #      the other commands (they skip the keys they do not take; an unknown key still fails);
+#   2. a failed start is no dead end: a league with a bad generation-0 member writes nothing;
+#      train --resume starts again a run stopped before its first checkpoint;
 #   3. train --resume reads its configuration from the run directory;
 #   8. undefined metrics (DR and APL without a successful mission) are null in JSON, n/a in text;
+#  10. eval --json says what was evaluated (provenance);
 #  11. h2h --out DIR is refused before any episode runs; trajectory creates its directory and
 #      refuses a directory as its prefix;
 #   6. a jammer given means the jammer scenario (simulate, eval, trajectory, train, impact);
@@ -12,6 +15,7 @@
 #   bash tests/cli/conventions.sh UAVARENA_BINARY SOURCE_DIR
 set -u
 BIN=${1:?usage: conventions.sh UAVARENA_BINARY SOURCE_DIR}
+SRC=${2:?usage: conventions.sh UAVARENA_BINARY SOURCE_DIR}
 T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_conventions.XXXXXX") || exit 1
 trap 'rm -rf "$T"' EXIT
 fail() {
@@ -40,6 +44,22 @@ printf '[train]\ntotl_steps = 5\n' >"$T/typo.ini"
 "$BIN" eval --config "$T/typo.ini" --collector greedy --episodes 2 >"$T/o" 2>"$T/e"
 [ $? -eq 2 ] || fail "an unknown key in a config file: exit code not 2"
 grep -q "train.totl_steps" "$T/e" || fail "an unknown key: the message does not name it: $(cat "$T/e")"
+
+# 2. No dead ends. A league whose generation 0 cannot load fails before writing anything.
+"$BIN" league --league.initial_collector="$SRC/models/jammer.pt" --league.generations=1 --out "$T/lg" >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "league with a jammer as initial collector: exit code not 2"
+grep -q "league.initial_collector" "$T/e" || fail "league with a bad initial member: the message does not name the key: $(cat "$T/e")"
+[ ! -e "$T/lg/manifest.json" ] || fail "league with a bad initial member wrote manifest.json"
+# A run stopped before its first checkpoint (its logs and config.ini, no resume.bin):
+# refused without --resume, started again with it, to the uninterrupted result.
+cp -r "$T/a" "$T/stopped"
+rm -rf "$T/stopped/resume.bin" "$T/stopped/resume.replay" "$T/stopped/policy.pt" "$T/stopped/policy.json"
+"$BIN" train --config "$T/stopped/config.ini" --out "$T/stopped" >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "a run without a checkpoint, started without --resume: exit code not 2"
+grep -q "never reached a checkpoint" "$T/e" || fail "the refusal does not say why: $(cat "$T/e")"
+"$BIN" train --resume --out "$T/stopped" >"$T/o" 2>"$T/e" ||
+  fail "train --resume of a run without a checkpoint failed: $(tail -c 600 "$T/e")"
+cmp -s "$T/a/policy.pt" "$T/stopped/policy.pt" || fail "the restarted run has other weights than the run it repeats"
 
 # 3. train --resume without repeating the options: the run's config.ini supplies them; a
 # larger budget is the one change allowed, and a changed key is refused naming it.
@@ -74,6 +94,17 @@ for cmd in "simulate --jammer chase --episodes 2" "eval --collector greedy --jam
   [ $? -eq 2 ] || fail "$cmd with scenario.name=single: exit code not 2"
   grep -q "scenario.name" "$T/e" || fail "$cmd with scenario.name=single: the message does not name the key: $(cat "$T/e")"
 done
+
+# 10. Provenance: what was evaluated, with which binary, scenario and seed.
+"$BIN" eval --collector greedy --jammer chase --episodes 3 --seed 5 --json >"$T/prov.json" 2>"$T/e" ||
+  fail "eval --json failed: $(cat "$T/e")"
+python3 - "$T/prov.json" <<'PY' || fail "eval --json lacks its provenance: $(cat "$T/prov.json")"
+import json, sys
+p = json.load(open(sys.argv[1]))["provenance"]
+assert p["command"] == "eval" and p["collector"] == "greedy" and p["jammer"] == "chase", p
+assert p["scenario"] == "jammer" and p["seed"] == 5 and p["episodes"] == 3, p
+assert p["binary"].startswith("uavarena, source commit ") and len(p["scenario_config_fnv1a64"]) == 16, p
+PY
 
 # 11. Outputs: checked before the work, parent directories created.
 mkdir -p "$T/adir"

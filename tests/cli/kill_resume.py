@@ -9,8 +9,9 @@ The finished run must equal the reference: checkpoint bytes, every log and state
     python3 tests/cli/kill_resume.py UAVARENA_BINARY [--seed N] [--kills train=8,league=8,tune=6]
 
 A kill can land before the first checkpoint, when there is nothing to resume yet; the
-harness then does what the CLI's message tells a user (train: remove the directory and start
-again; league and tune: start again in the same directory) and counts it as a restart.
+harness then does what the CLI's message tells a user (train: --resume, which starts it again
+in the same directory; league and tune: start again in the same directory) and counts it as
+a restart.
 Prints one summary line per command and a total; exit code 0 when every run matched.
 """
 import argparse
@@ -156,15 +157,17 @@ def killed_run(binary, command, args, out, kills, window_s, rng, failures):
         resume = has_resume_state(command, out)
         if not resume and done > 0:
             restarts += 1
+        restart = False
         if not resume and command == "train" and os.path.exists(f"{out}/train.csv"):
-            # What `train` says for a run that never reached a checkpoint: remove the directory.
+            # A run that never reached a checkpoint: refused without --resume (nothing is
+            # overwritten silently), started again in the same directory with it.
             code, err = run(binary, args, out)
             if code != 2 or "never reached a checkpoint" not in err:
                 failures.append(f"train: a run killed before its first checkpoint was not refused "
                                 f"with exit 2 (exit {code}): {err[-300:]}")
                 return done, restarts
-            shutil.rmtree(out)
-        argv = [binary] + args + ["--out", out] + (["--resume"] if resume else [])
+            restart = True
+        argv = [binary] + args + ["--out", out] + (["--resume"] if resume or restart else [])
         p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         if done < kills:
             # Somewhere in the run (the first third is mostly process start-up).

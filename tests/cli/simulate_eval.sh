@@ -49,13 +49,21 @@ for key in {"sr", "dr", "cr", "apl"} - undefined:
 EOF
 }
 
+# The results of a JSON output: everything but its provenance (which names the command and
+# the policies as they were written), one key per line.
+results() {
+  python3 -c "import json,sys; j=json.load(open(sys.argv[1])); j.pop('provenance', None); print(json.dumps(j, indent=0, sort_keys=True))" "$T/$1.json"
+}
+
+# same A B: the same results; when the runs asked for the same thing (the same provenance),
+# the whole output is identical too.
 same() {
-  cmp -s "$T/$1.json" "$T/$2.json" ||
-    fail "$1 and $2 differ: $(diff "$T/$1.json" "$T/$2.json" | head -c 1500)"
+  [ "$(results "$1")" == "$(results "$2")" ] ||
+    fail "$1 and $2 differ: $(diff <(results "$1") <(results "$2") | head -c 1500)"
 }
 
 differ() {
-  cmp -s "$T/$1.json" "$T/$2.json" && fail "$1 and $2 are identical: $(cat "$T/$1.json")"
+  [ "$(results "$1")" == "$(results "$2")" ] && fail "$1 and $2 are identical: $(cat "$T/$1.json")"
   return 0
 }
 
@@ -64,6 +72,7 @@ run sim simulate --json --episodes 40 --seed 11
 check_json sim 40
 run sim_again simulate --json --episodes 40 --seed 11
 same sim sim_again
+cmp -s "$T/sim.json" "$T/sim_again.json" || fail "the same simulate twice printed different JSON"
 run sim_w3t2 simulate --json --episodes 40 --seed 11 --worlds 3 --threads 2
 same sim sim_w3t2
 run sim_w64 simulate --json --episodes 40 --seed 11 --worlds 64
