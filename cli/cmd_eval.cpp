@@ -27,6 +27,7 @@ int cmd_eval(int argc, char** argv) {
   po::options_description keys("scenario config keys");
   add_key_options(keys, scenario_keys());
   desc.add(keys);
+  add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "eval", "--collector POLICY [--jammer POLICY|none]", desc,
                           vm))
@@ -36,6 +37,9 @@ int cmd_eval(int argc, char** argv) {
       scenario_from(vm, vm.count("jammer") ? vm["jammer"].as<std::string>() : "");
   std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
                                                : (config.has_jammer() ? "chase" : "none");
+  if (print_config_if_asked(
+          vm, "seed = " + std::to_string(seed_from(vm)) + "\n\n" + scenario_keys().to_ini(config)))
+    return 0;
   if (jammer_text == "none" && config.has_jammer()) config.name = "single";
   EvalOptions options = eval_options_from(vm, 1000);
   if (vm.count("episodes-csv")) ensure_writable_parent(vm["episodes-csv"].as<std::string>());

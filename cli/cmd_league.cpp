@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <set>
+#include <sstream>
 
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -54,16 +56,20 @@ int cmd_league(int argc, char** argv) {
   po::options_description league("league config keys");
   add_key_options(league, league_keys());
   desc.add(league).add(training).add(scenario);
+  add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "league", kLeagueUsage, desc, vm)) return 0;
-  if (!vm.count("out")) throw UsageError("missing --out DIR");
-  const std::string out = vm["out"].as<std::string>();
+  if (!vm.count("out") && !vm.count("print-config")) throw UsageError("missing --out DIR");
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
   const bool resume = vm.count("resume") > 0;
-  for (const char* key : {"train.role", "train.total_steps", "train.init", "train.demo_policy",
-                          "train.demo_steps", "train.demo_noise", "d3qn.epsilon_start",
-                          "d3qn.expert_weight", "d3qn.expert_margin", "d3qn.expert_decay_steps"})
+  // The training keys the league sets per role (from league.collector_* and league.jammer_*).
+  static const std::set<std::string> kSetPerRole = {
+      "train.role",         "train.total_steps",      "train.init",         "train.demo_policy",
+      "train.demo_steps",   "train.demo_noise",       "d3qn.epsilon_start", "d3qn.expert_weight",
+      "d3qn.expert_margin", "d3qn.expert_decay_steps"};
+  for (const std::string& key : kSetPerRole)
     if (vm.count(key))
-      throw UsageError(std::string("config key '") + key +
+      throw UsageError("config key '" + key +
                        "' is set by the league for each role; use the league.collector_* and "
                        "league.jammer_* keys (budget, epsilon_start, teacher, demo_steps, "
                        "demo_noise, expert_weight, expert_margin, expert_decay, warm_start)");
@@ -92,6 +98,17 @@ int cmd_league(int argc, char** argv) {
   apply_keys(vm, train_keys(), settings.train);
   apply_keys(vm, league_keys(), settings.league);
   if (auto err = validate(settings)) throw UsageError(*err);
+  if (vm.count("print-config")) {  // the manifest's form, without the keys set per role
+    std::istringstream in(to_ini(settings));
+    std::string line, section, printed;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line.front() == '[') section = line.substr(1, line.size() - 2);
+      const std::string key = section + "." + line.substr(0, line.find(' '));
+      if (!kSetPerRole.count(key)) printed += line + "\n";
+    }
+    print_config_if_asked(vm, printed);
+    return 0;
+  }
 
   const int G = settings.league.generations;
   Progress progress;

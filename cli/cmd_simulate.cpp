@@ -23,12 +23,16 @@ int cmd_simulate(int argc, char** argv) {
   po::options_description keys("scenario config keys");
   add_key_options(keys, scenario_keys());
   desc.add(keys);
+  add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "simulate", "[options]", desc, vm)) return 0;
   // --jammer given means the jammer scenario; its default (chase) plays only there.
   ScenarioConfig config =
       scenario_from(vm, vm["jammer"].defaulted() ? "" : vm["jammer"].as<std::string>());
   std::string jammer_name = vm["jammer"].as<std::string>();
+  if (print_config_if_asked(
+          vm, "seed = " + std::to_string(seed_from(vm)) + "\n\n" + scenario_keys().to_ini(config)))
+    return 0;
   if (jammer_name == "none" && config.has_jammer()) config.name = "single";
 
   EvalOptions options = eval_options_from(vm, 100);

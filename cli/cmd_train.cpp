@@ -27,10 +27,11 @@ int cmd_train(int argc, char** argv) {
   po::options_description training("training config keys");
   add_key_options(training, train_keys());
   desc.add(scenario).add(training);
+  add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "train", "--out DIR [options]", desc, vm)) return 0;
-  if (!vm.count("out")) throw UsageError("missing --out DIR");
-  const std::string out = vm["out"].as<std::string>();
+  if (!vm.count("out") && !vm.count("print-config")) throw UsageError("missing --out DIR");
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
   bool restart_before_first_checkpoint = false;
   bool resume = vm.count("resume") > 0;
   if (resume && !std::filesystem::exists(out + "/resume.bin")) {
@@ -58,6 +59,7 @@ int cmd_train(int argc, char** argv) {
   const bool jammer_role = train.role == "jammer";
   if (jammer_role && !config.has_jammer())
     throw UsageError("train.role=jammer needs scenario.name=jammer");
+  if (print_config_if_asked(vm, run_config_ini(config, train, seed))) return 0;
 
   LoadedMixture opponents;
   if (jammer_role) {

@@ -138,11 +138,12 @@ int cmd_tune(int argc, char** argv) {
   po::options_description tuning("tuning config keys");
   add_key_options(tuning, tune_keys());
   desc.add(scenario).add(training).add(tuning);
+  add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "tune", "--config FILE --out DIR [--resume]", desc, vm))
     return 0;
-  if (!vm.count("out")) throw UsageError("missing --out DIR");
-  const std::string out = vm["out"].as<std::string>();
+  if (!vm.count("out") && !vm.count("print-config")) throw UsageError("missing --out DIR");
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
   ScenarioConfig base = scenario_from(vm, train.role == "jammer" ? "the trained jammer" : "");
@@ -174,11 +175,17 @@ int cmd_tune(int argc, char** argv) {
   }
   settings.tuner.params = parse_params(settings.params);
   settings.tuner.seed = seed_from(vm);
+  // Resolved (the opponents named, a teacher's imitation in the training keys); read back by
+  // --config it resolves to itself.
+  const std::string given_ini = "seed = " + std::to_string(settings.tuner.seed) + "\n\n" +
+                                scenario_keys().to_ini(base) + "\n" + train_keys().to_ini(train) +
+                                "\n" + tune_keys().to_ini(settings);
   if (settings.train_seeds < 1) throw UsageError("config key 'tune.train_seeds': must be >= 1");
   if (settings.budget_steps < 1) throw UsageError("config key 'tune.budget_steps': must be >= 1");
   if (settings.eval_episodes < 1) throw UsageError("config key 'tune.eval_episodes': must be >= 1");
   if (settings.objective != "score" && settings.objective != "sr" && settings.objective != "dr")
     throw UsageError("config key 'tune.objective': must be score, sr or dr");
+  if (print_config_if_asked(vm, given_ini)) return 0;
   train.total_steps = settings.budget_steps;
   train.checkpoint_every = settings.budget_steps;
   train.eval_every = settings.budget_steps;

@@ -26,6 +26,17 @@ nlohmann::json provenance(const std::string& command, const ScenarioConfig& scen
   return p;
 }
 
+void add_print_config_option(po::options_description& desc) {
+  desc.add_options()("print-config",
+                     "print the resolved configuration as an INI file (for --config) and exit");
+}
+
+bool print_config_if_asked(const po::variables_map& vm, const std::string& ini) {
+  if (!vm.count("print-config")) return false;
+  std::cout << ini;
+  return true;
+}
+
 bool is_config_key_of_any_command(const std::string& key) {
   return key == "seed" || scenario_keys().find(key) || train_keys().find(key) ||
          league_keys().find(key) || is_tune_key(key);

@@ -23,14 +23,23 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Adds one string option per key of `registry` (so every key can be given as a flag).
+// Adds one string option per key of `registry` (so every key can be given as a flag); the
+// help text shows each key's default (its value in `defaults`).
 template <typename Config>
-void add_key_options(po::options_description& desc, const KeyRegistry<Config>& registry) {
+void add_key_options(po::options_description& desc, const KeyRegistry<Config>& registry,
+                     const Config& defaults = Config{}) {
   for (const auto& key : registry.keys()) {
-    std::string doc = key.doc + (key.unit.empty() ? "" : " [" + key.unit + "]");
+    std::string doc = key.doc + (key.unit.empty() ? "" : " [" + key.unit + "]") + " (default " +
+                      key.get(defaults) + ")";
     desc.add_options()(key.name.c_str(), po::value<std::string>(), doc.c_str());
   }
 }
+
+// The --print-config flag: prints the resolved configuration as an INI file that --config
+// accepts, and exits without running. Commands that resolve a configuration add it.
+void add_print_config_option(po::options_description& desc);
+// If --print-config was given: prints `ini` and returns true (the command then returns 0).
+bool print_config_if_asked(const po::variables_map& vm, const std::string& ini);
 
 // Sets every key of `registry` present in `vm`; throws UsageError naming a bad one.
 template <typename Config>

@@ -6,6 +6,8 @@
 #      train --resume starts again a run stopped before its first checkpoint;
 #   3. train --resume reads its configuration from the run directory;
 #   8. undefined metrics (DR and APL without a successful mission) are null in JSON, n/a in text;
+#   9. --help shows each key's default; --print-config prints the resolved configuration as an
+#      INI that --config accepts (and that resolves to itself);
 #  10. eval --json says what was evaluated (provenance);
 #  11. h2h --out DIR is refused before any episode runs; trajectory creates its directory and
 #      refuses a directory as its prefix;
@@ -94,6 +96,21 @@ for cmd in "simulate --jammer chase --episodes 2" "eval --collector greedy --jam
   [ $? -eq 2 ] || fail "$cmd with scenario.name=single: exit code not 2"
   grep -q "scenario.name" "$T/e" || fail "$cmd with scenario.name=single: the message does not name the key: $(cat "$T/e")"
 done
+
+# 9. Defaults in --help, and --print-config.
+"$BIN" train --help 2>&1 | tr -s ' \n' '  ' >"$T/help.txt" || fail "train --help failed"
+grep -q -- "--train.total_steps arg learner transitions to train for (default 200000)" "$T/help.txt" ||
+  fail "train --help does not show the budget's default: $(grep -o -- '--train.total_steps.\{80\}' "$T/help.txt")"
+grep -q -- "--iot.count arg number of IoT devices (default 20)" "$T/help.txt" || fail "train --help does not show a scenario key's default"
+for cmd in "train" "eval --collector greedy" "simulate" "league" "tune --tune.params=reward.data:1:20:10"; do
+  "$BIN" $cmd "${TINY[@]:0:7}" --seed 4 --print-config >"$T/p1.ini" 2>"$T/e" || fail "$cmd --print-config failed: $(cat "$T/e")"
+  "$BIN" $cmd --config "$T/p1.ini" --print-config >"$T/p2.ini" 2>"$T/e" || fail "$cmd --config PRINTED failed: $(cat "$T/e")"
+  cmp -s "$T/p1.ini" "$T/p2.ini" || fail "$cmd: the printed configuration does not resolve to itself: $(diff "$T/p1.ini" "$T/p2.ini" | head -c 600)"
+  grep -q "^size_m = 300$" "$T/p1.ini" || fail "$cmd --print-config lost a key given: $(head -c 600 "$T/p1.ini")"
+done
+"$BIN" train "${TINY[@]}" --train.iot_counts=2,3 --train.total_steps=400 --seed 9 --print-config >"$T/a_printed.ini" 2>"$T/e" ||
+  fail "train --print-config of run a failed"
+cmp -s "$T/a_printed.ini" "$T/b/config.ini" || fail "train --print-config differs from the run's config.ini: $(diff "$T/a_printed.ini" "$T/b/config.ini" | head -c 600)"
 
 # 10. Provenance: what was evaluated, with which binary, scenario and seed.
 "$BIN" eval --collector greedy --jammer chase --episodes 3 --seed 5 --json >"$T/prov.json" 2>"$T/e" ||
