@@ -483,6 +483,9 @@ void Runner::run() {
     }
     for (const PoolMember& m : s_.collectors) remove_resume_file(m);
     for (const PoolMember& m : s_.jammers) remove_resume_file(m);
+    if (!s_.progress)
+      log("the league is finished: generations 0-" + std::to_string(G) +
+          " are committed, nothing to do (a larger league.generations adds more)");
   }
   while (true) {
     sync();

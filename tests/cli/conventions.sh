@@ -5,6 +5,7 @@
 #   2. a failed start is no dead end: a league with a bad generation-0 member writes nothing;
 #      train --resume starts again a run stopped before its first checkpoint;
 #   3. train --resume reads its configuration from the run directory;
+#  14. league --resume of a finished league says so;
 #   8. undefined metrics (DR and APL without a successful mission) are null in JSON, n/a in text;
 #   9. --help shows each key's default; --print-config prints the resolved configuration as an
 #      INI that --config accepts (and that resolves to itself);
@@ -62,6 +63,16 @@ grep -q "never reached a checkpoint" "$T/e" || fail "the refusal does not say wh
 "$BIN" train --resume --out "$T/stopped" >"$T/o" 2>"$T/e" ||
   fail "train --resume of a run without a checkpoint failed: $(tail -c 600 "$T/e")"
 cmp -s "$T/a/policy.pt" "$T/stopped/policy.pt" || fail "the restarted run has other weights than the run it repeats"
+
+# 14. A finished league, resumed, says that it is finished.
+LG=(--seed 3 --world.size_m=400 --world.deadline_s=80 --traffic.count=2 --iot.count=3 --obs.max_devices=4
+    --jammer.start_min_distance_m=150 --jammer.flight_time_s=80 --train.worlds=4 --train.hidden=16
+    --train.checkpoint_every=200 --d3qn.learning_starts=100 --d3qn.replay_capacity=2000 --d3qn.batch_size=16
+    --league.generations=1 --league.collector_steps=400 --league.jammer_steps=400 --league.eval_episodes=4
+    --league.eval_worlds=4)
+"$BIN" league "${LG[@]}" --out "$T/league" >"$T/o" 2>"$T/e" || fail "tiny league failed: $(tail -c 600 "$T/e")"
+"$BIN" league --resume --out "$T/league" >"$T/o" 2>"$T/e" || fail "league --resume of a finished league failed: $(tail -c 600 "$T/e")"
+grep -q "the league is finished" "$T/e" || fail "league --resume of a finished league does not say so: $(cat "$T/e")"
 
 # 3. train --resume without repeating the options: the run's config.ini supplies them; a
 # larger budget is the one change allowed, and a changed key is refused naming it.
