@@ -139,6 +139,7 @@ ObservationSpec jammer_spec(const ScenarioConfig& c) {
   if (s.action_mask != ActionMask::kNone) {
     s.mask_actions = VelocitySet(c.jammer, c.step_s).size();
     s.mask_clearance_m = c.obs_action_mask_clearance_m;
+    s.mask_horizon_s = c.obs_jammer_action_mask_horizon_s;
   }
   s.collector_record = c.obs_jammer_record;
   return s;

@@ -44,6 +44,13 @@ struct ObservationSpec {
   ActionMask action_mask = ActionMask::kNone;
   int mask_actions = 0;  // size of the agent's action set when action_mask != kNone
   double mask_clearance_m = 0;
+  // Traffic flags only: how long a move must stay clear of the sensed UAVs, each holding its
+  // velocity. 0 = one step (a move clear for the step is legal). Longer horizons grade the
+  // moves: clear for the whole horizon, else clear for the step, else inside the area. Set
+  // for the jammer (obs.jammer_action_mask_horizon_s): slower than the traffic, it is cornered
+  // by a one-step check (docs/decisions.md, "The jammer's flags look ahead"). 0 for
+  // checkpoints made before it existed.
+  double mask_horizon_s = 0;
   // Jammer only: the "collector_record" block (last sensed collector, the served device).
   // False for checkpoints made before it existed.
   bool collector_record = false;
@@ -54,7 +61,7 @@ struct ObservationSpec {
            max_peers == o.max_peers && active_devices_first == o.active_devices_first &&
            boundary_in_obstacles == o.boundary_in_obstacles && action_mask == o.action_mask &&
            mask_actions == o.mask_actions && mask_clearance_m == o.mask_clearance_m &&
-           collector_record == o.collector_record;
+           mask_horizon_s == o.mask_horizon_s && collector_record == o.collector_record;
   }
 };
 

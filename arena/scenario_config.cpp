@@ -112,6 +112,9 @@ KeyRegistry<ScenarioConfig> make_keys() {
   UAVARENA_KEY(r, "obs.jammer_action_mask", obs_jammer_action_mask, "",
                "legal-action flags in the jammer state: none | geometry | traffic (jammer "
                "scenario)");
+  UAVARENA_KEY(r, "obs.jammer_action_mask_horizon_s", obs_jammer_action_mask_horizon_s, "s",
+               "jammer traffic flags: a move must stay clear of the sensed UAVs this long, each "
+               "holding its velocity (0: one step)");
   UAVARENA_KEY(r, "obs.jammer_record", obs_jammer_record, "",
                "jammer state: last sensed collector position, its age, and the served device");
 
@@ -442,6 +445,10 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
     return e;
   if ((e = check(c.obs_action_mask_clearance_m >= 0, "obs.action_mask_clearance_m",
                  "must be >= 0")))
+    return e;
+  if ((e = check(
+           c.obs_jammer_action_mask_horizon_s >= 0 && c.obs_jammer_action_mask_horizon_s <= 60,
+           "obs.jammer_action_mask_horizon_s", "must be in 0..60")))
     return e;
   if ((e = check(c.reward.safety_distance_m > 0, "reward.safety_distance_m", "must be positive")))
     return e;

@@ -169,6 +169,9 @@ struct ScenarioConfig {
   double obs_action_mask_clearance_m = 5.0;  // traffic mask: extra gap beyond the two radii
   // The same flags for the jammer (traffic: clear of the T2 UAVs and of the collectors).
   std::string obs_jammer_action_mask = "none";
+  // Traffic flags of the jammer: a move must stay clear of the sensed UAVs for this long
+  // (0: one step; see ObservationSpec::mask_horizon_s).
+  double obs_jammer_action_mask_horizon_s = 0.0;
   // The jammer state's "collector_record" block: where and when the collector was last
   // sensed, and the device it serves or served last (docs/model.md, "Observation").
   bool obs_jammer_record = false;

@@ -790,14 +790,20 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
     far = (closest_point_on_polygon(shared_->polygons[k], u.position) - u.position).norm() > reach;
   for (size_t k = 0; far && k < shared_->circles.size(); ++k)
     far = (shared_->circles[k].center - u.position).norm() > reach + shared_->circles[k].radius_m;
+  // The traffic check looks `horizon` seconds ahead (one step unless the spec says longer).
+  const double horizon = std::max(c.step_s, spec.mask_horizon_s);
+  const double reach_ahead = kin.max_speed_mps * horizon + rc;
   for (size_t k = 0; far && k < scratch_.size(); ++k) {
     const Sensed o = sensed(scratch_[k].second);
-    far = (o.position - u.position).norm() > reach + o.velocity.norm() * c.step_s + o.min_gap;
+    far = (o.position - u.position).norm() > reach_ahead + o.velocity.norm() * horizon + o.min_gap;
   }
   if (far) return;
 
   // Level of a move that passed the geometry test: 3 clear of every sensed UAV, 2 clear of
   // the T2 UAVs and the jammer but not of a peer collector, 1 not clear of those either.
+  // With a longer horizon (the jammer's, which has no peers), 3 = clear for the whole
+  // horizon holding the move's velocity, 2 = clear for the step only.
+  const bool look_ahead = horizon > c.step_s;
   auto traffic_level = [&](const Vec2& to) {
     int level = 3;
     for (const auto& entry : scratch_) {
@@ -807,6 +813,11 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
         const bool peer = !is_jammer && entry.second >= T;
         if (!peer) return 1;
         level = 2;
+      } else if (look_ahead && level == 3) {
+        const double k = horizon / c.step_s;
+        if (min_distance_during_step(u.position, u.position + (to - u.position) * k, o.position,
+                                     o.position + o.velocity * horizon) < o.min_gap)
+          level = 2;
       }
     }
     return level;

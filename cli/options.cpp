@@ -122,7 +122,8 @@ ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jam
   if (auto err = validate(config)) throw UsageError(*err);
   // Keys that only mean something with a jammer are refused when asked for without one (a
   // saved config.ini lists them at the preset's value, which asks for nothing).
-  for (const char* key : {"obs.jammer_action_mask", "obs.jammer_record"})
+  for (const char* key :
+       {"obs.jammer_action_mask", "obs.jammer_action_mask_horizon_s", "obs.jammer_record"})
     if (vm.count(key) && !config.has_jammer() &&
         scenario_keys().find(key)->get(config) != scenario_keys().find(key)->get(*preset))
       throw UsageError(std::string("config key '") + key + "': scenario '" + config.name +

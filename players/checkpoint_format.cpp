@@ -256,6 +256,14 @@ ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::stri
         throw FileError(path + ": sidecar has no valid observation_spec ('mask_clearance_m' " +
                         "must be a number >= 0)");
       s.mask_clearance_m = clearance->get<double>();
+      // Newer still: the flags' horizon (absent: one step).
+      const auto horizon = it->find("mask_horizon_s");
+      if (horizon != it->end()) {
+        if (!horizon->is_number() || !(horizon->get<double>() >= 0))
+          throw FileError(path + ": sidecar has no valid observation_spec ('mask_horizon_s' " +
+                          "must be a number >= 0)");
+        s.mask_horizon_s = horizon->get<double>();
+      }
     }
   }
   // Newer still: the jammer's collector record (absent: none).

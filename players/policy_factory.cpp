@@ -19,6 +19,7 @@ nlohmann::json spec_json(const ObservationSpec& s) {
           {"action_mask", action_mask_name(s.action_mask)},
           {"mask_actions", s.mask_actions},
           {"mask_clearance_m", s.mask_clearance_m},
+          {"mask_horizon_s", s.mask_horizon_s},
           {"collector_record", s.collector_record}};
 }
 

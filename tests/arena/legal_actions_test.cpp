@@ -3,6 +3,7 @@
 // traffic flags with the gap the move would leave to a sensed UAV that keeps its velocity.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -101,6 +102,42 @@ TEST(LegalActions, JammerFlagsKeepItInTheAreaAndClearOfTrafficAndCollectors) {
       illegal += flags[a] == 0.0f;
     }
     EXPECT_GT(illegal, 0);
+  }
+}
+
+// With a horizon, a move is legal when it stays clear of the sensed UAVs for the whole
+// horizon (each holding its velocity), if some move does: a T2 UAV 60 m away flying straight
+// at the hovering jammer leaves every move legal for one step, but hovering, and fleeing
+// along its line, are caught within 3 s.
+TEST(LegalActions, JammerFlagsWithAHorizonKeepClearForTheWholeHorizon) {
+  for (double horizon : {0.0, 3.0}) {
+    SCOPED_TRACE(horizon);
+    ScenarioConfig c = *scenario_preset("jammer");
+    c.traffic_count = 1;
+    c.obs_jammer_action_mask_horizon_s = horizon;
+    ASSERT_FALSE(validate(c).has_value());
+    World w(c);
+    w.reset(3);
+    w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
+    w.set_traffic_for_test(0, {560, 500}, {0, 500}, 20);
+    w.set_jammer_for_test({500, 500}, {0, 0}, w.jammer().goal);
+    const std::vector<float> flags = jammer_flags(w);
+    const Vec2 t0 = w.traffic().position(0), tv = w.traffic().velocity(0);
+    const double needed = c.jammer.radius_m + c.traffic_radius_m + c.obs_action_mask_clearance_m;
+    const double ahead = std::max(horizon, c.step_s);
+    int legal = 0;
+    for (int a = 0; a < static_cast<int>(flags.size()); ++a) {
+      World copy = w;
+      const int32_t hover = 0;
+      copy.step(&hover, a);
+      const Vec2 to = copy.jammer().position, from(500, 500);
+      const double gap = min_distance_during_step(from, from + (to - from) * (ahead / c.step_s), t0,
+                                                  t0 + tv * ahead);
+      EXPECT_EQ(flags[a], gap < needed ? 0.0f : 1.0f) << "action " << a << ", gap " << gap;
+      legal += flags[a] == 1.0f;
+    }
+    EXPECT_GT(legal, 0);
+    EXPECT_EQ(flags[0], horizon == 0 ? 1.0f : 0.0f);  // hovering: caught only over 3 s
   }
 }
 

@@ -174,6 +174,10 @@ expect train-jammer-unknown-reward-mode 2 "jammer_reward.mode|proxy" "${JT[@]}" 
   --out "$T/never_m" --collector greedy --jammer_reward.mode=proxy
 expect eval-jammer-flags-without-jammer 2 "obs.jammer_action_mask|no jammer" eval \
   --collector greedy --obs.jammer_action_mask=traffic
+expect eval-jammer-horizon-without-jammer 2 "obs.jammer_action_mask_horizon_s|no jammer" eval \
+  --collector greedy --obs.jammer_action_mask_horizon_s=3
+expect eval-negative-jammer-horizon 2 "obs.jammer_action_mask_horizon_s" eval \
+  --collector greedy --jammer chase --obs.jammer_action_mask_horizon_s=-1
 expect train-init-other-role 2 "$T/jam|jammer" train --out "$T/never_i" "${TINY[@]}" \
   --train.init="$T/jam"
 expect train-init-unmappable-layout 2 "$T/jam/policy.json|devices" "${JT[@]}" \
