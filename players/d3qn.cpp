@@ -255,9 +255,17 @@ void D3QNLearner::set_expert(Expert expert) {
   expert_ = std::move(expert);
 }
 
+void D3QNLearner::use_stored_labels() {
+  if (replay_->total_added() > 0)
+    throw std::logic_error("D3QNLearner::use_stored_labels: the replay already holds rows");
+  replay_ = std::make_unique<ReplayBuffer>(config_.replay_capacity, obs_dim_, config_.n_step,
+                                           config_.gamma, config_.prioritized, config_.per_alpha,
+                                           config_.per_epsilon, /*labelled=*/true);
+}
+
 double D3QNLearner::expert_weight() const {
   const double w = config_.expert_weight;
-  if (w <= 0 || !expert_) return 0.0;
+  if (w <= 0 || (!expert_ && !replay_->labelled())) return 0.0;
   if (config_.expert_decay_steps <= 0) return w;
   return w * std::max(0.0, 1.0 - static_cast<double>(env_steps_) / config_.expert_decay_steps);
 }
@@ -310,7 +318,11 @@ void D3QNLearner::q_values(const float* obs, int count, float* q) {
 }
 
 void D3QNLearner::add(int env_index, const float* obs, int32_t action, float reward,
-                      const float* next_obs, bool terminated, bool episode_ended) {
+                      const float* next_obs, bool terminated, bool episode_ended, int32_t label) {
+  if (replay_->labelled() && (label < -1 || label >= num_actions_))
+    throw std::invalid_argument("D3QNLearner::add: label " + std::to_string(label) + " of stream " +
+                                std::to_string(env_index) + " is not in [0, " +
+                                std::to_string(num_actions_) + ")");
   if (action < 0 || action >= num_actions_) {
     throw std::invalid_argument("D3QNLearner::add: action " + std::to_string(action) +
                                 " of stream " + std::to_string(env_index) + " is not in [0, " +
@@ -320,7 +332,7 @@ void D3QNLearner::add(int env_index, const float* obs, int32_t action, float rew
     throw std::runtime_error("D3QNLearner::add: non-finite reward from stream " +
                              std::to_string(env_index));
   }
-  replay_->add(env_index, obs, action, reward, next_obs, terminated, episode_ended);
+  replay_->add(env_index, obs, action, reward, next_obs, terminated, episode_ended, label);
   ++env_steps_;
 }
 
@@ -379,6 +391,13 @@ void D3QNLearner::sync_target() {
 
 void D3QNLearner::label_batch_with_expert() {
   const int64_t b = config_.batch_size;
+  if (replay_->labelled()) {
+    int64_t* a = batch_expert_actions_.data_ptr<int64_t>();
+    replay_->gather_labels(batch_slots_.data(), b, a);
+    labelled_rows_ = 0;
+    for (int64_t i = 0; i < b; ++i) labelled_rows_ += a[i] >= 0;
+    return;
+  }
   expert_(batch_obs_.data_ptr<float>(), static_cast<int>(b), expert_actions_.data());
   int64_t* a = batch_expert_actions_.data_ptr<int64_t>();
   for (int64_t i = 0; i < b; ++i) {
@@ -393,7 +412,11 @@ void D3QNLearner::label_batch_with_expert() {
 // action by the margin. Illegal actions are left out of the max (the expert takes legal ones;
 // if it does not, its action still counts).
 torch::Tensor D3QNLearner::imitation_loss(const torch::Tensor& q_all, int64_t begin, int64_t rows) {
-  torch::Tensor expert = batch_expert_actions_.narrow(0, begin, rows).unsqueeze(1);
+  torch::Tensor labels = batch_expert_actions_.narrow(0, begin, rows);
+  // Stored labels: rows without one (-1) stay out, and the loss is the mean over the batch's
+  // labelled rows (scaled so that the shards' share-weighted sum is that mean).
+  const bool stored = replay_->labelled();
+  torch::Tensor expert = (stored ? labels.clamp_min(0) : labels).unsqueeze(1);
   torch::Tensor margins = torch::full_like(q_all, config_.expert_margin).scatter_(1, expert, 0.0);
   torch::Tensor candidates = q_all + margins;
   if (legal_offset_ >= 0) {
@@ -402,7 +425,12 @@ torch::Tensor D3QNLearner::imitation_loss(const torch::Tensor& q_all, int64_t be
     legal.scatter_(1, expert, true);
     candidates = candidates.masked_fill(legal.logical_not(), -1e9);
   }
-  return (std::get<0>(candidates.max(1)) - q_all.gather(1, expert).squeeze(1)).mean();
+  torch::Tensor per_row = std::get<0>(candidates.max(1)) - q_all.gather(1, expert).squeeze(1);
+  if (!stored) return per_row.mean();
+  if (labelled_rows_ == 0) return torch::zeros({}, q_all.options());
+  const double scale = static_cast<double>(config_.batch_size) /
+                       (static_cast<double>(rows) * static_cast<double>(labelled_rows_));
+  return (per_row * (labels >= 0).to(per_row.scalar_type())).sum() * scale;
 }
 
 D3QNLearner::ShardResult D3QNLearner::update_shard(QNetwork& net, int64_t begin, int64_t rows,
@@ -749,9 +777,9 @@ nlohmann::json D3QNLearner::load_resume(const std::string& path) {
         throw std::runtime_error("cannot load optimizer state: " + first_line(e.what()));
       }
     }
-    auto replay = std::make_unique<ReplayBuffer>(config_.replay_capacity, obs_dim_, config_.n_step,
-                                                 config_.gamma, config_.prioritized,
-                                                 config_.per_alpha, config_.per_epsilon);
+    auto replay = std::make_unique<ReplayBuffer>(
+        config_.replay_capacity, obs_dim_, config_.n_step, config_.gamma, config_.prioritized,
+        config_.per_alpha, config_.per_epsilon, replay_->labelled());
     ReplayFiles replay_files;
     {
       const std::string section = get_section(p, end);

@@ -122,8 +122,10 @@ class D3QNLearner {
   void q_values(const float* obs, int count, float* q);
 
   // One transition of stream `env_index` (see ReplayBuffer::add). Counts one env step.
+  // label: the teacher's action for obs (-1: none), kept with the row when the replay stores
+  // labels.
   void add(int env_index, const float* obs, int32_t action, float reward, const float* next_obs,
-           bool terminated, bool episode_ended);
+           bool terminated, bool episode_ended, int32_t label = -1);
   // M transitions, row i from stream i: obs/next_obs [count, obs_dim], the rest [count].
   void add_batch(int count, const float* obs, const int32_t* actions, const float* rewards,
                  const float* next_obs, const uint8_t* terminated, const uint8_t* episode_ended);
@@ -136,6 +138,12 @@ class D3QNLearner {
   // `count` observation rows. Called on every sampled batch while the weight is positive.
   using Expert = std::function<void(const float* obs, int count, int32_t* actions)>;
   void set_expert(Expert expert);
+  // Instead of an expert queried on the batch, the imitation loss takes the label stored with
+  // each row (add's `label`), for a teacher that needs more than the observation (a
+  // privileged one: players/lookahead_teacher.h). Call before the first add and before
+  // load_resume. A row added with label -1 has none: the imitation loss is the mean over the
+  // batch's labelled rows.
+  void use_stored_labels();
   // Weight of the imitation loss at the current env step (0 when off or decayed).
   double expert_weight() const;
 
@@ -248,6 +256,7 @@ class D3QNLearner {
   Expert expert_;
   std::vector<int32_t> expert_actions_;
   torch::Tensor batch_expert_actions_;
+  int64_t labelled_rows_ = 0;  // stored labels: rows of the batch that have one
 };
 
 // A validated checkpoint: the network (eval mode) and its sidecar.

@@ -16,14 +16,15 @@ using binary::put;
 using binary::put_array;
 
 ReplayBuffer::ReplayBuffer(int64_t capacity, int64_t obs_dim, int n_step, double gamma,
-                           bool prioritized, double per_alpha, double per_epsilon)
+                           bool prioritized, double per_alpha, double per_epsilon, bool labelled)
     : capacity_(capacity),
       obs_dim_(obs_dim),
       n_step_(n_step),
       gamma_(gamma),
       prioritized_(prioritized),
       alpha_(per_alpha),
-      per_eps_(per_epsilon) {
+      per_eps_(per_epsilon),
+      labelled_(labelled) {
   if (capacity <= 0 || obs_dim <= 0 || n_step < 1)
     throw std::invalid_argument("ReplayBuffer: capacity, obs_dim and n_step must be positive");
   obs_.assign(static_cast<size_t>(capacity * obs_dim), 0.0f);
@@ -32,6 +33,7 @@ ReplayBuffer::ReplayBuffer(int64_t capacity, int64_t obs_dim, int n_step, double
   discounts_.assign(capacity, 0.0f);
   actions_.assign(capacity, 0);
   terminated_.assign(capacity, 0);
+  if (labelled_) labels_.assign(capacity, -1);
   if (prioritized_) {
     tree_size_ = 1;
     while (tree_size_ < capacity_) tree_size_ *= 2;
@@ -68,6 +70,7 @@ void ReplayBuffer::emit(Stream& s, int first, int count, const float* next_obs, 
   rewards_[slot] = static_cast<float>(ret);
   discounts_[slot] = static_cast<float>(discount);
   terminated_[slot] = terminated ? 1 : 0;
+  if (labelled_) labels_[slot] = s.labels[first];
   if (prioritized_) set_priority(slot, std::pow(max_priority_, alpha_));
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
@@ -75,7 +78,7 @@ void ReplayBuffer::emit(Stream& s, int first, int count, const float* next_obs, 
 }
 
 void ReplayBuffer::add(int stream, const float* obs, int32_t action, float reward,
-                       const float* next_obs, bool terminated, bool episode_ended) {
+                       const float* next_obs, bool terminated, bool episode_ended, int32_t label) {
   if (stream < 0) throw std::invalid_argument("ReplayBuffer::add: negative stream index");
   if (static_cast<size_t>(stream) >= streams_.size()) streams_.resize(stream + 1);
   Stream& s = streams_[stream];
@@ -83,11 +86,13 @@ void ReplayBuffer::add(int stream, const float* obs, int32_t action, float rewar
     s.obs.assign(static_cast<size_t>(n_step_) * obs_dim_, 0.0f);
     s.actions.assign(n_step_, 0);
     s.rewards.assign(n_step_, 0.0f);
+    if (labelled_) s.labels.assign(n_step_, -1);
   }
   const int idx = (s.head + s.length) % n_step_;
   std::memcpy(&s.obs[static_cast<size_t>(idx) * obs_dim_], obs, sizeof(float) * obs_dim_);
   s.actions[idx] = action;
   s.rewards[idx] = reward;
+  if (labelled_) s.labels[idx] = label;
   ++s.length;
   episode_ended = episode_ended || terminated;
   if (s.length == n_step_) {
@@ -166,6 +171,11 @@ void ReplayBuffer::gather(const int64_t* slots, int64_t count, float* obs, int64
   }
 }
 
+void ReplayBuffer::gather_labels(const int64_t* slots, int64_t count, int64_t* labels) const {
+  if (!labelled_) throw std::logic_error("ReplayBuffer: labels asked of an unlabelled buffer");
+  for (int64_t i = 0; i < count; ++i) labels[i] = labels_[slots[i]];
+}
+
 void ReplayBuffer::put_counters(std::string& out) const {
   put<int64_t>(out, capacity_);
   put<int64_t>(out, obs_dim_);
@@ -174,6 +184,7 @@ void ReplayBuffer::put_counters(std::string& out) const {
   put<int64_t>(out, size_);
   put<int64_t>(out, next_);
   put<int64_t>(out, total_added_);
+  if (labelled_) put<uint8_t>(out, 1);  // unlabelled buffers keep the format they always had
 }
 
 void ReplayBuffer::get_counters(const char*& data, const char* end) {
@@ -190,6 +201,9 @@ void ReplayBuffer::get_counters(const char*& data, const char* end) {
   size_ = get<int64_t>(data, end);
   next_ = get<int64_t>(data, end);
   total_added_ = get<int64_t>(data, end);
+  if (labelled_ && get<uint8_t>(data, end) != 1)
+    throw std::runtime_error(
+        "replay has no teacher labels in the file but this learner needs them");
   if (size_ < 0 || size_ > capacity_ || next_ < 0 || next_ >= capacity_ || total_added_ < size_ ||
       next_ != total_added_ % capacity_)
     throw std::runtime_error("replay counters out of range");
@@ -204,6 +218,7 @@ void ReplayBuffer::put_pending_and_priorities(std::string& out) const {
       put_array(out, &s.obs[static_cast<size_t>(idx) * obs_dim_], obs_dim_);
       put<int32_t>(out, s.actions[idx]);
       put<float>(out, s.rewards[idx]);
+      if (labelled_) put<int32_t>(out, s.labels[idx]);
     }
   }
   if (prioritized_) {
@@ -223,10 +238,12 @@ void ReplayBuffer::get_pending_and_priorities(const char*& data, const char* end
     s.obs.assign(static_cast<size_t>(n_step_) * obs_dim_, 0.0f);
     s.actions.assign(n_step_, 0);
     s.rewards.assign(n_step_, 0.0f);
+    if (labelled_) s.labels.assign(n_step_, -1);
     for (int k = 0; k < s.length; ++k) {
       get_array(data, end, &s.obs[static_cast<size_t>(k) * obs_dim_], obs_dim_);
       s.actions[k] = get<int32_t>(data, end);
       s.rewards[k] = get<float>(data, end);
+      if (labelled_) s.labels[k] = get<int32_t>(data, end);
     }
   }
   if (prioritized_) {
@@ -284,12 +301,22 @@ std::string_view bytes_of(const std::vector<T>& v, int64_t begin, int64_t count)
 
 std::vector<std::string_view> ReplayBuffer::row_blocks(int64_t first, int64_t last) const {
   const int64_t s = first_slot(first, last, capacity_), n = last - first;
-  return {bytes_of(obs_, s * obs_dim_, n * obs_dim_),
-          bytes_of(next_obs_, s * obs_dim_, n * obs_dim_),
-          bytes_of(actions_, s, n),
-          bytes_of(rewards_, s, n),
-          bytes_of(discounts_, s, n),
-          bytes_of(terminated_, s, n)};
+  std::vector<std::string_view> blocks{bytes_of(obs_, s * obs_dim_, n * obs_dim_),
+                                       bytes_of(next_obs_, s * obs_dim_, n * obs_dim_),
+                                       bytes_of(actions_, s, n),
+                                       bytes_of(rewards_, s, n),
+                                       bytes_of(discounts_, s, n),
+                                       bytes_of(terminated_, s, n)};
+  if (labelled_) blocks.push_back(bytes_of(labels_, s, n));
+  return blocks;
+}
+
+std::vector<size_t> ReplayBuffer::column_bytes() const {
+  const size_t row_obs = sizeof(float) * static_cast<size_t>(obs_dim_);
+  std::vector<size_t> bytes{row_obs,       row_obs,       sizeof(int32_t),
+                            sizeof(float), sizeof(float), sizeof(uint8_t)};
+  if (labelled_) bytes.push_back(sizeof(int32_t));
+  return bytes;
 }
 
 void ReplayBuffer::read_rows(int64_t first, int64_t last, const char*& data, const char* end) {
@@ -300,6 +327,7 @@ void ReplayBuffer::read_rows(int64_t first, int64_t last, const char*& data, con
   get_array(data, end, &rewards_[s], n);
   get_array(data, end, &discounts_[s], n);
   get_array(data, end, &terminated_[s], n);
+  if (labelled_) get_array(data, end, &labels_[s], n);
 }
 
 }  // namespace uavarena

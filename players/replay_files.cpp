@@ -163,15 +163,9 @@ void ReplayFiles::read(const std::string& index, const std::string& resume_path,
       throw std::runtime_error(path + ": header does not match the resume file's index");
     // Skip the rows the ring has overwritten since: columns are laid out block by block.
     const std::string_view all(q, q_end - q);
-    const size_t row_floats = static_cast<size_t>(replay.obs_dim());
     const size_t n = static_cast<size_t>(s.count), skip = static_cast<size_t>(from - s.first);
     const size_t keep = static_cast<size_t>(to - from);
-    const size_t column_bytes[6] = {sizeof(float) * row_floats,
-                                    sizeof(float) * row_floats,
-                                    sizeof(int32_t),
-                                    sizeof(float),
-                                    sizeof(float),
-                                    sizeof(uint8_t)};
+    const std::vector<size_t> column_bytes = replay.column_bytes();
     size_t expected = 0;
     for (size_t c : column_bytes) expected += c * n;
     if (all.size() != expected)

@@ -38,6 +38,10 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
   UAVARENA_TRAIN_KEY(r, "train.demo_noise", demo_noise, "",
                      "probability of a random action during demonstrations");
+  UAVARENA_TRAIN_KEY(r, "train.lookahead_every", lookahead_every, "",
+                     "privileged teacher: every k steps the imitation label is train.demo_policy "
+                     "improved by exact rollouts with the episode's true opponent (collector, one "
+                     "per world); 0: off");
   UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
   UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
   UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
@@ -181,6 +185,12 @@ std::optional<std::string> validate(const TrainConfig& c) {
                "hover) or a checkpoint (.pt)");
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
     return bad("d3qn.expert_weight", "needs an expert: set train.demo_policy");
+  if (c.lookahead_every < 0) return bad("train.lookahead_every", "must be >= 0");
+  if (c.lookahead_every > 0 && c.role != "collector")
+    return bad("train.lookahead_every", "the lookahead teacher is for collectors only");
+  if (c.lookahead_every > 0 && (c.demo_policy.empty() || !(c.d3qn.expert_weight > 0)))
+    return bad("train.lookahead_every",
+               "improves the imitation expert: set train.demo_policy and d3qn.expert_weight > 0");
   if (!c.iot_counts.empty()) {
     std::vector<int64_t> counts = parse_int_list(c.iot_counts);
     if (counts.empty())

@@ -34,6 +34,11 @@ struct TrainConfig {
   std::string demo_policy;
   long long demo_steps = 0;
   double demo_noise = 0.2;
+  // A privileged teacher (players/lookahead_teacher.h): every `lookahead_every` steps the
+  // imitation label is demo_policy improved by exact rollouts in the simulator, with the
+  // episode's true opponent; 0 = demo_policy's own action (queried on each sampled batch).
+  // Single collector only.
+  int lookahead_every = 0;
   D3QNConfig d3qn;
 };
 

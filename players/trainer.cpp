@@ -122,7 +122,16 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
     }
     if (config_.demo_steps > 0)
       policy_->set_demonstrator(demonstrator_.get(), config_.demo_steps, config_.demo_noise);
-    if (imitate) {
+    if (config_.lookahead_every > 0) {
+      if (scenario_.collector_count != 1)
+        throw std::invalid_argument(
+            "config key 'train.lookahead_every': the lookahead teacher needs one collector per "
+            "world (collector.count = " +
+            std::to_string(scenario_.collector_count) + ")");
+      lookahead_ =
+          std::make_unique<LookaheadTeacher>(*demonstrator_, layout_, config_.lookahead_every);
+      learner_->use_stored_labels();
+    } else if (imitate) {
       const int dim = layout_.size();
       learner_->set_expert(
           [expert = demonstrator_.get(), dim](const float* obs, int count, int32_t* actions) {
@@ -277,6 +286,13 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   auto start = Clock::now();
   const long long start_steps = learner_->env_steps();
   double updates_s = 0, replay_s = 0;
+  // The lookahead teacher labels each live row before the step (it plays from the state the
+  // row's observation shows), with the opponent the world drew for this episode.
+  std::vector<int32_t> labels(rows, -1);
+  std::vector<ObservationLayout> opponent_layouts;
+  for (Policy* p : opponents_.members)
+    opponent_layouts.emplace_back(Role::kJammer,
+                                  p->observation_spec().value_or(env.jammer_layout().spec()));
 
   while (learner_->env_steps() < config_.total_steps) {
     const long long segment_end =
@@ -287,6 +303,18 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       long long live_rows = 0;
       for (uint8_t l : live) live_rows += l;
       const bool cut = learner_->env_steps() + live_rows >= segment_end;
+      if (lookahead_) {
+        auto t = Clock::now();
+        for (int w = 0; w < rows; ++w) {
+          if (!live[w]) continue;
+          const World& world = env.world(w);
+          const bool jammer = world.has_jammer() && !opponents_.members.empty();
+          const int m = jammer ? rollout.jammer_member(w) : 0;
+          labels[w] = lookahead_->label(world, jammer ? opponents_.members[m] : nullptr,
+                                        jammer ? opponent_layouts[m] : env.jammer_layout());
+        }
+        times_.teacher_s += since(t);
+      }
       try {
         rollout.step();
       } catch (const FileError&) {
@@ -310,7 +338,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
         if (!acted[r]) continue;
         bool episode_ended = term[r] || trunc[r] || cut;
         learner_->add(r, obs + static_cast<size_t>(r) * D, actions[r], reward[r],
-                      next + static_cast<size_t>(r) * D, term[r], episode_ended);
+                      next + static_cast<size_t>(r) * D, term[r], episode_ended, labels[r]);
       }
       replay_s += since(t);
       t = Clock::now();
@@ -376,6 +404,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
                               {"gradient_updates", times_.update_s},
                               {"evaluation", times_.eval_s},
                               {"checkpoints", times_.checkpoint_s},
+                              {"lookahead_teacher", times_.teacher_s},
                               {"this_session_total", times_.total_s}}}};
   write_file_atomic(out_dir_ + "/summary.json", summary.dump(2) + "\n");
 }

@@ -18,6 +18,7 @@
 
 #include "arena/scenario_config.h"
 #include "players/d3qn.h"
+#include "players/lookahead_teacher.h"
 #include "players/rollout.h"
 #include "players/train_config.h"
 
@@ -30,6 +31,7 @@ struct TrainProgress {
 
 struct TrainTimes {
   double arena_s = 0, acting_s = 0, replay_s = 0, update_s = 0, eval_s = 0, checkpoint_s = 0;
+  double teacher_s = 0;  // the lookahead teacher's rollouts (train.lookahead_every)
   double total_s = 0;
 };
 
@@ -74,6 +76,7 @@ class Trainer {
   std::unique_ptr<D3QNLearner> learner_;
   std::unique_ptr<LearnerPolicy> policy_;
   std::unique_ptr<Policy> demonstrator_;
+  std::unique_ptr<LookaheadTeacher> lookahead_;  // train.lookahead_every > 0
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
   long long episodes_ = 0;

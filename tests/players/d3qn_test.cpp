@@ -221,6 +221,26 @@ TEST(D3QN, ImitationLossIsTheLargeMarginLossOverLegalActions) {
   EXPECT_NEAR(masked.update(), 0.0, 1e-6);
 }
 
+// Stored labels (use_stored_labels) give the same large-margin loss as an expert with that
+// action; a row without a label (-1) adds nothing, and the expert is never called.
+TEST(D3QN, StoredLabelsGiveTheImitationLossOnlyOnLabelledRows) {
+  D3QNConfig c = hand_config();
+  c.expert_weight = 2.0;
+  c.expert_margin = 0.8;
+  const std::vector<float> all{1, 1, 1, 1};
+  for (int32_t label : {0, -1}) {
+    SCOPED_TRACE(label);
+    D3QNLearner learner(4, 3, c, /*legal_actions_offset=*/1);
+    learner.use_stored_labels();
+    set_linear(learner.online()->value_head(), {0, 0, 0, 0}, {0});
+    set_linear(learner.online()->advantage_head(), {1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0}, {0, 0, 0});
+    learner.set_expert([](const float*, int, int32_t*) { FAIL() << "expert called"; });
+    EXPECT_EQ(learner.expert_weight(), 2.0);
+    learner.add(0, all.data(), 0, -1.0f, all.data(), true, true, label);
+    EXPECT_NEAR(learner.update(), label == 0 ? 2.0 * 2.8 : 0.0, 1e-5);
+  }
+}
+
 TEST(D3QN, ImitationWeightDecaysLinearlyToZero) {
   D3QNConfig c = small_config();
   c.expert_weight = 2.0;

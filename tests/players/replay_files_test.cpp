@@ -210,3 +210,59 @@ TEST(ReplayFiles, TheChecksumDoesNotDependOnHowTheBytesAreSplit) {
 
 }  // namespace
 }  // namespace uavarena
+
+namespace uavarena {
+namespace {
+
+// A replay that stores a teacher's label per row (D3QNLearner::use_stored_labels): the label of
+// an n-step row is that of its first step; labels survive a checkpoint with segments and a
+// resume mid-episode; a label out of the action range is refused; an unlabelled replay keeps
+// its six columns (its files do not change).
+TEST(ReplayFiles, StoredLabelsFollowTheirRowsThroughACheckpoint) {
+  TempDir temp;
+  const std::string path = temp.sub("resume.bin");
+  D3QNConfig c = config();
+  c.n_step = 3;
+  D3QNLearner learner(kObs, kActions, c);
+  EXPECT_EQ(learner.replay().column_bytes().size(), 6u);
+  learner.use_stored_labels();
+  EXPECT_EQ(learner.replay().column_bytes().size(), 7u);
+  std::vector<float> obs(kObs), next(kObs);
+  auto add = [&](D3QNLearner& l, int t) {
+    for (int i = 0; i < kObs; ++i) obs[i] = static_cast<float>(t * 10 + i), next[i] = -obs[i];
+    l.add(0, obs.data(), t % kActions, 1.0f, next.data(), t % 7 == 6, t % 7 == 6,
+          (t * 3 + 1) % kActions);
+  };
+  for (int t = 0; t < 20; ++t) add(learner, t);  // ends mid-episode: two steps pending
+  auto label_of_row_with_first_obs = [](D3QNLearner& l, float first) {
+    for (int64_t slot = 0; slot < l.replay().size(); ++slot)
+      if (l.replay().row(slot).obs[0] == first) {
+        int64_t label = -1;
+        l.replay().gather_labels(&slot, 1, &label);
+        return label;
+      }
+    return int64_t{-2};
+  };
+  for (int t = 0; t < 18; ++t)
+    EXPECT_EQ(label_of_row_with_first_obs(learner, t * 10.0f), (t * 3 + 1) % kActions) << t;
+
+  learner.save_resume(path);
+  D3QNLearner resumed(kObs, kActions, c);
+  resumed.use_stored_labels();
+  resumed.load_resume(path);
+  EXPECT_EQ(replay_bytes(resumed), replay_bytes(learner));
+  for (int t = 20; t < 30; ++t) add(learner, t), add(resumed, t);  // the pending steps too
+  EXPECT_EQ(replay_bytes(resumed), replay_bytes(learner));
+  for (int t = 18; t < 27; ++t)
+    EXPECT_EQ(label_of_row_with_first_obs(resumed, t * 10.0f), (t * 3 + 1) % kActions) << t;
+
+  // A learner without labels cannot read them, and a bad label is refused.
+  D3QNLearner unlabelled(kObs, kActions, c);
+  EXPECT_THROW(unlabelled.load_resume(path), std::exception);
+  EXPECT_THROW(learner.add(0, obs.data(), 0, 0.0f, next.data(), false, false, kActions),
+               std::invalid_argument);
+  EXPECT_THROW(learner.use_stored_labels(), std::logic_error);  // rows already added
+}
+
+}  // namespace
+}  // namespace uavarena

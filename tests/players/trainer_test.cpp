@@ -196,6 +196,40 @@ TEST(Trainer, ResumeWithTheImitationLossEqualsTheUninterruptedRun) {
   EXPECT_NE(error->find("d3qn.expert_weight"), std::string::npos) << *error;
 }
 
+// The lookahead teacher's labels are stored with the rows, so a resumed run still equals the
+// uninterrupted one; the teacher's time is reported; it is refused for a jammer and without an
+// expert to improve.
+TEST(Trainer, ResumeWithTheLookaheadTeacherEqualsTheUninterruptedRun) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  auto teaching = [](long long steps) {
+    TrainConfig t = tiny_train(steps);
+    t.demo_policy = "greedy";
+    t.d3qn.expert_weight = 1.0;
+    t.lookahead_every = 40;
+    EXPECT_FALSE(validate(t).has_value());
+    return t;
+  };
+  const std::string split = tmp.sub("split"), whole = tmp.sub("whole");
+  train(scenario, teaching(1000), split, false);
+  train(scenario, teaching(2000), split, true);
+  train(scenario, teaching(2000), whole, false);
+  expect_same_run(split, whole);
+  const nlohmann::json summary = nlohmann::json::parse(read_file(whole + "/summary.json"));
+  EXPECT_GT(summary.at("time_breakdown_s").at("lookahead_teacher").get<double>(), 0.0);
+
+  TrainConfig jammer = teaching(1000);
+  jammer.role = "jammer";
+  auto error = validate(jammer);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("train.lookahead_every"), std::string::npos) << *error;
+  TrainConfig no_expert = teaching(1000);
+  no_expert.d3qn.expert_weight = 0;
+  error = validate(no_expert);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("train.lookahead_every"), std::string::npos) << *error;
+}
+
 // --resume continues the run that was started: another seed, scenario or training key is
 // refused naming the first difference, before anything in the directory changes; a larger
 // budget and another thread count are allowed.
@@ -499,6 +533,16 @@ TEST(Trainer, SidecarNamesTheLayoutAndLoadPolicyChecksIt) {
   EXPECT_TRUE(sidecar.at("observation_spec").at("boundary_in_obstacles").get<bool>());
   old_sidecar["observation_spec"]["device_order"] = "farthest";
   EXPECT_THROW(spec_from_sidecar(old_sidecar, "x"), FileError);
+  // The flags' horizon: recorded, absent in older sidecars (one step), never negative.
+  ScenarioConfig lookahead = *scenario_preset("jammer");
+  lookahead.obs_jammer_action_mask_horizon_s = 3;
+  nlohmann::json jam_sidecar = checkpoint_sidecar(Role::kJammer, jammer_spec(lookahead), lookahead);
+  EXPECT_EQ(jam_sidecar.at("observation_spec").at("mask_horizon_s").get<double>(), 3.0);
+  EXPECT_TRUE(spec_from_sidecar(jam_sidecar, "x") == jammer_spec(lookahead));
+  jam_sidecar["observation_spec"].erase("mask_horizon_s");
+  EXPECT_EQ(spec_from_sidecar(jam_sidecar, "x").mask_horizon_s, 0.0);
+  jam_sidecar["observation_spec"]["mask_horizon_s"] = -2;
+  EXPECT_THROW(spec_from_sidecar(jam_sidecar, "x"), FileError);
   bool found_devices = false;
   for (const auto& block : sidecar.at("observation_blocks"))
     if (block.at("name") == "devices") {

@@ -1,0 +1,57 @@
+// A privileged teacher: a base policy improved by one step of policy iteration with exact
+// rollouts. On an improvement step it copies the world once per candidate move, plays that
+// move, then lets the base policy fly the collector and the episode's true opponent fly the
+// jammer to the end of the episode, and labels the state with the move whose rollout ends
+// with the highest mission score (ties keep the base's action). Every world, policy and
+// opponent in the arena is deterministic given its state, so the rollouts are exact: the
+// label is a strict improvement on the base wherever it differs. The labels teach one policy,
+// the base improved at every state (argmax over the candidates of the base's exact value).
+//
+// It is privileged (it reads the simulator and the opponent's policy), so it is a teacher
+// only: a learner imitates its labels, stored with each replay row (train.lookahead_every,
+// D3QNLearner::use_stored_labels), and acts on its own observation. Single collector only.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "arena/observation.h"
+#include "arena/world.h"
+#include "players/policy.h"
+
+namespace uavarena {
+
+class LookaheadTeacher {
+ public:
+  // base reads base_layout (a collector layout of the world it will label); improvement
+  // steps are those whose step count is a multiple of `every` (>= 1).
+  LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every);
+
+  // The label of collector 0 in `world` (flying, single collector) on an improvement step,
+  // -1 on the others: a learner must not be told the base's move on those, or it would be
+  // taught two policies at once. opponent: the jammer's policy in this episode, reading
+  // opponent_layout (null when there is no jammer).
+  int32_t label(const World& world, Policy* opponent, const ObservationLayout& opponent_layout);
+
+  long long improvement_steps() const { return improvement_steps_; }
+  long long improved_labels() const {
+    return improved_labels_;
+  }  // labels that differ from the base's
+
+ private:
+  // Plays every copy to the end of its episode; writes each copy's mission score.
+  void finish(Policy* opponent, const ObservationLayout& opponent_layout);
+
+  Policy& base_;
+  ObservationLayout base_layout_;
+  int every_;
+  std::vector<World> copies_;
+  std::vector<int32_t> candidates_;
+  std::vector<double> scores_;
+  std::vector<float> collector_obs_, jammer_obs_;
+  std::vector<int32_t> collector_actions_, jammer_actions_;
+  std::vector<int> live_;
+  long long improvement_steps_ = 0, improved_labels_ = 0;
+};
+
+}  // namespace uavarena

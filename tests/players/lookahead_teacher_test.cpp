@@ -1,0 +1,70 @@
+// The lookahead teacher (players/lookahead_teacher.h): between improvement steps it gives no
+// label; on an improvement step its label's rollout ends with a mission score at least as high
+// as the base's own move (checked by replaying both from a copy of the world), and the same
+// world gives the same label.
+#include "players/lookahead_teacher.h"
+
+#include <gtest/gtest.h>
+
+#include "players/scripted.h"
+
+namespace uavarena {
+namespace {
+
+// Plays `first` for the collector, then `base` to the end, the jammer playing `jammer`.
+double score_after(World w, int32_t first, Policy& base, const ObservationLayout& cl,
+                   Policy& jammer, const ObservationLayout& jl) {
+  std::vector<float> co(cl.size()), jo(jl.size());
+  bool first_step = true;
+  while (!w.episode_over()) {
+    int32_t ca = first, ja = 0;
+    if (!first_step) {
+      w.write_collector_observation(0, cl, co.data());
+      base.act(co.data(), 1, cl.size(), &ca);
+    }
+    w.write_jammer_observation(jl, jo.data());
+    jammer.act(jo.data(), 1, jl.size(), &ja);
+    w.step(&ca, ja);
+    first_step = false;
+  }
+  return w.metrics().mission_score();
+}
+
+TEST(LookaheadTeacher, ImprovesOnItsBaseOnlyOnImprovementStepsAndNeverDoesWorse) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.iot_count = 8;
+  const ObservationLayout cl(Role::kCollector, collector_spec(c));
+  const ObservationLayout jl(Role::kJammer, jammer_spec(c));
+  GreedyCollector evade(c, cl, /*evade=*/true);
+  ChaseJammer chase(c, jl);
+  LookaheadTeacher teacher(evade, cl, /*every=*/25);
+  World w(c);
+  w.reset(11);
+  std::vector<float> co(cl.size()), jo(jl.size());
+  int improvement_steps = 0;
+  while (!w.episode_over() && w.step_count() < 120) {
+    w.write_collector_observation(0, cl, co.data());
+    int32_t base_action = 0;
+    evade.act(co.data(), 1, cl.size(), &base_action);
+    const int32_t label = teacher.label(w, &chase, jl);
+    if (w.step_count() % 25 != 0) {
+      EXPECT_EQ(label, -1) << "step " << w.step_count();  // no label between improvements
+    } else {
+      ++improvement_steps;
+      EXPECT_GE(score_after(w, label, evade, cl, chase, jl),
+                score_after(w, base_action, evade, cl, chase, jl))
+          << "step " << w.step_count();
+      LookaheadTeacher again(evade, cl, 25);
+      EXPECT_EQ(again.label(w, &chase, jl), label);
+    }
+    int32_t ja = 0;
+    w.write_jammer_observation(jl, jo.data());
+    chase.act(jo.data(), 1, jl.size(), &ja);
+    w.step(&base_action, ja);
+  }
+  EXPECT_EQ(teacher.improvement_steps(), improvement_steps);
+  EXPECT_GE(improvement_steps, 4);
+}
+
+}  // namespace
+}  // namespace uavarena
