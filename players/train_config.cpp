@@ -42,6 +42,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
                      "privileged teacher: every k steps the imitation label is train.demo_policy "
                      "improved by exact rollouts with the episode's true opponent (collector, one "
                      "per world); 0: off");
+  UAVARENA_TRAIN_KEY(r, "train.lookahead_base", lookahead_base, "",
+                     "who flies on in the lookahead's rollouts: teacher (train.demo_policy) or "
+                     "learner (the network being trained, greedy)");
   UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
   UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
   UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
@@ -186,6 +189,8 @@ std::optional<std::string> validate(const TrainConfig& c) {
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
     return bad("d3qn.expert_weight", "needs an expert: set train.demo_policy");
   if (c.lookahead_every < 0) return bad("train.lookahead_every", "must be >= 0");
+  if (c.lookahead_base != "teacher" && c.lookahead_base != "learner")
+    return bad("train.lookahead_base", "must be teacher or learner");
   if (c.lookahead_every > 0 && c.role != "collector")
     return bad("train.lookahead_every", "the lookahead teacher is for collectors only");
   if (c.lookahead_every > 0 && (c.demo_policy.empty() || !(c.d3qn.expert_weight > 0)))

@@ -39,6 +39,10 @@ struct TrainConfig {
   // episode's true opponent; 0 = demo_policy's own action (queried on each sampled batch).
   // Single collector only.
   int lookahead_every = 0;
+  // What the lookahead improves: "teacher" (train.demo_policy flies on after each candidate
+  // move) or "learner" (the network being trained flies on, greedy: one step of policy
+  // iteration on the learner itself, so the labels allow for its own mistakes).
+  std::string lookahead_base = "teacher";
   D3QNConfig d3qn;
 };
 

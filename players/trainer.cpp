@@ -53,6 +53,19 @@ class ProjectedPolicy : public Policy {
 
 // The learner as a rollout policy: epsilon-greedy while training, or a demonstrator with
 // noise during the demonstration phase.
+// The learner's greedy policy, as the lookahead's base (train.lookahead_base = learner).
+class Trainer::GreedyLearner : public Policy {
+ public:
+  explicit GreedyLearner(D3QNLearner& learner) : learner_(learner) {}
+  std::string name() const override { return "learner (greedy)"; }
+  void act(const float* obs, int count, int, int32_t* actions) override {
+    learner_.act_greedy(obs, count, actions);
+  }
+
+ private:
+  D3QNLearner& learner_;
+};
+
 class Trainer::LearnerPolicy : public Policy {
  public:
   LearnerPolicy(D3QNLearner& learner, std::mt19937_64& rng, ObservationSpec spec)
@@ -128,8 +141,10 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
             "config key 'train.lookahead_every': the lookahead teacher needs one collector per "
             "world (collector.count = " +
             std::to_string(scenario_.collector_count) + ")");
-      lookahead_ =
-          std::make_unique<LookaheadTeacher>(*demonstrator_, layout_, config_.lookahead_every);
+      if (config_.lookahead_base == "learner")
+        greedy_learner_ = std::make_unique<GreedyLearner>(*learner_);
+      Policy& base = greedy_learner_ ? static_cast<Policy&>(*greedy_learner_) : *demonstrator_;
+      lookahead_ = std::make_unique<LookaheadTeacher>(base, layout_, config_.lookahead_every);
       learner_->use_stored_labels();
     } else if (imitate) {
       const int dim = layout_.size();

@@ -58,6 +58,7 @@ class Trainer {
 
  private:
   class LearnerPolicy;
+  class GreedyLearner;
   void checkpoint();
   [[noreturn]] void diverged(const std::string& what) const;
   void evaluate_now();
@@ -76,7 +77,8 @@ class Trainer {
   std::unique_ptr<D3QNLearner> learner_;
   std::unique_ptr<LearnerPolicy> policy_;
   std::unique_ptr<Policy> demonstrator_;
-  std::unique_ptr<LookaheadTeacher> lookahead_;  // train.lookahead_every > 0
+  std::unique_ptr<GreedyLearner> greedy_learner_;  // train.lookahead_base = learner
+  std::unique_ptr<LookaheadTeacher> lookahead_;    // train.lookahead_every > 0
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
   long long episodes_ = 0;

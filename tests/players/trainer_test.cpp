@@ -210,13 +210,28 @@ TEST(Trainer, ResumeWithTheLookaheadTeacherEqualsTheUninterruptedRun) {
     EXPECT_FALSE(validate(t).has_value());
     return t;
   };
-  const std::string split = tmp.sub("split"), whole = tmp.sub("whole");
-  train(scenario, teaching(1000), split, false);
-  train(scenario, teaching(2000), split, true);
-  train(scenario, teaching(2000), whole, false);
-  expect_same_run(split, whole);
-  const nlohmann::json summary = nlohmann::json::parse(read_file(whole + "/summary.json"));
-  EXPECT_GT(summary.at("time_breakdown_s").at("lookahead_teacher").get<double>(), 0.0);
+  for (const char* base : {"teacher", "learner"}) {
+    SCOPED_TRACE(base);
+    auto with_base = [&](long long steps) {
+      TrainConfig t = teaching(steps);
+      t.lookahead_base = base;
+      EXPECT_FALSE(validate(t).has_value());
+      return t;
+    };
+    const std::string split = tmp.sub(std::string("split_") + base);
+    const std::string whole = tmp.sub(std::string("whole_") + base);
+    train(scenario, with_base(1000), split, false);
+    train(scenario, with_base(2000), split, true);
+    train(scenario, with_base(2000), whole, false);
+    expect_same_run(split, whole);
+    const nlohmann::json summary = nlohmann::json::parse(read_file(whole + "/summary.json"));
+    EXPECT_GT(summary.at("time_breakdown_s").at("lookahead_teacher").get<double>(), 0.0);
+  }
+  TrainConfig unknown_base = teaching(1000);
+  unknown_base.lookahead_base = "oracle";
+  auto base_error = validate(unknown_base);
+  ASSERT_TRUE(base_error.has_value());
+  EXPECT_NE(base_error->find("train.lookahead_base"), std::string::npos) << *base_error;
 
   TrainConfig jammer = teaching(1000);
   jammer.role = "jammer";
