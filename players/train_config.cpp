@@ -45,6 +45,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "train.lookahead_base", lookahead_base, "",
                      "who flies on in the lookahead's rollouts: teacher (train.demo_policy) or "
                      "learner (the network being trained, greedy)");
+  UAVARENA_TRAIN_KEY(r, "train.lookahead_fill", lookahead_fill, "",
+                     "labels between the lookahead's improvement steps: none, or learner (the "
+                     "learner's own greedy move, so no row is left to TD alone)");
   UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
   UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
   UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
@@ -191,6 +194,8 @@ std::optional<std::string> validate(const TrainConfig& c) {
   if (c.lookahead_every < 0) return bad("train.lookahead_every", "must be >= 0");
   if (c.lookahead_base != "teacher" && c.lookahead_base != "learner")
     return bad("train.lookahead_base", "must be teacher or learner");
+  if (c.lookahead_fill != "none" && c.lookahead_fill != "learner")
+    return bad("train.lookahead_fill", "must be none or learner");
   if (c.lookahead_every > 0 && c.role != "collector")
     return bad("train.lookahead_every", "the lookahead teacher is for collectors only");
   if (c.lookahead_every > 0 && (c.demo_policy.empty() || !(c.d3qn.expert_weight > 0)))

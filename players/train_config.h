@@ -43,6 +43,10 @@ struct TrainConfig {
   // move) or "learner" (the network being trained flies on, greedy: one step of policy
   // iteration on the learner itself, so the labels allow for its own mistakes).
   std::string lookahead_base = "teacher";
+  // Labels of the rows between improvement steps: "none" (no imitation loss there: TD alone
+  // shapes them) or "learner" (the learner's own greedy move when the row was collected, so
+  // every row takes the imitation loss and the policy moves only where a label improves it).
+  std::string lookahead_fill = "none";
   D3QNConfig d3qn;
 };
 

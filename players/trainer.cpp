@@ -304,6 +304,9 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   // The lookahead teacher labels each live row before the step (it plays from the state the
   // row's observation shows), with the opponent the world drew for this episode.
   std::vector<int32_t> labels(rows, -1);
+  std::vector<int> fill_rows;  // train.lookahead_fill = learner
+  std::vector<float> fill_obs;
+  std::vector<int32_t> fill_actions;
   std::vector<ObservationLayout> opponent_layouts;
   for (Policy* p : opponents_.members)
     opponent_layouts.emplace_back(Role::kJammer,
@@ -327,6 +330,21 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
           const int m = jammer ? rollout.jammer_member(w) : 0;
           labels[w] = lookahead_->label(world, jammer ? opponents_.members[m] : nullptr,
                                         jammer ? opponent_layouts[m] : env.jammer_layout());
+        }
+        if (config_.lookahead_fill == "learner") {
+          // The rows without an improvement take the learner's own greedy move.
+          fill_rows.clear();
+          for (int w = 0; w < rows; ++w)
+            if (live[w] && labels[w] < 0) fill_rows.push_back(w);
+          fill_obs.resize(fill_rows.size() * static_cast<size_t>(D));
+          for (size_t i = 0; i < fill_rows.size(); ++i)
+            std::copy_n(env.collector_obs() + static_cast<size_t>(fill_rows[i]) * D, D,
+                        fill_obs.data() + i * D);
+          fill_actions.resize(fill_rows.size());
+          if (!fill_rows.empty())
+            learner_->act_greedy(fill_obs.data(), static_cast<int>(fill_rows.size()),
+                                 fill_actions.data());
+          for (size_t i = 0; i < fill_rows.size(); ++i) labels[fill_rows[i]] = fill_actions[i];
         }
         times_.teacher_s += since(t);
       }

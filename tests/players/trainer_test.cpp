@@ -215,6 +215,7 @@ TEST(Trainer, ResumeWithTheLookaheadTeacherEqualsTheUninterruptedRun) {
     auto with_base = [&](long long steps) {
       TrainConfig t = teaching(steps);
       t.lookahead_base = base;
+      t.lookahead_fill = std::string(base) == "learner" ? "learner" : "none";
       EXPECT_FALSE(validate(t).has_value());
       return t;
     };
@@ -232,6 +233,11 @@ TEST(Trainer, ResumeWithTheLookaheadTeacherEqualsTheUninterruptedRun) {
   auto base_error = validate(unknown_base);
   ASSERT_TRUE(base_error.has_value());
   EXPECT_NE(base_error->find("train.lookahead_base"), std::string::npos) << *base_error;
+  TrainConfig unknown_fill = teaching(1000);
+  unknown_fill.lookahead_fill = "teacher";
+  auto fill_error = validate(unknown_fill);
+  ASSERT_TRUE(fill_error.has_value());
+  EXPECT_NE(fill_error->find("train.lookahead_fill"), std::string::npos) << *fill_error;
 
   TrainConfig jammer = teaching(1000);
   jammer.role = "jammer";
