@@ -11,13 +11,14 @@ MetricSummary summarize(const std::vector<EpisodeMetrics>& episodes, uint64_t bo
   MetricSummary s;
   s.episodes = static_cast<int>(episodes.size());
   std::vector<double> dr, apl, score;
-  int collisions = 0, obstacles = 0, timeouts = 0, assoc_steps = 0;
+  int collisions = 0, obstacles = 0, timeouts = 0, assoc_steps = 0, jammer_collisions = 0;
   double sinr_sum = 0, ret = 0;
   for (const EpisodeMetrics& m : episodes) {
     score.push_back(m.mission_score());
     collisions += m.collision;
     obstacles += m.obstacle;
     timeouts += m.timed_out;
+    jammer_collisions += m.jammer_collided;
     sinr_sum += m.sinr_db_sum;
     assoc_steps += m.associated_steps;
     ret += m.return_collector;
@@ -33,6 +34,8 @@ MetricSummary summarize(const std::vector<EpisodeMetrics>& episodes, uint64_t bo
   s.cr_ci = wilson_interval(collisions, s.episodes);
   s.obstacle_rate = static_cast<double>(obstacles) / s.episodes;
   s.timeout_rate = static_cast<double>(timeouts) / s.episodes;
+  s.jammer_collision_rate = static_cast<double>(jammer_collisions) / s.episodes;
+  s.jammer_collision_ci = wilson_interval(jammer_collisions, s.episodes);
   s.score = sample_mean(score);
   s.score_ci = bootstrap_mean_interval(score, bootstrap_seed);
   if (!dr.empty()) {
@@ -66,6 +69,8 @@ std::string to_json(const MetricSummary& s) {
   j["score_ci"] = pair(s.score_ci);
   j["obstacle_rate"] = s.obstacle_rate;
   j["timeout_rate"] = s.timeout_rate;
+  j["jammer_collision_rate"] = s.jammer_collision_rate;
+  j["jammer_collision_ci"] = pair(s.jammer_collision_ci);
   j["mean_sinr_db"] =
       std::isnan(s.mean_sinr_db) ? nlohmann::json(nullptr) : nlohmann::json(s.mean_sinr_db);
   j["mean_return"] = s.mean_return;
@@ -92,7 +97,8 @@ std::string to_text(const MetricSummary& s) {
     o << "APL  n/a (no successful mission)\n";
   o.precision(4);
   o << "score " << s.score << "  [" << s.score_ci.lo << ", " << s.score_ci.hi << "]\n"
-    << "obstacle/out-of-area " << s.obstacle_rate << ", timed out " << s.timeout_rate << "\n";
+    << "obstacle/out-of-area " << s.obstacle_rate << ", timed out " << s.timeout_rate
+    << ", jammer collided " << s.jammer_collision_rate << "\n";
   o.precision(2);
   if (std::isnan(s.mean_sinr_db))
     o << "mean SINR while associated n/a (never associated)\n";

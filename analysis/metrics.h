@@ -21,6 +21,10 @@ struct MetricSummary {
   double sr = 0, dr = 0, cr = 0, apl = 0, score = 0;
   Interval sr_ci, dr_ci, cr_ci, apl_ci, score_ci;
   double obstacle_rate = 0, timeout_rate = 0;
+  // Episodes in which the jammer collided with a UAV (0 without a jammer): a crashed jammer
+  // jams nothing more, so this is where much of a collector's score against it comes from.
+  double jammer_collision_rate = 0;
+  Interval jammer_collision_ci;
   double mean_sinr_db = 0;  // NaN when never associated
   double mean_return = 0;   // collector 0's summed reward
 };
