@@ -59,6 +59,11 @@ int cmd_train(int argc, char** argv) {
   const bool jammer_role = train.role == "jammer";
   if (jammer_role && !config.has_jammer())
     throw UsageError("train.role=jammer needs scenario.name=jammer");
+  if (train.lookahead_every > 0 && config.collector_count != 1)
+    throw UsageError(
+        "config key 'train.lookahead_every': the lookahead teacher needs one "
+        "collector per world (collector.count = " +
+        std::to_string(config.collector_count) + ")");
   if (print_config_if_asked(vm, run_config_ini(config, train, seed))) return 0;
 
   LoadedMixture opponents;

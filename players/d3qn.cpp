@@ -321,7 +321,7 @@ void D3QNLearner::add(int env_index, const float* obs, int32_t action, float rew
                       const float* next_obs, bool terminated, bool episode_ended, int32_t label) {
   if (replay_->labelled() && (label < -1 || label >= num_actions_))
     throw std::invalid_argument("D3QNLearner::add: label " + std::to_string(label) + " of stream " +
-                                std::to_string(env_index) + " is not in [0, " +
+                                std::to_string(env_index) + " is not -1 (none) or in [0, " +
                                 std::to_string(num_actions_) + ")");
   if (action < 0 || action >= num_actions_) {
     throw std::invalid_argument("D3QNLearner::add: action " + std::to_string(action) +

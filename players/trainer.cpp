@@ -51,8 +51,6 @@ class ProjectedPolicy : public Policy {
 
 }  // namespace
 
-// The learner as a rollout policy: epsilon-greedy while training, or a demonstrator with
-// noise during the demonstration phase.
 // The learner's greedy policy, as the lookahead's base (train.lookahead_base = learner).
 class Trainer::GreedyLearner : public Policy {
  public:
@@ -66,6 +64,8 @@ class Trainer::GreedyLearner : public Policy {
   D3QNLearner& learner_;
 };
 
+// The learner as a rollout policy: epsilon-greedy while training, or a demonstrator with
+// noise during the demonstration phase.
 class Trainer::LearnerPolicy : public Policy {
  public:
   LearnerPolicy(D3QNLearner& learner, std::mt19937_64& rng, ObservationSpec spec)

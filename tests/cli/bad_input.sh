@@ -178,6 +178,12 @@ expect eval-jammer-horizon-without-jammer 2 "obs.jammer_action_mask_horizon_s|no
   --collector greedy --obs.jammer_action_mask_horizon_s=3
 expect eval-negative-jammer-horizon 2 "obs.jammer_action_mask_horizon_s" eval \
   --collector greedy --jammer chase --obs.jammer_action_mask_horizon_s=-1
+expect train-lookahead-swarm 2 "train.lookahead_every|collector.count" train --out "$T/never_lk" \
+  "${TINY[@]}" --scenario.name=swarm --train.lookahead_every=5 --train.demo_policy=greedy \
+  --d3qn.expert_weight=1
+expect train-lookahead-bad-base 2 "train.lookahead_base" train --out "$T/never_lb" "${TINY[@]}" \
+  --train.lookahead_every=5 --train.demo_policy=greedy --d3qn.expert_weight=1 \
+  --train.lookahead_base=oracle
 expect train-init-other-role 2 "$T/jam|jammer" train --out "$T/never_i" "${TINY[@]}" \
   --train.init="$T/jam"
 expect train-init-unmappable-layout 2 "$T/jam/policy.json|devices" "${JT[@]}" \
