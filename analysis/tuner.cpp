@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "players/atomic_file.h"
+#include "players/stop_signal.h"
 
 namespace uavarena {
 namespace {
@@ -289,6 +290,8 @@ class Search {
       try {
         ++objective_calls_;
         value = objective_(record.x, id);
+      } catch (const Interrupted&) {
+        throw;  // SIGTERM or SIGINT: not a failed evaluation; tune --resume runs it again
       } catch (const std::exception& e) {
         stopped_by_objective_ = true;
         stop("objective failed at evaluation " + std::to_string(id) + ": " + e.what());

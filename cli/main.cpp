@@ -10,6 +10,7 @@
 #include "cli/options.h"
 #include "parallel/comm.h"
 #include "players/atomic_file.h"
+#include "players/stop_signal.h"
 #include "players/compute_threads.h"
 
 namespace {
@@ -126,6 +127,9 @@ int run(int argc, char** argv) {
     } catch (const uavarena::FileError& e) {
       report("uavarena " + name + ": error: " + e.what());
       return 2;
+    } catch (const uavarena::Interrupted& e) {  // a training stopped by SIGTERM or SIGINT
+      report("uavarena " + name + ": " + e.what());
+      return 128 + e.signal();
     } catch (const std::exception& e) {
       report("uavarena " + name + ": failed: " + e.what());
       return 1;

@@ -63,6 +63,9 @@ struct D3QNConfig {
   double expert_weight = 0.0;
   double expert_margin = 0.8;
   int64_t expert_decay_steps = 0;
+  // Weight of the TD loss. 1 is DQN; 0 leaves only the imitation loss (supervised distillation
+  // of the expert, as DAgger does when the learner flies), which needs expert_weight > 0.
+  double td_weight = 1.0;
   // Randomness: network initialisation and replay sampling (acting takes the caller's rng).
   uint64_t seed = 1;
 

@@ -444,6 +444,7 @@ D3QNLearner::ShardResult D3QNLearner::update_shard(QNetwork& net, int64_t begin,
   torch::Tensor elementwise = at::huber_loss(q, y, at::Reduction::None, config_.huber_delta);
   torch::Tensor loss =
       config_.prioritized ? (elementwise * part(batch_weights_)).mean() : elementwise.mean();
+  if (config_.td_weight != 1.0) loss = loss * config_.td_weight;
   if (expert_weight > 0) loss = loss + expert_weight * imitation_loss(q_all, begin, rows);
   // Shard means weighted by their share of the batch sum to the batch mean (exactly, for one
   // shard: the scale is 1).

@@ -82,6 +82,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "d3qn.expert_decay_steps", d3qn.expert_decay_steps, "",
                      "learner steps over which the imitation weight falls linearly to 0; 0 = "
                      "constant");
+  UAVARENA_TRAIN_KEY(r, "d3qn.td_weight", d3qn.td_weight, "",
+                     "weight of the TD loss in [0, 1]; 0 = imitation only (distillation of the "
+                     "expert on the learner's own states, needs d3qn.expert_weight > 0)");
   return r;
 }
 #undef UAVARENA_TRAIN_KEY

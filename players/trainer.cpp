@@ -8,6 +8,7 @@
 
 #include "players/atomic_file.h"
 #include "players/policy_factory.h"
+#include "players/stop_signal.h"
 
 namespace uavarena {
 namespace {
@@ -179,6 +180,7 @@ void Trainer::checkpoint() {
   }
   learner_->save(out_dir_ + "/policy.pt", checkpoint_sidecar(role_, layout_.spec(), scenario_));
   nlohmann::json state = {{"segment", segment_},
+                          {"stopped_mid_segment", stopped_mid_segment_},
                           {"episodes", episodes_},
                           {"train_csv_lines", train_csv_lines_},
                           {"eval_csv_lines", eval_csv_lines_},
@@ -232,6 +234,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     nlohmann::json state = learner_->load_resume(resume_file);
     try {
       segment_ = state.at("segment").get<long long>();
+      stopped_mid_segment_ = state.value("stopped_mid_segment", false);
       episodes_ = state.at("episodes").get<long long>();
       train_csv_lines_ = state.at("train_csv_lines").get<long long>();
       eval_csv_lines_ = state.at("eval_csv_lines").get<long long>();
@@ -297,6 +300,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   const int rows = collector ? env.num_worlds() * env.collectors_per_world() : env.num_worlds();
   const int D = layout_.size();
   std::vector<uint8_t> ended(rows);
+  const StopSignalScope stop_on_signal;
   std::deque<std::pair<bool, double>> recent;  // (success, DR) of the last 100 episodes
   auto start = Clock::now();
   const long long start_steps = learner_->env_steps();
@@ -315,12 +319,18 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   while (learner_->env_steps() < config_.total_steps) {
     const long long segment_end =
         std::min<long long>((segment_ + 1) * config_.checkpoint_every, config_.total_steps);
-    rollout.reset(derive_seed(seed_, static_cast<uint64_t>(segment_)));
+    const uint64_t segment_seed = derive_seed(seed_, static_cast<uint64_t>(segment_));
+    rollout.reset(stopped_mid_segment_
+                      ? derive_seed(segment_seed, static_cast<uint64_t>(learner_->env_steps()))
+                      : segment_seed);
+    stopped_mid_segment_ = false;
     for (;;) {
       const std::vector<uint8_t>& live = collector ? env.collector_live() : env.jammer_live();
       long long live_rows = 0;
       for (uint8_t l : live) live_rows += l;
-      const bool cut = learner_->env_steps() + live_rows >= segment_end;
+      test_signal_point(learner_->env_steps());
+      // A stop request (SIGTERM, SIGINT) ends the segment here, as its last step would.
+      const bool cut = learner_->env_steps() + live_rows >= segment_end || stop_signal() != 0;
       if (lookahead_) {
         auto t = Clock::now();
         for (int w = 0; w < rows; ++w) {
@@ -412,16 +422,22 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       }
       if (cut) break;
     }
-    ++segment_;
+    stopped_mid_segment_ = learner_->env_steps() < segment_end;  // only a stop request does that
+    if (!stopped_mid_segment_) ++segment_;
     times_.arena_s = rollout.times().arena_s;
     times_.acting_s = rollout.times().acting_s;
     times_.replay_s = replay_s;
     times_.update_s = updates_s;
-    if (segment_ % (config_.eval_every / config_.checkpoint_every) == 0 ||
-        learner_->env_steps() >= config_.total_steps)
+    if (!stopped_mid_segment_ && (segment_ % (config_.eval_every / config_.checkpoint_every) == 0 ||
+                                  learner_->env_steps() >= config_.total_steps))
       evaluate_now();
     times_.total_s = since(start);
     checkpoint();
+    if (stop_signal() != 0 && learner_->env_steps() < config_.total_steps)
+      throw Interrupted(stop_signal(), "stopped by " + signal_name(stop_signal()) +
+                                           " at learner step " +
+                                           std::to_string(learner_->env_steps()) + "; " + out_dir_ +
+                                           " holds its checkpoint: continue with --resume");
   }
   times_.total_s = since(start);
   nlohmann::json summary = {{"role", config_.role},

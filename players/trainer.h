@@ -81,6 +81,9 @@ class Trainer {
   std::unique_ptr<LookaheadTeacher> lookahead_;    // train.lookahead_every > 0
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
+  // The checkpoint was written by a stop request inside segment_ (not at its end): the
+  // segment goes on from there with episodes of another seed (derived from the step).
+  bool stopped_mid_segment_ = false;
   long long episodes_ = 0;
   long long train_csv_lines_ = 0;
   std::string pending_train_lines_;

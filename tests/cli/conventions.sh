@@ -3,7 +3,8 @@
 #   1. a run's saved config.ini is accepted by --config of train (to repeat the run) and of
 #      the other commands (they skip the keys they do not take; an unknown key still fails);
 #   2. a failed start is no dead end: a league with a bad generation-0 member writes nothing;
-#      train --resume starts again a run stopped before its first checkpoint;
+#      train --resume starts again a run stopped before its first checkpoint; SIGTERM and
+#      SIGINT write a checkpoint, exit with 128 + the signal, and --resume goes on from it;
 #   3. train --resume reads its configuration from the run directory;
 #  14. league --resume of a finished league says so;
 #   8. undefined metrics (DR and APL without a successful mission) are null in JSON, n/a in text;
@@ -63,6 +64,28 @@ grep -q "never reached a checkpoint" "$T/e" || fail "the refusal does not say wh
 "$BIN" train --resume --out "$T/stopped" >"$T/o" 2>"$T/e" ||
   fail "train --resume of a run without a checkpoint failed: $(tail -c 600 "$T/e")"
 cmp -s "$T/a/policy.pt" "$T/stopped/policy.pt" || fail "the restarted run has other weights than the run it repeats"
+
+# SIGTERM and SIGINT write a checkpoint and exit with 128 + the signal; --resume goes on from
+# there. The hook raises the signal in the process at a known step (before the first periodic
+# checkpoint), so the stop is reproducible: two stopped and resumed runs are identical.
+for sig in TERM INT; do
+  for run in 1 2; do
+    UAVARENA_TEST_SIGNAL=$sig:150 "$BIN" train "${TINY[@]}" --train.total_steps=400 --seed 9 \
+      --out "$T/sig_${sig}_$run" >"$T/o" 2>"$T/e"
+    code=$?
+    want=$([ $sig = TERM ] && echo 143 || echo 130)
+    [ $code -eq "$want" ] || fail "SIG$sig during a training: exit code $code, not $want: $(tail -c 600 "$T/e")"
+    grep -q "stopped by SIG$sig at learner step" "$T/e" || fail "SIG$sig: the message does not say so: $(cat "$T/e")"
+    [ -s "$T/sig_${sig}_$run/resume.bin" ] && [ -s "$T/sig_${sig}_$run/policy.pt" ] ||
+      fail "SIG$sig before the first checkpoint wrote no checkpoint"
+    [ ! -e "$T/sig_${sig}_$run/summary.json" ] || fail "SIG$sig: a stopped run wrote summary.json"
+    "$BIN" train --resume --out "$T/sig_${sig}_$run" >"$T/o" 2>"$T/e" ||
+      fail "train --resume after SIG$sig failed: $(tail -c 600 "$T/e")"
+    grep -q '"steps": 400' "$T/sig_${sig}_$run/summary.json" || fail "the run resumed after SIG$sig did not finish"
+  done
+  cmp -s "$T/sig_${sig}_1/policy.pt" "$T/sig_${sig}_2/policy.pt" ||
+    fail "two runs stopped by SIG$sig at the same step and resumed have other weights"
+done
 
 # 14. A finished league, resumed, says that it is finished.
 LG=(--seed 3 --world.size_m=400 --world.deadline_s=80 --traffic.count=2 --iot.count=3 --obs.max_devices=4

@@ -241,6 +241,31 @@ TEST(D3QN, StoredLabelsGiveTheImitationLossOnlyOnLabelledRows) {
   }
 }
 
+// d3qn.td_weight scales the TD loss: at 0 the update is the imitation loss alone (the same
+// row as above with reward 0: Q = -1 against a target of 0 gives the TD loss 0.5, and the
+// imitation loss is 2.8 with weight 2).
+TEST(D3QN, TdWeightScalesTheTdLossAndZeroLeavesImitationOnly) {
+  const std::vector<float> all{1, 1, 1, 1};
+  for (double td_weight : {1.0, 0.5, 0.0}) {
+    SCOPED_TRACE(td_weight);
+    D3QNConfig c = hand_config();
+    c.expert_weight = 2.0;
+    c.expert_margin = 0.8;
+    c.td_weight = td_weight;
+    D3QNLearner learner(4, 3, c, /*legal_actions_offset=*/1);
+    learner.use_stored_labels();
+    set_linear(learner.online()->value_head(), {0, 0, 0, 0}, {0});
+    set_linear(learner.online()->advantage_head(), {1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0}, {0, 0, 0});
+    learner.add(0, all.data(), 0, 0.0f, all.data(), true, true, 0);
+    EXPECT_NEAR(learner.update(), td_weight * 0.5 + 2.0 * 2.8, 1e-5);
+  }
+  D3QNConfig c = hand_config();
+  c.td_weight = 0;  // and no imitation: nothing to learn
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c.td_weight = 1.5;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
 TEST(D3QN, ImitationWeightDecaysLinearlyToZero) {
   D3QNConfig c = small_config();
   c.expert_weight = 2.0;
