@@ -5,8 +5,9 @@
 
 namespace uavarena {
 
-LookaheadTeacher::LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every)
-    : base_(base), base_layout_(std::move(base_layout)), every_(every) {
+LookaheadTeacher::LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every,
+                                   double min_gain)
+    : base_(base), base_layout_(std::move(base_layout)), every_(every), min_gain_(min_gain) {
   if (every < 1) throw std::invalid_argument("LookaheadTeacher: every must be >= 1");
   if (base_layout_.role() != Role::kCollector)
     throw std::invalid_argument("LookaheadTeacher: the base must be a collector");
@@ -75,6 +76,7 @@ int32_t LookaheadTeacher::label(const World& world, Policy* opponent,
   size_t best = 0;
   for (size_t i = 1; i < candidates_.size(); ++i)
     if (scores_[i] > scores_[best] + 1e-12) best = i;
+  if (scores_[best] <= scores_[0] + min_gain_) best = 0;
   if (best != 0) ++improved_labels_;
   return candidates_[best];
 }

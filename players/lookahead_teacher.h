@@ -24,8 +24,9 @@ namespace uavarena {
 class LookaheadTeacher {
  public:
   // base reads base_layout (a collector layout of the world it will label); improvement
-  // steps are those whose step count is a multiple of `every` (>= 1).
-  LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every);
+  // steps are those whose step count is a multiple of `every` (>= 1). A candidate replaces
+  // the base's move only when its rollout scores more than min_gain above the base's.
+  LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every, double min_gain = 0);
 
   // The label of collector 0 in `world` (flying, single collector) on an improvement step,
   // -1 on the others: a learner must not be told the base's move on those, or it would be
@@ -45,6 +46,7 @@ class LookaheadTeacher {
   Policy& base_;
   ObservationLayout base_layout_;
   int every_;
+  double min_gain_;
   std::vector<World> copies_;
   std::vector<int32_t> candidates_;
   std::vector<double> scores_;

@@ -48,6 +48,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "train.lookahead_fill", lookahead_fill, "",
                      "labels between the lookahead's improvement steps: none, or learner (the "
                      "learner's own greedy move, so no row is left to TD alone)");
+  UAVARENA_TRAIN_KEY(r, "train.lookahead_min_gain", lookahead_min_gain, "",
+                     "an improvement step keeps the base's move unless the best candidate scores "
+                     "more than this above it (mission score); 0: any strict improvement");
   UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
   UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
   UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
@@ -195,6 +198,8 @@ std::optional<std::string> validate(const TrainConfig& c) {
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
     return bad("d3qn.expert_weight", "needs an expert: set train.demo_policy");
   if (c.lookahead_every < 0) return bad("train.lookahead_every", "must be >= 0");
+  if (!(c.lookahead_min_gain >= 0 && c.lookahead_min_gain <= 1))
+    return bad("train.lookahead_min_gain", "must be in [0, 1]");
   if (c.lookahead_base != "teacher" && c.lookahead_base != "learner")
     return bad("train.lookahead_base", "must be teacher or learner");
   if (c.lookahead_fill != "none" && c.lookahead_fill != "learner")

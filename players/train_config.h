@@ -47,6 +47,10 @@ struct TrainConfig {
   // shapes them) or "learner" (the learner's own greedy move when the row was collected, so
   // every row takes the imitation loss and the policy moves only where a label improves it).
   std::string lookahead_fill = "none";
+  // An improvement step keeps the base's move unless the best candidate's rollout scores more
+  // than this above the base's (mission score, 0..1): near-ties are noise of the exact
+  // rollouts, and labels that flip between them teach no rule. 0: any strict improvement.
+  double lookahead_min_gain = 0.0;
   D3QNConfig d3qn;
 };
 

@@ -66,5 +66,43 @@ TEST(LookaheadTeacher, ImprovesOnItsBaseOnlyOnImprovementStepsAndNeverDoesWorse)
   EXPECT_GE(improvement_steps, 4);
 }
 
+// With a minimum gain, a label differs from the base's move only where its rollout scores
+// more than that gain above the base's; with gain 1 (more than any score difference) it is
+// always the base's move.
+TEST(LookaheadTeacher, AMinimumGainKeepsTheBasesMoveUnlessTheGainExceedsIt) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.iot_count = 8;
+  const ObservationLayout cl(Role::kCollector, collector_spec(c));
+  const ObservationLayout jl(Role::kJammer, jammer_spec(c));
+  GreedyCollector evade(c, cl, /*evade=*/true);
+  ChaseJammer chase(c, jl);
+  const double min_gain = 0.05;
+  LookaheadTeacher any(evade, cl, 10), some(evade, cl, 10, min_gain), none(evade, cl, 10, 1.0);
+  World w(c);
+  w.reset(11);
+  std::vector<float> co(cl.size()), jo(jl.size());
+  int differing = 0;
+  while (!w.episode_over() && w.step_count() < 200) {
+    w.write_collector_observation(0, cl, co.data());
+    int32_t base_action = 0;
+    evade.act(co.data(), 1, cl.size(), &base_action);
+    const int32_t a = any.label(w, &chase, jl), b = some.label(w, &chase, jl),
+                  n = none.label(w, &chase, jl);
+    if (a >= 0) {
+      EXPECT_EQ(n, base_action) << "step " << w.step_count();
+      const double gain = score_after(w, a, evade, cl, chase, jl) -
+                          score_after(w, base_action, evade, cl, chase, jl);
+      EXPECT_EQ(b, gain > min_gain ? a : base_action) << "step " << w.step_count();
+      differing += a != base_action;
+    }
+    int32_t ja = 0;
+    w.write_jammer_observation(jl, jo.data());
+    chase.act(jo.data(), 1, jl.size(), &ja);
+    w.step(&base_action, ja);
+  }
+  EXPECT_GE(differing, 1);  // the case has improvements to keep or drop
+  EXPECT_EQ(none.improved_labels(), 0);
+}
+
 }  // namespace
 }  // namespace uavarena
