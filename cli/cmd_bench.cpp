@@ -122,7 +122,8 @@ nlohmann::json bench_orca(int n, int repeats) {
 int cmd_bench(int argc, char** argv) {
   po::options_description desc("bench options");
   desc.add_options()("repeats", po::value<std::string>(), "timed repeats per figure (default 5)")(
-      "quick", "short runs (for tests)")("skip-players", "arena figures only");
+      "quick", "short runs (for tests)")("skip-players", "arena figures only")(
+      "json", "print JSON (the only output; accepted so every command takes it)");
   po::options_description keys("scenario config keys");
   add_key_options(keys, scenario_keys());
   desc.add(keys);
@@ -155,6 +156,9 @@ int cmd_bench(int argc, char** argv) {
     out["train_speedup_2_over_1"] = out["train_2threads"]["median"].get<double>() /
                                     out["train_1thread"]["median"].get<double>();
   }
+  out["provenance"] = provenance("bench", config, 0, 0, {{"repeats", repeats}, {"quick", quick}});
+  out["provenance"].erase("seed");  // timings have neither seed nor episodes
+  out["provenance"].erase("episodes");
   std::cout << out.dump(2) << "\n";
   return 0;
 }

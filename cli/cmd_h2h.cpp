@@ -11,6 +11,7 @@
 #include "parallel/comm.h"
 #include "players/atomic_file.h"
 #include "players/d3qn.h"
+#include "players/mixture.h"
 #include "players/policy_factory.h"
 
 namespace uavarena::cli {
@@ -29,17 +30,14 @@ const char* kH2hUsage =
     "errors of those means (sample standard deviation / sqrt(E)). Names containing commas or\n"
     "quotes are quoted. This is also the format of a league's payoff.csv.";
 
-std::vector<std::string> split_list(const std::string& text, const std::string& option) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (item.empty())
-      throw UsageError("option '" + option + "': empty entry in '" + text + "'");
-    else
-      out.push_back(item);
-  if (out.empty()) throw UsageError("option '" + option + "': no policies given");
-  return out;
+// A list option's players (players/mixture.h: ',' between players, '+' inside a mixture).
+std::vector<std::pair<std::string, Mixture>> player_list(const std::string& text,
+                                                         const std::string& option) {
+  try {
+    return parse_player_list(text);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError("option '" + option + "': " + e.what());
+  }
 }
 
 }  // namespace
@@ -49,12 +47,14 @@ int cmd_h2h(int argc, char** argv) {
   desc.add_options()("collectors", po::value<std::string>(),
                      "comma-separated collectors (checkpoints or scripted names; required)")(
       "jammers", po::value<std::string>(),
-      "comma-separated jammers (checkpoints, scripted names or none; required)")(
-      "episodes", po::value<std::string>(), "episodes per cell (default 100)")(
+      "comma-separated jammers (checkpoints, scripted names, none, or a mixture A:w+B:w; "
+      "required)")(
+      "episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
       "metric", po::value<std::string>(), "score (success x DR, default) | sr (success)")(
       "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)")(
-      "out", po::value<std::string>(), "also write the CSV to this file");
+      "out", po::value<std::string>(), "also write the CSV to this file")(
+      "json", "print one JSON object (means, standard errors, provenance) instead of the CSV");
   po::options_description keys("scenario config keys");
   add_key_options(keys, scenario_keys());
   desc.add(keys);
@@ -62,9 +62,14 @@ int cmd_h2h(int argc, char** argv) {
   if (!parse_command_line(argc, argv, "h2h", kH2hUsage, desc, vm)) return 0;
   if (!vm.count("collectors")) throw UsageError("missing --collectors A,B,...");
   if (!vm.count("jammers")) throw UsageError("missing --jammers X,Y,...");
-  std::vector<std::string> collectors =
-      split_list(vm["collectors"].as<std::string>(), "collectors");
-  std::vector<std::string> jammers = split_list(vm["jammers"].as<std::string>(), "jammers");
+  const auto collector_list = player_list(vm["collectors"].as<std::string>(), "collectors");
+  const auto jammer_list = player_list(vm["jammers"].as<std::string>(), "jammers");
+  std::vector<std::string> collectors, jammers;  // the labels of the rows and columns
+  for (const auto& [label, mixture] : collector_list) {
+    if (mixture.empty()) throw UsageError("option 'collectors': 'none' is not a collector");
+    collectors.push_back(label);
+  }
+  for (const auto& entry : jammer_list) jammers.push_back(entry.first);
   const std::string metric = vm.count("metric") ? vm["metric"].as<std::string>() : "score";
   if (metric != "score" && metric != "sr")
     throw UsageError("option 'metric': must be score or sr (got '" + metric + "')");
@@ -94,37 +99,42 @@ int cmd_h2h(int argc, char** argv) {
       throw UsageError("option 'out': directory '" + parent.string() + "' does not exist");
     ensure_writable_parent(vm["out"].as<std::string>());
   }
-  EvalOptions options = eval_options_from(vm, 100);
+  EvalOptions options = eval_options_from(vm, 1000);
   auto policy_seed = [&](Role role, size_t index) {
     return derive_seed(options.seed, 0x4000 + 2 * index + (role == Role::kJammer));
   };
-  for (const std::vector<std::string>* list : {&collectors, &jammers})
-    for (const std::string& p : *list)
-      if ((list == &collectors || p != "none") && !is_scripted_name(p) &&
-          !std::filesystem::exists(checkpoint_files(p).weights))
-        throw UsageError("policy '" + p +
-                         "' is neither a scripted name nor a checkpoint (no file " +
-                         checkpoint_files(p).weights + ")");
+  for (const auto* list : {&collector_list, &jammer_list})
+    for (const auto& entry : *list)
+      for (const MixtureEntry& member : entry.second.entries)
+        if (!is_scripted_name(member.policy) &&
+            !std::filesystem::exists(checkpoint_files(member.policy).weights))
+          throw UsageError("policy '" + member.policy +
+                           "' is neither a scripted name nor a checkpoint (no file " +
+                           checkpoint_files(member.policy).weights + ")");
+  // Fresh policies per cell (a scripted random policy then plays every cell alike); the
+  // members' seeds follow the row or column and the member's place in its mixture.
+  auto load_player = [&](Role role, size_t index) {
+    const Mixture& m =
+        (role == Role::kCollector ? collector_list : jammer_list)[index].second;
+    return load_mixture(m, role, config,
+                        [&](size_t k) { return policy_seed(role, index) + 7919 * k; });
+  };
   // Loads every policy once up front, so a bad entry fails before any evaluation.
-  for (size_t i = 0; i < collectors.size(); ++i)
-    load_policy(collectors[i], Role::kCollector, config, policy_seed(Role::kCollector, i));
-  for (size_t j = 0; j < jammers.size(); ++j)
-    if (jammers[j] != "none")
-      load_policy(jammers[j], Role::kJammer, config, policy_seed(Role::kJammer, j));
+  for (size_t i = 0; i < collectors.size(); ++i) load_player(Role::kCollector, i);
+  for (size_t j = 0; j < jammers.size(); ++j) load_player(Role::kJammer, j);
 
   const size_t R = collectors.size(), C = jammers.size();
   Progress progress;
-  // Plays episodes [first, end) of cell (i, j) = i * C + j. Fresh policies per cell: a
-  // scripted random policy then plays every cell alike.
+  // Plays episodes [first, end) of cell (i, j) = i * C + j.
   auto play = [&](int64_t cell, int64_t first, int64_t end) {
     const size_t i = static_cast<size_t>(cell) / C, j = static_cast<size_t>(cell) % C;
-    const bool none = jammers[j] == "none";
+    const bool none = jammer_list[j].second.empty();
     const ScenarioConfig& cell_config = none ? no_jammer : config;
-    std::unique_ptr<Policy> c =
-        load_policy(collectors[i], Role::kCollector, cell_config, policy_seed(Role::kCollector, i));
-    std::unique_ptr<Policy> jp =
-        none ? nullptr
-             : load_policy(jammers[j], Role::kJammer, config, policy_seed(Role::kJammer, j));
+    const LoadedMixture c = load_mixture(collector_list[i].second, Role::kCollector, cell_config,
+                                         [&](size_t k) {
+                                           return policy_seed(Role::kCollector, i) + 7919 * k;
+                                         });
+    const LoadedMixture jp = load_player(Role::kJammer, j);
     EvalOptions slice = options;
     slice.first_episode = first;
     slice.end_episode = end;
@@ -135,8 +145,7 @@ int cmd_h2h(int argc, char** argv) {
                           Progress::duration(progress.elapsed_s()),
                       done == total);
     };
-    return evaluate(cell_config, Side::single(c.get()), none ? Side{} : Side::single(jp.get()),
-                    slice);
+    return evaluate(cell_config, c.side, jp.side, slice);
   };
   // Under MPI every rank plays its slice of every cell; the root gets all the episodes.
   const std::vector<std::vector<FinishedEpisode>> cells =
@@ -159,7 +168,19 @@ int cmd_h2h(int argc, char** argv) {
   if (!root) return 0;
   const std::string csv = payoff_csv(collectors, jammers, mean, se);
   if (vm.count("out")) write_file_atomic(vm["out"].as<std::string>(), csv);
-  std::cout << csv;
+  if (vm.count("json")) {
+    const nlohmann::json j = {
+        {"metric", metric},
+        {"collectors", collectors},
+        {"jammers", jammers},
+        {"mean", mean},
+        {"se", se},
+        {"provenance", provenance("h2h", config, options.seed, options.episodes,
+                                  {{"collectors", collectors}, {"jammers", jammers}})}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << csv;
+  }
   return 0;
 }
 

@@ -17,15 +17,6 @@
 namespace uavarena::cli {
 namespace {
 
-std::vector<std::string> split(const std::string& text, char sep) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, sep))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 std::string cell(double v, const Interval& ci) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3f [%.3f, %.3f]", v, ci.lo, ci.hi);
@@ -37,28 +28,34 @@ std::string cell(double v, const Interval& ci) {
 int cmd_impact(int argc, char** argv) {
   po::options_description desc("impact options");
   desc.add_options()("collectors", po::value<std::string>()->default_value("greedy"),
-                     "collectors, separated by ';' (each a policy or an A:w,B:w mixture)")(
-      "jammers", po::value<std::string>()->default_value("none;chase"),
-      "jammers, separated by ';' (policy, mixture, or none)")(
+                     "collectors, separated by ',' (each a policy or an A:w+B:w mixture)")(
+      "jammers", po::value<std::string>()->default_value("none,chase"),
+      "jammers, separated by ',' (policy, A:w+B:w mixture, or none)")(
       "league", po::value<std::string>(), "add the league's final Nash mixtures (row and column)")(
       "episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
       "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)")(
-      "csv", "print CSV instead of a Markdown table");
+      "csv", "print CSV instead of a Markdown table")(
+      "json", "print one JSON object (every cell's metrics, provenance)");
   po::options_description keys("scenario config keys");
   add_key_options(keys, scenario_keys());
   desc.add(keys);
   po::variables_map vm;
-  if (!parse_command_line(argc, argv, "impact", "--collectors 'A;B' --jammers 'none;chase;J'", desc,
+  if (!parse_command_line(argc, argv, "impact", "--collectors A,B --jammers none,chase,J", desc,
                           vm))
     return 0;
   ScenarioConfig config = scenario_from(vm, "jammers");  // the table is about jamming
   if (!config.has_jammer()) throw UsageError("impact needs scenario.name=jammer");
   std::vector<std::pair<std::string, Mixture>> collectors, jammers;  // (label, mixture)
-  for (const std::string& c : split(vm["collectors"].as<std::string>(), ';'))
-    collectors.push_back({c, mixture_option("collectors", c)});
-  for (const std::string& j : split(vm["jammers"].as<std::string>(), ';'))
-    jammers.push_back({j, mixture_option("jammers", j)});
+  for (auto [list, option] : {std::pair{&collectors, "collectors"}, {&jammers, "jammers"}}) {
+    try {
+      *list = parse_player_list(vm[option].as<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw UsageError("option '" + std::string(option) + "': " + e.what());
+    }
+  }
+  for (const auto& [label, mixture] : collectors)
+    if (mixture.empty()) throw UsageError("option 'collectors': 'none' is not a collector");
   if (vm.count("league")) {
     const std::string dir = vm["league"].as<std::string>();
     LeagueState state = load_league(dir);
@@ -72,7 +69,8 @@ int cmd_impact(int argc, char** argv) {
   ScenarioConfig no_jammer = config;
   no_jammer.name = "single";
   const bool csv = vm.count("csv") > 0;
-  std::cout << (csv ? "collector,jammer,episodes,sr,sr_lo,sr_hi,dr,dr_lo,dr_hi,cr,cr_lo,cr_hi,apl,"
+  if (!vm.count("json"))
+    std::cout << (csv ? "collector,jammer,episodes,sr,sr_lo,sr_hi,dr,dr_lo,dr_hi,cr,cr_lo,cr_hi,apl,"
                       "score,score_lo,score_hi,mean_sinr_db\n"
                     : "| collector | jammer | SR | DR | CR | APL (m) | score | mean SINR (dB) |\n"
                       "|---|---|---|---|---|---|---|---|\n");
@@ -99,6 +97,22 @@ int cmd_impact(int argc, char** argv) {
   const std::vector<std::vector<FinishedEpisode>> cells =
       evaluate_cells_shared(static_cast<int64_t>(collectors.size() * C), options.episodes, play);
   progress.done();
+  if (vm.count("json")) {
+    nlohmann::json rows = nlohmann::json::array(), labels = {{"collectors", {}}, {"jammers", {}}};
+    for (const auto& c : collectors) labels["collectors"].push_back(c.first);
+    for (const auto& j : jammers) labels["jammers"].push_back(j.first);
+    for (size_t k = 0; k < cells.size(); ++k) {
+      nlohmann::json cell = {{"collector", collectors[k / C].first},
+                             {"jammer", jammers[k % C].first}};
+      cell.update(nlohmann::json::parse(to_json(summarize(metrics_of(cells[k]), options.seed))));
+      rows.push_back(cell);
+    }
+    const nlohmann::json j = {
+        {"cells", rows},
+        {"provenance", provenance("impact", config, options.seed, options.episodes, labels)}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
   for (size_t k = 0; k < cells.size(); ++k) {
     const std::string& clabel = collectors[k / C].first;
     const std::string& jlabel = jammers[k % C].first;

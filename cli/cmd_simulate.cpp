@@ -16,7 +16,7 @@ int cmd_simulate(int argc, char** argv) {
                      "scripted collector: greedy | random | hover")(
       "jammer", po::value<std::string>()->default_value("chase"),
       "scripted jammer: chase | guard | intercept | random | hover | none (given: the jammer "
-      "scenario)")("episodes", po::value<std::string>(), "episodes to run (default 100)")(
+      "scenario)")("episodes", po::value<std::string>(), "episodes to run (default 1000)")(
       "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)")(
       "json", "print one JSON object instead of text");
@@ -35,7 +35,7 @@ int cmd_simulate(int argc, char** argv) {
     return 0;
   if (jammer_name == "none" && config.has_jammer()) config.name = "single";
 
-  EvalOptions options = eval_options_from(vm, 100);
+  EvalOptions options = eval_options_from(vm, 1000);
   ObservationLayout collector_layout(Role::kCollector, collector_spec(config));
   ObservationLayout jammer_layout(Role::kJammer, jammer_spec(config));
   std::string collector_name = vm["collector"].as<std::string>();

@@ -13,15 +13,19 @@
 
 namespace uavarena::cli {
 
+nlohmann::json provenance(const std::string& command) {
+  return {{"command", command},
+          {"binary", std::string("uavarena, source commit ") + UAVARENA_SOURCE_COMMIT}};
+}
+
 nlohmann::json provenance(const std::string& command, const ScenarioConfig& scenario, uint64_t seed,
                           int64_t episodes, const nlohmann::json& extra) {
-  nlohmann::json p = {{"command", command},
-                      {"binary", std::string("uavarena, source commit ") + UAVARENA_SOURCE_COMMIT},
-                      {"scenario", scenario.name},
+  nlohmann::json p = provenance(command);
+  p.update({{"scenario", scenario.name},
                       {"iot.count", scenario.iot_count},
                       {"scenario_config_fnv1a64", hex64(fnv1a64(scenario_keys().to_ini(scenario)))},
-                      {"seed", seed},
-                      {"episodes", episodes}};
+            {"seed", seed},
+            {"episodes", episodes}});
   for (const auto& [key, value] : extra.items()) p[key] = value;
   return p;
 }

@@ -67,6 +67,7 @@ void store_config_file(const std::string& path, const po::options_description& d
 // binary, the scenario (name, devices, and a checksum of its whole configuration), the seed
 // and the episodes, plus `extra` (the players). Nothing that leaves results unchanged
 // (threads, worlds, MPI ranks) is in it, so equal results print equal JSON.
+nlohmann::json provenance(const std::string& command);  // the command and the binary alone
 nlohmann::json provenance(const std::string& command, const ScenarioConfig& scenario, uint64_t seed,
                           int64_t episodes, const nlohmann::json& extra);
 

@@ -1,5 +1,6 @@
 #include "players/mixture.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,7 +43,9 @@ std::vector<double> Mixture::normalised_weights(const std::string& what) const {
 Mixture parse_mixture(const std::string& text) {
   Mixture out;
   if (text == "none") return out;
-  std::stringstream in(text);
+  std::string members = text;
+  std::replace(members.begin(), members.end(), '+', ',');
+  std::stringstream in(members);
   std::string item;
   while (std::getline(in, item, ',')) {
     MixtureEntry e;
@@ -64,6 +67,26 @@ Mixture parse_mixture(const std::string& text) {
     out.entries.push_back(std::move(e));
   }
   if (out.entries.empty()) throw std::invalid_argument("policy list is empty");
+  return out;
+}
+
+std::vector<std::pair<std::string, Mixture>> parse_player_list(const std::string& text) {
+  if (text.find(';') != std::string::npos)
+    throw std::invalid_argument("player list '" + text +
+                                "': separate players with ',' (';' is not a separator; a "
+                                "mixture joins its members with '+', as in chase:0.5+guard:0.5)");
+  std::vector<std::pair<std::string, Mixture>> out;
+  std::stringstream in(text);
+  std::string entry;
+  while (std::getline(in, entry, ',')) {
+    if (entry.empty()) throw std::invalid_argument("player list '" + text + "' has an empty entry");
+    if (entry.find('+') == std::string::npos && entry.find(':') != std::string::npos)
+      throw std::invalid_argument("player list '" + text + "': entry '" + entry +
+                                  "' has a weight but is not a mixture (join a mixture's "
+                                  "members with '+', as in chase:0.5+guard:0.5)");
+    out.emplace_back(entry, parse_mixture(entry));
+  }
+  if (out.empty()) throw std::invalid_argument("player list is empty");
   return out;
 }
 

@@ -1,6 +1,10 @@
 // A mixture of policies for one role: the one way to name opponents, targets and league
 // strategies ("A", "A,B" uniform, "A:0.2,B:0.8" weighted; each entry a scripted name or a
-// checkpoint path; "none" = nobody). The spec (Mixture) is plain data; loading it gives the
+// checkpoint path; "none" = nobody). One list syntax everywhere: ',' between entries, ':' for
+// a weight. Where an option takes one player (--jammer), its entries are the mixture's
+// members; where it takes a list of players (h2h, impact), each entry is a player, and a
+// mixture among them joins its members with '+' ("chase:0.5+guard:0.5", accepted by
+// one-player options too). The spec (Mixture) is plain data; loading it gives the
 // policies and the rollout's non-owning view of them (players/rollout.h `Side`).
 #pragma once
 
@@ -8,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "arena/scenario_config.h"
@@ -33,8 +38,15 @@ struct Mixture {
   std::vector<double> normalised_weights(const std::string& what) const;
 };
 
-// Parses the text form. Throws std::invalid_argument naming the bad entry.
+// Parses the text form (members separated by ',' or '+'). Throws std::invalid_argument naming
+// the bad entry.
 Mixture parse_mixture(const std::string& text);
+
+// Parses a list of players (h2h, impact): entries separated by ','; an entry is a policy,
+// "none", or a '+'-joined mixture. Returns (the entry's text, its mixture) per entry. Throws
+// std::invalid_argument for an empty list or entry, a weight outside a mixture, or ';' (the
+// old separator of impact, refused so that an old command fails instead of meaning another).
+std::vector<std::pair<std::string, Mixture>> parse_player_list(const std::string& text);
 
 // Fresh policies of a mixture (so stateful scripted members restart in every use), and the
 // rollout's view of them.

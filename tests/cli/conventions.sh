@@ -15,6 +15,9 @@
 #      refuses a directory as its prefix;
 #   6. a jammer given means the jammer scenario (simulate, eval, trajectory, train, impact);
 #      a jammer with another scenario.name is an error naming it;
+#   7. one list syntax (',' between players, ':' weights, '+' inside a mixture of a list);
+#      --json on every command that prints results (pretty, with provenance); 1000 episodes
+#      by default everywhere;
 #   several --config files apply in order (tests/cli/tune_impact.sh).
 #   bash tests/cli/conventions.sh UAVARENA_BINARY SOURCE_DIR
 set -u
@@ -116,7 +119,7 @@ grep -q "^scenario jammer" "$T/sim.txt" || fail "simulate --jammer chase did not
 grep -q "^scenario single" "$T/sim0.txt" || fail "simulate without a jammer left the single scenario: $(head -3 "$T/sim0.txt")"
 "$BIN" eval --collector greedy --jammer chase --episodes 4 --json >"$T/o" 2>"$T/e" ||
   fail "eval --jammer chase without scenario.name failed: $(cat "$T/e")"
-"$BIN" impact --collectors greedy --jammers "none;chase" --episodes 2 >"$T/o" 2>"$T/e" ||
+"$BIN" impact --collectors greedy --jammers none,chase --episodes 2 >"$T/o" 2>"$T/e" ||
   fail "impact without scenario.name failed: $(cat "$T/e")"
 "$BIN" trajectory --collector greedy --jammer chase --out "$T/traj/one" >"$T/o" 2>"$T/e" ||
   fail "trajectory --jammer chase failed: $(cat "$T/e")"
@@ -130,6 +133,53 @@ for cmd in "simulate --jammer chase --episodes 2" "eval --collector greedy --jam
   [ $? -eq 2 ] || fail "$cmd with scenario.name=single: exit code not 2"
   grep -q "scenario.name" "$T/e" || fail "$cmd with scenario.name=single: the message does not name the key: $(cat "$T/e")"
 done
+
+# 7. One list syntax: ',' between players, ':' for a weight, '+' inside a mixture of a list;
+# ';' is refused (it was impact's separator), a weight outside a mixture too. Every command
+# that prints results takes --json: pretty, with a provenance object. The same default
+# episode count (1000) everywhere.
+SMALL=(--world.size_m=400 --world.deadline_s=80 --iot.count=3 --traffic.count=1)
+for cmd in impact h2h; do
+  "$BIN" $cmd "${SMALL[@]}" --collectors "greedy;hover" --jammers none --episodes 2 >"$T/o" 2>"$T/e"
+  [ $? -eq 2 ] || fail "$cmd with ';' between players: exit code not 2"
+  grep -q "separate players with ','" "$T/e" || fail "$cmd with ';': the message does not say what to use: $(cat "$T/e")"
+  "$BIN" $cmd "${SMALL[@]}" --collectors greedy --jammers chase:0.5,guard:0.5 --episodes 2 >"$T/o" 2>"$T/e"
+  [ $? -eq 2 ] || fail "$cmd with a weight outside a mixture: exit code not 2"
+  "$BIN" $cmd "${SMALL[@]}" --collectors greedy,hover --jammers none,chase:0.5+guard:0.5 --episodes 6 --json \
+    >"$T/$cmd.json" 2>"$T/e" || fail "$cmd with a '+' mixture failed: $(cat "$T/e")"
+  python3 - "$T/$cmd.json" "$cmd" <<'PY' || fail "$cmd --json is not the documented shape"
+import json, sys
+text = open(sys.argv[1]).read()
+j = json.loads(text)
+assert text.startswith("{\n  "), "not pretty-printed"
+p = j["provenance"]
+assert p["command"] == sys.argv[2] and p["episodes"] == 6 and p["binary"].startswith("uavarena"), p
+assert p["collectors"] == ["greedy", "hover"] and p["jammers"] == ["none", "chase:0.5+guard:0.5"], p
+if sys.argv[2] == "h2h":
+    assert len(j["mean"]) == 2 and len(j["mean"][0]) == 2 and j["mean"][1][0] == 0.0, j["mean"]
+else:
+    assert [(c["collector"], c["jammer"]) for c in j["cells"]] == [
+        ("greedy", "none"), ("greedy", "chase:0.5+guard:0.5"),
+        ("hover", "none"), ("hover", "chase:0.5+guard:0.5")], j["cells"]
+    assert j["cells"][2]["sr"] == 0.0 and j["cells"][0]["episodes"] == 6
+PY
+done
+# The same text names a mixture in a one-player option ('+' or ',').
+"$BIN" eval "${SMALL[@]}" --collector greedy --jammer chase:0.5+guard:0.5 --episodes 6 --json >"$T/plus.json" 2>"$T/e" ||
+  fail "eval --jammer A:w+B:w failed: $(cat "$T/e")"
+"$BIN" eval "${SMALL[@]}" --collector greedy --jammer chase:0.5,guard:0.5 --episodes 6 --json >"$T/comma.json" 2>"$T/e" ||
+  fail "eval --jammer A:w,B:w failed: $(cat "$T/e")"
+python3 -c "import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); assert a['score']==b['score'], (a['score'], b['score'])" \
+  "$T/plus.json" "$T/comma.json" || fail "the two spellings of one mixture give other results"
+"$BIN" bench --quick --skip-players --repeats 1 --json >"$T/bench.json" 2>"$T/e" || fail "bench --json failed: $(cat "$T/e")"
+python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['provenance']; assert p['command']=='bench', p" "$T/bench.json" ||
+  fail "bench --json has no provenance"
+for cmd in simulate eval h2h impact exploit; do
+  "$BIN" $cmd --help 2>&1 | tr -s ' \n' '  ' | grep -q "episodes[^(]*(default 1000)" || fail "$cmd --help: episodes do not default to 1000"
+done
+"$BIN" simulate "${SMALL[@]}" --json >"$T/sim.json" 2>"$T/e" || fail "simulate --json failed: $(cat "$T/e")"
+python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['provenance']['episodes']==1000" "$T/sim.json" ||
+  fail "simulate did not run 1000 episodes by default"
 
 # 9. Defaults in --help, and --print-config.
 "$BIN" train --help 2>&1 | tr -s ' \n' '  ' >"$T/help.txt" || fail "train --help failed"

@@ -80,7 +80,7 @@ grep -q "nobody" "$T/e" || fail "an unknown opponent: message does not name it: 
 [ ! -e "$T/badopp" ] || fail "a bad opponent left a directory behind"
 
 # impact: a header, a separator and 2 x 2 rows.
-"$BIN" impact --scenario.name=jammer --collectors "greedy;hover" --jammers "none;chase" --episodes 3 >"$T/impact.md" 2>"$T/e" ||
+"$BIN" impact --scenario.name=jammer --collectors greedy,hover --jammers none,chase --episodes 3 >"$T/impact.md" 2>"$T/e" ||
   fail "impact failed: $(cat "$T/e")"
 [ "$(grep -c '^| ' "$T/impact.md")" -eq 5 ] || fail "impact table should have a header and 4 rows: $(cat "$T/impact.md")"
 "$BIN" impact --scenario.name=single --collectors greedy >"$T/o" 2>"$T/e"

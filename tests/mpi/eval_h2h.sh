@@ -45,7 +45,7 @@ done
 
 # impact: the same list of cells x episodes shared between the ranks (7 episodes x 4 cells on
 # 3 ranks: slices that end inside cells).
-I=(impact "${J[@]}" --collectors "greedy;$T/run" --jammers "none;chase" --episodes 7 --seed 4 --csv)
+I=(impact "${J[@]}" --collectors "greedy,$T/run" --jammers none,chase --episodes 7 --seed 4 --csv)
 single impact_0 "${I[@]}"
 [ "$(wc -l <"$T/impact_0.out")" -eq 5 ] || fail "impact of 2 x 2 cells printed $(wc -l <"$T/impact_0.out") lines, not 5"
 for n in 2 3; do
