@@ -6,6 +6,7 @@
 #include "analysis/evaluate.h"
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "cli/policies.h"
 #include "cli/progress.h"
 #include "league/league.h"
 #include "parallel/comm.h"
@@ -82,6 +83,7 @@ int cmd_h2h(int argc, char** argv) {
   ScenarioConfig config = *preset;
   apply_keys(vm, scenario_keys(), config);
   if (auto err = validate(config)) throw UsageError(*err);
+  record_asked_keys(vm, *preset);
   ScenarioConfig no_jammer = config;
   no_jammer.name = "single";  // the jammer scenario without its jammer (as `eval --jammer none`)
   for (const std::string& j : jammers)
@@ -116,7 +118,7 @@ int cmd_h2h(int argc, char** argv) {
   auto load_player = [&](Role role, size_t index) {
     const Mixture& m =
         (role == Role::kCollector ? collector_list : jammer_list)[index].second;
-    return load_mixture(m, role, config,
+    return load_players(m, role, config,
                         [&](size_t k) { return policy_seed(role, index) + 7919 * k; });
   };
   // Loads every policy once up front, so a bad entry fails before any evaluation.
@@ -130,7 +132,7 @@ int cmd_h2h(int argc, char** argv) {
     const size_t i = static_cast<size_t>(cell) / C, j = static_cast<size_t>(cell) % C;
     const bool none = jammer_list[j].second.empty();
     const ScenarioConfig& cell_config = none ? no_jammer : config;
-    const LoadedMixture c = load_mixture(collector_list[i].second, Role::kCollector, cell_config,
+    const LoadedMixture c = load_players(collector_list[i].second, Role::kCollector, cell_config,
                                          [&](size_t k) {
                                            return policy_seed(Role::kCollector, i) + 7919 * k;
                                          });

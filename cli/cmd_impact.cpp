@@ -82,8 +82,8 @@ int cmd_impact(int argc, char** argv) {
     const auto& [jlabel, jmix] = jammers[static_cast<size_t>(cell) % C];
     const ScenarioConfig& scenario = jmix.empty() ? no_jammer : config;
     auto seeds = [](uint64_t seed) { return [seed](size_t k) { return seed + 1000 * (k + 1); }; };
-    LoadedMixture c = load_mixture(cmix, Role::kCollector, scenario, seeds(options.seed));
-    LoadedMixture j = load_mixture(jmix, Role::kJammer, scenario, seeds(options.seed + 7));
+    LoadedMixture c = load_players(cmix, Role::kCollector, scenario, seeds(options.seed));
+    LoadedMixture j = load_players(jmix, Role::kJammer, scenario, seeds(options.seed + 7));
     EvalOptions slice = options;
     slice.first_episode = first;
     slice.end_episode = end;

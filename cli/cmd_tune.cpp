@@ -164,7 +164,7 @@ int cmd_tune(int argc, char** argv) {
     throw UsageError("config key 'tune.opponents': scenario '" + base.name +
                      "' has no jammer; use none");
   // Load once here so that a bad opponent or teacher fails before anything is written.
-  load_mixture(opponents, other, base, [](size_t) { return 1; });
+  load_players(opponents, other, base, [](size_t) { return 1; });
   if (settings.teacher != "none") {
     ResponseTraining r = default_response_training(role);
     r.steps = settings.budget_steps;

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/policies.h"
 #include "league/manifest.h"
 #include "players/checkpoint_format.h"
 #include "players/train_config.h"
@@ -124,6 +125,7 @@ ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jam
   ScenarioConfig config = *preset;
   apply_keys(vm, scenario_keys(), config);
   if (auto err = validate(config)) throw UsageError(*err);
+  record_asked_keys(vm, *preset);
   // Keys that only mean something with a jammer are refused when asked for without one (a
   // saved config.ini lists them at the preset's value, which asks for nothing).
   for (const char* key :

@@ -1,8 +1,10 @@
 #include "cli/policies.h"
 
+#include <map>
 #include <stdexcept>
 
 #include "cli/options.h"
+#include "players/policy_factory.h"
 
 namespace uavarena::cli {
 
@@ -14,9 +16,48 @@ Mixture mixture_option(const std::string& option, const std::string& text) {
   }
 }
 
+namespace {
+
+std::map<std::string, std::string>& asked_keys() {  // key -> the value asked for
+  static std::map<std::string, std::string> keys;
+  return keys;
+}
+
+}  // namespace
+
+void record_asked_keys(const po::variables_map& vm, const ScenarioConfig& preset) {
+  asked_keys().clear();
+  for (const auto& key : scenario_keys().keys()) {
+    if (!vm.count(key.name)) continue;
+    ScenarioConfig given = preset;
+    if (scenario_keys().set(given, key.name, vm[key.name].as<std::string>())) continue;
+    if (key.get(given) != key.get(preset)) asked_keys()[key.name] = key.get(given);
+  }
+}
+
+LoadedMixture load_players(const Mixture& mixture, Role role, const ScenarioConfig& scenario,
+                           const std::function<uint64_t(size_t)>& member_seed) {
+  for (const MixtureEntry& member : mixture.entries)
+    for (const auto& [key, trained] : checkpoint_fixed_keys(member.policy, role)) {
+      const auto asked = asked_keys().find(key);
+      if (asked == asked_keys().end()) continue;
+      // Compare as the registry formats values (the sidecar may be older than the format).
+      ScenarioConfig as_trained = scenario;
+      if (scenario_keys().set(as_trained, key, trained)) continue;
+      const std::string trained_value = scenario_keys().find(key)->get(as_trained);
+      if (trained_value != asked->second)
+        throw UsageError("config key '" + key + "': " + member.policy + " was trained with " +
+                         key + " = " + trained_value + " and fixes it (its " +
+                         (key.rfind("obs.", 0) == 0 ? "observation layout" : "action set") +
+                         "); this command asks for " + asked->second +
+                         ". Leave the key out, or use a policy trained with that value");
+    }
+  return load_mixture(mixture, role, scenario, member_seed);
+}
+
 LoadedMixture load_policy_option(const std::string& text, Role role, const ScenarioConfig& scenario,
                                  uint64_t seed) {
-  return load_mixture(mixture_option("", text), role, scenario,
+  return load_players(mixture_option("", text), role, scenario,
                       [seed](size_t k) { return seed + 1000 * (k + 1); });
 }
 

@@ -2,9 +2,11 @@
 // players/mixture.h, loaded for one role. "none" (jammer) means no jammer.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "arena/scenario_config.h"
+#include "cli/options.h"
 #include "players/mixture.h"
 
 namespace uavarena::cli {
@@ -16,5 +18,16 @@ LoadedMixture load_policy_option(const std::string& text, Role role, const Scena
 
 // Parses `text` as the option `option`; throws UsageError naming it.
 Mixture mixture_option(const std::string& option, const std::string& text);
+
+// The scenario keys this command was asked to change: given (flag or --config) with another
+// value than the preset's. scenario_from() records them; a command that builds its scenario
+// itself calls this.
+void record_asked_keys(const po::variables_map& vm, const ScenarioConfig& preset);
+
+// Every member of `mixture` loaded (as load_mixture), after refusing a checkpoint that fixes a
+// key this command was asked to change to another value (UsageError naming the key, the
+// checkpoint and both values; players/policy_factory.h, checkpoint_fixed_keys).
+LoadedMixture load_players(const Mixture& mixture, Role role, const ScenarioConfig& scenario,
+                           const std::function<uint64_t(size_t)>& member_seed);
 
 }  // namespace uavarena::cli

@@ -1,5 +1,8 @@
 #include "players/policy_factory.h"
 
+#include <algorithm>
+#include <sstream>
+
 #include "arena/kinematics.h"
 #include "players/atomic_file.h"
 #include "players/d3qn.h"
@@ -46,6 +49,58 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
             {"speed_count", k.speed_count},
             {"heading_count", k.heading_count}}},
           {"scenario_ini", scenario_keys().to_ini(scenario)}};
+}
+
+std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(const std::string& checkpoint,
+                                                                       Role role) {
+  if (is_scripted_name(checkpoint)) return {};
+  const std::string sidecar_path = checkpoint_files(checkpoint).sidecar;
+  nlohmann::json sidecar;
+  try {
+    sidecar = nlohmann::json::parse(read_file(sidecar_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!sidecar.is_object() || !sidecar.contains("scenario_ini") ||
+      !sidecar["scenario_ini"].is_string())
+    return {};
+  const std::string airframe = role == Role::kCollector ? "collector." : "jammer.";
+  std::vector<std::string> fixed = {"world.step_s",
+                                    airframe + "airframe",
+                                    airframe + "max_speed_mps",
+                                    airframe + "min_speed_mps",
+                                    airframe + "speed_count",
+                                    airframe + "heading_count",
+                                    airframe + "max_turn_rate_dps",
+                                    "obs.max_uavs",
+                                    "obs.max_devices",
+                                    "obs.device_order",
+                                    "obs.boundary",
+                                    "obs.action_mask_clearance_m"};
+  if (role == Role::kCollector) {
+    for (const char* k : {"obs.jammer_history", "obs.max_peers", "obs.action_mask"})
+      fixed.push_back(k);
+  } else {
+    for (const char* k : {"obs.jammer_history_of_collector", "obs.jammer_action_mask",
+                          "obs.jammer_action_mask_horizon_s", "obs.jammer_record"})
+      fixed.push_back(k);
+  }
+  // "[section]" headers and "key = value" lines, as KeyRegistry::to_ini writes them.
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream in(sidecar["scenario_ini"].get<std::string>());
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.front() == '[') {
+      section = line.substr(1, line.find(']') - 1);
+      continue;
+    }
+    const size_t eq = line.find(" = ");
+    if (eq == std::string::npos) continue;
+    const std::string key = section + "." + line.substr(0, eq);
+    if (std::find(fixed.begin(), fixed.end(), key) != fixed.end())
+      out.emplace_back(key, line.substr(eq + 3));
+  }
+  return out;
 }
 
 std::unique_ptr<Policy> load_policy(const std::string& name, Role role,

@@ -7,6 +7,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "arena/scenario_config.h"
 #include "players/checkpoint_format.h"  // spec_from_sidecar
@@ -17,6 +19,15 @@ namespace uavarena {
 // The sidecar fields uavarena adds to every checkpoint.
 nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
                                   const ScenarioConfig& scenario);
+
+// The scenario keys a checkpoint of `role` fixes, with the values it was trained with (from its
+// sidecar's scenario_ini): the keys of its observation layout and of its action set (airframe,
+// speeds, headings, turn rate, step). A policy reads its own layout, so another value of such
+// a key would be ignored for it, and another action set would fly its moves at other
+// velocities. Keys an older sidecar lacks are left out; a sidecar without scenario_ini (or a
+// scripted name) gives none.
+std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(const std::string& checkpoint,
+                                                                       Role role);
 
 // Loads a scripted policy or a checkpoint for `role` in `scenario`.
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,

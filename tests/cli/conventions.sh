@@ -11,6 +11,7 @@
 #   9. --help shows each key's default; --print-config prints the resolved configuration as an
 #      INI that --config accepts (and that resolves to itself);
 #  10. eval --json says what was evaluated (provenance);
+#  12. keys a checkpoint fixes are refused when a command asks for another value;
 #  11. h2h --out DIR is refused before any episode runs; trajectory creates its directory and
 #      refuses a directory as its prefix;
 #   6. a jammer given means the jammer scenario (simulate, eval, trajectory, train, impact);
@@ -180,6 +181,21 @@ done
 "$BIN" simulate "${SMALL[@]}" --json >"$T/sim.json" 2>"$T/e" || fail "simulate --json failed: $(cat "$T/e")"
 python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['provenance']['episodes']==1000" "$T/sim.json" ||
   fail "simulate did not run 1000 episodes by default"
+
+# 12. Keys a checkpoint fixes (its observation layout, its action set) are refused when a
+# command asks for another value, naming the key; the checkpoint's own value, or a key it
+# does not fix, is accepted.
+V5="$SRC/models/collector_single.pt"
+for bad in --obs.max_devices=20 --collector.max_speed_mps=40; do
+  for cmd in "eval --collector $V5" "h2h --collectors $V5 --jammers none" "impact --collectors $V5 --jammers none"; do
+    "$BIN" $cmd "$bad" --episodes 2 >"$T/o" 2>"$T/e"
+    [ $? -eq 2 ] || fail "$cmd $bad: exit code not 2"
+    key=$(echo "${bad#--}" | cut -d= -f1)
+    grep -q "config key '$key'" "$T/e" || fail "$cmd $bad: the message does not name the key: $(cat "$T/e")"
+  done
+done
+"$BIN" eval --collector "$V5" --collector.max_speed_mps=20 --obs.max_devices=40 --traffic.count=3 --episodes 2 >"$T/o" 2>"$T/e" ||
+  fail "eval of a checkpoint with its own values of the keys it fixes failed: $(cat "$T/e")"
 
 # 9. Defaults in --help, and --print-config.
 "$BIN" train --help 2>&1 | tr -s ' \n' '  ' >"$T/help.txt" || fail "train --help failed"
