@@ -1,13 +1,19 @@
 #include "players/lookahead_teacher.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace uavarena {
 
 LookaheadTeacher::LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every,
-                                   double min_gain)
-    : base_(base), base_layout_(std::move(base_layout)), every_(every), min_gain_(min_gain) {
+                                   double min_gain, double safety_m)
+    : base_(base),
+      base_layout_(std::move(base_layout)),
+      every_(every),
+      min_gain_(min_gain),
+      safety_m_(safety_m) {
   if (every < 1) throw std::invalid_argument("LookaheadTeacher: every must be >= 1");
   if (base_layout_.role() != Role::kCollector)
     throw std::invalid_argument("LookaheadTeacher: the base must be a collector");
@@ -20,7 +26,21 @@ void LookaheadTeacher::finish(Policy* opponent, const ObservationLayout& opponen
   jammer_obs_.resize(static_cast<size_t>(n) * dj);
   collector_actions_.resize(n);
   jammer_actions_.assign(n, 0);
-  for (;;) {
+  closest_m_.assign(n, std::numeric_limits<double>::infinity());
+  auto track_closest = [&](int i) {
+    const World& w = copies_[i];
+    if (w.collectors().empty()) return;
+    const Vec2& c = w.collectors()[0].position;
+    for (int t = 0; t < w.traffic().count(); ++t)
+      closest_m_[i] = std::min(closest_m_[i], (w.traffic().position(t) - c).norm());
+  };
+  const int horizon_steps =
+      safety_m_ > 0 && n > 0
+          ? static_cast<int>(std::ceil(kSafetyHorizonS / copies_[0].config().step_s))
+          : 0;
+  for (int i = 0; i < n; ++i)
+    if (horizon_steps > 0) track_closest(i);  // after the candidate's own step
+  for (int step = 1;; ++step) {
     live_.clear();
     for (int i = 0; i < n; ++i)
       if (!copies_[i].episode_over()) live_.push_back(i);
@@ -34,7 +54,10 @@ void LookaheadTeacher::finish(Policy* opponent, const ObservationLayout& opponen
         copies_[live_[r]].write_jammer_observation(opponent_layout, &jammer_obs_[r * dj]);
       opponent->act(jammer_obs_.data(), m, dj, jammer_actions_.data());
     }
-    for (int r = 0; r < m; ++r) copies_[live_[r]].step(&collector_actions_[r], jammer_actions_[r]);
+    for (int r = 0; r < m; ++r) {
+      copies_[live_[r]].step(&collector_actions_[r], jammer_actions_[r]);
+      if (step < horizon_steps) track_closest(live_[r]);
+    }
   }
   scores_.resize(n);
   for (int i = 0; i < n; ++i) scores_[i] = copies_[i].metrics().mission_score();
@@ -74,8 +97,10 @@ int32_t LookaheadTeacher::label(const World& world, Policy* opponent,
   finish(opponent, opponent_layout);
   ++improvement_steps_;
   size_t best = 0;
-  for (size_t i = 1; i < candidates_.size(); ++i)
+  for (size_t i = 1; i < candidates_.size(); ++i) {
+    if (safety_m_ > 0 && closest_m_[i] < std::min(safety_m_, closest_m_[0])) continue;
     if (scores_[i] > scores_[best] + 1e-12) best = i;
+  }
   if (scores_[best] <= scores_[0] + min_gain_) best = 0;
   if (best != 0) ++improved_labels_;
   return candidates_[best];

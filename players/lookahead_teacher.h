@@ -26,7 +26,14 @@ class LookaheadTeacher {
   // base reads base_layout (a collector layout of the world it will label); improvement
   // steps are those whose step count is a multiple of `every` (>= 1). A candidate replaces
   // the base's move only when its rollout scores more than min_gain above the base's.
-  LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every, double min_gain = 0);
+  // With safety_m > 0, a candidate other than the base's move must also keep the collector at
+  // least min(safety_m, the base's own closest approach) from every T2 UAV over the first
+  // kSafetyHorizonS of its rollout: the moves that win by flying close to the traffic (to
+  // lure a chasing jammer into it) win only when flown exactly, and a learner that copies them
+  // approximately collides.
+  LookaheadTeacher(Policy& base, ObservationLayout base_layout, int every, double min_gain = 0,
+                   double safety_m = 0);
+  static constexpr double kSafetyHorizonS = 10.0;
 
   // The label of collector 0 in `world` (flying, single collector) on an improvement step,
   // -1 on the others: a learner must not be told the base's move on those, or it would be
@@ -46,10 +53,10 @@ class LookaheadTeacher {
   Policy& base_;
   ObservationLayout base_layout_;
   int every_;
-  double min_gain_;
+  double min_gain_, safety_m_;
   std::vector<World> copies_;
   std::vector<int32_t> candidates_;
-  std::vector<double> scores_;
+  std::vector<double> scores_, closest_m_;  // per copy: mission score, closest approach
   std::vector<float> collector_obs_, jammer_obs_;
   std::vector<int32_t> collector_actions_, jammer_actions_;
   std::vector<int> live_;

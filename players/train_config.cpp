@@ -51,6 +51,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_TRAIN_KEY(r, "train.lookahead_min_gain", lookahead_min_gain, "",
                      "an improvement step keeps the base's move unless the best candidate scores "
                      "more than this above it (mission score); 0: any strict improvement");
+  UAVARENA_TRAIN_KEY(r, "train.lookahead_safety_m", lookahead_safety_m, "m",
+                     "a candidate must keep the collector this far from every T2 UAV over the "
+                     "first 10 s of its rollout (or as far as the base's move does); 0: off");
   UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
   UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
   UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
@@ -200,6 +203,8 @@ std::optional<std::string> validate(const TrainConfig& c) {
   if (c.lookahead_every < 0) return bad("train.lookahead_every", "must be >= 0");
   if (!(c.lookahead_min_gain >= 0 && c.lookahead_min_gain <= 1))
     return bad("train.lookahead_min_gain", "must be in [0, 1]");
+  if (!(c.lookahead_safety_m >= 0 && c.lookahead_safety_m <= 1e4))
+    return bad("train.lookahead_safety_m", "must be in [0, 10000]");
   if (c.lookahead_base != "teacher" && c.lookahead_base != "learner")
     return bad("train.lookahead_base", "must be teacher or learner");
   if (c.lookahead_fill != "none" && c.lookahead_fill != "learner")

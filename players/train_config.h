@@ -51,6 +51,9 @@ struct TrainConfig {
   // than this above the base's (mission score, 0..1): near-ties are noise of the exact
   // rollouts, and labels that flip between them teach no rule. 0: any strict improvement.
   double lookahead_min_gain = 0.0;
+  // A candidate must keep the collector this far from the traffic over the first 10 s of its
+  // rollout (or as far as the base's move does, if that is less); 0: no such test.
+  double lookahead_safety_m = 0.0;
   D3QNConfig d3qn;
 };
 

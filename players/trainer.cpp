@@ -146,7 +146,8 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
         greedy_learner_ = std::make_unique<GreedyLearner>(*learner_);
       Policy& base = greedy_learner_ ? static_cast<Policy&>(*greedy_learner_) : *demonstrator_;
       lookahead_ = std::make_unique<LookaheadTeacher>(base, layout_, config_.lookahead_every,
-                                                      config_.lookahead_min_gain);
+                                                      config_.lookahead_min_gain,
+                                                      config_.lookahead_safety_m);
       learner_->use_stored_labels();
     } else if (imitate) {
       const int dim = layout_.size();

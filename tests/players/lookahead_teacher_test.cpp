@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "players/scripted.h"
 
 namespace uavarena {
@@ -102,6 +105,64 @@ TEST(LookaheadTeacher, AMinimumGainKeepsTheBasesMoveUnlessTheGainExceedsIt) {
   }
   EXPECT_GE(differing, 1);  // the case has improvements to keep or drop
   EXPECT_EQ(none.improved_labels(), 0);
+}
+
+// The collector's closest approach to the traffic over the first `steps` steps after playing
+// `first` (then `base`), the jammer playing `jammer`.
+double closest_after(World w, int32_t first, int steps, Policy& base, const ObservationLayout& cl,
+                     Policy& jammer, const ObservationLayout& jl) {
+  std::vector<float> co(cl.size()), jo(jl.size());
+  double closest = 1e300;
+  for (int s = 0; s < steps && !w.episode_over(); ++s) {
+    int32_t ca = first, ja = 0;
+    if (s > 0) {
+      w.write_collector_observation(0, cl, co.data());
+      base.act(co.data(), 1, cl.size(), &ca);
+    }
+    w.write_jammer_observation(jl, jo.data());
+    jammer.act(jo.data(), 1, jl.size(), &ja);
+    w.step(&ca, ja);
+    for (int t = 0; t < w.traffic().count(); ++t)
+      closest = std::min(closest, (w.traffic().position(t) - w.collectors()[0].position).norm());
+  }
+  return closest;
+}
+
+// With a safety distance, a label other than the base's move keeps the collector at least
+// min(safety, the base's own closest approach) from the traffic over the first 10 s.
+TEST(LookaheadTeacher, ASafetyDistanceRefusesCandidatesThatFlyCloserToTheTraffic) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.iot_count = 8;
+  c.traffic_count = 20;  // a crowded sky, so that the test has close approaches to refuse
+  const ObservationLayout cl(Role::kCollector, collector_spec(c));
+  const ObservationLayout jl(Role::kJammer, jammer_spec(c));
+  GreedyCollector evade(c, cl, /*evade=*/true);
+  ChaseJammer chase(c, jl);
+  const double safety = 150;
+  LookaheadTeacher any(evade, cl, 10), safe(evade, cl, 10, 0, safety);
+  const int horizon = static_cast<int>(std::ceil(LookaheadTeacher::kSafetyHorizonS / c.step_s));
+  World w(c);
+  w.reset(11);
+  std::vector<float> co(cl.size()), jo(jl.size());
+  int refused = 0, checked = 0;
+  while (!w.episode_over() && w.step_count() < 200) {
+    w.write_collector_observation(0, cl, co.data());
+    int32_t base_action = 0;
+    evade.act(co.data(), 1, cl.size(), &base_action);
+    const int32_t a = any.label(w, &chase, jl), b = safe.label(w, &chase, jl);
+    if (b >= 0 && b != base_action) {
+      ++checked;
+      EXPECT_GE(closest_after(w, b, horizon, evade, cl, chase, jl),
+                std::min(safety, closest_after(w, base_action, horizon, evade, cl, chase, jl)))
+          << "step " << w.step_count();
+    }
+    if (a >= 0 && a != b) ++refused;
+    int32_t ja = 0;
+    w.write_jammer_observation(jl, jo.data());
+    chase.act(jo.data(), 1, jl.size(), &ja);
+    w.step(&base_action, ja);
+  }
+  EXPECT_GE(refused, 1);  // the crowded sky has unsafe improvements to refuse
 }
 
 }  // namespace
