@@ -161,7 +161,9 @@ json read_json_file(const std::string& path) {
 }
 
 // Trailing moving average of y over `window` entries, thinned to at most max_points points
-// (the last point is always kept). Returns (index, average) pairs.
+// (the last point is always kept). Returns (index, average) pairs, from the first full window
+// on (an average of the first few episodes alone spikes); with fewer entries than the window,
+// the one average of them all.
 std::vector<std::pair<size_t, double>> moving_average(const std::vector<double>& y, int window,
                                                       int max_points) {
   std::vector<std::pair<size_t, double>> out;
@@ -173,6 +175,7 @@ std::vector<std::pair<size_t, double>> moving_average(const std::vector<double>&
     sum += y[i];
     if (i >= static_cast<size_t>(window)) sum -= y[i - window];
     const size_t count = std::min<size_t>(i + 1, window);
+    if (count < static_cast<size_t>(window) && i + 1 < n) continue;
     if ((i + 1) % stride == 0 || i + 1 == n) out.emplace_back(i, sum / count);
   }
   return out;
@@ -439,8 +442,12 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
      << "set key below center horizontal maxcols 2\n"
      << "plot 'meta_game.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
         "title 'Nash value', \\\n"
-     << "     '' using 1:3 with linespoints lw 2 pt 5 dt 2 lc rgb '#de2d26' "
-        "title 'NashConv of the meta-strategies', \\\n"
+     // Under the Nash solver the meta-strategies are the matrix's equilibrium, so their
+     // NashConv is 0 by construction: only the best responses' exploitability says anything.
+     << (s.settings.league.meta_solver == "nash"
+             ? ""
+             : "     '' using 1:3 with linespoints lw 2 pt 5 dt 2 lc rgb '#de2d26' "
+               "title 'NashConv of the meta-strategies', \\\n")
      << "     '' using 1:4 with linespoints lw 2 pt 9 lc rgb '#31a354' "
         "title 'collector exploitability (fresh jammer)', \\\n"
      << "     '' using 1:5 with linespoints lw 2 pt 11 dt 3 lc rgb '#756bb1' "
@@ -473,7 +480,7 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
      << "set xrange [-0.7:" << x - 0.3 << "]\nset yrange [0:1.12]\n"
      << "set xtics (" << xt.str() << ")" << (x > 14 ? " rotate by -45" : "") << "\n"
      << "set grid ytics\nset style fill solid 0.85 border -1\nset boxwidth 0.7\n"
-     << "set key top center horizontal\n"
+     << "set key outside below center horizontal\n"  // the weight labels reach the top
      << "plot 'meta_weights.dat' using 1:($5 == 0 ? $3 : 1/0) with boxes lc rgb '#3182bd' "
         "title 'collectors', \\\n"
      << "     '' using 1:($5 == 1 ? $3 : 1/0) with boxes lc rgb '#de2d26' title 'jammers', \\\n"
@@ -522,9 +529,13 @@ void training_section(const LeagueState& s, const std::string& league_dir,
         continue;
       }
       std::vector<double> steps = csv.values("steps"), ret = csv.values("return");
-      dat << (names.empty() ? "" : "\n\n") << "# " << m.id << ": steps return_moving_average\n";
-      for (auto [i, v] : moving_average(ret, options.moving_average, options.max_curve_points))
-        dat << num(steps[i]) << " " << num(v) << "\n";
+      dat << (names.empty() ? "" : "\n\n") << "# " << m.id
+          << ": steps return_moving_average (steps: the window's mean, as in report --run)\n";
+      const auto ma_ret = moving_average(ret, options.moving_average, options.max_curve_points);
+      const auto ma_steps =
+          moving_average(steps, options.moving_average, options.max_curve_points);
+      for (size_t k = 0; k < ma_ret.size(); ++k)
+        dat << num(ma_steps[k].second) << " " << num(ma_ret[k].second) << "\n";
       names.push_back(m.id);
     }
     const std::string role_title = role == Role::kCollector ? "Collector" : "Jammer";
@@ -899,7 +910,7 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
          << "set xlabel '" << (by_steps ? "learner steps" : "wall time (min)") << "'\n"
          << "set ylabel 'rate (fraction of episodes)'\nset yrange [0:1.05]\nset grid\n"
          << "set format x '%.0f'\n"
-         << "set bmargin 5\nset key at screen 0.5, 0.01 center bottom horizontal\n"
+         << "set key outside below center horizontal\n"  // under the x label, not on it
          << "plot 'eval.dat' using " << x << ":3 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
          << "title 'SR (success)', \\\n"
          << "     '' using " << x << ":4 with linespoints lw 2 pt 5 lc rgb '#31a354' "
@@ -924,10 +935,14 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     auto ma_ret = moving_average(ret, window, options.max_curve_points);
     auto ma_sr = moving_average(success, window, options.max_curve_points);
     auto ma_dr = moving_average(dr, window, options.max_curve_points);
+    // x is the window's mean learner step too: the worlds start together, so episodes end in
+    // waves, and the step of each window's last episode would draw the waves as stairs.
+    auto ma_steps = moving_average(steps, window, options.max_curve_points);
     std::ostringstream dat;
-    dat << "# steps return_ma success_ma dr_ma (moving averages over " << window << " episodes)\n";
+    dat << "# steps return_ma success_ma dr_ma (moving averages over " << window
+        << " episodes; steps: the window's mean)\n";
     for (size_t k = 0; k < ma_ret.size(); ++k)
-      dat << num(steps[ma_ret[k].first]) << " " << num(ma_ret[k].second) << " "
+      dat << num(ma_steps[k].second) << " " << num(ma_ret[k].second) << " "
           << num(ma_sr[k].second) << " " << num(ma_dr[k].second) << "\n";
     w.write("return.dat", dat.str());
     std::ostringstream gp;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -46,12 +47,25 @@ Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector
 std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
                             const std::string& title) {
   const ScenarioConfig& c = t.config;
-  std::ostringstream dev, col, jam, tra;
+  std::ostringstream dev, col, jam, tra, ends;
   for (const Device& d : t.devices)
     dev << d.position.x() << " " << d.position.y() << " " << d.group << "\n";
   for (size_t i = 0; i < t.collectors.size(); ++i) {
     for (const Vec2& p : t.collectors[i]) col << p.x() << " " << p.y() << " " << i << "\n";
     col << "\n\n";
+  }
+  // Where each collector and the jammer started (index 0) and ended (index 1).
+  for (int end = 0; end < 2; ++end) {
+    for (const auto& path : t.collectors)
+      if (!path.empty()) {
+        const Vec2& p = end ? path.back() : path.front();
+        ends << p.x() << " " << p.y() << "\n";
+      }
+    if (!t.jammer.empty()) {
+      const Vec2& p = end ? t.jammer.back() : t.jammer.front();
+      ends << p.x() << " " << p.y() << "\n";
+    }
+    ends << "\n\n";
   }
   for (const Vec2& p : t.jammer) jam << p.x() << " " << p.y() << "\n";
   for (const auto& path : t.traffic) {
@@ -67,13 +81,18 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
   write_file_atomic(prefix + "_collectors.dat", col.str());
   write_file_atomic(prefix + "_jammer.dat", jam.str());
   write_file_atomic(prefix + "_traffic.dat", tra.str());
+  write_file_atomic(prefix + "_ends.dat", ends.str());
   const double L = c.size_m, dep = c.departure_size_m, land = c.landing_size_m;
+  char dr_text[16];
+  std::snprintf(dr_text, sizeof dr_text, "%.3f",
+                t.metrics.bits_available > 0 ? t.metrics.bits_collected / t.metrics.bits_available
+                                             : 0.0);
   std::ostringstream gp;
   gp << "set terminal pngcairo size 760,760 font 'sans,10'\n"
      << "if (!exists('outfile')) outfile = '" << prefix << ".png'\n"
      << "set output outfile\n"
-     << "set title \"" << title << "\\nsuccess " << t.metrics.success << ", DR "
-     << (t.metrics.bits_available > 0 ? t.metrics.bits_collected / t.metrics.bits_available : 0)
+     << "set title \"" << title << "\\n"
+     << (t.metrics.success ? "success" : "failure") << ", DR " << dr_text
      << ", path " << static_cast<int>(t.metrics.path_length_m)
      << " m\" noenhanced\n"  // file names have underscores, not subscripts
      << "set xrange [0:" << L << "]\nset yrange [0:" << L << "]\nset size square\n"
@@ -84,7 +103,11 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
      << " fc rgb '#a1d99b' fs solid 0.6 noborder behind\n"
      << "set palette defined (0 '#08306b', 1 '#e6550d', 2 '#31a354', 3 '#756bb1', 4 '#636363')\n"
      << "set cbrange [0:4]\nunset colorbox\n"
-     << "plot '" << prefix
+     << "plot keyentry with boxes fc rgb '#9ecae1' fs solid 0.6 noborder title 'departure area', "
+        "\\\n"
+     << "     keyentry with boxes fc rgb '#a1d99b' fs solid 0.6 noborder title 'landing area', "
+        "\\\n"
+     << "     '" << prefix
      << "_traffic.dat' with linespoints dt 2 lc rgb '#444444' pt 7 ps 0.2 title 'T2 UAVs', \\\n"
      << "     '" << prefix
      << "_collectors.dat' using 1:2:3 with linespoints lw 2 pt 7 ps 0.3 lc palette title "
@@ -93,7 +116,11 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
     gp << "     '" << prefix
        << "_jammer.dat' with linespoints lw 2 pt 7 ps 0.3 lc rgb '#de2d26' title 'jammer', \\\n";
   gp << "     '" << prefix
-     << "_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices'\n";
+     << "_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices', \\\n"
+     << "     '" << prefix
+     << "_ends.dat' index 0 with points pt 5 ps 1.6 lc rgb 'black' title 'start', \\\n"
+     << "     '" << prefix
+     << "_ends.dat' index 1 with points pt 3 ps 2.2 lw 2 lc rgb 'black' title 'end'\n";
   write_file_atomic(prefix + ".gp", gp.str());
   // gnuplot draws into a temporary file, copied over PREFIX.png atomically: a kill or a full
   // disk never leaves a half-drawn PNG under the final name.

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <optional>
@@ -13,6 +14,21 @@
 #include <vector>
 
 namespace uavarena {
+
+// How config files write a double: the shortest text that reads back as the same double
+// ("0.05", not "0.050000000000000003"), and whole numbers in full ("20000000", not "2e+07").
+inline std::string format_config_number(double v) {
+  char text[40];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(text, sizeof text, "%.0f", v);
+    return text;
+  }
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, v);
+    if (std::strtod(text, nullptr) == v) break;
+  }
+  return text;
+}
 
 template <typename Config>
 class KeyRegistry {
@@ -74,12 +90,7 @@ class KeyRegistry {
   }
 
  private:
-  static std::string format(double v) {
-    std::ostringstream s;
-    s.precision(17);
-    s << v;
-    return s.str();
-  }
+  static std::string format(double v) { return format_config_number(v); }
   static std::string format(int v) { return std::to_string(v); }
   static std::string format(long long v) { return std::to_string(v); }
   static std::string format(long v) { return std::to_string(v); }

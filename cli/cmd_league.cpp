@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "cli/policies.h"
 #include "cli/progress.h"
 #include "league/league.h"
 #include "parallel/comm.h"
@@ -121,11 +122,28 @@ int cmd_league(int argc, char** argv) {
   hooks.on_train_progress = [&](const std::string& id, const TrainProgress& p) {
     char line[320];
     std::snprintf(line, sizeof line,
-                  "league gen %s/%d: train %s: %lld/%lld steps, %.0f steps/s, SR %.3f DR %.3f "
-                  "(last 100), eps %.3f, ETA %s",
+                  "league gen %s/%d: train %s: %lld/%lld steps, %.0f steps/s, %s SR %.3f DR "
+                  "%.3f (last 100), eps %.3f, ETA %s",
                   id.substr(1).c_str(), G, id.c_str(), p.steps, p.total_steps, p.steps_per_s,
-                  p.recent_sr, p.recent_dr, p.epsilon, Progress::duration(p.eta_s).c_str());
+                  id.front() == 'j' ? "collector's" : "its", p.recent_sr, p.recent_dr, p.epsilon,
+                  Progress::duration(p.eta_s).c_str());
     progress.update(line);
+  };
+  hooks.held_out_evaluator = [&](Role role, const Mixture& opponents,
+                                 uint64_t eval_seed) -> TrainEvaluator {
+    const ScenarioConfig scenario = settings.scenario;
+    const int64_t episodes = settings.league.eval_episodes;
+    return [scenario, role, opponents, eval_seed, episodes](Policy& greedy) {
+      const Role other = role == Role::kCollector ? Role::kJammer : Role::kCollector;
+      // Fresh opponents: scripted members keep state, and the training's must not move.
+      const LoadedMixture against = load_mixture(
+          opponents, other, scenario, [eval_seed](size_t k) { return eval_seed + 1000 * (k + 1); });
+      EvalOptions eval;
+      eval.episodes = episodes;
+      eval.seed = eval_seed;
+      eval.worlds = 16;
+      return held_out_evaluation(scenario, role, greedy, against.side, eval);
+    };
   };
   hooks.on_eval_progress = [&](int row, int col, int64_t done, int64_t total) {
     char line[200];

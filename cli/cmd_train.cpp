@@ -82,16 +82,8 @@ int cmd_train(int argc, char** argv) {
   eval.seed = derive_seed(seed, 0xE7A1);
   eval.worlds = 16;
   TrainEvaluator evaluator = [&](Policy& greedy) {
-    Side mine = Side::single(&greedy);
-    auto episodes = evaluate(config, jammer_role ? opponents.side : mine,
-                             jammer_role ? mine : opponents.side, eval);
-    MetricSummary s = summarize(metrics_of(episodes), eval.seed);
-    nlohmann::json j = nlohmann::json::parse(to_json(s));
-    if (jammer_role) {  // the jammer's view of the mission score, interval included
-      j["score"] = 1.0 - s.score;
-      j["score_ci"] = nlohmann::json::array({1.0 - s.score_ci.hi, 1.0 - s.score_ci.lo});
-    }
-    return j;
+    return held_out_evaluation(config, jammer_role ? Role::kJammer : Role::kCollector, greedy,
+                               opponents.side, eval);
   };
 
   Trainer trainer(config, train, opponents.side, out, seed, evaluator);

@@ -10,7 +10,9 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "analysis/evaluate.h"
@@ -123,6 +125,34 @@ double bits_double(uint64_t bits) {
 
 }  // namespace
 
+// The first "section.key" whose line differs between two INI texts (KeyRegistry::to_ini form,
+// "seed = N" first), skipping `may_change`; nothing when they agree.
+static std::optional<std::string> first_changed_key(const std::string& a, const std::string& b,
+                                                    const std::set<std::string>& may_change) {
+  auto lines = [&](const std::string& text) {
+    std::map<std::string, std::string> out;
+    std::istringstream in(text);
+    std::string line, section;
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      if (line.front() == '[') {
+        section = line.substr(1, line.find(']') - 1);
+        continue;
+      }
+      const size_t eq = line.find(" = ");
+      const std::string key = (section.empty() ? "" : section + ".") + line.substr(0, eq);
+      if (!may_change.count(key)) out[key] = canonical_config_line(line);
+    }
+    return out;
+  };
+  const auto x = lines(a), y = lines(b);
+  for (const auto& [key, value] : y)
+    if (!x.count(key) || x.at(key) != value) return key;
+  for (const auto& [key, value] : x)
+    if (!y.count(key)) return key;
+  return std::nullopt;
+}
+
 bool is_tune_key(const std::string& key) {
   return tune_keys().find(key) != nullptr;
 }
@@ -144,6 +174,12 @@ int cmd_tune(int argc, char** argv) {
     return 0;
   if (!vm.count("out") && !vm.count("print-config")) throw UsageError("missing --out DIR");
   const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+  // A resumed search reads its configuration from the run directory (as train and league do):
+  // the keys not given here take the saved values; keys given must match them (below).
+  const bool resume = vm.count("resume") > 0;
+  const std::string saved_ini = out + "/config.ini";
+  const bool has_saved = resume && std::filesystem::exists(saved_ini);
+  if (has_saved) store_config_file(saved_ini, desc, vm);
   TrainConfig train;
   apply_keys(vm, train_keys(), train);
   ScenarioConfig base = scenario_from(vm, train.role == "jammer" ? "the trained jammer" : "");
@@ -186,6 +222,12 @@ int cmd_tune(int argc, char** argv) {
   if (settings.objective != "score" && settings.objective != "sr" && settings.objective != "dr")
     throw UsageError("config key 'tune.objective': must be score, sr or dr");
   if (print_config_if_asked(vm, given_ini)) return 0;
+  if (has_saved)
+    if (auto key = first_changed_key(read_file(saved_ini), given_ini,
+                                     {"tune.max_evals", "tune.max_seconds", "train.threads"}))
+      throw UsageError("--resume: config key '" + *key + "' differs from " + saved_ini +
+                       " (the search it resumes); only tune.max_evals, tune.max_seconds and "
+                       "train.threads may change");
   train.total_steps = settings.budget_steps;
   train.checkpoint_every = settings.budget_steps;
   train.eval_every = settings.budget_steps;
@@ -196,7 +238,10 @@ int cmd_tune(int argc, char** argv) {
     throw UsageError(e.what());
   }
   const parallel::Comm& comm = parallel::world();
-  if (comm.is_root()) ensure_writable_dir(out);  // only the root's host holds --out
+  if (comm.is_root()) {  // only the root's host holds --out
+    ensure_writable_dir(out);
+    write_file_atomic(saved_ini, given_ini);  // what --resume and --config read back
+  }
   // Another rank trains in its own scratch directory.
   std::optional<parallel::ScratchDir> scratch;
   if (!comm.is_root()) scratch.emplace("tune");
@@ -328,7 +373,7 @@ int cmd_tune(int argc, char** argv) {
     if (comm.size() > 1) broadcast_point(stop);
   }};
   TuneResult result = run_tuner(
-      settings.tuner, objective, out, vm.count("resume") > 0,
+      settings.tuner, objective, out, resume,
       [&](const EvalRecord& latest, const EvalRecord& best) {
         progress.update("tune: evaluation " + std::to_string(latest.id) + " score " +
                             std::to_string(latest.score) + ", best " + std::to_string(best.score) +

@@ -3,6 +3,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "analysis/metrics.h"
 #include "cli/options.h"
 #include "players/policy_factory.h"
 
@@ -59,6 +60,21 @@ LoadedMixture load_policy_option(const std::string& text, Role role, const Scena
                                  uint64_t seed) {
   return load_players(mixture_option("", text), role, scenario,
                       [seed](size_t k) { return seed + 1000 * (k + 1); });
+}
+
+nlohmann::json held_out_evaluation(const ScenarioConfig& config, Role role, Policy& greedy,
+                                   const Side& opponents, const EvalOptions& eval) {
+  const bool jammer = role == Role::kJammer;
+  const Side mine = Side::single(&greedy);
+  const auto episodes =
+      evaluate(config, jammer ? opponents : mine, jammer ? mine : opponents, eval);
+  const MetricSummary s = summarize(metrics_of(episodes), eval.seed);
+  nlohmann::json j = nlohmann::json::parse(to_json(s));
+  if (jammer) {  // the jammer's view of the mission score, interval included
+    j["score"] = 1.0 - s.score;
+    j["score_ci"] = nlohmann::json::array({1.0 - s.score_ci.hi, 1.0 - s.score_ci.lo});
+  }
+  return j;
 }
 
 }  // namespace uavarena::cli

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "analysis/evaluate.h"
 #include "arena/scenario_config.h"
 #include "cli/options.h"
 #include "players/mixture.h"
@@ -29,5 +30,11 @@ void record_asked_keys(const po::variables_map& vm, const ScenarioConfig& preset
 // checkpoint and both values; players/policy_factory.h, checkpoint_fixed_keys).
 LoadedMixture load_players(const Mixture& mixture, Role role, const ScenarioConfig& scenario,
                            const std::function<uint64_t(size_t)>& member_seed);
+
+// The held-out evaluation a training reports (eval.csv, summary.json's final_eval): the greedy
+// policy of `role` against `opponents`, `eval`'s episodes, as MetricSummary JSON. For a jammer
+// "score" and "score_ci" are its own view (1 - the collector's mission score).
+nlohmann::json held_out_evaluation(const ScenarioConfig& config, Role role, Policy& greedy,
+                                   const Side& opponents, const EvalOptions& eval);
 
 }  // namespace uavarena::cli

@@ -180,6 +180,7 @@ PoolMember Runner::train_member(Role role, int g) {
   // Opponents: the other pool's meta-strategy, members with positive weight.
   std::vector<std::unique_ptr<Policy>> owned;
   Side opponents;
+  Mixture opponent_mixture;  // the same, as names (for the held-out evaluation's fresh copies)
   std::string against;
   for (size_t i = 0; i < opp_w.size(); ++i) {
     if (!(opp_w[i] > 0)) continue;
@@ -187,6 +188,8 @@ PoolMember Runner::train_member(Role role, int g) {
     owned.push_back(load(o));
     opponents.members.push_back(owned.back().get());
     opponents.weights.push_back(opp_w[i]);
+    opponent_mixture.entries.push_back(
+        {o.scripted.empty() ? dir_ + "/" + o.checkpoint : o.scripted, opp_w[i], o.id});
     against += (against.empty() ? "" : " ") + o.id + ":" + fmt(opp_w[i], 3);
   }
 
@@ -236,8 +239,13 @@ PoolMember Runner::train_member(Role role, int g) {
   ResponseJob job;
   job.scenario = scenario();
   job.train = response_train_config(S.train, role, rt, teacher, init);
+  // One evaluation, at the end (a multiple of checkpoint_every beyond the budget): the
+  // payoff cells are the league's own evaluation, this one is for the member's report.
   job.train.eval_every =
-      job.train.checkpoint_every;  // no periodic evaluation: the league evaluates
+      job.train.checkpoint_every * (job.train.total_steps / job.train.checkpoint_every + 1);
+  if (hooks_.held_out_evaluator)
+    job.evaluator = hooks_.held_out_evaluator(
+        role, opponent_mixture, derive_seed(S.seed, 0xE7A1 + 2 * g + (collector ? 0 : 1)));
   job.opponents = opponents;
   job.dir = dir_ + "/policies/" + m.id + ".run";
   job.seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));

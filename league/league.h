@@ -69,6 +69,7 @@
 #include "arena/scenario_config.h"
 #include "league/manifest.h"
 #include "league/meta_solver.h"
+#include "players/mixture.h"
 #include "players/trainer.h"
 
 namespace uavarena {
@@ -99,6 +100,13 @@ struct LeagueHooks {
   std::function<void(int row, int col, int64_t done, int64_t total)> on_eval_progress;
   // Every line written to league.log.
   std::function<void(const std::string& line)> on_log;
+  // A held-out evaluation of each trained member against the opponents it trained against
+  // (its summary.json's final_eval, which report --run shows), on `eval_seed`, a stream
+  // neither the trainings nor the payoff cells use. Returns the Trainer's evaluator; empty:
+  // none (the payoff cells are the league's own evaluation). It runs once, at the end of the
+  // member's training, with fresh opponents, so it leaves the training and payoffs as they are.
+  std::function<TrainEvaluator(Role role, const Mixture& opponents, uint64_t eval_seed)>
+      held_out_evaluator;
 };
 
 // Runs a league in `dir` up to settings.league.generations, and returns the final state.

@@ -244,6 +244,16 @@ std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& tr
          train_keys().to_ini(train);
 }
 
+std::string canonical_config_line(const std::string& line) {
+  const size_t eq = line.find(" = ");
+  if (eq == std::string::npos) return line;
+  const std::string value = line.substr(eq + 3);
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v)) return line;
+  return line.substr(0, eq + 3) + format_config_number(v);
+}
+
 std::optional<std::string> resume_config_mismatch(const std::string& started,
                                                   const std::string& resumed,
                                                   const std::string& defaults) {
@@ -260,6 +270,7 @@ std::optional<std::string> resume_config_mismatch(const std::string& started,
       }
       const std::string key = line.substr(0, line.find(' '));
       if (section == "[train]" && (key == "total_steps" || key == "threads")) continue;
+      line = canonical_config_line(line);
       // The seed line follows the last section but is not one of its keys.
       out.push_back(section.empty() || key == "seed" ? line : section + " " + line);
     }

@@ -457,6 +457,9 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
                               {"checkpoints", times_.checkpoint_s},
                               {"lookahead_teacher", times_.teacher_s},
                               {"this_session_total", times_.total_s}}}};
+  if (lookahead_)  // how often the teacher's label differs from its base's move
+    summary["lookahead_this_session"] = {{"improvement_steps", lookahead_->improvement_steps()},
+                                         {"improved_labels", lookahead_->improved_labels()}};
   write_file_atomic(out_dir_ + "/summary.json", summary.dump(2) + "\n");
 }
 

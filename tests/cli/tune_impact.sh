@@ -41,6 +41,16 @@ cp "$T/run/evals.csv" "$T/first.csv"
   fail "tune --resume failed: $(tail -c 800 "$T/e")"
 [ "$(wc -l <"$T/run/evals.csv")" -eq 6 ] || fail "resume should add exactly 2 evaluations: $(cat "$T/run/evals.csv")"
 [ "$(head -4 "$T/run/evals.csv")" == "$(cat "$T/first.csv")" ] || fail "resume changed the logged evaluations"
+# tune --resume reads its configuration from the run directory (config.ini): only --out and a
+# larger budget are given, and the 5 logged evaluations are replayed, 1 more added; a changed
+# key is refused naming it.
+grep -q "^max_evals = 5" "$T/run/config.ini" || fail "tune did not save its configuration: $(cat "$T/run/config.ini")"
+"$BIN" tune --resume --out "$T/run" --tune.max_evals=6 >"$T/o" 2>"$T/e" ||
+  fail "tune --resume with only --out failed: $(tail -c 800 "$T/e")"
+[ "$(wc -l <"$T/run/evals.csv")" -eq 7 ] || fail "tune --resume with only --out should add 1 evaluation: $(cat "$T/run/evals.csv")"
+"$BIN" tune --resume --out "$T/run" --tune.eval_episodes=9 >"$T/o" 2>"$T/e"
+[ $? -eq 2 ] || fail "tune --resume with another tune.eval_episodes: exit code not 2"
+grep -q "tune.eval_episodes" "$T/e" || fail "tune --resume with another key: the message does not name it: $(cat "$T/e")"
 
 # The tiny world and learner without the tune keys.
 J=(--world.size_m=300 --world.deadline_s=60 --world.departure_size_m=50 --world.landing_size_m=50

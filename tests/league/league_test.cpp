@@ -351,9 +351,9 @@ TEST_F(LeagueTest, RoleSettingsReachEachTraining) {
                     j = read_file(dir + "/policies/j1.run/config.ini");
   EXPECT_NE(c.find("demo_policy = \n"), std::string::npos) << c;
   EXPECT_NE(c.find("expert_weight = 0\n"), std::string::npos) << c;
-  EXPECT_NE(c.find("epsilon_start = 0.10000000000000001\n"), std::string::npos) << c;
+  EXPECT_NE(c.find("epsilon_start = 0.1\n"), std::string::npos) << c;
   EXPECT_NE(j.find("demo_policy = guard\n"), std::string::npos) << j;
-  EXPECT_NE(j.find("epsilon_start = 0.69999999999999996\n"), std::string::npos) << j;
+  EXPECT_NE(j.find("epsilon_start = 0.7\n"), std::string::npos) << j;
   EXPECT_NE(j.find("expert_weight = 1\n"), std::string::npos) << j;
   // A bad role key names itself.
   LeagueSettings bad = tiny_settings();

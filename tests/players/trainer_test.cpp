@@ -348,6 +348,11 @@ TEST(Trainer, ResumeConfigMismatchNamesTheFirstDifference) {
       "4\n\nseed = 3\n";
   EXPECT_TRUE(resume_config_mismatch(a, other).has_value());
   EXPECT_TRUE(resume_config_mismatch(a, a + "extra = 1\n").has_value());
+  // A run whose config.ini has numbers in the older 17-digit form is the same run.
+  EXPECT_FALSE(resume_config_mismatch("[d3qn]\nepsilon_end = 0.050000000000000003\n\nseed = 3\n",
+                                      "[d3qn]\nepsilon_end = 0.05\n\nseed = 3\n"));
+  EXPECT_TRUE(resume_config_mismatch("[d3qn]\nepsilon_end = 0.050000000000000003\n\nseed = 3\n",
+                                     "[d3qn]\nepsilon_end = 0.06\n\nseed = 3\n"));
   // A run started before a key existed: the key at its default is no difference; at another
   // value it is, and a key the started run had may not disappear either.
   const std::string newer =
