@@ -532,8 +532,7 @@ void training_section(const LeagueState& s, const std::string& league_dir,
       dat << (names.empty() ? "" : "\n\n") << "# " << m.id
           << ": steps return_moving_average (steps: the window's mean, as in report --run)\n";
       const auto ma_ret = moving_average(ret, options.moving_average, options.max_curve_points);
-      const auto ma_steps =
-          moving_average(steps, options.moving_average, options.max_curve_points);
+      const auto ma_steps = moving_average(steps, options.moving_average, options.max_curve_points);
       for (size_t k = 0; k < ma_ret.size(); ++k)
         dat << num(ma_steps[k].second) << " " << num(ma_ret[k].second) << "\n";
       names.push_back(m.id);
@@ -942,8 +941,8 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     dat << "# steps return_ma success_ma dr_ma (moving averages over " << window
         << " episodes; steps: the window's mean)\n";
     for (size_t k = 0; k < ma_ret.size(); ++k)
-      dat << num(ma_steps[k].second) << " " << num(ma_ret[k].second) << " "
-          << num(ma_sr[k].second) << " " << num(ma_dr[k].second) << "\n";
+      dat << num(ma_steps[k].second) << " " << num(ma_ret[k].second) << " " << num(ma_sr[k].second)
+          << " " << num(ma_dr[k].second) << "\n";
     w.write("return.dat", dat.str());
     std::ostringstream gp;
     gp << "set title 'Training episodes of the " << role << ": return, moving average of " << window

@@ -49,8 +49,7 @@ int cmd_h2h(int argc, char** argv) {
                      "comma-separated collectors (checkpoints or scripted names; required)")(
       "jammers", po::value<std::string>(),
       "comma-separated jammers (checkpoints, scripted names, none, or a mixture A:w+B:w; "
-      "required)")(
-      "episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
+      "required)")("episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
       "metric", po::value<std::string>(), "score (success x DR, default) | sr (success)")(
       "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)")(
@@ -116,8 +115,7 @@ int cmd_h2h(int argc, char** argv) {
   // Fresh policies per cell (a scripted random policy then plays every cell alike); the
   // members' seeds follow the row or column and the member's place in its mixture.
   auto load_player = [&](Role role, size_t index) {
-    const Mixture& m =
-        (role == Role::kCollector ? collector_list : jammer_list)[index].second;
+    const Mixture& m = (role == Role::kCollector ? collector_list : jammer_list)[index].second;
     return load_players(m, role, config,
                         [&](size_t k) { return policy_seed(role, index) + 7919 * k; });
   };
@@ -132,10 +130,9 @@ int cmd_h2h(int argc, char** argv) {
     const size_t i = static_cast<size_t>(cell) / C, j = static_cast<size_t>(cell) % C;
     const bool none = jammer_list[j].second.empty();
     const ScenarioConfig& cell_config = none ? no_jammer : config;
-    const LoadedMixture c = load_players(collector_list[i].second, Role::kCollector, cell_config,
-                                         [&](size_t k) {
-                                           return policy_seed(Role::kCollector, i) + 7919 * k;
-                                         });
+    const LoadedMixture c =
+        load_players(collector_list[i].second, Role::kCollector, cell_config,
+                     [&](size_t k) { return policy_seed(Role::kCollector, i) + 7919 * k; });
     const LoadedMixture jp = load_player(Role::kJammer, j);
     EvalOptions slice = options;
     slice.first_episode = first;

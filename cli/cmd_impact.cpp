@@ -70,10 +70,11 @@ int cmd_impact(int argc, char** argv) {
   no_jammer.name = "single";
   const bool csv = vm.count("csv") > 0;
   if (!vm.count("json"))
-    std::cout << (csv ? "collector,jammer,episodes,sr,sr_lo,sr_hi,dr,dr_lo,dr_hi,cr,cr_lo,cr_hi,apl,"
-                      "score,score_lo,score_hi,mean_sinr_db\n"
-                    : "| collector | jammer | SR | DR | CR | APL (m) | score | mean SINR (dB) |\n"
-                      "|---|---|---|---|---|---|---|---|\n");
+    std::cout
+        << (csv ? "collector,jammer,episodes,sr,sr_lo,sr_hi,dr,dr_lo,dr_hi,cr,cr_lo,cr_hi,apl,"
+                  "score,score_lo,score_hi,mean_sinr_db\n"
+                : "| collector | jammer | SR | DR | CR | APL (m) | score | mean SINR (dB) |\n"
+                  "|---|---|---|---|---|---|---|---|\n");
   Progress progress;
   const size_t C = jammers.size();
   // Plays episodes [first, end) of cell (collector i, jammer j) = i * C + j.

@@ -10,8 +10,8 @@
 #include "cli/options.h"
 #include "parallel/comm.h"
 #include "players/atomic_file.h"
-#include "players/stop_signal.h"
 #include "players/compute_threads.h"
+#include "players/stop_signal.h"
 
 namespace {
 

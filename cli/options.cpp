@@ -23,8 +23,8 @@ nlohmann::json provenance(const std::string& command, const ScenarioConfig& scen
                           int64_t episodes, const nlohmann::json& extra) {
   nlohmann::json p = provenance(command);
   p.update({{"scenario", scenario.name},
-                      {"iot.count", scenario.iot_count},
-                      {"scenario_config_fnv1a64", hex64(fnv1a64(scenario_keys().to_ini(scenario)))},
+            {"iot.count", scenario.iot_count},
+            {"scenario_config_fnv1a64", hex64(fnv1a64(scenario_keys().to_ini(scenario)))},
             {"seed", seed},
             {"episodes", episodes}});
   for (const auto& [key, value] : extra.items()) p[key] = value;

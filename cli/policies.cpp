@@ -47,8 +47,8 @@ LoadedMixture load_players(const Mixture& mixture, Role role, const ScenarioConf
       if (scenario_keys().set(as_trained, key, trained)) continue;
       const std::string trained_value = scenario_keys().find(key)->get(as_trained);
       if (trained_value != asked->second)
-        throw UsageError("config key '" + key + "': " + member.policy + " was trained with " +
-                         key + " = " + trained_value + " and fixes it (its " +
+        throw UsageError("config key '" + key + "': " + member.policy + " was trained with " + key +
+                         " = " + trained_value + " and fixes it (its " +
                          (key.rfind("obs.", 0) == 0 ? "observation layout" : "action set") +
                          "); this command asks for " + asked->second +
                          ". Leave the key out, or use a policy trained with that value");

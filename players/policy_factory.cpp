@@ -51,8 +51,8 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
           {"scenario_ini", scenario_keys().to_ini(scenario)}};
 }
 
-std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(const std::string& checkpoint,
-                                                                       Role role) {
+std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
+    const std::string& checkpoint, Role role) {
   if (is_scripted_name(checkpoint)) return {};
   const std::string sidecar_path = checkpoint_files(checkpoint).sidecar;
   nlohmann::json sidecar;

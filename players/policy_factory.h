@@ -26,8 +26,8 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
 // a key would be ignored for it, and another action set would fly its moves at other
 // velocities. Keys an older sidecar lacks are left out; a sidecar without scenario_ini (or a
 // scripted name) gives none.
-std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(const std::string& checkpoint,
-                                                                       Role role);
+std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
+    const std::string& checkpoint, Role role);
 
 // Loads a scripted policy or a checkpoint for `role` in `scenario`.
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,

@@ -35,7 +35,9 @@ StopSignalScope::~StopSignalScope() {
   sigaction(SIGINT, &saved_->interrupt, nullptr);
 }
 
-int stop_signal() { return g_stop_signal; }
+int stop_signal() {
+  return g_stop_signal;
+}
 
 std::string signal_name(int signal) {
   if (signal == SIGTERM) return "SIGTERM";

@@ -15,7 +15,7 @@ namespace uavarena {
 
 class StopSignalScope {
  public:
-  StopSignalScope();  // installs the handlers and clears an earlier request
+  StopSignalScope();   // installs the handlers and clears an earlier request
   ~StopSignalScope();  // restores the previous handlers
   StopSignalScope(const StopSignalScope&) = delete;
   StopSignalScope& operator=(const StopSignalScope&) = delete;

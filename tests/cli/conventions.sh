@@ -6,7 +6,10 @@
 #      train --resume starts again a run stopped before its first checkpoint; SIGTERM and
 #      SIGINT write a checkpoint, exit with 128 + the signal, and --resume goes on from it;
 #   3. train --resume reads its configuration from the run directory;
-#  14. league --resume of a finished league says so;
+#  13. a league's trainings (jammers too) have a held-out final evaluation;
+#  14. league --resume of a finished league says so; numbers are written short (0.05);
+#  15. figures: trajectory start/end markers and area legend, no NashConv line under the Nash
+#      solver, legends below the plots, training curves without stairs;
 #   8. undefined metrics (DR and APL without a successful mission) are null in JSON, n/a in text;
 #   9. --help shows each key's default; --print-config prints the resolved configuration as an
 #      INI that --config accepts (and that resolves to itself);
@@ -97,7 +100,7 @@ LG=(--seed 3 --world.size_m=400 --world.deadline_s=80 --traffic.count=2 --iot.co
     --train.checkpoint_every=200 --d3qn.learning_starts=100 --d3qn.replay_capacity=2000 --d3qn.batch_size=16
     --league.generations=1 --league.collector_steps=400 --league.jammer_steps=400 --league.eval_episodes=4
     --league.eval_worlds=4)
-"$BIN" league "${LG[@]}" --out "$T/league" >"$T/o" 2>"$T/e" || fail "tiny league failed: $(tail -c 600 "$T/e")"
+"$BIN" league "${LG[@]}" --out "$T/league" >"$T/o" 2>"$T/league.err" || fail "tiny league failed: $(tail -c 600 "$T/league.err")"
 "$BIN" league --resume --out "$T/league" >"$T/o" 2>"$T/e" || fail "league --resume of a finished league failed: $(tail -c 600 "$T/e")"
 grep -q "the league is finished" "$T/e" || fail "league --resume of a finished league does not say so: $(cat "$T/e")"
 
@@ -196,6 +199,34 @@ for bad in --obs.max_devices=20 --collector.max_speed_mps=40; do
 done
 "$BIN" eval --collector "$V5" --collector.max_speed_mps=20 --obs.max_devices=40 --traffic.count=3 --episodes 2 >"$T/o" 2>"$T/e" ||
   fail "eval of a checkpoint with its own values of the keys it fixes failed: $(cat "$T/e")"
+
+# 13. A league's trainings have a held-out evaluation (final_eval, shown by report --run).
+python3 - "$T/league/policies/j1.run/summary.json" <<'PY' || fail "the league's jammer training has no held-out evaluation"
+import json, sys
+e = json.load(open(sys.argv[1]))["final_eval"]
+assert e is not None and e["episodes"] == 4 and 0 <= e["score"] <= 1, e
+PY
+"$BIN" report --run "$T/league/policies/j1.run" --out "$T/j1report" >"$T/o" 2>"$T/e" || fail "report --run of a league jammer failed: $(cat "$T/e")"
+grep -q "final_eval is null" "$T/j1report/report.md" && fail "report --run of a league jammer: final_eval is null"
+
+# 14. Numbers are written short: a saved config.ini has 0.05, not 0.050000000000000003.
+grep -q "^epsilon_end = 0.05$" "$T/a/config.ini" || fail "config.ini does not write epsilon_end = 0.05: $(grep epsilon_end "$T/a/config.ini")"
+grep -q "00000000000" "$T/a/config.ini" && fail "config.ini writes numbers in full: $(grep 00000000000 "$T/a/config.ini" | head -3)"
+
+# 15. Figures: a trajectory marks start and end and explains the two squares; the league's
+# meta-game under the Nash solver has no NashConv line (0 by construction); legends sit below
+# the plots; training curves are drawn against each window's mean step (no stairs).
+"$BIN" trajectory --collector greedy --jammer chase --out "$T/fig/ep" >"$T/o" 2>"$T/e" || fail "trajectory failed: $(cat "$T/e")"
+for want in "title 'start'" "title 'end'" "title 'departure area'" "title 'landing area'"; do
+  grep -q "$want" "$T/fig/ep.gp" || fail "the trajectory figure lacks $want"
+done
+grep -q "DR [0-9]\.[0-9][0-9][0-9]," "$T/fig/ep.gp" || fail "the trajectory title does not give DR to 3 places: $(grep title "$T/fig/ep.gp" | head -1)"
+"$BIN" report --league "$T/league" --out "$T/lreport" >"$T/o" 2>"$T/e" || fail "report --league failed: $(cat "$T/e")"
+grep -q "NashConv of the meta-strategies" "$T/lreport/meta_game.gp" && fail "the meta-game figure draws NashConv under the Nash solver"
+grep -q "key outside below" "$T/lreport/meta_weights.gp" || fail "the meta-weights legend is not below the bars"
+"$BIN" report --run "$T/a" --out "$T/areport" >"$T/o" 2>"$T/e" || fail "report --run failed: $(cat "$T/e")"
+grep -q "key outside below" "$T/areport/eval_vs_steps.gp" || fail "the eval_vs_steps legend is not below the x label"
+grep -q "the window's mean" "$T/areport/return.dat" || fail "the training curve is not drawn against the window's mean step"
 
 # 9. Defaults in --help, and --print-config.
 "$BIN" train --help 2>&1 | tr -s ' \n' '  ' >"$T/help.txt" || fail "train --help failed"
