@@ -111,7 +111,7 @@ std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
     auto p = make_scripted_policy(name, role, scenario, layout, seed);
     if (!p)
       throw FileError("policy '" + name + "' cannot play the " + role_name(role) +
-                      " (collectors: greedy, evade, random, hover; jammers: chase, guard, "
+                      " (collectors: greedy, evade, planner, random, hover; jammers: chase, guard, "
                       "intercept, random, hover)");
     return p;
   }

@@ -5,39 +5,11 @@
 #include <limits>
 
 #include "arena/channel.h"
+#include "players/planner.h"
+#include "players/steering.h"
 
 namespace uavarena {
 namespace {
-
-constexpr double kSpeedScale = 20.0;  // as the observation writer (docs/model.md)
-
-Vec2 read2(const float* p) {
-  return {p[0], p[1]};
-}
-
-// Desired velocity toward a point `target` (agent frame, metres), arriving without overshoot.
-Vec2 seek(const Vec2& target, double max_speed, double step_s) {
-  double d = target.norm();
-  if (d < 1e-9) return Vec2::Zero();
-  return target / d * std::min(max_speed, d / step_s);
-}
-
-// Pushes `desired` away from sensed UAVs closer than `range` (surface gap).
-Vec2 repel(const float* obs, const ObservationLayout& layout, const ScenarioConfig& c,
-           double sensing_radius, double max_speed, Vec2 desired) {
-  const ObservationBlock& uavs = layout.block("uavs");
-  const double range = 3.0 * max_speed * c.step_s;
-  for (int k = 0; k < uavs.count; ++k) {
-    const float* s = obs + uavs.offset + k * uavs.width;
-    if (s[0] < 0.5f) break;  // slots are sorted, empties last
-    Vec2 rel = read2(s + 1) * sensing_radius;
-    double gap = s[6] * sensing_radius;
-    if (gap >= range || rel.norm() < 1e-9) continue;
-    desired -= rel.normalized() * max_speed * (range - gap) / range * 1.5;
-  }
-  double n = desired.norm();
-  return n > max_speed ? Vec2(desired * (max_speed / n)) : desired;
-}
 
 // Whether a collector can visit the device at `dev` and still land in time (agent frame,
 // metres), with a margin for the upload and for detours around traffic.
@@ -249,6 +221,8 @@ std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
   if (name == "random")
     return std::make_unique<RandomPolicy>(VelocitySet(k, config.step_s).size(), seed);
   if (name == "hover") return std::make_unique<HoverPolicy>();
+  if (role == Role::kCollector && name == "planner")
+    return std::make_unique<PlannerCollector>(config, layout);
   if (role == Role::kCollector && (name == "greedy" || name == "evade"))
     return std::make_unique<GreedyCollector>(config, layout, /*evade=*/name == "evade");
   if (role == Role::kJammer && name == "chase")

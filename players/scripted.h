@@ -104,7 +104,8 @@ class HoverPolicy : public Policy {
   }
 };
 
-// A scripted policy by name ("greedy", "evade", "random", "hover" for collectors; "chase",
+// A scripted policy by name ("greedy", "evade", "planner" (players/planner.h), "random",
+// "hover" for collectors; "chase",
 // "guard", "random", "hover" for the jammer), or null if the name is not a scripted policy for
 // that role.
 std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
