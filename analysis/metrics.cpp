@@ -24,7 +24,7 @@ MetricSummary summarize(const std::vector<EpisodeMetrics>& episodes, uint64_t bo
     ret += m.return_collector;
     if (!m.success) continue;
     ++s.successes;
-    dr.push_back(m.bits_available > 0 ? m.bits_collected / m.bits_available : 1.0);
+    dr.push_back(m.data_rate());
     apl.push_back(m.path_length_m);
   }
   if (s.episodes == 0) return s;

@@ -603,8 +603,7 @@ void trajectory_section(const LeagueState& s, const std::string& league_dir,
      << "jammer **" << jm.id << "** (" << fmt(weight_at(g.nash.col, ji), 2) << "), in the "
      << "league's scenario: " << (e.success ? "success" : "failure")
      << (e.collision ? " (collision)" : "") << (e.obstacle ? " (obstacle / left the area)" : "")
-     << (e.timed_out ? " (deadline)" : "") << ", DR "
-     << fmt(e.bits_available > 0 ? e.bits_collected / e.bits_available : 0.0, 3) << ", " << e.steps
+     << (e.timed_out ? " (deadline)" : "") << ", DR " << fmt(e.data_rate(), 3) << ", " << e.steps
      << " steps, path " << static_cast<int>(e.path_length_m)
      << " m. Blue square: departure area; green: landing area; triangles: IoT devices; red: "
      << "the jammer; dashed: T2 traffic.\n\n"

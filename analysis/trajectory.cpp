@@ -84,9 +84,7 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
   write_file_atomic(prefix + "_ends.dat", ends.str());
   const double L = c.size_m, dep = c.departure_size_m, land = c.landing_size_m;
   char dr_text[16];
-  std::snprintf(
-      dr_text, sizeof dr_text, "%.3f",
-      t.metrics.bits_available > 0 ? t.metrics.bits_collected / t.metrics.bits_available : 0.0);
+  std::snprintf(dr_text, sizeof dr_text, "%.3f", t.metrics.data_rate());
   std::ostringstream gp;
   gp << "set terminal pngcairo size 760,760 font 'sans,10'\n"
      << "if (!exists('outfile')) outfile = '" << prefix << ".png'\n"

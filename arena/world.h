@@ -101,10 +101,11 @@ struct EpisodeMetrics {
   bool jammer_arrived = false;
   double return_collector = 0;  // summed reward of collector 0
   double return_jammer = 0;
-  // Mission score used as the league payoff: success x (bits collected / available).
-  double mission_score() const {
-    return success && bits_available > 0 ? bits_collected / bits_available : 0.0;
-  }
+  // The share of the devices' data collected (DR before averaging over successful missions);
+  // 1 when there was none to collect, since nothing was missed. The one definition.
+  double data_rate() const { return bits_available > 0 ? bits_collected / bits_available : 1.0; }
+  // Mission score used as the league payoff: success x DR.
+  double mission_score() const { return success ? data_rate() : 0.0; }
 };
 
 struct AgentStep {

@@ -395,7 +395,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       updates_s += since(t);
       for (const FinishedEpisode& f : env.finished()) {
         const EpisodeMetrics& m = f.metrics;
-        double dr = m.bits_available > 0 ? m.bits_collected / m.bits_available : 1.0;
+        double dr = m.data_rate();
         recent.emplace_back(m.success, dr);
         if (recent.size() > 100) recent.pop_front();
         std::ostringstream line;

@@ -667,3 +667,25 @@ TEST(Reward, BreakdownSumsOverRandomEpisodes) {
 
 }  // namespace
 }  // namespace uavarena
+
+namespace uavarena {
+namespace {
+
+// DR and the mission score have one definition (EpisodeMetrics): DR is the share of the data
+// collected, 1 when there was none to collect; the score is success x DR.
+TEST(EpisodeMetrics, DataRateAndMissionScoreHaveOneDefinition) {
+  EpisodeMetrics m;
+  m.success = true;
+  EXPECT_EQ(m.data_rate(), 1.0);  // nothing to collect, nothing missed
+  EXPECT_EQ(m.mission_score(), 1.0);
+  m.bits_available = 20;
+  m.bits_collected = 5;
+  EXPECT_EQ(m.data_rate(), 0.25);
+  EXPECT_EQ(m.mission_score(), 0.25);
+  m.success = false;
+  EXPECT_EQ(m.data_rate(), 0.25);
+  EXPECT_EQ(m.mission_score(), 0.0);
+}
+
+}  // namespace
+}  // namespace uavarena

@@ -99,7 +99,7 @@ std::pair<double, double> play(const ScenarioConfig& c, const std::string& name,
   while (!env.all_idle()) {
     rollout.step();
     for (const FinishedEpisode& f : env.finished()) {
-      dr += f.metrics.bits_available > 0 ? f.metrics.bits_collected / f.metrics.bits_available : 1;
+      dr += f.metrics.data_rate();
       sr += f.metrics.success;
       ++n;
     }
