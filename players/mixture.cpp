@@ -45,6 +45,9 @@ Mixture parse_mixture(const std::string& text) {
   if (text == "none") return out;
   std::string members = text;
   std::replace(members.begin(), members.end(), '+', ',');
+  // getline drops a trailing empty entry ("chase,"); it is as empty as one in the middle.
+  if (!members.empty() && members.back() == ',')
+    throw std::invalid_argument("policy list '" + text + "' has an empty entry");
   std::stringstream in(members);
   std::string item;
   while (std::getline(in, item, ',')) {
@@ -75,6 +78,8 @@ std::vector<std::pair<std::string, Mixture>> parse_player_list(const std::string
     throw std::invalid_argument("player list '" + text +
                                 "': separate players with ',' (';' is not a separator; a "
                                 "mixture joins its members with '+', as in chase:0.5+guard:0.5)");
+  if (!text.empty() && text.back() == ',')  // getline would drop the trailing empty entry
+    throw std::invalid_argument("player list '" + text + "' has an empty entry");
   std::vector<std::pair<std::string, Mixture>> out;
   std::stringstream in(text);
   std::string entry;

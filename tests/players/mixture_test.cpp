@@ -29,7 +29,8 @@ TEST(Mixture, ParsesNamesWeightsAndNone) {
 }
 
 TEST(Mixture, RefusesBadEntriesNamingThem) {
-  for (const char* bad : {"greedy:-1", "greedy:x", "greedy:", ",greedy", "greedy,none", ""}) {
+  for (const char* bad :
+       {"greedy:-1", "greedy:x", "greedy:", ",greedy", "greedy,", "chase:1+", "greedy,none", ""}) {
     try {
       parse_mixture(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";
@@ -37,6 +38,14 @@ TEST(Mixture, RefusesBadEntriesNamingThem) {
       EXPECT_FALSE(std::string(e.what()).empty());
     }
   }
+  // A list of players: ',' between players, '+' inside a mixture; no empty entry, no ';', no
+  // weight outside a mixture.
+  const auto list = parse_player_list("greedy,none,chase:0.5+guard:0.5");
+  ASSERT_EQ(list.size(), 3u);
+  EXPECT_EQ(list[1].second.entries.size(), 0u);
+  EXPECT_EQ(list[2].second.entries.size(), 2u);
+  for (const char* bad : {"greedy,", ",greedy", "greedy,,chase", "greedy;chase", "chase:0.5", ""})
+    EXPECT_THROW(parse_player_list(bad), std::invalid_argument) << bad;
   EXPECT_THROW(parse_mixture("a:0,b:0").normalised_weights("target"), std::invalid_argument);
   EXPECT_THROW(Mixture{}.normalised_weights("target"), std::invalid_argument);
 }
