@@ -17,6 +17,23 @@ option(UAVARENA_WITH_MPI "Build with MPI (mpirun -n P uavarena ...); off: one pr
 option(UAVARENA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(UAVARENA_FUZZ "Build the libFuzzer targets in fuzz/ (clang; LibTorch-free)" OFF)
 
+# The Python module (python/, pybind11) is built for Debian's Python, where setup.sh installs
+# pybind11-dev, NumPy and pytest; a python3 earlier on PATH (pyenv, a venv) would lack them.
+if(NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(PYTHON_EXECUTABLE /usr/bin/python3)
+endif()
+if(UAVARENA_WITH_TORCH AND NOT UAVARENA_SANITIZE AND NOT UAVARENA_FUZZ)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+include(CMakeDependentOption)
+cmake_dependent_option(UAVARENA_PYTHON "Build the Python module into build/python (pybind11)" ON
+                       "pybind11_FOUND" OFF)
+if(UAVARENA_PYTHON)
+  # The module is a shared library that links the static layers below.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 add_compile_options(-Wall -Wextra)
 if(UAVARENA_SANITIZE)
   # Any UBSan finding fails the run (by default UBSan prints and carries on).
@@ -122,16 +139,21 @@ if(UAVARENA_WITH_TORCH)
   add_library(uavarena_analysis STATIC ${ANALYSIS_SOURCES})
   target_link_libraries(uavarena_analysis PUBLIC uavarena_league NLopt::nlopt)
 
+  # The commands (cli/cmd_*.cpp) are a library, so that the Python module runs the same code
+  # as the binary; main.cpp is the process around them (MPI session, exit codes).
   file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
-  add_executable(uavarena ${CLI_SOURCES})
-  target_link_libraries(uavarena PRIVATE uavarena_analysis Boost::program_options)
+  list(REMOVE_ITEM CLI_SOURCES ${CMAKE_SOURCE_DIR}/cli/main.cpp)
+  add_library(uavarena_cli STATIC ${CLI_SOURCES})
+  target_link_libraries(uavarena_cli PUBLIC uavarena_analysis Boost::program_options)
+  add_executable(uavarena ${CMAKE_SOURCE_DIR}/cli/main.cpp)
+  target_link_libraries(uavarena PRIVATE uavarena_cli)
   # The source commit for the provenance of JSON results (cli/options.cpp), on every build.
   add_custom_target(uavarena_source_commit
     COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/source_commit.h
             -P ${CMAKE_SOURCE_DIR}/cmake/source_commit.cmake
     BYPRODUCTS ${CMAKE_BINARY_DIR}/source_commit.h)
-  add_dependencies(uavarena uavarena_source_commit)
-  target_include_directories(uavarena PRIVATE ${CMAKE_BINARY_DIR})
+  add_dependencies(uavarena_cli uavarena_source_commit)
+  target_include_directories(uavarena_cli PRIVATE ${CMAKE_BINARY_DIR})
 
   foreach(layer players league analysis)
     file(GLOB LAYER_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
@@ -160,6 +182,10 @@ if(UAVARENA_WITH_TORCH)
     add_test(NAME mpi_${name} COMMAND bash ${t} $<TARGET_FILE:uavarena> ${CMAKE_SOURCE_DIR})
     set_tests_properties(mpi_${name} PROPERTIES SKIP_RETURN_CODE 77 PROCESSORS 2 TIMEOUT 600)
   endforeach()
+
+  if(UAVARENA_PYTHON)
+    add_subdirectory(python)
+  endif()
 
   if(benchmark_FOUND)
     file(GLOB PLAYERS_BENCH CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/players_*.cpp)

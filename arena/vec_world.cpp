@@ -40,6 +40,8 @@ VecWorld::VecWorld(const std::vector<ScenarioConfig>& configs, int threads,
   collector_acted_.assign(rows, 0);
   collector_live_.assign(rows, 0);
   jammer_rewards_.assign(num_worlds, 0.0f);
+  collector_terms_.assign(rows * kCollectorTermCount, 0.0f);
+  jammer_terms_.assign(static_cast<size_t>(num_worlds) * kJammerTermCount, 0.0f);
   jammer_terminated_.assign(num_worlds, 0);
   jammer_truncated_.assign(num_worlds, 0);
   jammer_acted_.assign(num_worlds, 0);
@@ -107,9 +109,13 @@ void VecWorld::step_range(int begin, int end) {
       collector_truncated_[row] = s.truncated;
       collector_acted_[row] = s.acted;
       collector_live_[row] = world.collectors()[k].flying();
+      std::copy(world.collector_terms(k).begin(), world.collector_terms(k).end(),
+                collector_terms_.begin() + row * kCollectorTermCount);
     }
     const AgentStep& j = world.jammer_step();
     jammer_rewards_[w] = static_cast<float>(j.reward);
+    std::copy(world.jammer_terms().begin(), world.jammer_terms().end(),
+              jammer_terms_.begin() + static_cast<size_t>(w) * kJammerTermCount);
     jammer_terminated_[w] = j.terminated;
     jammer_truncated_[w] = j.truncated;
     jammer_acted_[w] = j.acted;

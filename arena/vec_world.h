@@ -65,6 +65,11 @@ class VecWorld {
   const std::vector<uint8_t>& jammer_terminated() const { return jammer_terminated_; }
   const std::vector<uint8_t>& jammer_truncated() const { return jammer_truncated_; }
   const std::vector<uint8_t>& jammer_acted() const { return jammer_acted_; }
+  // The reward's per-term breakdown from the last step (World::collector_terms), before any
+  // auto-reset: row w*K + k holds kCollectorTermCount floats, in CollectorTerm order (the
+  // jammer: row w, kJammerTermCount floats, JammerTerm order).
+  const std::vector<float>& collector_terms() const { return collector_terms_; }
+  const std::vector<float>& jammer_terms() const { return jammer_terms_; }
   // Which collectors are flying now, i.e. will act on the next step.
   const std::vector<uint8_t>& collector_live() const { return collector_live_; }
   const std::vector<uint8_t>& jammer_live() const { return jammer_live_; }
@@ -97,6 +102,7 @@ class VecWorld {
   std::vector<int64_t> episode_;
   std::vector<float> collector_obs_, jammer_obs_, collector_next_obs_, jammer_next_obs_;
   std::vector<float> collector_rewards_, jammer_rewards_;
+  std::vector<float> collector_terms_, jammer_terms_;
   std::vector<uint8_t> collector_terminated_, collector_truncated_, collector_acted_;
   std::vector<uint8_t> jammer_terminated_, jammer_truncated_, jammer_acted_;
   std::vector<uint8_t> collector_live_, jammer_live_;

@@ -292,6 +292,8 @@ class D3QNPolicy : public Policy {
   int64_t obs_dim() const { return network_->obs_dim(); }
   int64_t num_actions() const { return network_->num_actions(); }
   const nlohmann::json& sidecar() const { return sidecar_; }
+  // The network itself (its named parameters are what `uavarena` exports for Python).
+  QNetwork& network() { return network_; }
 
  private:
   QNetwork network_{nullptr};

@@ -249,6 +249,33 @@ TEST(VecWorld, EpisodeLimitRunsExactlyThoseEpisodes) {
   for (int e = 0; e < 10; ++e) EXPECT_EQ(seen[e], 1) << e;
 }
 
+// The per-term breakdown VecWorld keeps from each step (before auto-reset) sums to the reward,
+// for every collector and the jammer, also on the steps that end an episode.
+TEST(VecWorld, RewardTermsOfEachStepSumToTheReward) {
+  ScenarioConfig c = preset("jammer");
+  c.deadline_s = 30;
+  c.reward.shaping = 5;
+  VecWorld v(c, 3, 1, collector_spec(c), jammer_spec(c));
+  v.reset(8);
+  std::vector<int32_t> collector(3, 5), jammer(3, 7);
+  int ended = 0, nonzero_jammer = 0;
+  for (int step = 0; step < 200; ++step) {
+    v.step(collector.data(), jammer.data());
+    ended += static_cast<int>(v.finished().size());
+    for (int w = 0; w < 3; ++w) {
+      double sum = 0, jam = 0;
+      for (int t = 0; t < kCollectorTermCount; ++t)
+        sum += v.collector_terms()[w * kCollectorTermCount + t];
+      for (int t = 0; t < kJammerTermCount; ++t) jam += v.jammer_terms()[w * kJammerTermCount + t];
+      EXPECT_NEAR(sum, v.collector_rewards()[w], 1e-4) << "step " << step << " world " << w;
+      EXPECT_NEAR(jam, v.jammer_rewards()[w], 1e-4) << "step " << step << " world " << w;
+      nonzero_jammer += jam != 0;
+    }
+  }
+  EXPECT_GE(ended, 3);  // the steps that ended episodes were checked too
+  EXPECT_GT(nonzero_jammer, 0);
+}
+
 // ---- random simulation -------------------------------------------------------------------------
 
 bool all_finite(const std::vector<float>& v) {
