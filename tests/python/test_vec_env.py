@@ -164,3 +164,24 @@ def test_policy_acts_in_its_own_layout_and_only_legally():
     plain = uavarena.VecEnv(JAMMER, num_worlds=2)
     with pytest.raises(ValueError, match="layouts"):
         policy.act(plain.reset(seed=1)["collector_0"])  # another layout: named, not misread
+
+
+def test_a_swarm_is_one_agent_per_collector_each_with_its_own_view():
+    config = {"scenario.name": "swarm", "collector.count": 3, "iot.count": 12}
+    env = uavarena.VecEnv(config, num_worlds=4)
+    agents = ["collector_0", "collector_1", "collector_2"]
+    assert env.agents == agents  # the jammer scenario adds "jammer" (first test)
+    greedy = uavarena.load_policy("greedy", config=config)
+    obs = env.reset(seed=4)
+    assert not np.array_equal(obs["collector_0"], obs["collector_1"])
+    landed_early = 0
+    for _ in range(400):
+        obs, rewards, terminated, truncated, infos = env.step({n: greedy.act(obs[n]) for n in agents})
+        live = np.stack([infos[n]["live"] for n in agents])
+        ended = infos["collector_0"].get("_episode", np.zeros(4, dtype=bool))
+        for k, n in enumerate(agents):
+            # Stopped flying while its world goes on: no reward until the episode ends.
+            idle = ~live[k] & ~ended & ~terminated[n]
+            assert (rewards[n][idle] == 0).all()
+        landed_early += int((~live & live.any(axis=0)).sum())
+    assert landed_early > 0  # some collector finished before the others of its world
