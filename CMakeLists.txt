@@ -163,9 +163,9 @@ if(UAVARENA_WITH_TORCH)
       target_link_libraries(${layer}_tests PRIVATE uavarena_analysis Boost::program_options
                             GTest::gtest_main)
       target_compile_definitions(${layer}_tests PRIVATE UAVARENA_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
-      # One ctest per binary: each process loads LibTorch (about a second), so one process
-      # per test case would cost more than the tests themselves.
-      add_test(NAME ${layer}_tests COMMAND ${layer}_tests)
+      # One ctest entry per test case (ctest -R picks one), as for the arena. Each process
+      # loads LibTorch (about 0.5 s), which the two cores absorb: about 40 s in all.
+      gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
 
