@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -73,6 +74,11 @@ struct UavState {
   double path_length_m = 0;
   UavStatus status = UavStatus::kFlying;
   bool flying() const { return status == UavStatus::kFlying; }
+  // Direction of the agent frame's x-axis (radians): toward the destination (0 there).
+  double frame_angle() const {
+    const Vec2 d = goal - position;
+    return d.squaredNorm() > 1e-18 ? std::atan2(d.y(), d.x()) : 0.0;
+  }
 };
 
 struct Device {

@@ -1,0 +1,288 @@
+// The report of one training run (report.h: write_run_report).
+#include "analysis/report.h"
+#include "analysis/report_writer.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <tuple>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/exploit.h"
+#include "analysis/trajectory.h"
+#include "arena/rng.h"
+#include "league/league.h"
+#include "players/atomic_file.h"
+#include "players/policy_factory.h"
+
+namespace uavarena {
+
+using namespace report_detail;
+
+ReportFiles write_run_report(const std::string& run_dir, const std::string& out_dir,
+                             const ReportOptions& options) {
+  if (!fs::is_directory(run_dir))
+    throw FileError(run_dir + ": not a directory (expected a training run directory)");
+  const std::string train_path = (fs::path(run_dir) / "train.csv").string();
+  const std::string eval_path = (fs::path(run_dir) / "eval.csv").string();
+  const std::string summary_path = (fs::path(run_dir) / "summary.json").string();
+  const std::string config_path = (fs::path(run_dir) / "config.ini").string();
+  if (!fs::exists(train_path))
+    throw FileError(train_path + ": missing (is " + run_dir + " a training run directory?)");
+  NumericCsv train = read_numeric_csv(train_path, {"steps", "return", "success", "dr"});
+  NumericCsv eval;
+  const bool have_eval = fs::exists(eval_path);
+  if (have_eval) eval = read_numeric_csv(eval_path, {"steps", "wall_s", "sr", "dr", "cr"});
+  json summary;
+  const bool have_summary = fs::exists(summary_path);
+  if (have_summary) {
+    summary = read_json_file(summary_path);
+    if (!summary.is_object()) throw FileError(summary_path + ": not a JSON object");
+    for (const char* key : {"steps", "episodes", "wall_s"})
+      if (!summary.contains(key) || !summary[key].is_number())
+        throw FileError(summary_path + ": field '" + std::string(key) +
+                        "' missing or not a number");
+    if (!summary.contains("time_breakdown_s") || !summary["time_breakdown_s"].is_object())
+      throw FileError(summary_path + ": field 'time_breakdown_s' missing or not an object");
+    if (summary.contains("final_eval") && !summary["final_eval"].is_null() &&
+        !summary["final_eval"].is_object())
+      throw FileError(summary_path + ": field 'final_eval' is neither an object nor null");
+  }
+  std::string config_ini;
+  std::map<std::string, std::string> config;  // section.key -> value (for the heading)
+  if (fs::exists(config_path)) {
+    config_ini = read_file(config_path);
+    std::istringstream in(config_ini);
+    std::string section;
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty() && line[0] == '[' && line.back() == ']') {
+        section = line.substr(1, line.size() - 2);
+      } else if (size_t eq = line.find('='); eq != std::string::npos) {
+        auto trim = [](std::string t) {
+          t.erase(0, t.find_first_not_of(" \t"));
+          t.erase(t.find_last_not_of(" \t\r") + 1);
+          return t;
+        };
+        config[(section.empty() ? "" : section + ".") + trim(line.substr(0, eq))] =
+            trim(line.substr(eq + 1));
+      }
+    }
+  }
+  check_gnuplot();
+  ReportWriter w(out_dir);
+
+  std::string role = have_summary && summary.contains("role") && summary["role"].is_string()
+                         ? summary["role"].get<std::string>()
+                         : (config.count("train.role") ? config["train.role"] : "?");
+  std::ostringstream md;
+  md << "# Training run report\n\n"
+     << "Run `" << run_dir << "`, written by `uavarena report --run`.\n\n"
+     << "| | |\n|---|---|\n"
+     << "| role | " << role << " |\n"
+     << "| scenario | " << (config.count("scenario.name") ? config["scenario.name"] : "?")
+     << (config.count("iot.count") ? ", " + config["iot.count"] + " IoT devices" : "")
+     << (config.count("traffic.count") ? ", " + config["traffic.count"] + " T2 UAVs" : "")
+     << " |\n";
+  if (have_summary) {
+    md << "| status | finished (`summary.json`) |\n"
+       << "| learner steps | " << fmt(summary["steps"].get<double>(), 0) << " |\n"
+       << "| episodes | " << fmt(summary["episodes"].get<double>(), 0) << " |\n";
+    if (summary.contains("updates") && summary["updates"].is_number())
+      md << "| gradient updates | " << fmt(summary["updates"].get<double>(), 0) << " |\n";
+    md << "| wall time | " << fmt(summary["wall_s"].get<double>(), 1) << " s ("
+       << fmt(summary["wall_s"].get<double>() / 60, 1) << " min) |\n\n";
+  } else {
+    md << "| status | unfinished: no `summary.json` (still training, or killed: `uavarena train "
+          "--resume` continues it) |\n"
+       << "| learner steps | "
+       << fmt(train.rows.empty() ? 0 : train.rows.back()[train.column("steps")], 0)
+       << " (last finished episode) |\n"
+       << "| episodes | " << train.rows.size() << " |\n\n";
+  }
+
+  md << "## Final evaluation\n\n";
+  if (have_summary && summary.contains("final_eval") && summary["final_eval"].is_object()) {
+    const json& e = summary["final_eval"];
+    md << "Held-out episodes of the greedy policy after training";
+    if (e.contains("episodes") && e["episodes"].is_number())
+      md << " (" << fmt(e["episodes"].get<double>(), 0) << " episodes)";
+    md << ", from `summary.json`; 95% intervals (Wilson for rates, bootstrap for DR, APL and the "
+          "score).";
+    if (role == "jammer")
+      md << " For a jammer, `score` is its own view: 1 − the collector's mission score.";
+    md << "\n\n| metric | value | 95% interval |\n|---|---:|---|\n";
+    const std::vector<std::pair<std::string, std::string>> named = {
+        {"sr", "SR (success rate)"},
+        {"dr", "DR (data collection rate, successful missions)"},
+        {"cr", "CR (collision rate)"},
+        {"apl", "APL (average path length, m)"},
+        {"score", role == "jammer" ? "score (jammer's view: 1 − mission score)"
+                                   : "mission score (success x DR)"},
+        {"obstacle_rate", "obstacle / out-of-area rate"},
+        {"timeout_rate", "timeout rate"},
+        {"mean_sinr_db", "mean SINR while associated (dB)"},
+        {"mean_return", "mean episode return"}};
+    std::vector<std::string> shown;
+    auto row = [&](const std::string& key, const std::string& label) {
+      if (e.contains(key) && e[key].is_null()) {  // undefined (DR, APL without a success)
+        md << "| " << label << " | n/a | |\n";
+        shown.push_back(key);
+        shown.push_back(key + "_ci");
+        return;
+      }
+      if (!e.contains(key) || !e[key].is_number()) return;
+      md << "| " << label << " | " << fmt(e[key].get<double>(), key == "apl" ? 1 : 3) << " | ";
+      const std::string ci = key + "_ci";
+      if (e.contains(ci) && e[ci].is_array() && e[ci].size() == 2 && e[ci][0].is_number() &&
+          e[ci][1].is_number()) {
+        const double v = e[key].get<double>();
+        double lo = e[ci][0].get<double>(), hi = e[ci][1].get<double>();
+        // A jammer's summary.json may hold the collector's score interval next to its own
+        // flipped score; show the interval of the value in the row.
+        const bool flipped = role == "jammer" && key == "score" && !(lo <= v && v <= hi) &&
+                             1 - hi <= v && v <= 1 - lo;
+        if (flipped) std::tie(lo, hi) = std::make_pair(1 - hi, 1 - lo);
+        md << fmt(lo, key == "apl" ? 1 : 3) << " – " << fmt(hi, key == "apl" ? 1 : 3)
+           << (flipped ? " (1 − the stored `score_ci`)" : "");
+      }
+      md << " |\n";
+      shown.push_back(key);
+      shown.push_back(ci);
+    };
+    for (const auto& [key, label] : named) row(key, label);
+    for (const auto& [key, value] : e.items())
+      if (value.is_number() && key != "episodes" &&
+          std::find(shown.begin(), shown.end(), key) == shown.end())
+        row(key, key);
+    md << "\n";
+  } else {
+    md << (have_summary ? "`summary.json` holds no final evaluation (`final_eval` is null).\n\n"
+                        : "No `summary.json` yet.\n\n");
+  }
+
+  md << "## Time breakdown\n\n";
+  if (have_summary) {
+    const json& t = summary["time_breakdown_s"];
+    double total = t.contains("this_session_total") && t["this_session_total"].is_number()
+                       ? t["this_session_total"].get<double>()
+                       : summary["wall_s"].get<double>();
+    md << "Wall time of this session (a resumed run reports its last session), from "
+          "`summary.json`.\n\n| phase | time (s) | share |\n|---|---:|---:|\n";
+    double sum = 0;
+    for (const auto& [key, value] : t.items()) {
+      if (key == "this_session_total" || !value.is_number()) continue;
+      const double v = value.get<double>();
+      sum += v;
+      std::string label = key;
+      std::replace(label.begin(), label.end(), '_', ' ');
+      md << "| " << label << " | " << fmt(v, 1) << " | "
+         << (total > 0 ? fmt(100 * v / total, 1) + " %" : "—") << " |\n";
+    }
+    if (total - sum > 0.05)
+      md << "| other (loop, logging) | " << fmt(total - sum, 1) << " | "
+         << fmt(100 * (total - sum) / total, 1) << " % |\n";
+    md << "| **total** | **" << fmt(total, 1) << "** | 100 % |\n\n";
+  } else {
+    md << "No `summary.json` yet.\n\n";
+  }
+
+  md << "## Held-out evaluations during training\n\n";
+  if (have_eval && !eval.rows.empty()) {
+    const int steps = eval.column("steps"), wall = eval.column("wall_s"), sr = eval.column("sr"),
+              dr = eval.column("dr"), cr = eval.column("cr");
+    const int apl = std::find(eval.header.begin(), eval.header.end(), "apl") != eval.header.end()
+                        ? eval.column("apl")
+                        : -1;
+    std::ostringstream dat;
+    dat << "# steps wall_min sr dr cr\n";
+    md << "From `eval.csv`: the greedy policy on held-out seeds every `train.eval_every` steps.\n\n"
+       << "| steps | wall time (min) | SR | DR | CR |" << (apl >= 0 ? " APL (m) |" : "") << "\n"
+       << "|---:|---:|---:|---:|---:|" << (apl >= 0 ? "---:|" : "") << "\n";
+    for (const auto& r : eval.rows) {
+      dat << num(r[steps]) << " " << num(r[wall] / 60) << " " << num(r[sr]) << " " << num(r[dr])
+          << " " << num(r[cr]) << "\n";
+      md << "| " << fmt(r[steps], 0) << " | " << fmt(r[wall] / 60, 1) << " | " << fmt(r[sr], 3)
+         << " | " << fmt(r[dr], 3) << " | " << fmt(r[cr], 3) << " |"
+         << (apl >= 0 ? " " + fmt(r[apl], 0) + " |" : "") << "\n";
+    }
+    md << "\n";
+    w.write("eval.dat", dat.str());
+    for (int by_steps = 0; by_steps < 2; ++by_steps) {
+      const std::string stem = by_steps ? "eval_vs_steps" : "eval_vs_wall";
+      const std::string x = by_steps ? "1" : "2";
+      std::ostringstream gp;
+      gp << "set title 'Held-out evaluation of the " << role << " during training'\n"
+         << "set xlabel '" << (by_steps ? "learner steps" : "wall time (min)") << "'\n"
+         << "set ylabel 'rate (fraction of episodes)'\nset yrange [0:1.05]\nset grid\n"
+         << "set format x '%.0f'\n"
+         << "set key outside below center horizontal\n"  // under the x label, not on it
+         << "plot 'eval.dat' using " << x << ":3 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
+         << "title 'SR (success)', \\\n"
+         << "     '' using " << x << ":4 with linespoints lw 2 pt 5 lc rgb '#31a354' "
+         << "title 'DR (data, successful missions)', \\\n"
+         << "     '' using " << x << ":5 with linespoints lw 2 pt 9 lc rgb '#de2d26' "
+         << "title 'CR (collision)'\n";
+      w.figure(stem, 860, 520, gp.str());
+    }
+    md << "![SR, DR, CR against wall time](eval_vs_wall.png)\n\n"
+       << "![SR, DR, CR against learner steps](eval_vs_steps.png)\n\n";
+  } else {
+    md << (have_eval ? "`eval.csv` holds no evaluation (none was due: `train.eval_every`).\n\n"
+                     : "No `eval.csv`.\n\n");
+    w.skip("eval_vs_wall.png, eval_vs_steps.png: no evaluation in eval.csv");
+  }
+
+  md << "## Episode return\n\n";
+  if (!train.rows.empty()) {
+    const int window = options.moving_average;
+    std::vector<double> steps = train.values("steps"), ret = train.values("return"),
+                        success = train.values("success"), dr = train.values("dr");
+    auto ma_ret = moving_average(ret, window, options.max_curve_points);
+    auto ma_sr = moving_average(success, window, options.max_curve_points);
+    auto ma_dr = moving_average(dr, window, options.max_curve_points);
+    // x is the window's mean learner step too: the worlds start together, so episodes end in
+    // waves, and the step of each window's last episode would draw the waves as stairs.
+    auto ma_steps = moving_average(steps, window, options.max_curve_points);
+    std::ostringstream dat;
+    dat << "# steps return_ma success_ma dr_ma (moving averages over " << window
+        << " episodes; steps: the window's mean)\n";
+    for (size_t k = 0; k < ma_ret.size(); ++k)
+      dat << num(ma_steps[k].second) << " " << num(ma_ret[k].second) << " " << num(ma_sr[k].second)
+          << " " << num(ma_dr[k].second) << "\n";
+    w.write("return.dat", dat.str());
+    std::ostringstream gp;
+    gp << "set title 'Training episodes of the " << role << ": return, moving average of " << window
+       << " episodes'\n"
+       << "set xlabel 'learner steps'\nset ylabel 'episode return (shaped reward)'\nset grid\n"
+       << "set format x '%.0f'\n"
+       << "plot 'return.dat' using 1:2 with lines lw 2 lc rgb '#3182bd' notitle\n";
+    w.figure("return", 860, 500, gp.str());
+    md << train.rows.size() << " training episodes in `train.csv` (exploring behaviour policy, "
+       << "shaped reward). Last " << std::min<size_t>(window, train.rows.size())
+       << " episodes: return " << fmt(ma_ret.back().second, 2) << ", success rate "
+       << fmt(ma_sr.back().second, 3) << ", DR " << fmt(ma_dr.back().second, 3) << ".\n\n"
+       << "![episode return](return.png)\n\n";
+  } else {
+    md << "`train.csv` holds no finished episode yet.\n\n";
+    w.skip("return.png: no episode in train.csv");
+  }
+
+  if (!config_ini.empty())
+    md << "## Configuration\n\n<details><summary>config.ini of the run</summary>\n\n```ini\n"
+       << config_ini << (config_ini.back() == '\n' ? "" : "\n") << "```\n\n</details>\n\n";
+  md << "Each figure's data is in NAME.dat and its gnuplot script in NAME.gp (`gnuplot NAME.gp` "
+        "in this directory redraws NAME.png).\n";
+  return w.finish(md.str());
+}
+
+}  // namespace uavarena
