@@ -10,6 +10,15 @@
 
 namespace uavarena::test_support {
 
+// A path in the temporary directory unique to this process ("uavarena_NAME_PID"): ctest runs
+// each test case in a process of its own, two at a time, so a fixed name would be shared.
+// Not created; the caller removes what it leaves.
+inline std::string process_temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("uavarena_" + name + "_" + std::to_string(::getpid())))
+      .string();
+}
+
 struct TempDir {
   std::string path;
   TempDir() {

@@ -18,6 +18,7 @@
 #include "alloc_counter.h"
 #include "arena/orca.h"
 #include "arena/orca_scenario.h"
+#include "tests/temp_dir.h"
 
 namespace uavarena {
 namespace {
@@ -555,8 +556,7 @@ TEST(OrcaScenarioParser, LoadNamesTheFile) {
   EXPECT_NE(missing.error.find("no_such_case.scn: cannot open file"), std::string::npos)
       << missing.error;
 
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "uavarena_orca_bad.scn").string();
+  const std::string path = test_support::process_temp_path("orca_bad.scn");
   {
     std::ofstream out(path);
     out << "orca-scenario 1\ntime_step 0.1\nsteps two\n";

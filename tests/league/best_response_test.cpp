@@ -10,6 +10,7 @@
 
 #include "players/atomic_file.h"
 #include "players/policy_factory.h"
+#include "tests/temp_dir.h"
 
 namespace uavarena {
 namespace {
@@ -54,7 +55,7 @@ TEST(ResponseTrainConfig, AppliesTheRoleSettings) {
 class OracleTest : public ::testing::Test {
  protected:
   static std::string dir(const std::string& name) {
-    std::string d = ::testing::TempDir() + "uavarena_oracle_test_" + name;
+    std::string d = test_support::process_temp_path("oracle_test_" + name);
     fs::remove_all(d);
     return d;
   }

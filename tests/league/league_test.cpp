@@ -12,6 +12,7 @@
 #include <string>
 
 #include "players/atomic_file.h"
+#include "tests/temp_dir.h"
 
 namespace uavarena {
 namespace {
@@ -39,7 +40,7 @@ LeagueSettings tiny_settings() {
 }
 
 std::string fresh_dir(const std::string& name) {
-  std::string dir = ::testing::TempDir() + "uavarena_league_test_" + name;
+  std::string dir = test_support::process_temp_path("league_test_" + name);
   fs::remove_all(dir);
   return dir;
 }
