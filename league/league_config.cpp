@@ -1,0 +1,195 @@
+// The league's config keys (league.*), their validation, and the INI text of a league's
+// settings (manifest.h: league_keys, validate, to_ini, settings_from_ini).
+#include <set>
+#include <sstream>
+
+#include "arena/rng.h"
+#include "league/manifest.h"
+#include "players/atomic_file.h"
+#include "players/train_config.h"
+
+namespace uavarena {
+namespace {
+
+#define UAVARENA_LEAGUE_KEY(reg, key, field, unit, doc) \
+  reg.add(                                              \
+      key, +[](LeagueConfig & c) -> auto& { return c.field; }, unit, doc)
+
+KeyRegistry<LeagueConfig> make_league_keys() {
+  KeyRegistry<LeagueConfig> r;
+  UAVARENA_LEAGUE_KEY(r, "league.generations", generations, "",
+                      "generations after generation 0 (each adds a collector and a jammer)");
+  UAVARENA_LEAGUE_KEY(r, "league.meta_solver", meta_solver, "",
+                      "uniform | nash | pfsp_hard | pfsp_var | latest");
+  UAVARENA_LEAGUE_KEY(r, "league.pfsp_p", pfsp_p, "", "exponent p of pfsp_hard, (1 - x)^p");
+  UAVARENA_LEAGUE_KEY(r, "league.payoff", payoff, "",
+                      "payoff of a cell: score (success x DR) | sr (success)");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_episodes", eval_episodes, "", "episodes E per payoff cell");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_seed", eval_seed, "",
+                      "seed of the evaluation episodes, the same in every cell; 0: from seed");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_worlds", eval_worlds, "", "worlds stepped together (eval)");
+  UAVARENA_LEAGUE_KEY(r, "league.eval_threads", eval_threads, "", "threads over worlds (eval)");
+#define UAVARENA_LEAGUE_ROLE_KEYS(reg, role)                                                    \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_steps", role.steps, "",                            \
+                      "training budget of each new " #role " (learner steps)");                 \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_epsilon_start", role.epsilon_start, "",            \
+                      "exploration at the start of each new " #role "'s training");             \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_teacher", role.teacher, "",                        \
+                      "demonstrations and imitation toward: auto (the pool's strongest " #role  \
+                      " against the opponents' meta-strategy) | none | scripted name | "        \
+                      "checkpoint");                                                            \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_demo_steps", role.demo_steps, "",                  \
+                      "learner steps of the teacher's demonstrations (at most a quarter)");     \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_demo_noise", role.demo_noise, "",                  \
+                      "share of random actions in the demonstrations");                         \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_weight", role.expert_weight, "",            \
+                      "weight of the large-margin imitation loss toward the teacher; 0 = off"); \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_margin", role.expert_margin, "",            \
+                      "margin of the imitation loss");                                          \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_decay", role.expert_decay, "",              \
+                      "share of the budget over which the imitation weight falls to 0");        \
+  UAVARENA_LEAGUE_KEY(reg, "league." #role "_warm_start", role.warm_start, "",                  \
+                      "parent (the pool's strongest " #role                                     \
+                      " checkpoint that fits, by the payoff matrix) | scratch")
+  UAVARENA_LEAGUE_ROLE_KEYS(r, collector);
+  UAVARENA_LEAGUE_ROLE_KEYS(r, jammer);
+#undef UAVARENA_LEAGUE_ROLE_KEYS
+  UAVARENA_LEAGUE_KEY(r, "league.initial_collector", initial_collector, "",
+                      "generation-0 collectors: scripted names or checkpoints, comma-separated");
+  UAVARENA_LEAGUE_KEY(r, "league.initial_jammer", initial_jammer, "",
+                      "generation-0 jammers: scripted names or checkpoints, comma-separated");
+  return r;
+}
+#undef UAVARENA_LEAGUE_KEY
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+}  // namespace
+
+const KeyRegistry<LeagueConfig>& league_keys() {
+  static const KeyRegistry<LeagueConfig> keys = make_league_keys();
+  return keys;
+}
+
+std::optional<std::string> validate(const LeagueConfig& c) {
+  auto bad = [](const std::string& key, const std::string& what) {
+    return std::optional<std::string>("config key '" + key + "': " + what);
+  };
+  if (c.generations < 0 || c.generations > 10000)
+    return bad("league.generations", "must be in 0..10000");
+  try {
+    parse_meta_solver(c.meta_solver);
+  } catch (const std::invalid_argument& e) {
+    return bad("league.meta_solver", e.what());
+  }
+  if (!(c.pfsp_p > 0)) return bad("league.pfsp_p", "must be positive");
+  if (c.payoff != "score" && c.payoff != "sr") return bad("league.payoff", "must be score or sr");
+  if (c.eval_episodes < 1 || c.eval_episodes > 100000000)
+    return bad("league.eval_episodes", "must be positive");
+  if (c.eval_worlds < 1 || c.eval_worlds > 4096)
+    return bad("league.eval_worlds", "must be in 1..4096");
+  if (c.eval_threads < 1 || c.eval_threads > 256)
+    return bad("league.eval_threads", "must be in 1..256");
+  if (auto err = validate(c.collector, "league.collector_")) return err;
+  if (auto err = validate(c.jammer, "league.jammer_")) return err;
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    const std::string key = std::string("league.initial_") + role_name(role);
+    const std::vector<std::string> names = initial_members(c, role);
+    if (names.empty()) return bad(key, "must name a policy (scripted name or checkpoint)");
+    if (names.size() > 26) return bad(key, "at most 26 members");
+    std::set<std::string> seen;
+    for (const std::string& n : names) {
+      if (n.empty() || n == "none")
+        return bad(key, "must name policies (scripted names or checkpoints, comma-separated)");
+      if (!seen.insert(n).second) return bad(key, "names '" + n + "' twice");
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> validate(const LeagueSettings& s) {
+  if (auto err = validate(s.scenario)) return err;
+  if (!s.scenario.has_jammer())
+    return std::string("config key 'scenario.name': a league needs the jammer scenario (got '") +
+           s.scenario.name + "')";
+  if (auto err = validate(s.league)) return err;
+  for (const char* role : {"collector", "jammer"}) {
+    const Role r = std::string(role) == "collector" ? Role::kCollector : Role::kJammer;
+    TrainConfig t = response_train_config(s.train, r, s.league.training(r), "", "");
+    t.eval_every = t.checkpoint_every;
+    if (auto err = validate(t)) return err;
+  }
+  return std::nullopt;
+}
+
+uint64_t effective_eval_seed(const LeagueSettings& s) {
+  return s.league.eval_seed != 0 ? s.league.eval_seed : derive_seed(s.seed, 0xE7A1);
+}
+
+std::string to_ini(const LeagueSettings& s) {
+  return "seed = " + std::to_string(s.seed) + "\n\n" + scenario_keys().to_ini(s.scenario) + "\n" +
+         train_keys().to_ini(s.train) + "\n" + league_keys().to_ini(s.league);
+}
+
+LeagueSettings settings_from_ini(const std::string& text, const std::string& source) {
+  std::vector<std::pair<std::string, std::string>> entries;  // (section.key, value)
+  std::string section;
+  int number = 0;
+  for (const std::string& raw : split_lines(text)) {
+    ++number;
+    std::string line = trim(raw);
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      if (line.back() != ']')
+        throw FileError(source + ": line " + std::to_string(number) + ": bad section header");
+      section = trim(line.substr(1, line.size() - 2));
+      continue;
+    }
+    size_t eq = line.find('=');
+    if (eq == std::string::npos)
+      throw FileError(source + ": line " + std::to_string(number) + ": expected 'key = value'");
+    std::string key = trim(line.substr(0, eq));
+    entries.emplace_back(section.empty() ? key : section + "." + key, trim(line.substr(eq + 1)));
+  }
+  LeagueSettings s;
+  std::string name = "single";
+  for (auto& [k, v] : entries)
+    if (k == "scenario.name") name = v;
+  std::optional<ScenarioConfig> preset = scenario_preset(name);
+  if (!preset)
+    throw FileError(source + ": config key 'scenario.name': unknown scenario '" + name + "'");
+  s.scenario = *preset;
+  for (auto& [k, v] : entries) {
+    std::optional<std::string> err;
+    if (k == "seed") {
+      char* end = nullptr;
+      errno = 0;
+      unsigned long long seed = std::strtoull(v.c_str(), &end, 10);
+      if (v.empty() || v[0] == '-' || *end != '\0' || errno == ERANGE)
+        err = "config key 'seed': not an unsigned 64-bit integer (got '" + v + "')";
+      s.seed = seed;
+    } else if (scenario_keys().find(k)) {
+      err = scenario_keys().set(s.scenario, k, v);
+    } else if (train_keys().find(k)) {
+      err = train_keys().set(s.train, k, v);
+    } else if (league_keys().find(k)) {
+      err = league_keys().set(s.league, k, v);
+    } else if (k == "league.warm_start") {
+      // Version-1 manifests: one warm-start rule for both roles.
+      err = league_keys().set(s.league, "league.collector_warm_start", v);
+      if (!err) err = league_keys().set(s.league, "league.jammer_warm_start", v);
+    } else {
+      err = "unknown config key '" + k + "'";
+    }
+    if (err) throw FileError(source + ": " + *err);
+  }
+  return s;
+}
+
+}  // namespace uavarena
