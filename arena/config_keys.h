@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace uavarena {
@@ -33,6 +34,7 @@ inline std::string format_config_number(double v) {
 template <typename Config>
 class KeyRegistry {
  public:
+  using ConfigType = Config;
   struct Key {
     std::string name;  // "section.key"
     std::string unit;  // "m", "s", "dBm", "" for dimensionless
@@ -153,3 +155,13 @@ class KeyRegistry {
 };
 
 }  // namespace uavarena
+
+// Registers member `field` of the registry's config (a KeyRegistry named `reg`) as config key
+// `key`, with its unit and one line of doc: the one way every config struct declares its keys.
+#define UAVARENA_CONFIG_KEY(reg, key, field, unit, doc)                               \
+  (reg).add(                                                                          \
+      key,                                                                            \
+      +[](typename std::remove_reference_t<decltype(reg)>::ConfigType & c) -> auto& { \
+        return c.field;                                                               \
+      },                                                                              \
+      unit, doc)

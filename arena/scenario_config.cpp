@@ -6,167 +6,174 @@
 namespace uavarena {
 namespace {
 
-#define UAVARENA_KEY(reg, key, field, unit, doc) \
-  reg.add(                                       \
-      key, +[](ScenarioConfig & c) -> auto& { return c.field; }, unit, doc)
-
 KeyRegistry<ScenarioConfig> make_keys() {
   KeyRegistry<ScenarioConfig> r;
-  UAVARENA_KEY(r, "scenario.name", name, "", "single | swarm | jammer");
-  UAVARENA_KEY(r, "world.size_m", size_m, "m", "side of the square area");
-  UAVARENA_KEY(r, "world.altitude_m", altitude_m, "m", "flight altitude of every UAV");
-  UAVARENA_KEY(r, "world.step_s", step_s, "s", "duration of one step");
-  UAVARENA_KEY(r, "world.deadline_s", deadline_s, "s", "mission deadline (episode truncation)");
-  UAVARENA_KEY(r, "world.departure_size_m", departure_size_m, "m",
-               "side of the departure square at the (0,0) corner");
-  UAVARENA_KEY(r, "world.landing_size_m", landing_size_m, "m",
-               "side of the landing square at the (size,size) corner");
-  UAVARENA_KEY(r, "world.arrival_radius_m", arrival_radius_m, "m",
-               "arrived when this close to the destination");
+  UAVARENA_CONFIG_KEY(r, "scenario.name", name, "", "single | swarm | jammer");
+  UAVARENA_CONFIG_KEY(r, "world.size_m", size_m, "m", "side of the square area");
+  UAVARENA_CONFIG_KEY(r, "world.altitude_m", altitude_m, "m", "flight altitude of every UAV");
+  UAVARENA_CONFIG_KEY(r, "world.step_s", step_s, "s", "duration of one step");
+  UAVARENA_CONFIG_KEY(r, "world.deadline_s", deadline_s, "s",
+                      "mission deadline (episode truncation)");
+  UAVARENA_CONFIG_KEY(r, "world.departure_size_m", departure_size_m, "m",
+                      "side of the departure square at the (0,0) corner");
+  UAVARENA_CONFIG_KEY(r, "world.landing_size_m", landing_size_m, "m",
+                      "side of the landing square at the (size,size) corner");
+  UAVARENA_CONFIG_KEY(r, "world.arrival_radius_m", arrival_radius_m, "m",
+                      "arrived when this close to the destination");
 
-  UAVARENA_KEY(r, "collector.count", collector_count, "", "number of collectors (swarm: K)");
-#define UAVARENA_KINEMATICS_KEYS(prefix, member)                                                \
-  UAVARENA_KEY(r, prefix ".airframe", member.airframe, "", "rotary (holonomic) | fixed");       \
-  UAVARENA_KEY(r, prefix ".radius_m", member.radius_m, "m", "body radius");                     \
-  UAVARENA_KEY(r, prefix ".max_speed_mps", member.max_speed_mps, "m/s", "maximum speed");       \
-  UAVARENA_KEY(r, prefix ".min_speed_mps", member.min_speed_mps, "m/s",                         \
-               "minimum speed (fixed-wing only)");                                              \
-  UAVARENA_KEY(r, prefix ".speed_count", member.speed_count, "", "speeds in the velocity set"); \
-  UAVARENA_KEY(r, prefix ".heading_count", member.heading_count, "",                            \
-               "headings in the velocity set");                                                 \
-  UAVARENA_KEY(r, prefix ".max_turn_rate_dps", member.max_turn_rate_dps, "deg/s",               \
-               "fixed-wing turn-rate limit");                                                   \
-  UAVARENA_KEY(r, prefix ".max_accel_mps2", member.max_accel_mps2, "m/s^2",                     \
-               "acceleration limit, 0 = none");                                                 \
-  UAVARENA_KEY(r, prefix ".sensing_radius_m", member.sensing_radius_m, "m",                     \
-               "UAVs closer than this are sensed")
+  UAVARENA_CONFIG_KEY(r, "collector.count", collector_count, "", "number of collectors (swarm: K)");
+#define UAVARENA_KINEMATICS_KEYS(prefix, member)                                                 \
+  UAVARENA_CONFIG_KEY(r, prefix ".airframe", member.airframe, "", "rotary (holonomic) | fixed"); \
+  UAVARENA_CONFIG_KEY(r, prefix ".radius_m", member.radius_m, "m", "body radius");               \
+  UAVARENA_CONFIG_KEY(r, prefix ".max_speed_mps", member.max_speed_mps, "m/s", "maximum speed"); \
+  UAVARENA_CONFIG_KEY(r, prefix ".min_speed_mps", member.min_speed_mps, "m/s",                   \
+                      "minimum speed (fixed-wing only)");                                        \
+  UAVARENA_CONFIG_KEY(r, prefix ".speed_count", member.speed_count, "",                          \
+                      "speeds in the velocity set");                                             \
+  UAVARENA_CONFIG_KEY(r, prefix ".heading_count", member.heading_count, "",                      \
+                      "headings in the velocity set");                                           \
+  UAVARENA_CONFIG_KEY(r, prefix ".max_turn_rate_dps", member.max_turn_rate_dps, "deg/s",         \
+                      "fixed-wing turn-rate limit");                                             \
+  UAVARENA_CONFIG_KEY(r, prefix ".max_accel_mps2", member.max_accel_mps2, "m/s^2",               \
+                      "acceleration limit, 0 = none");                                           \
+  UAVARENA_CONFIG_KEY(r, prefix ".sensing_radius_m", member.sensing_radius_m, "m",               \
+                      "UAVs closer than this are sensed")
   UAVARENA_KINEMATICS_KEYS("collector", collector);
 
-  UAVARENA_KEY(r, "traffic.count", traffic_count, "", "number of T2 UAVs");
-  UAVARENA_KEY(r, "traffic.radius_m", traffic_radius_m, "m", "T2 body radius");
-  UAVARENA_KEY(r, "traffic.min_speed_mps", traffic_min_speed_mps, "m/s",
-               "lowest T2 preferred speed");
-  UAVARENA_KEY(r, "traffic.max_speed_mps", traffic_max_speed_mps, "m/s",
-               "highest T2 preferred speed");
-  UAVARENA_KEY(r, "traffic.neighbor_dist_m", traffic_neighbor_dist_m, "m",
-               "ORCA neighbour distance");
-  UAVARENA_KEY(r, "traffic.max_neighbors", traffic_max_neighbors, "", "ORCA max neighbours");
-  UAVARENA_KEY(r, "traffic.time_horizon_s", traffic_time_horizon_s, "s", "ORCA time horizon");
-  UAVARENA_KEY(r, "traffic.time_horizon_obst_s", traffic_time_horizon_obst_s, "s",
-               "ORCA obstacle time horizon");
-  UAVARENA_KEY(r, "traffic.start_clearance_m", traffic_start_clearance_m, "m",
-               "T2 UAVs start at least this far from every collector");
+  UAVARENA_CONFIG_KEY(r, "traffic.count", traffic_count, "", "number of T2 UAVs");
+  UAVARENA_CONFIG_KEY(r, "traffic.radius_m", traffic_radius_m, "m", "T2 body radius");
+  UAVARENA_CONFIG_KEY(r, "traffic.min_speed_mps", traffic_min_speed_mps, "m/s",
+                      "lowest T2 preferred speed");
+  UAVARENA_CONFIG_KEY(r, "traffic.max_speed_mps", traffic_max_speed_mps, "m/s",
+                      "highest T2 preferred speed");
+  UAVARENA_CONFIG_KEY(r, "traffic.neighbor_dist_m", traffic_neighbor_dist_m, "m",
+                      "ORCA neighbour distance");
+  UAVARENA_CONFIG_KEY(r, "traffic.max_neighbors", traffic_max_neighbors, "", "ORCA max neighbours");
+  UAVARENA_CONFIG_KEY(r, "traffic.time_horizon_s", traffic_time_horizon_s, "s",
+                      "ORCA time horizon");
+  UAVARENA_CONFIG_KEY(r, "traffic.time_horizon_obst_s", traffic_time_horizon_obst_s, "s",
+                      "ORCA obstacle time horizon");
+  UAVARENA_CONFIG_KEY(r, "traffic.start_clearance_m", traffic_start_clearance_m, "m",
+                      "T2 UAVs start at least this far from every collector");
 
-  UAVARENA_KEY(r, "iot.count", iot_count, "", "number of IoT devices");
-  UAVARENA_KEY(r, "iot.min_data_bits", iot_min_data_bits, "bit", "least data per device");
-  UAVARENA_KEY(r, "iot.max_data_bits", iot_max_data_bits, "bit", "most data per device");
-  UAVARENA_KEY(r, "iot.tx_power_dbm", iot_tx_power_dbm, "dBm", "device transmit power");
-  UAVARENA_KEY(r, "iot.edge_margin_m", iot_edge_margin_m, "m",
-               "devices lie at least this far inside the area");
+  UAVARENA_CONFIG_KEY(r, "iot.count", iot_count, "", "number of IoT devices");
+  UAVARENA_CONFIG_KEY(r, "iot.min_data_bits", iot_min_data_bits, "bit", "least data per device");
+  UAVARENA_CONFIG_KEY(r, "iot.max_data_bits", iot_max_data_bits, "bit", "most data per device");
+  UAVARENA_CONFIG_KEY(r, "iot.tx_power_dbm", iot_tx_power_dbm, "dBm", "device transmit power");
+  UAVARENA_CONFIG_KEY(r, "iot.edge_margin_m", iot_edge_margin_m, "m",
+                      "devices lie at least this far inside the area");
 
-  UAVARENA_KEY(r, "channel.carrier_hz", carrier_hz, "Hz", "carrier frequency");
-  UAVARENA_KEY(r, "channel.bandwidth_hz", bandwidth_hz, "Hz", "bandwidth B");
-  UAVARENA_KEY(r, "channel.noise_psd_dbm_per_hz", noise_psd_dbm_per_hz, "dBm/Hz",
-               "thermal noise density");
-  UAVARENA_KEY(r, "channel.noise_figure_db", noise_figure_db, "dB", "receiver noise figure");
-  UAVARENA_KEY(r, "channel.sinr_threshold_db", sinr_threshold_db, "dB",
-               "below this SINR the rate is 0");
-  UAVARENA_KEY(r, "channel.los_a", los_a, "", "LoS sigmoid parameter a (urban 9.61)");
-  UAVARENA_KEY(r, "channel.los_b", los_b, "", "LoS sigmoid parameter b (urban 0.16)");
-  UAVARENA_KEY(r, "channel.los_excess_db", los_excess_db, "dB", "excess loss in LoS");
-  UAVARENA_KEY(r, "channel.nlos_excess_db", nlos_excess_db, "dB", "excess loss in NLoS");
-  UAVARENA_KEY(r, "channel.rayleigh_fading", rayleigh_fading, "",
-               "multiply received power by an exponential(1) gain per link and step");
+  UAVARENA_CONFIG_KEY(r, "channel.carrier_hz", carrier_hz, "Hz", "carrier frequency");
+  UAVARENA_CONFIG_KEY(r, "channel.bandwidth_hz", bandwidth_hz, "Hz", "bandwidth B");
+  UAVARENA_CONFIG_KEY(r, "channel.noise_psd_dbm_per_hz", noise_psd_dbm_per_hz, "dBm/Hz",
+                      "thermal noise density");
+  UAVARENA_CONFIG_KEY(r, "channel.noise_figure_db", noise_figure_db, "dB", "receiver noise figure");
+  UAVARENA_CONFIG_KEY(r, "channel.sinr_threshold_db", sinr_threshold_db, "dB",
+                      "below this SINR the rate is 0");
+  UAVARENA_CONFIG_KEY(r, "channel.los_a", los_a, "", "LoS sigmoid parameter a (urban 9.61)");
+  UAVARENA_CONFIG_KEY(r, "channel.los_b", los_b, "", "LoS sigmoid parameter b (urban 0.16)");
+  UAVARENA_CONFIG_KEY(r, "channel.los_excess_db", los_excess_db, "dB", "excess loss in LoS");
+  UAVARENA_CONFIG_KEY(r, "channel.nlos_excess_db", nlos_excess_db, "dB", "excess loss in NLoS");
+  UAVARENA_CONFIG_KEY(r, "channel.rayleigh_fading", rayleigh_fading, "",
+                      "multiply received power by an exponential(1) gain per link and step");
 
   UAVARENA_KINEMATICS_KEYS("jammer", jammer);
 #undef UAVARENA_KINEMATICS_KEYS
-  UAVARENA_KEY(r, "jammer.tx_power_dbm", jammer_tx_power_dbm, "dBm", "jammer transmit power");
-  UAVARENA_KEY(r, "jammer.flight_time_s", jammer_flight_time_s, "s",
-               "jammer's flight-time budget (its deadline)");
-  UAVARENA_KEY(r, "jammer.start_min_distance_m", jammer_start_min_distance_m, "m",
-               "jammer starts at least this far from the departure corner");
-  UAVARENA_KEY(r, "jammer.destination", jammer_destination, "",
-               "random (drawn per episode; arrival ends its flight) | none (flies until "
-               "flight_time_s)");
+  UAVARENA_CONFIG_KEY(r, "jammer.tx_power_dbm", jammer_tx_power_dbm, "dBm",
+                      "jammer transmit power");
+  UAVARENA_CONFIG_KEY(r, "jammer.flight_time_s", jammer_flight_time_s, "s",
+                      "jammer's flight-time budget (its deadline)");
+  UAVARENA_CONFIG_KEY(r, "jammer.start_min_distance_m", jammer_start_min_distance_m, "m",
+                      "jammer starts at least this far from the departure corner");
+  UAVARENA_CONFIG_KEY(r, "jammer.destination", jammer_destination, "",
+                      "random (drawn per episode; arrival ends its flight) | none (flies until "
+                      "flight_time_s)");
 
-  UAVARENA_KEY(r, "obstacles.polygons", obstacles_polygons, "m",
-               "buildings: 'x1 y1 x2 y2 ...; ...' convex, counterclockwise");
-  UAVARENA_KEY(r, "obstacles.nofly_circles", nofly_circles, "m", "no-fly zones: 'cx cy r; ...'");
+  UAVARENA_CONFIG_KEY(r, "obstacles.polygons", obstacles_polygons, "m",
+                      "buildings: 'x1 y1 x2 y2 ...; ...' convex, counterclockwise");
+  UAVARENA_CONFIG_KEY(r, "obstacles.nofly_circles", nofly_circles, "m",
+                      "no-fly zones: 'cx cy r; ...'");
 
-  UAVARENA_KEY(r, "obs.max_uavs", obs_max_uavs, "", "K nearest sensed UAVs in a state");
-  UAVARENA_KEY(r, "obs.max_devices", obs_max_devices, "", "device slots in a collector state");
-  UAVARENA_KEY(r, "obs.jammer_history", obs_jammer_history, "",
-               "tau: jammer's last tau positions in the collector state (0 = naive)");
-  UAVARENA_KEY(r, "obs.max_peers", obs_max_peers, "",
-               "nearby collectors' full vectors in a collector state (swarm)");
-  UAVARENA_KEY(r, "obs.jammer_history_of_collector", jammer_obs_history, "",
-               "tau: collector's last tau observable vectors in the jammer state");
-  UAVARENA_KEY(r, "obs.device_order", obs_device_order, "",
-               "device slots: active_first (devices with data left, nearest first) | nearest");
-  UAVARENA_KEY(r, "obs.boundary", obs_boundary, "",
-               "the area boundary's nearest point competes for the obstacle slots");
-  UAVARENA_KEY(r, "obs.action_mask", obs_action_mask, "",
-               "legal-action flags in the collector state: none | geometry | traffic");
-  UAVARENA_KEY(r, "obs.action_mask_clearance_m", obs_action_mask_clearance_m, "m",
-               "traffic mask: a move is illegal if it comes this close to a sensed UAV");
-  UAVARENA_KEY(r, "obs.jammer_action_mask", obs_jammer_action_mask, "",
-               "legal-action flags in the jammer state: none | geometry | traffic (jammer "
-               "scenario)");
-  UAVARENA_KEY(r, "obs.jammer_action_mask_horizon_s", obs_jammer_action_mask_horizon_s, "s",
-               "jammer traffic flags: a move must stay clear of the sensed UAVs this long, each "
-               "holding its velocity (0: one step)");
-  UAVARENA_KEY(r, "obs.jammer_record", obs_jammer_record, "",
-               "jammer state: last sensed collector position, its age, and the served device");
+  UAVARENA_CONFIG_KEY(r, "obs.max_uavs", obs_max_uavs, "", "K nearest sensed UAVs in a state");
+  UAVARENA_CONFIG_KEY(r, "obs.max_devices", obs_max_devices, "",
+                      "device slots in a collector state");
+  UAVARENA_CONFIG_KEY(r, "obs.jammer_history", obs_jammer_history, "",
+                      "tau: jammer's last tau positions in the collector state (0 = naive)");
+  UAVARENA_CONFIG_KEY(r, "obs.max_peers", obs_max_peers, "",
+                      "nearby collectors' full vectors in a collector state (swarm)");
+  UAVARENA_CONFIG_KEY(r, "obs.jammer_history_of_collector", jammer_obs_history, "",
+                      "tau: collector's last tau observable vectors in the jammer state");
+  UAVARENA_CONFIG_KEY(
+      r, "obs.device_order", obs_device_order, "",
+      "device slots: active_first (devices with data left, nearest first) | nearest");
+  UAVARENA_CONFIG_KEY(r, "obs.boundary", obs_boundary, "",
+                      "the area boundary's nearest point competes for the obstacle slots");
+  UAVARENA_CONFIG_KEY(r, "obs.action_mask", obs_action_mask, "",
+                      "legal-action flags in the collector state: none | geometry | traffic");
+  UAVARENA_CONFIG_KEY(r, "obs.action_mask_clearance_m", obs_action_mask_clearance_m, "m",
+                      "traffic mask: a move is illegal if it comes this close to a sensed UAV");
+  UAVARENA_CONFIG_KEY(r, "obs.jammer_action_mask", obs_jammer_action_mask, "",
+                      "legal-action flags in the jammer state: none | geometry | traffic (jammer "
+                      "scenario)");
+  UAVARENA_CONFIG_KEY(
+      r, "obs.jammer_action_mask_horizon_s", obs_jammer_action_mask_horizon_s, "s",
+      "jammer traffic flags: a move must stay clear of the sensed UAVs this long, each "
+      "holding its velocity (0: one step)");
+  UAVARENA_CONFIG_KEY(
+      r, "obs.jammer_record", obs_jammer_record, "",
+      "jammer state: last sensed collector position, its age, and the served device");
 
-  UAVARENA_KEY(r, "reward.data", reward.data, "",
-               "x fraction of its group's bits collected this step");
-  UAVARENA_KEY(r, "reward.proximity", reward.proximity, "",
-               "x (safety - d)/safety per step, nearest UAV inside the safety distance");
-  UAVARENA_KEY(r, "reward.safety_distance_m", reward.safety_distance_m, "m",
-               "safety distance (surface to surface)");
-  UAVARENA_KEY(r, "reward.collision", reward.collision, "", "penalty on a UAV collision");
-  UAVARENA_KEY(r, "reward.obstacle", reward.obstacle, "",
-               "penalty on entering an obstacle or no-fly zone or leaving the area");
-  UAVARENA_KEY(r, "reward.deadline", reward.deadline, "", "penalty per infeasible step");
-  UAVARENA_KEY(r, "reward.deadline_margin", reward.deadline_margin, "",
-               "infeasible when time left < margin x time to fly home at max speed");
-  UAVARENA_KEY(r, "reward.missed_deadline", reward.missed_deadline, "",
-               "penalty when the deadline passes before arrival");
-  UAVARENA_KEY(r, "reward.arrival", reward.arrival, "", "bonus on arrival");
-  UAVARENA_KEY(r, "reward.step", reward.step, "", "penalty per step");
-  UAVARENA_KEY(r, "reward.jammer_distance", reward.jammer_distance, "",
-               "x (range - d)/range per step, inside the jammer range");
-  UAVARENA_KEY(r, "reward.jammer_range_m", reward.jammer_range_m, "m", "jammer distance range");
-  UAVARENA_KEY(r, "reward.data_on_success", reward.data_on_success, "",
-               "take a collector's data reward back when its flight ends without arrival");
-  UAVARENA_KEY(r, "reward.peer_distance", reward.peer_distance, "",
-               "x (range - d)/range per step, nearest other collector");
-  UAVARENA_KEY(r, "reward.peer_range_m", reward.peer_range_m, "m", "peer distance range");
-  UAVARENA_KEY(
+  UAVARENA_CONFIG_KEY(r, "reward.data", reward.data, "",
+                      "x fraction of its group's bits collected this step");
+  UAVARENA_CONFIG_KEY(r, "reward.proximity", reward.proximity, "",
+                      "x (safety - d)/safety per step, nearest UAV inside the safety distance");
+  UAVARENA_CONFIG_KEY(r, "reward.safety_distance_m", reward.safety_distance_m, "m",
+                      "safety distance (surface to surface)");
+  UAVARENA_CONFIG_KEY(r, "reward.collision", reward.collision, "", "penalty on a UAV collision");
+  UAVARENA_CONFIG_KEY(r, "reward.obstacle", reward.obstacle, "",
+                      "penalty on entering an obstacle or no-fly zone or leaving the area");
+  UAVARENA_CONFIG_KEY(r, "reward.deadline", reward.deadline, "", "penalty per infeasible step");
+  UAVARENA_CONFIG_KEY(r, "reward.deadline_margin", reward.deadline_margin, "",
+                      "infeasible when time left < margin x time to fly home at max speed");
+  UAVARENA_CONFIG_KEY(r, "reward.missed_deadline", reward.missed_deadline, "",
+                      "penalty when the deadline passes before arrival");
+  UAVARENA_CONFIG_KEY(r, "reward.arrival", reward.arrival, "", "bonus on arrival");
+  UAVARENA_CONFIG_KEY(r, "reward.step", reward.step, "", "penalty per step");
+  UAVARENA_CONFIG_KEY(r, "reward.jammer_distance", reward.jammer_distance, "",
+                      "x (range - d)/range per step, inside the jammer range");
+  UAVARENA_CONFIG_KEY(r, "reward.jammer_range_m", reward.jammer_range_m, "m",
+                      "jammer distance range");
+  UAVARENA_CONFIG_KEY(r, "reward.data_on_success", reward.data_on_success, "",
+                      "take a collector's data reward back when its flight ends without arrival");
+  UAVARENA_CONFIG_KEY(r, "reward.peer_distance", reward.peer_distance, "",
+                      "x (range - d)/range per step, nearest other collector");
+  UAVARENA_CONFIG_KEY(r, "reward.peer_range_m", reward.peer_range_m, "m", "peer distance range");
+  UAVARENA_CONFIG_KEY(
       r, "reward.shaping", reward.shaping, "",
       "x (gamma Phi(s') - Phi(s)), Phi = -distance to nearest active device (or goal)/size");
-  UAVARENA_KEY(r, "reward.shaping_gamma", reward.shaping_gamma, "",
-               "gamma of the shaping term; set it to d3qn.gamma for policy invariance");
+  UAVARENA_CONFIG_KEY(r, "reward.shaping_gamma", reward.shaping_gamma, "",
+                      "gamma of the shaping term; set it to d3qn.gamma for policy invariance");
 
-  UAVARENA_KEY(r, "jammer_reward.mode", jammer_reward.mode, "",
-               "paper (SINR-loss proxy) | game (minus the collectors' mission score)");
-  UAVARENA_KEY(r, "jammer_reward.score", jammer_reward.score, "",
-               "game mode: x minus the mission score, paid as data is collected");
-  UAVARENA_KEY(r, "jammer_reward.sinr", jammer_reward.sinr, "",
-               "paper mode: x SINR loss caused at the collector (dB)/20, capped at 1");
-  UAVARENA_KEY(r, "jammer_reward.distance", jammer_reward.distance, "",
-               "paper mode: x -(distance to collector)/world size per step");
-  UAVARENA_KEY(r, "jammer_reward.collision", jammer_reward.collision, "", "penalty on collision");
-  UAVARENA_KEY(r, "jammer_reward.obstacle", jammer_reward.obstacle, "",
-               "penalty on obstacle / no-fly zone / leaving the area");
-  UAVARENA_KEY(r, "jammer_reward.missed_deadline", jammer_reward.missed_deadline, "",
-               "paper mode: penalty when its flight time runs out before arrival");
-  UAVARENA_KEY(r, "jammer_reward.arrival", jammer_reward.arrival, "",
-               "paper mode: bonus on arrival");
-  UAVARENA_KEY(r, "jammer_reward.step", jammer_reward.step, "", "paper mode: penalty per step");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.mode", jammer_reward.mode, "",
+                      "paper (SINR-loss proxy) | game (minus the collectors' mission score)");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.score", jammer_reward.score, "",
+                      "game mode: x minus the mission score, paid as data is collected");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.sinr", jammer_reward.sinr, "",
+                      "paper mode: x SINR loss caused at the collector (dB)/20, capped at 1");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.distance", jammer_reward.distance, "",
+                      "paper mode: x -(distance to collector)/world size per step");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.collision", jammer_reward.collision, "",
+                      "penalty on collision");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.obstacle", jammer_reward.obstacle, "",
+                      "penalty on obstacle / no-fly zone / leaving the area");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.missed_deadline", jammer_reward.missed_deadline, "",
+                      "paper mode: penalty when its flight time runs out before arrival");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.arrival", jammer_reward.arrival, "",
+                      "paper mode: bonus on arrival");
+  UAVARENA_CONFIG_KEY(r, "jammer_reward.step", jammer_reward.step, "",
+                      "paper mode: penalty per step");
   return r;
 }
-#undef UAVARENA_KEY
 
 std::vector<double> parse_numbers(const std::string& group, std::string* error) {
   std::istringstream in(group);

@@ -14,16 +14,18 @@
 #include "players/d3qn.h"
 #include "players/mixture.h"
 #include "players/policy_factory.h"
+#include "players/scripted.h"
 
 namespace uavarena::cli {
 namespace {
 
-const char* kH2hUsage =
+const std::string kH2hUsage =
     "--collectors A,B,... --jammers X,Y,... [--episodes E] [--seed S] [--out FILE.csv]\n\n"
     "Head-to-head payoff matrix: every collector against every jammer, E episodes per cell,\n"
     "the same episode seeds in every cell (common random numbers). Each entry is a\n"
-    "checkpoint path or a scripted name (collectors: greedy, random, hover; jammers: chase,\n"
-    "random, hover, or none = no jammer). The scenario defaults to the jammer scenario.\n\n"
+    "checkpoint path or a scripted name (collectors: " +
+    scripted_names(Role::kCollector) + ";\njammers: " + scripted_names(Role::kJammer) +
+    ", or none = no jammer). The scenario defaults to the jammer scenario.\n\n"
     "Output (stdout, and FILE.csv with --out), CSV with one header row:\n"
     "  collector,<jammer 1>,...,<jammer n>,se:<jammer 1>,...,se:<jammer n>\n"
     "then one row per collector: its name, the n means of the payoff (mission score =\n"

@@ -12,11 +12,13 @@ namespace uavarena::cli {
 
 int cmd_simulate(int argc, char** argv) {
   po::options_description desc("simulate options");
+  const std::string collector_help = "scripted collector: " + scripted_names(Role::kCollector);
+  const std::string jammer_help = "scripted jammer: " + scripted_names(Role::kJammer) +
+                                  ", or none (given: the jammer scenario)";
   desc.add_options()("collector", po::value<std::string>()->default_value("greedy"),
-                     "scripted collector: greedy | random | hover")(
-      "jammer", po::value<std::string>()->default_value("chase"),
-      "scripted jammer: chase | guard | intercept | random | hover | none (given: the jammer "
-      "scenario)")("episodes", po::value<std::string>(), "episodes to run (default 1000)")(
+                     collector_help.c_str())(
+      "jammer", po::value<std::string>()->default_value("chase"), jammer_help.c_str())(
+      "episodes", po::value<std::string>(), "episodes to run (default 1000)")(
       "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)")(
       "json", "print one JSON object instead of text");
@@ -42,15 +44,15 @@ int cmd_simulate(int argc, char** argv) {
   std::unique_ptr<Policy> collector = make_scripted_policy(collector_name, Role::kCollector, config,
                                                            collector_layout, options.seed);
   if (!collector)
-    throw UsageError("option 'collector': '" + collector_name +
-                     "' is not a scripted collector (greedy, random, hover)");
+    throw UsageError("option 'collector': '" + collector_name + "' is not a scripted collector (" +
+                     scripted_names(Role::kCollector) + ")");
   std::unique_ptr<Policy> jammer;
   if (jammer_name != "none") {
     jammer =
         make_scripted_policy(jammer_name, Role::kJammer, config, jammer_layout, options.seed + 1);
     if (!jammer)
-      throw UsageError("option 'jammer': '" + jammer_name +
-                       "' is not a scripted jammer (chase, random, hover, none)");
+      throw UsageError("option 'jammer': '" + jammer_name + "' is not a scripted jammer (" +
+                       scripted_names(Role::kJammer) + ", none)");
   }
   Progress progress;
   options.progress = [&](int64_t done, int64_t total) {

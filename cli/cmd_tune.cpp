@@ -45,40 +45,42 @@ struct TuneSettings {
   long long eval_seed = 900001;
 };
 
-#define TUNE_KEY(reg, key, field, doc) \
-  reg.add(                             \
-      key, +[](TuneSettings & c) -> auto& { return c.field; }, "", doc)
-
 const KeyRegistry<TuneSettings>& tune_keys() {
   static const KeyRegistry<TuneSettings> keys = [] {
     KeyRegistry<TuneSettings> r;
-    TUNE_KEY(r, "tune.algorithm", tuner.algorithm,
-             "LN_SBPLX | LN_COBYLA | LN_BOBYQA | GN_CRS2_LM | GN_ESCH");
-    TUNE_KEY(r, "tune.local_algorithm", tuner.local_algorithm,
-             "local polish after a global one (empty: none)");
-    TUNE_KEY(r, "tune.local_fraction", tuner.local_fraction,
-             "share of max_evals given to the polish");
-    TUNE_KEY(r, "tune.max_evals", tuner.max_evals, "evaluation budget (0 = unlimited)");
-    TUNE_KEY(r, "tune.max_seconds", tuner.max_seconds,
-             "wall-time budget in seconds (0 = unlimited)");
-    TUNE_KEY(r, "tune.params", params, "weights to tune: 'key:lower:upper:initial, ...'");
-    TUNE_KEY(r, "tune.objective", objective,
-             "score (success x DR) | sr | dr, of the collector; a jammer maximises 1 minus it");
-    TUNE_KEY(r, "tune.opponents", opponents,
-             "fixed mixture of the other role ('A,B:0.5'); auto: chase against a collector, "
-             "greedy against a jammer, none without a jammer");
-    TUNE_KEY(r, "tune.teacher", teacher,
-             "policy every training imitates (demonstrations and the large-margin loss, the "
-             "best-response defaults), so that short budgets say something; none: plain RL");
-    TUNE_KEY(r, "tune.train_seeds", train_seeds, "trainings per evaluation (averaged)");
-    TUNE_KEY(r, "tune.budget_steps", budget_steps, "learner steps per training");
-    TUNE_KEY(r, "tune.eval_episodes", eval_episodes, "validation episodes per training");
-    TUNE_KEY(r, "tune.eval_seed", eval_seed, "seed of the validation episodes");
+    UAVARENA_CONFIG_KEY(r, "tune.algorithm", tuner.algorithm, "",
+                        "LN_SBPLX | LN_COBYLA | LN_BOBYQA | GN_CRS2_LM | GN_ESCH");
+    UAVARENA_CONFIG_KEY(r, "tune.local_algorithm", tuner.local_algorithm, "",
+                        "local polish after a global one (empty: none)");
+    UAVARENA_CONFIG_KEY(r, "tune.local_fraction", tuner.local_fraction, "",
+                        "share of max_evals given to the polish");
+    UAVARENA_CONFIG_KEY(r, "tune.max_evals", tuner.max_evals, "",
+                        "evaluation budget (0 = unlimited)");
+    UAVARENA_CONFIG_KEY(r, "tune.max_seconds", tuner.max_seconds, "",
+                        "wall-time budget in seconds (0 = unlimited)");
+    UAVARENA_CONFIG_KEY(r, "tune.params", params, "",
+                        "weights to tune: 'key:lower:upper:initial, ...'");
+    UAVARENA_CONFIG_KEY(
+        r, "tune.objective", objective, "",
+        "score (success x DR) | sr | dr, of the collector; a jammer maximises 1 minus it");
+    UAVARENA_CONFIG_KEY(
+        r, "tune.opponents", opponents, "",
+        "fixed mixture of the other role ('A,B:0.5'); auto: chase against a collector, "
+        "greedy against a jammer, none without a jammer");
+    UAVARENA_CONFIG_KEY(
+        r, "tune.teacher", teacher, "",
+        "policy every training imitates (demonstrations and the large-margin loss, the "
+        "best-response defaults), so that short budgets say something; none: plain RL");
+    UAVARENA_CONFIG_KEY(r, "tune.train_seeds", train_seeds, "",
+                        "trainings per evaluation (averaged)");
+    UAVARENA_CONFIG_KEY(r, "tune.budget_steps", budget_steps, "", "learner steps per training");
+    UAVARENA_CONFIG_KEY(r, "tune.eval_episodes", eval_episodes, "",
+                        "validation episodes per training");
+    UAVARENA_CONFIG_KEY(r, "tune.eval_seed", eval_seed, "", "seed of the validation episodes");
     return r;
   }();
   return keys;
 }
-#undef TUNE_KEY
 
 std::vector<TuneParameter> parse_params(const std::string& text) {
   std::vector<TuneParameter> out;

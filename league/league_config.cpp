@@ -11,56 +11,51 @@
 namespace uavarena {
 namespace {
 
-#define UAVARENA_LEAGUE_KEY(reg, key, field, unit, doc) \
-  reg.add(                                              \
-      key, +[](LeagueConfig & c) -> auto& { return c.field; }, unit, doc)
-
 KeyRegistry<LeagueConfig> make_league_keys() {
   KeyRegistry<LeagueConfig> r;
-  UAVARENA_LEAGUE_KEY(r, "league.generations", generations, "",
+  UAVARENA_CONFIG_KEY(r, "league.generations", generations, "",
                       "generations after generation 0 (each adds a collector and a jammer)");
-  UAVARENA_LEAGUE_KEY(r, "league.meta_solver", meta_solver, "",
+  UAVARENA_CONFIG_KEY(r, "league.meta_solver", meta_solver, "",
                       "uniform | nash | pfsp_hard | pfsp_var | latest");
-  UAVARENA_LEAGUE_KEY(r, "league.pfsp_p", pfsp_p, "", "exponent p of pfsp_hard, (1 - x)^p");
-  UAVARENA_LEAGUE_KEY(r, "league.payoff", payoff, "",
+  UAVARENA_CONFIG_KEY(r, "league.pfsp_p", pfsp_p, "", "exponent p of pfsp_hard, (1 - x)^p");
+  UAVARENA_CONFIG_KEY(r, "league.payoff", payoff, "",
                       "payoff of a cell: score (success x DR) | sr (success)");
-  UAVARENA_LEAGUE_KEY(r, "league.eval_episodes", eval_episodes, "", "episodes E per payoff cell");
-  UAVARENA_LEAGUE_KEY(r, "league.eval_seed", eval_seed, "",
+  UAVARENA_CONFIG_KEY(r, "league.eval_episodes", eval_episodes, "", "episodes E per payoff cell");
+  UAVARENA_CONFIG_KEY(r, "league.eval_seed", eval_seed, "",
                       "seed of the evaluation episodes, the same in every cell; 0: from seed");
-  UAVARENA_LEAGUE_KEY(r, "league.eval_worlds", eval_worlds, "", "worlds stepped together (eval)");
-  UAVARENA_LEAGUE_KEY(r, "league.eval_threads", eval_threads, "", "threads over worlds (eval)");
+  UAVARENA_CONFIG_KEY(r, "league.eval_worlds", eval_worlds, "", "worlds stepped together (eval)");
+  UAVARENA_CONFIG_KEY(r, "league.eval_threads", eval_threads, "", "threads over worlds (eval)");
 #define UAVARENA_LEAGUE_ROLE_KEYS(reg, role)                                                    \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_steps", role.steps, "",                            \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_steps", role.steps, "",                            \
                       "training budget of each new " #role " (learner steps)");                 \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_epsilon_start", role.epsilon_start, "",            \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_epsilon_start", role.epsilon_start, "",            \
                       "exploration at the start of each new " #role "'s training");             \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_teacher", role.teacher, "",                        \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_teacher", role.teacher, "",                        \
                       "demonstrations and imitation toward: auto (the pool's strongest " #role  \
                       " against the opponents' meta-strategy) | none | scripted name | "        \
                       "checkpoint");                                                            \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_demo_steps", role.demo_steps, "",                  \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_demo_steps", role.demo_steps, "",                  \
                       "learner steps of the teacher's demonstrations (at most a quarter)");     \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_demo_noise", role.demo_noise, "",                  \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_demo_noise", role.demo_noise, "",                  \
                       "share of random actions in the demonstrations");                         \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_weight", role.expert_weight, "",            \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_expert_weight", role.expert_weight, "",            \
                       "weight of the large-margin imitation loss toward the teacher; 0 = off"); \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_margin", role.expert_margin, "",            \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_expert_margin", role.expert_margin, "",            \
                       "margin of the imitation loss");                                          \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_expert_decay", role.expert_decay, "",              \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_expert_decay", role.expert_decay, "",              \
                       "share of the budget over which the imitation weight falls to 0");        \
-  UAVARENA_LEAGUE_KEY(reg, "league." #role "_warm_start", role.warm_start, "",                  \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_warm_start", role.warm_start, "",                  \
                       "parent (the pool's strongest " #role                                     \
                       " checkpoint that fits, by the payoff matrix) | scratch")
   UAVARENA_LEAGUE_ROLE_KEYS(r, collector);
   UAVARENA_LEAGUE_ROLE_KEYS(r, jammer);
 #undef UAVARENA_LEAGUE_ROLE_KEYS
-  UAVARENA_LEAGUE_KEY(r, "league.initial_collector", initial_collector, "",
+  UAVARENA_CONFIG_KEY(r, "league.initial_collector", initial_collector, "",
                       "generation-0 collectors: scripted names or checkpoints, comma-separated");
-  UAVARENA_LEAGUE_KEY(r, "league.initial_jammer", initial_jammer, "",
+  UAVARENA_CONFIG_KEY(r, "league.initial_jammer", initial_jammer, "",
                       "generation-0 jammers: scripted names or checkpoints, comma-separated");
   return r;
 }
-#undef UAVARENA_LEAGUE_KEY
 
 std::vector<std::string> split_lines(const std::string& text) {
   std::vector<std::string> out;

@@ -53,6 +53,8 @@ void D3QNConfig::validate() const {
   if (expert_decay_steps < 0)
     fail("expert_decay_steps", ">= 0", static_cast<double>(expert_decay_steps));
   if (!(td_weight >= 0 && td_weight <= 1)) fail("td_weight", "in [0, 1]", td_weight);
+  if (!(conservative_weight >= 0 && conservative_weight <= 100))
+    fail("conservative_weight", "in [0, 100]", conservative_weight);
   if (td_weight == 0 && !(expert_weight > 0))
     fail("td_weight", "> 0 unless expert_weight > 0 (nothing would be learned)", td_weight);
 }
@@ -85,6 +87,7 @@ nlohmann::json D3QNConfig::to_json() const {
           {"expert_margin", expert_margin},
           {"expert_decay_steps", expert_decay_steps},
           {"td_weight", td_weight},
+          {"conservative_weight", conservative_weight},
           {"seed", seed}};
 }
 

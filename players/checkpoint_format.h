@@ -66,6 +66,13 @@ struct D3QNConfig {
   // Weight of the TD loss. 1 is DQN; 0 leaves only the imitation loss (supervised distillation
   // of the expert, as DAgger does when the learner flies), which needs expert_weight > 0.
   double td_weight = 1.0;
+  // Weight w of a conservative term (CQL(H), Kumar et al. 2020) added to the loss:
+  // w * mean over the batch of [logsumexp over legal actions of Q(s, .) - Q(s, a_replayed)].
+  // It pushes down the actions the replay does not support, which TD alone never corrects:
+  // without it, TD on the narrow replay of an imitation-trained collector re-ranks its actions
+  // by extrapolation and the collector collapses once the imitation weight reaches 0
+  // (docs/results.md, "Why TD alone undoes the imitation-trained collectors"). 0 = off.
+  double conservative_weight = 0.0;
   // Randomness: network initialisation and replay sampling (acting takes the caller's rng).
   uint64_t seed = 1;
 

@@ -224,6 +224,21 @@ void D3QNLearner::label_batch_with_expert() {
   }
 }
 
+// The conservative term on the rows (D3QNConfig::conservative_weight): logsumexp of Q over
+// the legal actions (the replayed one always counts: a demonstrator may have taken an action
+// the flags call illegal) minus Q of the replayed action, averaged.
+torch::Tensor D3QNLearner::conservative_loss(const torch::Tensor& q_all, const torch::Tensor& q,
+                                             int64_t begin, int64_t rows) {
+  torch::Tensor logits = q_all;
+  if (legal_offset_ >= 0) {
+    torch::Tensor legal =
+        batch_obs_.narrow(0, begin, rows).narrow(1, legal_offset_, num_actions_) > 0.5f;
+    legal.scatter_(1, batch_actions_.narrow(0, begin, rows).unsqueeze(1), true);
+    logits = logits.masked_fill(legal.logical_not(), -1e9);
+  }
+  return (torch::logsumexp(logits, 1) - q).mean();
+}
+
 // DQfD's large-margin loss on the rows: the expert's action must beat every other legal
 // action by the margin. Illegal actions are left out of the max (the expert takes legal ones;
 // if it does not, its action still counts).
@@ -262,6 +277,8 @@ D3QNLearner::ShardResult D3QNLearner::update_shard(QNetwork& net, int64_t begin,
       config_.prioritized ? (elementwise * part(batch_weights_)).mean() : elementwise.mean();
   if (config_.td_weight != 1.0) loss = loss * config_.td_weight;
   if (expert_weight > 0) loss = loss + expert_weight * imitation_loss(q_all, begin, rows);
+  if (config_.conservative_weight > 0)
+    loss = loss + config_.conservative_weight * conservative_loss(q_all, q, begin, rows);
   // Shard means weighted by their share of the batch sum to the batch mean (exactly, for one
   // shard: the scale is 1).
   const int64_t b = config_.batch_size;

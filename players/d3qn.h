@@ -179,6 +179,10 @@ class D3QNLearner {
   void label_batch_with_expert();
   // The large-margin imitation loss of batch rows [begin, begin + rows), given their Q-values.
   torch::Tensor imitation_loss(const torch::Tensor& q_all, int64_t begin, int64_t rows);
+  // The conservative term of rows [begin, begin + rows), given all their Q-values and those
+  // of their replayed actions.
+  torch::Tensor conservative_loss(const torch::Tensor& q_all, const torch::Tensor& q, int64_t begin,
+                                  int64_t rows);
   // td_targets with `chooser` (online_ or an update shard's copy of it) taking the argmax.
   torch::Tensor td_targets(QNetwork& chooser, const torch::Tensor& rewards,
                            const torch::Tensor& next_obs, const torch::Tensor& bootstrap);

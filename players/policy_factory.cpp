@@ -103,6 +103,12 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
   return out;
 }
 
+bool is_scripted_name(const std::string& name) {
+  for (const ScriptedPolicyEntry& e : scripted_policies())
+    if (name == e.name) return true;
+  return false;
+}
+
 std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed) {
   if (is_scripted_name(name)) {
@@ -111,8 +117,8 @@ std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
     auto p = make_scripted_policy(name, role, scenario, layout, seed);
     if (!p)
       throw FileError("policy '" + name + "' cannot play the " + role_name(role) +
-                      " (collectors: greedy, evade, planner, random, hover; jammers: chase, guard, "
-                      "intercept, random, hover)");
+                      " (collectors: " + scripted_names(Role::kCollector) +
+                      "; jammers: " + scripted_names(Role::kJammer) + ")");
     return p;
   }
   auto net = std::make_unique<D3QNPolicy>(name);

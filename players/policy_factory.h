@@ -33,10 +33,7 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed);
 
-// The scripted policy names (greedy, evade, planner, chase, guard, intercept, random, hover).
-inline bool is_scripted_name(const std::string& name) {
-  return name == "greedy" || name == "evade" || name == "planner" || name == "chase" ||
-         name == "guard" || name == "intercept" || name == "random" || name == "hover";
-}
+// Whether `name` is a scripted policy's (of either role; players/scripted.h lists them).
+bool is_scripted_name(const std::string& name);
 
 }  // namespace uavarena

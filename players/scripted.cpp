@@ -214,23 +214,62 @@ void ChaseJammer::act(const float* observations, int count, int obs_dim, int32_t
   }
 }
 
+const std::vector<ScriptedPolicyEntry>& scripted_policies() {
+  using Layout = ObservationLayout;
+  static const std::vector<ScriptedPolicyEntry> entries = {
+      {"greedy", true, false, "nearest feasible device next, then home (legal-action flags if any)",
+       [](Role, const ScenarioConfig& c, const Layout& l, uint64_t) -> std::unique_ptr<Policy> {
+         return std::make_unique<GreedyCollector>(c, l, /*evade=*/false);
+       }},
+      {"evade", true, false, "greedy that plans around the sensed jammer and outruns it",
+       [](Role, const ScenarioConfig& c, const Layout& l, uint64_t) -> std::unique_ptr<Policy> {
+         return std::make_unique<GreedyCollector>(c, l, /*evade=*/true);
+       }},
+      {"planner", true, false, "deadline-aware orienteering tour (players/planner.h)",
+       [](Role, const ScenarioConfig& c, const Layout& l, uint64_t) -> std::unique_ptr<Policy> {
+         return std::make_unique<PlannerCollector>(c, l);
+       }},
+      {"chase", false, true,
+       "flies to the collector (last sensed), else to the device being served",
+       [](Role, const ScenarioConfig& c, const Layout& l, uint64_t) -> std::unique_ptr<Policy> {
+         return std::make_unique<ChaseJammer>(c, l);
+       }},
+      {"guard", false, true, "chase, waiting at the centre of the devices with data left",
+       [](Role, const ScenarioConfig& c, const Layout& l, uint64_t) -> std::unique_ptr<Policy> {
+         return std::make_unique<ChaseJammer>(c, l, ChaseJammer::Waiting::kGuard);
+       }},
+      {"intercept", false, true, "guard, waiting by the device the collector will serve next",
+       [](Role, const ScenarioConfig& c, const Layout& l, uint64_t) -> std::unique_ptr<Policy> {
+         return std::make_unique<ChaseJammer>(c, l, ChaseJammer::Waiting::kIntercept);
+       }},
+      {"random", true, true, "uniform random actions",
+       [](Role r, const ScenarioConfig& c, const Layout&,
+          uint64_t seed) -> std::unique_ptr<Policy> {
+         const KinematicsConfig& k = r == Role::kCollector ? c.collector : c.jammer;
+         return std::make_unique<RandomPolicy>(VelocitySet(k, c.step_s).size(), seed);
+       }},
+      {"hover", true, true, "action 0 (hover; the slowest straight flight for fixed-wing)",
+       [](Role, const ScenarioConfig&, const Layout&, uint64_t) -> std::unique_ptr<Policy> {
+         return std::make_unique<HoverPolicy>();
+       }},
+  };
+  return entries;
+}
+
+std::string scripted_names(Role role) {
+  std::string out;
+  for (const ScriptedPolicyEntry& e : scripted_policies())
+    if (role == Role::kCollector ? e.collector : e.jammer)
+      out += (out.empty() ? "" : ", ") + std::string(e.name);
+  return out;
+}
+
 std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
                                              const ScenarioConfig& config,
                                              const ObservationLayout& layout, uint64_t seed) {
-  const KinematicsConfig& k = role == Role::kCollector ? config.collector : config.jammer;
-  if (name == "random")
-    return std::make_unique<RandomPolicy>(VelocitySet(k, config.step_s).size(), seed);
-  if (name == "hover") return std::make_unique<HoverPolicy>();
-  if (role == Role::kCollector && name == "planner")
-    return std::make_unique<PlannerCollector>(config, layout);
-  if (role == Role::kCollector && (name == "greedy" || name == "evade"))
-    return std::make_unique<GreedyCollector>(config, layout, /*evade=*/name == "evade");
-  if (role == Role::kJammer && name == "chase")
-    return std::make_unique<ChaseJammer>(config, layout);
-  if (role == Role::kJammer && name == "guard")
-    return std::make_unique<ChaseJammer>(config, layout, ChaseJammer::Waiting::kGuard);
-  if (role == Role::kJammer && name == "intercept")
-    return std::make_unique<ChaseJammer>(config, layout, ChaseJammer::Waiting::kIntercept);
+  for (const ScriptedPolicyEntry& e : scripted_policies())
+    if (name == e.name && (role == Role::kCollector ? e.collector : e.jammer))
+      return e.make(role, config, layout, seed);
   return nullptr;
 }
 

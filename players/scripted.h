@@ -30,6 +30,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "arena/kinematics.h"
 #include "arena/observation.h"
@@ -104,10 +105,21 @@ class HoverPolicy : public Policy {
   }
 };
 
-// A scripted policy by name ("greedy", "evade", "planner" (players/planner.h), "random",
-// "hover" for collectors; "chase",
-// "guard", "random", "hover" for the jammer), or null if the name is not a scripted policy for
-// that role.
+// The scripted policies, one entry each: the one list that names them (help, errors,
+// is_scripted_name). To add one, write its class and add its entry in scripted.cpp.
+struct ScriptedPolicyEntry {
+  const char* name;
+  bool collector, jammer;  // the roles it can play
+  const char* summary;     // one line for help texts and docs
+  std::unique_ptr<Policy> (*make)(Role role, const ScenarioConfig& config,
+                                  const ObservationLayout& layout, uint64_t seed);
+};
+const std::vector<ScriptedPolicyEntry>& scripted_policies();
+// "greedy, evade, planner, random, hover": the names that can play `role`.
+std::string scripted_names(Role role);
+
+// The scripted policy `name` for `role`, reading `layout`, or null if `name` is not a
+// scripted policy of that role.
 std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
                                              const ScenarioConfig& config,
                                              const ObservationLayout& layout, uint64_t seed);

@@ -7,93 +7,94 @@
 #include <sstream>
 
 #include "players/policy_factory.h"
+#include "players/scripted.h"
 
 namespace uavarena {
 namespace {
 
-#define UAVARENA_TRAIN_KEY(reg, key, field, unit, doc) \
-  reg.add(                                             \
-      key, +[](TrainConfig & c) -> auto& { return c.field; }, unit, doc)
-
 KeyRegistry<TrainConfig> make_train_keys() {
   KeyRegistry<TrainConfig> r;
-  UAVARENA_TRAIN_KEY(r, "train.role", role, "", "collector | jammer");
-  UAVARENA_TRAIN_KEY(r, "train.total_steps", total_steps, "", "learner transitions to train for");
-  UAVARENA_TRAIN_KEY(r, "train.worlds", worlds, "", "worlds stepped together");
-  UAVARENA_TRAIN_KEY(r, "train.threads", threads, "", "threads over worlds");
-  UAVARENA_TRAIN_KEY(r, "train.checkpoint_every", checkpoint_every, "",
-                     "learner steps per segment (checkpoint; episodes in flight are cut)");
-  UAVARENA_TRAIN_KEY(r, "train.eval_every", eval_every, "",
-                     "learner steps between evaluations (a multiple of checkpoint_every)");
-  UAVARENA_TRAIN_KEY(r, "train.eval_episodes", eval_episodes, "", "episodes per evaluation");
-  UAVARENA_TRAIN_KEY(r, "train.iot_counts", iot_counts, "",
-                     "device counts the worlds cycle through, e.g. 10,20,30,40 (empty: iot.count)");
-  UAVARENA_TRAIN_KEY(r, "train.hidden", hidden, "", "hidden layer widths, e.g. 256,256");
-  UAVARENA_TRAIN_KEY(r, "train.init", init, "",
-                     "checkpoint to start from; a parent with a narrower observation layout is "
-                     "mapped (new inputs start at weight 0); empty: from scratch");
-  UAVARENA_TRAIN_KEY(r, "train.demo_policy", demo_policy, "",
-                     "scripted policy acting during the first demo_steps: a name, or auto (greedy "
-                     "for collectors, chase for jammers); empty: none");
-  UAVARENA_TRAIN_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
-  UAVARENA_TRAIN_KEY(r, "train.demo_noise", demo_noise, "",
-                     "probability of a random action during demonstrations");
-  UAVARENA_TRAIN_KEY(r, "train.lookahead_every", lookahead_every, "",
-                     "privileged teacher: every k steps the imitation label is train.demo_policy "
-                     "improved by exact rollouts with the episode's true opponent (collector, one "
-                     "per world); 0: off");
-  UAVARENA_TRAIN_KEY(r, "train.lookahead_base", lookahead_base, "",
-                     "who flies on in the lookahead's rollouts: teacher (train.demo_policy) or "
-                     "learner (the network being trained, greedy)");
-  UAVARENA_TRAIN_KEY(r, "train.lookahead_fill", lookahead_fill, "",
-                     "labels between the lookahead's improvement steps: none, or learner (the "
-                     "learner's own greedy move, so no row is left to TD alone)");
-  UAVARENA_TRAIN_KEY(r, "train.lookahead_min_gain", lookahead_min_gain, "",
-                     "an improvement step keeps the base's move unless the best candidate scores "
-                     "more than this above it (mission score); 0: any strict improvement");
-  UAVARENA_TRAIN_KEY(r, "train.lookahead_safety_m", lookahead_safety_m, "m",
-                     "a candidate must keep the collector this far from every T2 UAV over the "
-                     "first 10 s of its rollout (or as far as the base's move does); 0: off");
-  UAVARENA_TRAIN_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
-  UAVARENA_TRAIN_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
-  UAVARENA_TRAIN_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
-  UAVARENA_TRAIN_KEY(r, "d3qn.batch_size", d3qn.batch_size, "", "transitions per update");
-  UAVARENA_TRAIN_KEY(r, "d3qn.update_shards", d3qn.update_shards, "",
-                     "shards of each batch, forward and backward in parallel over train.threads "
-                     "(2 with train.threads=2 uses both cores); results depend on the shard "
-                     "count, not on the thread count");
-  UAVARENA_TRAIN_KEY(r, "d3qn.huber_delta", d3qn.huber_delta, "", "Huber loss delta");
-  UAVARENA_TRAIN_KEY(r, "d3qn.grad_norm_clip", d3qn.grad_norm_clip, "",
-                     "gradient-norm clip, <= 0 off");
-  UAVARENA_TRAIN_KEY(r, "d3qn.replay_capacity", d3qn.replay_capacity, "", "replay size");
-  UAVARENA_TRAIN_KEY(r, "d3qn.learning_starts", d3qn.learning_starts, "", "steps before updates");
-  UAVARENA_TRAIN_KEY(r, "d3qn.train_every", d3qn.train_every, "", "learner steps per update");
-  UAVARENA_TRAIN_KEY(r, "d3qn.target_update_interval", d3qn.target_update_interval, "",
-                     "updates between target syncs");
-  UAVARENA_TRAIN_KEY(r, "d3qn.target_tau", d3qn.target_tau, "", "1 = hard sync, (0,1) = Polyak");
-  UAVARENA_TRAIN_KEY(r, "d3qn.n_step", d3qn.n_step, "", "n-step returns");
-  UAVARENA_TRAIN_KEY(r, "d3qn.prioritized", d3qn.prioritized, "", "prioritised replay");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_start", d3qn.epsilon_start, "", "exploration at step 0");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_end", d3qn.epsilon_end, "", "exploration after decay");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_fraction", d3qn.epsilon_decay_fraction, "",
-                     "decay period as a fraction of train.total_steps");
-  UAVARENA_TRAIN_KEY(r, "d3qn.epsilon_decay_steps", d3qn.epsilon_decay_steps, "",
-                     "decay period in learner steps; > 0 overrides the fraction (so extending "
-                     "a run with --resume keeps its schedule)");
-  UAVARENA_TRAIN_KEY(r, "d3qn.expert_weight", d3qn.expert_weight, "",
-                     "weight of the large-margin imitation loss toward train.demo_policy on "
-                     "replayed states (DQfD); 0 = off");
-  UAVARENA_TRAIN_KEY(r, "d3qn.expert_margin", d3qn.expert_margin, "",
-                     "margin by which the expert's action must beat every other legal action");
-  UAVARENA_TRAIN_KEY(r, "d3qn.expert_decay_steps", d3qn.expert_decay_steps, "",
-                     "learner steps over which the imitation weight falls linearly to 0; 0 = "
-                     "constant");
-  UAVARENA_TRAIN_KEY(r, "d3qn.td_weight", d3qn.td_weight, "",
-                     "weight of the TD loss in [0, 1]; 0 = imitation only (distillation of the "
-                     "expert on the learner's own states, needs d3qn.expert_weight > 0)");
+  UAVARENA_CONFIG_KEY(r, "train.role", role, "", "collector | jammer");
+  UAVARENA_CONFIG_KEY(r, "train.total_steps", total_steps, "", "learner transitions to train for");
+  UAVARENA_CONFIG_KEY(r, "train.worlds", worlds, "", "worlds stepped together");
+  UAVARENA_CONFIG_KEY(r, "train.threads", threads, "", "threads over worlds");
+  UAVARENA_CONFIG_KEY(r, "train.checkpoint_every", checkpoint_every, "",
+                      "learner steps per segment (checkpoint; episodes in flight are cut)");
+  UAVARENA_CONFIG_KEY(r, "train.eval_every", eval_every, "",
+                      "learner steps between evaluations (a multiple of checkpoint_every)");
+  UAVARENA_CONFIG_KEY(r, "train.eval_episodes", eval_episodes, "", "episodes per evaluation");
+  UAVARENA_CONFIG_KEY(
+      r, "train.iot_counts", iot_counts, "",
+      "device counts the worlds cycle through, e.g. 10,20,30,40 (empty: iot.count)");
+  UAVARENA_CONFIG_KEY(r, "train.hidden", hidden, "", "hidden layer widths, e.g. 256,256");
+  UAVARENA_CONFIG_KEY(r, "train.init", init, "",
+                      "checkpoint to start from; a parent with a narrower observation layout is "
+                      "mapped (new inputs start at weight 0); empty: from scratch");
+  UAVARENA_CONFIG_KEY(r, "train.demo_policy", demo_policy, "",
+                      "scripted policy acting during the first demo_steps: a name, or auto (greedy "
+                      "for collectors, chase for jammers); empty: none");
+  UAVARENA_CONFIG_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
+  UAVARENA_CONFIG_KEY(r, "train.demo_noise", demo_noise, "",
+                      "probability of a random action during demonstrations");
+  UAVARENA_CONFIG_KEY(r, "train.lookahead_every", lookahead_every, "",
+                      "privileged teacher: every k steps the imitation label is train.demo_policy "
+                      "improved by exact rollouts with the episode's true opponent (collector, one "
+                      "per world); 0: off");
+  UAVARENA_CONFIG_KEY(r, "train.lookahead_base", lookahead_base, "",
+                      "who flies on in the lookahead's rollouts: teacher (train.demo_policy) or "
+                      "learner (the network being trained, greedy)");
+  UAVARENA_CONFIG_KEY(r, "train.lookahead_fill", lookahead_fill, "",
+                      "labels between the lookahead's improvement steps: none, or learner (the "
+                      "learner's own greedy move, so no row is left to TD alone)");
+  UAVARENA_CONFIG_KEY(r, "train.lookahead_min_gain", lookahead_min_gain, "",
+                      "an improvement step keeps the base's move unless the best candidate scores "
+                      "more than this above it (mission score); 0: any strict improvement");
+  UAVARENA_CONFIG_KEY(r, "train.lookahead_safety_m", lookahead_safety_m, "m",
+                      "a candidate must keep the collector this far from every T2 UAV over the "
+                      "first 10 s of its rollout (or as far as the base's move does); 0: off");
+  UAVARENA_CONFIG_KEY(r, "d3qn.learning_rate", d3qn.learning_rate, "", "Adam step size");
+  UAVARENA_CONFIG_KEY(r, "d3qn.adam_epsilon", d3qn.adam_epsilon, "", "Adam epsilon");
+  UAVARENA_CONFIG_KEY(r, "d3qn.gamma", d3qn.gamma, "", "discount per step");
+  UAVARENA_CONFIG_KEY(r, "d3qn.batch_size", d3qn.batch_size, "", "transitions per update");
+  UAVARENA_CONFIG_KEY(r, "d3qn.update_shards", d3qn.update_shards, "",
+                      "shards of each batch, forward and backward in parallel over train.threads "
+                      "(2 with train.threads=2 uses both cores); results depend on the shard "
+                      "count, not on the thread count");
+  UAVARENA_CONFIG_KEY(r, "d3qn.huber_delta", d3qn.huber_delta, "", "Huber loss delta");
+  UAVARENA_CONFIG_KEY(r, "d3qn.grad_norm_clip", d3qn.grad_norm_clip, "",
+                      "gradient-norm clip, <= 0 off");
+  UAVARENA_CONFIG_KEY(r, "d3qn.replay_capacity", d3qn.replay_capacity, "", "replay size");
+  UAVARENA_CONFIG_KEY(r, "d3qn.learning_starts", d3qn.learning_starts, "", "steps before updates");
+  UAVARENA_CONFIG_KEY(r, "d3qn.train_every", d3qn.train_every, "", "learner steps per update");
+  UAVARENA_CONFIG_KEY(r, "d3qn.target_update_interval", d3qn.target_update_interval, "",
+                      "updates between target syncs");
+  UAVARENA_CONFIG_KEY(r, "d3qn.target_tau", d3qn.target_tau, "", "1 = hard sync, (0,1) = Polyak");
+  UAVARENA_CONFIG_KEY(r, "d3qn.n_step", d3qn.n_step, "", "n-step returns");
+  UAVARENA_CONFIG_KEY(r, "d3qn.prioritized", d3qn.prioritized, "", "prioritised replay");
+  UAVARENA_CONFIG_KEY(r, "d3qn.epsilon_start", d3qn.epsilon_start, "", "exploration at step 0");
+  UAVARENA_CONFIG_KEY(r, "d3qn.epsilon_end", d3qn.epsilon_end, "", "exploration after decay");
+  UAVARENA_CONFIG_KEY(r, "d3qn.epsilon_decay_fraction", d3qn.epsilon_decay_fraction, "",
+                      "decay period as a fraction of train.total_steps");
+  UAVARENA_CONFIG_KEY(r, "d3qn.epsilon_decay_steps", d3qn.epsilon_decay_steps, "",
+                      "decay period in learner steps; > 0 overrides the fraction (so extending "
+                      "a run with --resume keeps its schedule)");
+  UAVARENA_CONFIG_KEY(r, "d3qn.expert_weight", d3qn.expert_weight, "",
+                      "weight of the large-margin imitation loss toward train.demo_policy on "
+                      "replayed states (DQfD); 0 = off");
+  UAVARENA_CONFIG_KEY(r, "d3qn.expert_margin", d3qn.expert_margin, "",
+                      "margin by which the expert's action must beat every other legal action");
+  UAVARENA_CONFIG_KEY(r, "d3qn.expert_decay_steps", d3qn.expert_decay_steps, "",
+                      "learner steps over which the imitation weight falls linearly to 0; 0 = "
+                      "constant");
+  UAVARENA_CONFIG_KEY(r, "d3qn.td_weight", d3qn.td_weight, "",
+                      "weight of the TD loss in [0, 1]; 0 = imitation only (distillation of the "
+                      "expert on the learner's own states, needs d3qn.expert_weight > 0)");
+  UAVARENA_CONFIG_KEY(r, "d3qn.conservative_weight", d3qn.conservative_weight, "",
+                      "weight of the conservative (CQL) term: logsumexp of Q over legal actions "
+                      "minus Q of the replayed action; keeps TD from re-ranking actions the "
+                      "replay never tried; 0 = off");
   return r;
 }
-#undef UAVARENA_TRAIN_KEY
 
 }  // namespace
 
@@ -195,9 +196,9 @@ std::optional<std::string> validate(const TrainConfig& c) {
       c.demo_policy.size() > 3 && c.demo_policy.compare(c.demo_policy.size() - 3, 3, ".pt") == 0;
   if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy) &&
       !checkpoint)
-    return bad("train.demo_policy",
-               "must be auto, a scripted policy (greedy, evade, chase, guard, intercept, random, "
-               "hover) or a checkpoint (.pt)");
+    return bad("train.demo_policy", "must be auto, a scripted policy (" +
+                                        scripted_names(Role::kCollector) + "; " +
+                                        scripted_names(Role::kJammer) + ") or a checkpoint (.pt)");
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
     return bad("d3qn.expert_weight", "needs an expert: set train.demo_policy");
   if (c.lookahead_every < 0) return bad("train.lookahead_every", "must be >= 0");

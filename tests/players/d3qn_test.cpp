@@ -266,6 +266,29 @@ TEST(D3QN, TdWeightScalesTheTdLossAndZeroLeavesImitationOnly) {
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
+// The conservative term is logsumexp over the legal actions of Q minus Q of the replayed action:
+// with Q = (-1, 0, 1) and action 0 replayed, log(e^-1 + 1 + e) + 1 with every action legal, and
+// log(e^-1 + e) + 1 with action 1 illegal; the TD part is Huber(-1, 0) = 0.5.
+TEST(D3QN, ConservativeTermIsLogSumExpOverLegalActionsMinusTheReplayedQ) {
+  const double w = 0.5;
+  for (bool middle_legal : {true, false}) {
+    SCOPED_TRACE(middle_legal);
+    D3QNConfig c = hand_config();
+    c.conservative_weight = w;
+    D3QNLearner learner(4, 3, c, /*legal_actions_offset=*/1);
+    set_linear(learner.online()->value_head(), {0, 0, 0, 0}, {0});
+    set_linear(learner.online()->advantage_head(), {1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0}, {0, 0, 0});
+    const std::vector<float> obs{1, 1, middle_legal ? 1.0f : 0.0f, 1};
+    learner.add(0, obs.data(), 0, 0.0f, obs.data(), true, true);
+    const double lse = middle_legal ? std::log(std::exp(-1.0) + 1.0 + std::exp(1.0))
+                                    : std::log(std::exp(-1.0) + std::exp(1.0));
+    EXPECT_NEAR(learner.update(), 0.5 + w * (lse + 1.0), 1e-5);
+  }
+  D3QNConfig c = hand_config();
+  c.conservative_weight = -1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}
+
 TEST(D3QN, ImitationWeightDecaysLinearlyToZero) {
   D3QNConfig c = small_config();
   c.expert_weight = 2.0;
