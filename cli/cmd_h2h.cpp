@@ -25,7 +25,7 @@ const std::string kH2hUsage =
     "the same episode seeds in every cell (common random numbers). Each entry is a\n"
     "checkpoint path or a scripted name (collectors: " +
     scripted_names(Role::kCollector) + ";\njammers: " + scripted_names(Role::kJammer) +
-    ", or none = no jammer). The scenario defaults to the jammer scenario.\n\n"
+    ", or none = no\njammer). The scenario defaults to the jammer scenario.\n\n"
     "Output (stdout, and FILE.csv with --out), CSV with one header row:\n"
     "  collector,<jammer 1>,...,<jammer n>,se:<jammer 1>,...,se:<jammer n>\n"
     "then one row per collector: its name, the n means of the payoff (mission score =\n"

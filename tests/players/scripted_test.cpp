@@ -3,9 +3,12 @@
 // at the centre of the data left.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
 #include <vector>
 
 #include "arena/vec_world.h"
+#include "players/policy_factory.h"
 #include "players/scripted.h"
 
 namespace uavarena {
@@ -265,6 +268,37 @@ TEST(InterceptJammer, WaitsByTheDeviceNearestTheCollectorsRecord) {
   blind_intercept.act(blind_obs.data(), 1, bl.size(), &x);
   blind_guard.act(blind_obs.data(), 1, bl.size(), &y);
   EXPECT_EQ(x, y);
+}
+
+}  // namespace
+}  // namespace uavarena
+
+namespace uavarena {
+namespace {
+
+// The registry is the one list of scripted names: each entry builds a policy for exactly the
+// roles it claims, is_scripted_name and scripted_names read it, and no name is listed twice.
+TEST(ScriptedRegistry, EveryEntryPlaysExactlyItsRoles) {
+  const ScenarioConfig c = *scenario_preset("jammer");
+  const ObservationLayout collector(Role::kCollector, collector_spec(c));
+  const ObservationLayout jammer(Role::kJammer, jammer_spec(c));
+  std::vector<std::string> names;
+  for (const ScriptedPolicyEntry& e : scripted_policies()) {
+    SCOPED_TRACE(e.name);
+    names.push_back(e.name);
+    EXPECT_TRUE(is_scripted_name(e.name));
+    EXPECT_EQ(make_scripted_policy(e.name, Role::kCollector, c, collector, 1) != nullptr,
+              e.collector);
+    EXPECT_EQ(make_scripted_policy(e.name, Role::kJammer, c, jammer, 1) != nullptr, e.jammer);
+    EXPECT_NE(std::string(e.summary), "");
+  }
+  std::vector<std::string> sorted = names;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  EXPECT_EQ(scripted_names(Role::kCollector), "greedy, evade, planner, random, hover");
+  EXPECT_EQ(scripted_names(Role::kJammer), "chase, guard, intercept, random, hover");
+  EXPECT_FALSE(is_scripted_name("models/collector_single.pt"));
+  EXPECT_EQ(make_scripted_policy("chase", Role::kCollector, c, collector, 1), nullptr);
 }
 
 }  // namespace
