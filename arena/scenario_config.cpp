@@ -8,7 +8,7 @@ namespace {
 
 KeyRegistry<ScenarioConfig> make_keys() {
   KeyRegistry<ScenarioConfig> r;
-  UAVARENA_CONFIG_KEY(r, "scenario.name", name, "", "single | swarm | jammer");
+  UAVARENA_CONFIG_KEY(r, "scenario.name", name, "", "the preset: " + scenario_preset_names());
   UAVARENA_CONFIG_KEY(r, "world.size_m", size_m, "m", "side of the square area");
   UAVARENA_CONFIG_KEY(r, "world.altitude_m", altitude_m, "m", "flight altitude of every UAV");
   UAVARENA_CONFIG_KEY(r, "world.step_s", step_s, "s", "duration of one step");
@@ -210,25 +210,44 @@ const KeyRegistry<ScenarioConfig>& scenario_keys() {
   return keys;
 }
 
+const std::vector<ScenarioPreset>& scenario_presets() {
+  static const std::vector<ScenarioPreset> presets = {
+      {"single", "one collector among T2 traffic (the paper's single scenario)",
+       [](ScenarioConfig&) {}},
+      {"swarm", "K collectors, devices in K-means groups (the paper's swarm scenario)",
+       [](ScenarioConfig& c) {
+         c.collector_count = 2;
+         c.obs_max_peers = 3;
+       }},
+      // The game the league scores (docs/decisions.md, "The jammer plays the game"): both
+      // players' flags, the jammer's record of the collector, its payoff-aligned reward, no
+      // destination of its own.
+      {"jammer", "one collector against a mobile jammer: the game the league scores",
+       [](ScenarioConfig& c) {
+         c.obs_jammer_history = 4;
+         c.obs_action_mask = "traffic";
+         c.obs_jammer_action_mask = "traffic";
+         c.obs_jammer_record = true;
+         c.jammer_reward.mode = "game";
+         c.jammer_destination = "none";
+       }},
+  };
+  return presets;
+}
+
+std::string scenario_preset_names() {
+  std::string out;
+  for (const ScenarioPreset& p : scenario_presets())
+    out += (out.empty() ? "" : ", ") + std::string(p.name);
+  return out;
+}
+
 std::optional<ScenarioConfig> scenario_preset(const std::string& name) {
-  ScenarioConfig c;
-  c.name = name;
-  if (name == "single") return c;
-  if (name == "swarm") {
-    c.collector_count = 2;
-    c.obs_max_peers = 3;
-    return c;
-  }
-  if (name == "jammer") {
-    // The game the league scores (docs/decisions.md, "The jammer plays the game"): both
-    // players' flags, the jammer's record of the collector, its payoff-aligned reward, no
-    // destination of its own.
-    c.obs_jammer_history = 4;
-    c.obs_action_mask = "traffic";
-    c.obs_jammer_action_mask = "traffic";
-    c.obs_jammer_record = true;
-    c.jammer_reward.mode = "game";
-    c.jammer_destination = "none";
+  for (const ScenarioPreset& p : scenario_presets()) {
+    if (name != p.name) continue;
+    ScenarioConfig c;
+    c.name = name;
+    p.apply(c);
     return c;
   }
   return std::nullopt;
@@ -345,8 +364,8 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
     if (auto err = key.set(scratch, text))
       return "config key '" + key.name + "': " + *err + " (got '" + text + "')";
   }
-  if ((e = check(c.name == "single" || c.name == "swarm" || c.name == "jammer", "scenario.name",
-                 "unknown scenario '" + c.name + "' (single, swarm, jammer)")))
+  if ((e = check(scenario_preset(c.name).has_value(), "scenario.name",
+                 "unknown scenario '" + c.name + "' (" + scenario_preset_names() + ")")))
     return e;
   // The upper bound keeps the spatial grids of traffic and devices to a sane size (1e12 m
   // ended in a failed allocation).

@@ -187,7 +187,17 @@ struct ScenarioConfig {
 // All scenario keys, with units and one-line docs.
 const KeyRegistry<ScenarioConfig>& scenario_keys();
 
-// Returns the defaults of a named scenario (single, swarm, jammer) or nothing.
+// The named scenarios (scenario.name), one entry each: the defaults with the keys that differ
+// set by `apply`. The one list of them (key docs, errors).
+struct ScenarioPreset {
+  const char* name;
+  const char* summary;
+  void (*apply)(ScenarioConfig&);
+};
+const std::vector<ScenarioPreset>& scenario_presets();
+// "single, swarm, jammer".
+std::string scenario_preset_names();
+// Returns the defaults of a named scenario (scenario_presets()) or nothing.
 std::optional<ScenarioConfig> scenario_preset(const std::string& name);
 
 // Checks every constraint; returns a message naming the first offending key, or nothing.

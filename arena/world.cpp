@@ -22,18 +22,17 @@ bool is_obstacle_status(UavStatus s) {
 
 }  // namespace
 
+#define UAVARENA_TERM_NAME(id, name) name,
 const char* collector_term_name(int term) {
-  static const char* names[kCollectorTermCount] = {
-      "data",    "proximity", "collision",       "obstacle",      "deadline", "missed_deadline",
-      "arrival", "step",      "jammer_distance", "peer_distance", "shaping"};
+  static const char* names[kCollectorTermCount] = {UAVARENA_COLLECTOR_TERMS(UAVARENA_TERM_NAME)};
   return names[term];
 }
 
 const char* jammer_term_name(int term) {
-  static const char* names[kJammerTermCount] = {
-      "sinr", "distance", "collision", "obstacle", "missed_deadline", "arrival", "step", "score"};
+  static const char* names[kJammerTermCount] = {UAVARENA_JAMMER_TERMS(UAVARENA_TERM_NAME)};
   return names[term];
 }
+#undef UAVARENA_TERM_NAME
 
 World::Shared::Shared(const ScenarioConfig& c)
     : config(c),

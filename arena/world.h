@@ -26,33 +26,35 @@
 
 namespace uavarena {
 
-// Collector reward terms, in breakdown order.
-enum CollectorTerm : int {
-  kTermData,
-  kTermProximity,
-  kTermCollision,
-  kTermObstacle,
-  kTermDeadline,
-  kTermMissedDeadline,
-  kTermArrival,
-  kTermStep,
-  kTermJammerDistance,
-  kTermPeerDistance,
-  kTermShaping,
-  kCollectorTermCount
-};
-// Jammer reward terms, in breakdown order.
-enum JammerTerm : int {
-  kJamTermSinr,
-  kJamTermDistance,
-  kJamTermCollision,
-  kJamTermObstacle,
-  kJamTermMissedDeadline,
-  kJamTermArrival,
-  kJamTermStep,
-  kJamTermScore,  // game mode: minus the collectors' mission score as it accrues
-  kJammerTermCount
-};
+// Collector reward terms, in breakdown order: (enum value, name in logs, sidecars and Python),
+// declared once here; docs/model.md, "Rewards", gives each formula and weight key.
+#define UAVARENA_COLLECTOR_TERMS(X)         \
+  X(kTermData, "data")                      \
+  X(kTermProximity, "proximity")            \
+  X(kTermCollision, "collision")            \
+  X(kTermObstacle, "obstacle")              \
+  X(kTermDeadline, "deadline")              \
+  X(kTermMissedDeadline, "missed_deadline") \
+  X(kTermArrival, "arrival")                \
+  X(kTermStep, "step")                      \
+  X(kTermJammerDistance, "jammer_distance") \
+  X(kTermPeerDistance, "peer_distance")     \
+  X(kTermShaping, "shaping")
+// Jammer reward terms, likewise. kJamTermScore: game mode, minus the collectors' mission
+// score as it accrues.
+#define UAVARENA_JAMMER_TERMS(X)               \
+  X(kJamTermSinr, "sinr")                      \
+  X(kJamTermDistance, "distance")              \
+  X(kJamTermCollision, "collision")            \
+  X(kJamTermObstacle, "obstacle")              \
+  X(kJamTermMissedDeadline, "missed_deadline") \
+  X(kJamTermArrival, "arrival")                \
+  X(kJamTermStep, "step")                      \
+  X(kJamTermScore, "score")
+#define UAVARENA_TERM_ENUM(id, name) id,
+enum CollectorTerm : int { UAVARENA_COLLECTOR_TERMS(UAVARENA_TERM_ENUM) kCollectorTermCount };
+enum JammerTerm : int { UAVARENA_JAMMER_TERMS(UAVARENA_TERM_ENUM) kJammerTermCount };
+#undef UAVARENA_TERM_ENUM
 const char* collector_term_name(int term);
 const char* jammer_term_name(int term);
 

@@ -79,8 +79,8 @@ int cmd_h2h(int argc, char** argv) {
   std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : "jammer";
   std::optional<ScenarioConfig> preset = scenario_preset(name);
   if (!preset)
-    throw UsageError("config key 'scenario.name': unknown scenario '" + name +
-                     "' (single, swarm, jammer)");
+    throw UsageError("config key 'scenario.name': unknown scenario '" + name + "' (" +
+                     scenario_preset_names() + ")");
   ScenarioConfig config = *preset;
   apply_keys(vm, scenario_keys(), config);
   if (auto err = validate(config)) throw UsageError(*err);

@@ -120,8 +120,8 @@ ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jam
                      "config key 'scenario.name' is '" + name + "' (leave it out, or use jammer)");
   std::optional<ScenarioConfig> preset = scenario_preset(name);
   if (!preset)
-    throw UsageError("config key 'scenario.name': unknown scenario '" + name +
-                     "' (single, swarm, jammer)");
+    throw UsageError("config key 'scenario.name': unknown scenario '" + name + "' (" +
+                     scenario_preset_names() + ")");
   ScenarioConfig config = *preset;
   apply_keys(vm, scenario_keys(), config);
   if (auto err = validate(config)) throw UsageError(*err);

@@ -8,7 +8,7 @@
 #include "analysis/evaluate.h"
 #include "parallel/comm.h"
 #include "players/policy_factory.h"
-#include "tests/tiny_configs.h"
+#include "tests/support/tiny_configs.h"
 
 namespace uavarena {
 namespace {

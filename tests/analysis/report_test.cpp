@@ -3,7 +3,7 @@
 // mention every pool member; missing or corrupt inputs and a missing gnuplot are FileErrors
 // naming the culprit, with nothing written.
 #include "analysis/report.h"
-#include "tests/tiny_configs.h"
+#include "tests/support/tiny_configs.h"
 
 #include <gtest/gtest.h>
 

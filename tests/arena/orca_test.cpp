@@ -18,7 +18,7 @@
 #include "alloc_counter.h"
 #include "arena/orca.h"
 #include "arena/orca_scenario.h"
-#include "tests/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {

@@ -2,7 +2,7 @@
 // strongest-candidate rule, warm-start compatibility and the restart of a training that never
 // reached a checkpoint.
 #include "league/best_response.h"
-#include "tests/tiny_configs.h"
+#include "tests/support/tiny_configs.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 
 #include "players/atomic_file.h"
 #include "players/policy_factory.h"
-#include "tests/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {

@@ -2,7 +2,7 @@
 // any phase (or mid-training) and resumed ends with the same manifest, bit for bit, as an
 // uninterrupted one, and a corrupt or edited manifest is refused with a message naming it.
 #include "league/league.h"
-#include "tests/tiny_configs.h"
+#include "tests/support/tiny_configs.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <string>
 
 #include "players/atomic_file.h"
-#include "tests/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {

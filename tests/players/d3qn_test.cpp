@@ -16,7 +16,7 @@
 #include "arena/thread_pool.h"
 #include "players/atomic_file.h"
 #include "players/policy_factory.h"
-#include "tests/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {

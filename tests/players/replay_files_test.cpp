@@ -13,7 +13,7 @@
 #include "players/atomic_file.h"
 #include "players/binary_io.h"
 #include "players/d3qn.h"
-#include "tests/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {

@@ -22,7 +22,7 @@
 #include "players/d3qn.h"
 #include "players/policy_factory.h"
 #include "players/scripted.h"
-#include "tests/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {
