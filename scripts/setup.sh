@@ -9,7 +9,7 @@ packages=(cmake g++ make libeigen3-dev libtorch-dev libopenblas0-pthread libopen
           nlohmann-json3-dev gnuplot-nox python3  # python3: the CLI tests read JSON with it
           clang libclang-rt-14-dev  # clang + compiler-rt: the libFuzzer targets (scripts/fuzz.sh)
           libopenmpi-dev openmpi-bin  # MPI scale-out (docs/scaling.md) and its tests
-          pybind11-dev python3-numpy python3-pytest  # the Python module (docs/python.md)
+          pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (docs/python.md)
           python3-torch)  # its PyTorch example (python/examples/torch_q_network.py), tested
 missing=()
 for p in "${packages[@]}"; do
