@@ -1,7 +1,7 @@
 set terminal pngcairo size 760,760 font 'sans,10'
 if (!exists('outfile')) outfile = 'docs/figures/traj_fig3b_jammer_aware.png'
 set output outfile
-set title "jammer-aware D3QN collector vs chase jammer (red), same episode\nsuccess 1, DR 0.464146, path 5032 m" noenhanced
+set title "jammer-aware D3QN collector vs chase jammer (red), same episode\nsuccess, DR 0.428, path 5160 m" noenhanced
 set xrange [0:1000]
 set yrange [0:1000]
 set size square
@@ -13,7 +13,11 @@ set object 2 rect from 900,900 to 1000,1000 fc rgb '#a1d99b' fs solid 0.6 nobord
 set palette defined (0 '#08306b', 1 '#e6550d', 2 '#31a354', 3 '#756bb1', 4 '#636363')
 set cbrange [0:4]
 unset colorbox
-plot 'docs/figures/traj_fig3b_jammer_aware_traffic.dat' with linespoints dt 2 lc rgb '#444444' pt 7 ps 0.2 title 'T2 UAVs', \
+plot keyentry with boxes fc rgb '#9ecae1' fs solid 0.6 noborder title 'departure area', \
+     keyentry with boxes fc rgb '#a1d99b' fs solid 0.6 noborder title 'landing area', \
+     'docs/figures/traj_fig3b_jammer_aware_traffic.dat' with linespoints dt 2 lc rgb '#444444' pt 7 ps 0.2 title 'T2 UAVs', \
      'docs/figures/traj_fig3b_jammer_aware_collectors.dat' using 1:2:3 with linespoints lw 2 pt 7 ps 0.3 lc palette title 'collectors', \
      'docs/figures/traj_fig3b_jammer_aware_jammer.dat' with linespoints lw 2 pt 7 ps 0.3 lc rgb '#de2d26' title 'jammer', \
-     'docs/figures/traj_fig3b_jammer_aware_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices'
+     'docs/figures/traj_fig3b_jammer_aware_devices.dat' using 1:2:3 with points pt 9 ps 1.4 lc palette title 'IoT devices', \
+     'docs/figures/traj_fig3b_jammer_aware_ends.dat' index 0 with points pt 5 ps 1.6 lc rgb 'black' title 'start', \
+     'docs/figures/traj_fig3b_jammer_aware_ends.dat' index 1 with points pt 3 ps 2.2 lw 2 lc rgb 'black' title 'end'
