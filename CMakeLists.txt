@@ -103,10 +103,11 @@ if(UAVARENA_FUZZ)
   find_package(Boost REQUIRED COMPONENTS program_options)
   # Only the arena sources they need (configs, layouts, action sets, ORCA), to keep the
   # instrumented build short.
-  set(FORMAT_SOURCES arena/kinematics.cpp arena/observation.cpp arena/orca.cpp
-      arena/orca_scenario.cpp arena/scenario_config.cpp players/atomic_file.cpp
-      players/checkpoint_format.cpp players/train_config.cpp league/manifest.cpp
-      league/meta_solver.cpp)
+  set(FORMAT_SOURCES arena/channel.cpp arena/kinematics.cpp arena/observation.cpp arena/orca.cpp
+      arena/orca_neighbors.cpp arena/orca_scenario.cpp arena/scenario_config.cpp
+      players/atomic_file.cpp players/checkpoint_format.cpp players/train_config.cpp
+      players/scripted.cpp players/planner.cpp players/steering.cpp league/manifest.cpp
+      league/league_config.cpp league/meta_solver.cpp)
   list(TRANSFORM FORMAT_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
   add_library(uavarena_formats STATIC ${FORMAT_SOURCES})
   target_include_directories(uavarena_formats PUBLIC ${CMAKE_SOURCE_DIR})

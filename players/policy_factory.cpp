@@ -103,12 +103,6 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
   return out;
 }
 
-bool is_scripted_name(const std::string& name) {
-  for (const ScriptedPolicyEntry& e : scripted_policies())
-    if (name == e.name) return true;
-  return false;
-}
-
 std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed) {
   if (is_scripted_name(name)) {

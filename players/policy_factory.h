@@ -13,6 +13,7 @@
 #include "arena/scenario_config.h"
 #include "players/checkpoint_format.h"  // spec_from_sidecar
 #include "players/policy.h"
+#include "players/scripted.h"  // is_scripted_name
 
 namespace uavarena {
 
@@ -32,8 +33,5 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
 // Loads a scripted policy or a checkpoint for `role` in `scenario`.
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed);
-
-// Whether `name` is a scripted policy's (of either role; players/scripted.h lists them).
-bool is_scripted_name(const std::string& name);
 
 }  // namespace uavarena

@@ -264,6 +264,12 @@ std::string scripted_names(Role role) {
   return out;
 }
 
+bool is_scripted_name(const std::string& name) {
+  for (const ScriptedPolicyEntry& e : scripted_policies())
+    if (name == e.name) return true;
+  return false;
+}
+
 std::unique_ptr<Policy> make_scripted_policy(const std::string& name, Role role,
                                              const ScenarioConfig& config,
                                              const ObservationLayout& layout, uint64_t seed) {

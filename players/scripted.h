@@ -117,6 +117,8 @@ struct ScriptedPolicyEntry {
 const std::vector<ScriptedPolicyEntry>& scripted_policies();
 // "greedy, evade, planner, random, hover": the names that can play `role`.
 std::string scripted_names(Role role);
+// Whether `name` is a scripted policy's, of either role.
+bool is_scripted_name(const std::string& name);
 
 // The scripted policy `name` for `role`, reading `layout`, or null if `name` is not a
 // scripted policy of that role.
