@@ -560,14 +560,6 @@ std::string ini_key_at(const std::vector<std::string>& lines, size_t index) {
   return section.empty() ? key : section + "." + key;
 }
 
-std::vector<std::string> split_lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(line);
-  return out;
-}
-
 }  // namespace
 
 std::string payoff_csv(const std::vector<std::string>& rows, const std::vector<std::string>& cols,

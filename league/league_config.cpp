@@ -57,14 +57,6 @@ KeyRegistry<LeagueConfig> make_league_keys() {
   return r;
 }
 
-std::vector<std::string> split_lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(line);
-  return out;
-}
-
 }  // namespace
 
 const KeyRegistry<LeagueConfig>& league_keys() {

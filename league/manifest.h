@@ -161,5 +161,7 @@ std::string manifest_path(const std::string& dir);
 std::string member_id(Role role, int generation, int k = 0);
 // `s` without surrounding blanks.
 std::string trim(const std::string& s);
+// The lines of `text` (without their newlines; a last line without one counts).
+std::vector<std::string> split_lines(const std::string& text);
 
 }  // namespace uavarena

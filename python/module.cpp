@@ -214,8 +214,6 @@ class PyVecWorld {
     ObservationSpec cspec = layout_for(collector_layout, Role::kCollector);
     ObservationSpec jspec = layout_for(jammer_layout, Role::kJammer);
     env_ = std::make_unique<VecWorld>(config_, num_worlds, threads, cspec, jspec);
-    collector_actions_.assign(static_cast<size_t>(num_worlds) * env_->collectors_per_world(), 0);
-    jammer_actions_.assign(num_worlds, 0);
   }
 
   int num_worlds() const { return env_->num_worlds(); }
@@ -240,7 +238,8 @@ class PyVecWorld {
   // [num_worlds] or None. Returns how many episodes ended in the step.
   int step(py::array_t<int32_t, py::array::c_style | py::array::forcecast> collector,
            py::object jammer) {
-    const size_t n = collector_actions_.size();
+    const size_t n = static_cast<size_t>(num_worlds()) * collectors_per_world();
+    const size_t m = static_cast<size_t>(num_worlds());
     if (static_cast<size_t>(collector.size()) != n)
       throw InputError("actions: the collectors need " + std::to_string(n) + " actions, got " +
                        std::to_string(collector.size()));
@@ -250,10 +249,10 @@ class PyVecWorld {
     if (has_jammer()) {
       if (jammer.is_none()) throw InputError("actions: the jammer needs an action per world");
       jammer_array = jammer.cast<py::array_t<int32_t, py::array::c_style | py::array::forcecast>>();
-      if (static_cast<size_t>(jammer_array.size()) != jammer_actions_.size())
-        throw InputError("actions: the jammer needs " + std::to_string(jammer_actions_.size()) +
-                         " actions, got " + std::to_string(jammer_array.size()));
-      check_actions(jammer_array.data(), jammer_actions_.size(), num_actions("jammer"), "jammer");
+      if (static_cast<size_t>(jammer_array.size()) != m)
+        throw InputError("actions: the jammer needs " + std::to_string(m) + " actions, got " +
+                         std::to_string(jammer_array.size()));
+      check_actions(jammer_array.data(), m, num_actions("jammer"), "jammer");
       jam = jammer_array.data();
     }
     {
@@ -340,7 +339,6 @@ class PyVecWorld {
 
   ScenarioConfig config_;
   std::unique_ptr<VecWorld> env_;
-  std::vector<int32_t> collector_actions_, jammer_actions_;
 };
 
 // Runs an evaluating command in-process (eval, h2h, impact, simulate, exploit) and returns what
