@@ -106,8 +106,8 @@ if(UAVARENA_FUZZ)
   set(FORMAT_SOURCES arena/channel.cpp arena/kinematics.cpp arena/observation.cpp arena/orca.cpp
       arena/orca_neighbors.cpp arena/orca_scenario.cpp arena/scenario_config.cpp
       players/atomic_file.cpp players/checkpoint_format.cpp players/train_config.cpp
-      players/scripted.cpp players/planner.cpp players/steering.cpp league/manifest.cpp
-      league/league_config.cpp league/meta_solver.cpp)
+      players/scripted.cpp players/planner.cpp players/steering.cpp players/route.cpp
+      league/manifest.cpp league/league_config.cpp league/meta_solver.cpp)
   list(TRANSFORM FORMAT_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
   add_library(uavarena_formats STATIC ${FORMAT_SOURCES})
   target_include_directories(uavarena_formats PUBLIC ${CMAKE_SOURCE_DIR})

@@ -16,6 +16,10 @@ ObservationLayout::ObservationLayout(Role role, const ObservationSpec& spec)
     add("devices", spec.max_devices,
         {"mask", "px", "py", "active", "associated", "rx_margin", "remaining"});
     add("obstacles", spec.max_obstacles, {"mask", "px", "py"});
+    // Only when asked for, so that the layouts made before the block stay as they were.
+    if (spec.max_buildings > 0)
+      add("buildings", spec.max_buildings,
+          {"mask", "circle", "x1", "y1", "x2", "y2", "x3", "y3", "x4", "y4", "radius"});
     add("time", 1, {"time_left", "slack", "data_left"});
     add("jammer_trace", spec.jammer_history, {"mask", "px", "py"});
     add("peers", spec.max_peers,
@@ -117,6 +121,7 @@ ObservationSpec collector_spec(const ScenarioConfig& c) {
   s.max_devices = c.obs_max_devices;
   s.jammer_history = c.obs_jammer_history;
   s.max_peers = c.obs_max_peers;
+  s.max_buildings = c.obs_max_buildings;
   s.active_devices_first = c.obs_device_order == "active_first";
   s.boundary_in_obstacles = c.obs_boundary;
   s.action_mask = parse_action_mask(c.obs_action_mask);

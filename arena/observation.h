@@ -26,6 +26,9 @@ struct ObservationSpec {
   int max_obstacles = 2;
   int jammer_history = 0;  // collector: tau jammer positions; jammer: tau collector vectors
   int max_peers = 0;       // collector only
+  // Collector only: block "buildings", the nearest obstacles and no-fly zones whole (a map,
+  // not limited by sensing). 0 for checkpoints made before it existed.
+  int max_buildings = 0;
   // Device slots list the devices with data left first (nearest first), then the finished
   // ones; false = all devices nearest first, the order of checkpoints made before this
   // option existed (their sidecars lack the field). Active-first puts the nearest device
@@ -61,7 +64,8 @@ struct ObservationSpec {
            max_peers == o.max_peers && active_devices_first == o.active_devices_first &&
            boundary_in_obstacles == o.boundary_in_obstacles && action_mask == o.action_mask &&
            mask_actions == o.mask_actions && mask_clearance_m == o.mask_clearance_m &&
-           mask_horizon_s == o.mask_horizon_s && collector_record == o.collector_record;
+           mask_horizon_s == o.mask_horizon_s && collector_record == o.collector_record &&
+           max_buildings == o.max_buildings;
   }
 };
 
@@ -104,6 +108,7 @@ class ObservationLayout {
   static constexpr int kUavWidth = 7;
   static constexpr int kDeviceWidth = 7;
   static constexpr int kObstacleWidth = 3;
+  static constexpr int kBuildingWidth = 11;
   static constexpr int kTimeWidth = 3;
   static constexpr int kJammerTraceWidth = 3;
   static constexpr int kPeerWidth = 9;

@@ -70,6 +70,12 @@ class OrcaSimulator {
   // adding nothing, for fewer than two vertices.
   bool add_obstacle(const std::vector<Vec2>& ccw_vertices);
 
+  // Removes every obstacle (add new ones, then prepare(): the tree is rebuilt).
+  void clear_obstacles() {
+    polygons_.clear();
+    prepared_ = false;
+  }
+
   // Adds an agent and returns its id: 0, 1, 2, ... in the order of addition.
   std::size_t add_agent(const OrcaAgent& agent);
 

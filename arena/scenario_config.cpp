@@ -93,6 +93,15 @@ KeyRegistry<ScenarioConfig> make_keys() {
                       "buildings: 'x1 y1 x2 y2 ...; ...' convex, counterclockwise");
   UAVARENA_CONFIG_KEY(r, "obstacles.nofly_circles", nofly_circles, "m",
                       "no-fly zones: 'cx cy r; ...'");
+  UAVARENA_CONFIG_KEY(r, "obstacles.random_buildings", random_buildings, "",
+                      "rectangular buildings drawn anew each episode, beside the fixed ones");
+  UAVARENA_CONFIG_KEY(r, "obstacles.building_min_m", building_min_m, "m",
+                      "random buildings: shortest side");
+  UAVARENA_CONFIG_KEY(r, "obstacles.building_max_m", building_max_m, "m",
+                      "random buildings: longest side");
+  UAVARENA_CONFIG_KEY(r, "obstacles.building_spacing_m", building_spacing_m, "m",
+                      "random buildings: least gap to each other, the fixed obstacles, the "
+                      "devices and the departure and landing squares");
 
   UAVARENA_CONFIG_KEY(r, "obs.max_uavs", obs_max_uavs, "", "K nearest sensed UAVs in a state");
   UAVARENA_CONFIG_KEY(r, "obs.max_devices", obs_max_devices, "",
@@ -101,6 +110,9 @@ KeyRegistry<ScenarioConfig> make_keys() {
                       "tau: jammer's last tau positions in the collector state (0 = naive)");
   UAVARENA_CONFIG_KEY(r, "obs.max_peers", obs_max_peers, "",
                       "nearby collectors' full vectors in a collector state (swarm)");
+  UAVARENA_CONFIG_KEY(r, "obs.max_buildings", obs_max_buildings, "",
+                      "the nearest buildings and no-fly zones, whole, in a collector state "
+                      "(polygons of at most 4 vertices)");
   UAVARENA_CONFIG_KEY(r, "obs.jammer_history_of_collector", jammer_obs_history, "",
                       "tau: collector's last tau observable vectors in the jammer state");
   UAVARENA_CONFIG_KEY(
@@ -491,6 +503,26 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
   if ((e = check(err.empty(), "obstacles.polygons", err))) return e;
   std::vector<Circle> circles = parse_circles(c.nofly_circles, &err);
   if ((e = check(err.empty(), "obstacles.nofly_circles", err))) return e;
+  if ((e = check(c.random_buildings >= 0 && c.random_buildings <= 64, "obstacles.random_buildings",
+                 "must be in 0..64")))
+    return e;
+  if ((e = check(c.building_min_m > 0 && c.building_min_m <= c.building_max_m,
+                 "obstacles.building_min_m", "must be positive and at most building_max_m")))
+    return e;
+  if ((e = check(c.building_max_m < 0.5 * c.size_m, "obstacles.building_max_m",
+                 "must be less than half of world.size_m")))
+    return e;
+  if ((e = check(c.building_spacing_m >= 0, "obstacles.building_spacing_m", "must be >= 0")))
+    return e;
+  if ((e = check(c.obs_max_buildings >= 0 && c.obs_max_buildings <= 64, "obs.max_buildings",
+                 "must be in 0..64")))
+    return e;
+  for (const Polygon& p : polygons)
+    if ((e = check(c.obs_max_buildings == 0 || p.vertices.size() <= 4, "obs.max_buildings",
+                   "the buildings block holds polygons of at most 4 vertices; "
+                   "obstacles.polygons has one of " +
+                       std::to_string(p.vertices.size()))))
+      return e;
   return std::nullopt;
 }
 

@@ -154,12 +154,20 @@ struct ScenarioConfig {
   // obstacles and no-fly zones (fixed; from configs such as configs/urban.ini)
   std::string obstacles_polygons;  // "x1 y1 x2 y2 ...; x1 y1 ..." convex, counterclockwise
   std::string nofly_circles;       // "cx cy r; cx cy r"
+  // Rectangular buildings drawn anew each episode (beside the fixed polygons), each with
+  // sides in [min, max] and a random orientation, at least `spacing` from one another, the
+  // fixed obstacles, the devices and the departure and landing squares.
+  int random_buildings = 0;
+  double building_min_m = 40.0;
+  double building_max_m = 100.0;
+  double building_spacing_m = 30.0;
 
   // observation layout
   int obs_max_uavs = 6;        // K nearest sensed UAVs
   int obs_max_devices = 40;    // device slots (fixed so one policy serves 10..40 devices)
   int obs_jammer_history = 0;  // tau: jammer's last tau positions in the collector state
   int obs_max_peers = 0;       // nearby collectors' full vectors (swarm)
+  int obs_max_buildings = 0;   // the nearest buildings and no-fly zones, whole (a map)
   int jammer_obs_history = 4;  // tau of the jammer's own state (collector history)
   std::string obs_device_order = "active_first";  // device slots: active_first | nearest
   bool obs_boundary = true;  // the area boundary's nearest point may fill an obstacle slot

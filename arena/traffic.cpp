@@ -2,22 +2,14 @@
 
 #include <cmath>
 
+#include "arena/collision.h"
+
 namespace uavarena {
 
 void Traffic::build(const ScenarioConfig& c, const std::vector<Polygon>& polygons,
                     const std::vector<Circle>& circles) {
   sim_ = OrcaSimulator();
-  for (const Polygon& p : polygons) sim_.add_obstacle(p.vertices);
-  // No-fly circles are given to ORCA as circumscribed 16-gons (ORCA only knows polygons).
-  for (const Circle& circle : circles) {
-    std::vector<Vec2> ring;
-    const int n = 16;
-    double r = circle.radius_m / std::cos(M_PI / n);
-    for (int k = 0; k < n; ++k)
-      ring.push_back(circle.center +
-                     r * Vec2(std::cos(2 * M_PI * k / n), std::sin(2 * M_PI * k / n)));
-    sim_.add_obstacle(ring);
-  }
+  set_obstacles(polygons, circles);
   OrcaAgent agent;
   agent.radius = c.traffic_radius_m;
   agent.max_speed = c.traffic_max_speed_mps;
@@ -36,6 +28,33 @@ void Traffic::build(const ScenarioConfig& c, const std::vector<Polygon>& polygon
   arrival_m_ = c.arrival_radius_m;
   min_speed_ = c.traffic_min_speed_mps;
   max_speed_ = c.traffic_max_speed_mps;
+}
+
+void Traffic::set_obstacles(const std::vector<Polygon>& polygons,
+                            const std::vector<Circle>& circles) {
+  polygons_ = polygons;
+  circles_ = circles;
+  sim_.clear_obstacles();
+  for (const Polygon& p : polygons) sim_.add_obstacle(p.vertices);
+  // No-fly circles are given to ORCA as circumscribed 16-gons (ORCA only knows polygons).
+  for (const Circle& circle : circles) {
+    std::vector<Vec2> ring;
+    const int n = 16;
+    double r = circle.radius_m / std::cos(M_PI / n);
+    for (int k = 0; k < n; ++k)
+      ring.push_back(circle.center +
+                     r * Vec2(std::cos(2 * M_PI * k / n), std::sin(2 * M_PI * k / n)));
+    sim_.add_obstacle(ring);
+  }
+  sim_.prepare();
+}
+
+bool Traffic::inside_obstacle(const Vec2& p) const {
+  for (const Polygon& poly : polygons_)
+    if (swept_hits_polygon(poly, p, p, radius_)) return true;
+  for (const Circle& z : circles_)
+    if (swept_hits_circle(z, p, p, radius_)) return true;
+  return false;
 }
 
 Vec2 Traffic::random_boundary_point(Rng& rng, int avoid_side, int* side) const {
@@ -68,6 +87,7 @@ void Traffic::reset(Rng& rng, const std::vector<Vec2>& keep_clear, double cleara
       bool clear = true;
       for (const Vec2& p : keep_clear) clear = clear && (start - p).norm() >= clearance;
       for (int j = 0; j < i; ++j) clear = clear && (start - position(j)).norm() >= 2.5 * radius_;
+      clear = clear && !inside_obstacle(start);
       if (clear || attempt > 100) break;
     }
     pref_speeds_[i] = rng.uniform(min_speed_, max_speed_);

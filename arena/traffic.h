@@ -17,8 +17,11 @@ class Traffic {
   void build(const ScenarioConfig& config, const std::vector<Polygon>& polygons,
              const std::vector<Circle>& circles);
 
+  // Replaces the obstacles (an episode's random buildings); rebuilds ORCA's obstacle tree.
+  void set_obstacles(const std::vector<Polygon>& polygons, const std::vector<Circle>& circles);
+
   // New episode: each UAV gets a route and starts at a random point of it, at least
-  // `clearance` from every point in `keep_clear`.
+  // `clearance` from every point in `keep_clear` and clear of the obstacles.
   void reset(Rng& rng, const std::vector<Vec2>& keep_clear, double clearance);
 
   // One step: preferred velocities toward the goals, ORCA, move, new routes on arrival.
@@ -40,7 +43,11 @@ class Traffic {
  private:
   Vec2 random_boundary_point(Rng& rng, int avoid_side, int* side) const;
 
+  bool inside_obstacle(const Vec2& p) const;
+
   OrcaSimulator sim_;
+  std::vector<Polygon> polygons_;
+  std::vector<Circle> circles_;
   std::vector<Vec2> goals_;
   std::vector<int> goal_sides_;
   std::vector<double> pref_speeds_;

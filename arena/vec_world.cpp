@@ -74,7 +74,8 @@ void VecWorld::start_episode(int w, int64_t episode) {
     return;
   }
   episode_[w] = episode;
-  worlds_[w].reset(derive_seed(base_seed_, static_cast<uint64_t>(episode)));
+  const uint64_t seed = derive_seed(base_seed_, static_cast<uint64_t>(episode));
+  worlds_[w].reset(seed, !jammer_ || !jammer_absent_ || !jammer_absent_(seed));
   for (int k = 0; k < K; ++k)
     collector_live_[static_cast<size_t>(w) * K + k] = worlds_[w].collectors()[k].flying();
   jammer_live_[w] = worlds_[w].jammer_active();

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -39,6 +40,15 @@ class VecWorld {
   // Starts episodes F..F+M-1 (F = first_episode; fewer if episode_limit < F+M).
   // episode_limit < 0: unlimited.
   void reset(uint64_t base_seed, int64_t episode_limit = -1, int64_t first_episode = 0);
+
+  // In the jammer scenario: which episodes leave the jammer out (World::reset's
+  // jammer_present = false), decided from the episode's seed alone so that it does not depend
+  // on world count or threads. Empty (the default): every episode has the jammer. A rollout
+  // whose jammer mixture has a "none" member sets it; call before reset().
+  using JammerAbsence = std::function<bool(uint64_t episode_seed)>;
+  void set_jammer_absence(JammerAbsence absent) { jammer_absent_ = std::move(absent); }
+  // The scenario has a jammer (an episode may still leave it out: World::has_jammer).
+  bool has_jammer() const { return jammer_; }
 
   // collector_actions: M*K entries (row w*K + k), jammer_actions: M entries (may be null
   // without a jammer). Steps every live world, then resets finished ones.
@@ -95,6 +105,7 @@ class VecWorld {
   std::vector<World> worlds_;
   int collectors_per_world_;
   bool jammer_;
+  JammerAbsence jammer_absent_;
   ObservationLayout collector_layout_, jammer_layout_;
   ThreadPool pool_;
   uint64_t base_seed_ = 0;

@@ -46,7 +46,8 @@ World::Shared::Shared(const ScenarioConfig& c)
 
 World::World(const ScenarioConfig& config) : shared_(std::make_shared<const Shared>(config)) {
   const ScenarioConfig& c = shared_->config;
-  traffic_.build(c, shared_->polygons, shared_->circles);
+  polygons_ = shared_->polygons;
+  traffic_.build(c, polygons_, shared_->circles);
   const int k = c.collector_count;
   collectors_.assign(k, UavState());
   collector_previous_.assign(k, Vec2::Zero());
@@ -63,7 +64,7 @@ World::World(const ScenarioConfig& config) : shared_(std::make_shared<const Shar
   jammer_history_valid_.assign(kMaxHistory, 0);
   collector_history_.assign(kMaxHistory, CollectorTrace{Vec2::Zero(), Vec2::Zero(), false, false});
   scratch_.reserve(static_cast<size_t>(c.traffic_count + k + 1 + c.iot_count) +
-                   shared_->polygons.size() + shared_->circles.size());
+                   shared_->polygons.size() + c.random_buildings + shared_->circles.size());
   keep_clear_.reserve(static_cast<size_t>(k) + 1);
 }
 
@@ -90,8 +91,7 @@ void World::place_layout(Rng& rng) {
     for (int attempt = 0; attempt < 1000; ++attempt) {
       d.position = uniform_in_square(rng, c.iot_edge_margin_m, c.size_m - 2 * c.iot_edge_margin_m);
       bool free = true;
-      for (const Polygon& p : shared_->polygons)
-        free = free && !point_in_convex_polygon(p, d.position);
+      for (const Polygon& p : polygons_) free = free && !point_in_convex_polygon(p, d.position);
       for (const Circle& z : shared_->circles)
         free = free && (d.position - z.center).norm() > z.radius_m;
       if (free) break;
@@ -102,13 +102,20 @@ void World::place_layout(Rng& rng) {
   }
 }
 
-void World::reset(uint64_t seed) {
+void World::reset(uint64_t seed, bool jammer_present) {
   const ScenarioConfig& c = shared_->config;
+  jammer_present_ = jammer_present;
   Rng layout(derive_seed(seed, static_cast<uint64_t>(RngStream::kLayout)));
   Rng traffic_rng(derive_seed(seed, static_cast<uint64_t>(RngStream::kTraffic)));
   Rng jammer_rng(derive_seed(seed, static_cast<uint64_t>(RngStream::kJammer)));
   fading_rng_.reseed(derive_seed(seed, static_cast<uint64_t>(RngStream::kFading)));
+  polygons_.resize(shared_->polygons.size());  // the last episode's random buildings go
   place_layout(layout);
+  if (c.random_buildings > 0) {
+    Rng buildings(derive_seed(seed, static_cast<uint64_t>(RngStream::kBuildings)));
+    place_buildings(buildings);
+    traffic_.set_obstacles(polygons_, shared_->circles);
+  }
 
   // Swarm groups: K-means over device positions; cluster g goes to the free collector whose
   // start is nearest its centre.
@@ -139,7 +146,9 @@ void World::reset(uint64_t seed) {
   if (has_jammer()) {
     for (int attempt = 0; attempt < 1000; ++attempt) {
       jammer_.position = uniform_in_square(jammer_rng, 0.0, c.size_m);
-      if (jammer_.position.norm() >= c.jammer_start_min_distance_m) break;
+      if (jammer_.position.norm() >= c.jammer_start_min_distance_m &&
+          !hits_obstacle(jammer_.position, jammer_.position, c.jammer.radius_m))
+        break;
     }
     jammer_.goal = uniform_in_square(jammer_rng, 0.0, c.size_m);
     // Without a destination the goal only fixes the frame: the landing square's centre.
@@ -176,6 +185,57 @@ void World::reset(uint64_t seed) {
   record_history();
 }
 
+// Rectangles of random size and orientation, each kept `spacing` clear of what it must not
+// block (bounding circles against other obstacles, exact distance to devices and squares). A
+// building that finds no place in 200 draws is left out, so a crowded config gets fewer.
+void World::place_buildings(Rng& rng) {
+  const ScenarioConfig& c = shared_->config;
+  const double L = c.size_m, gap = c.building_spacing_m;
+  auto bounding_circle = [](const Polygon& p) {
+    Vec2 centre = Vec2::Zero();
+    for (const Vec2& v : p.vertices) centre += v;
+    centre /= static_cast<double>(p.vertices.size());
+    double r = 0;
+    for (const Vec2& v : p.vertices) r = std::max(r, (v - centre).norm());
+    return Circle{centre, r};
+  };
+  // Distance from p to the axis-aligned square [lo, lo + side]^2.
+  auto to_square = [](const Vec2& p, double lo, double side) {
+    const double dx = std::max({lo - p.x(), 0.0, p.x() - lo - side});
+    const double dy = std::max({lo - p.y(), 0.0, p.y() - lo - side});
+    return std::hypot(dx, dy);
+  };
+  for (int b = 0; b < c.random_buildings; ++b) {
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      const double w = rng.uniform(c.building_min_m, c.building_max_m);
+      const double h = rng.uniform(c.building_min_m, c.building_max_m);
+      const double angle = rng.uniform(0.0, 0.5 * M_PI);
+      const double r = 0.5 * std::hypot(w, h);
+      const Vec2 centre(rng.uniform(r, L - r), rng.uniform(r, L - r));
+      bool clear = to_square(centre, 0.0, c.departure_size_m) > r + gap &&
+                   to_square(centre, L - c.landing_size_m, c.landing_size_m) > r + gap;
+      for (size_t k = 0; clear && k < polygons_.size(); ++k) {
+        const Circle o = bounding_circle(polygons_[k]);
+        clear = (o.center - centre).norm() > o.radius_m + r + gap;
+      }
+      for (const Circle& z : shared_->circles)
+        clear = clear && (z.center - centre).norm() > z.radius_m + r + gap;
+      if (!clear) continue;
+      Polygon rect;
+      const Vec2 corners[4] = {{-0.5 * w, -0.5 * h},
+                               {0.5 * w, -0.5 * h},
+                               {0.5 * w, 0.5 * h},
+                               {-0.5 * w, 0.5 * h}};  // counterclockwise
+      for (const Vec2& v : corners) rect.vertices.push_back(centre + rotate(v, angle));
+      for (const Device& d : devices_)
+        clear = clear && !swept_hits_polygon(rect, d.position, d.position, gap);
+      if (!clear) continue;
+      polygons_.push_back(std::move(rect));
+      break;
+    }
+  }
+}
+
 void World::move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2& previous) {
   const ScenarioConfig& c = shared_->config;
   previous = uav.position;
@@ -188,7 +248,7 @@ void World::move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2
 }
 
 bool World::hits_obstacle(const Vec2& from, const Vec2& to, double radius) const {
-  for (const Polygon& p : shared_->polygons)
+  for (const Polygon& p : polygons_)
     if (swept_hits_polygon(p, from, to, radius)) return true;
   for (const Circle& z : shared_->circles)
     if (swept_hits_circle(z, from, to, radius)) return true;

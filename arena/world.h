@@ -128,8 +128,10 @@ class World {
   // `config` must have passed validate().
   explicit World(const ScenarioConfig& config);
 
-  // Starts an episode. Same seed, same episode.
-  void reset(uint64_t seed);
+  // Starts an episode. Same seed, same episode. In the jammer scenario, jammer_present =
+  // false leaves the jammer out of this episode (a mixture's "none" member): the episode is
+  // then the single scenario's with the same seed.
+  void reset(uint64_t seed, bool jammer_present = true);
 
   // Advances one step. collector_actions has collector_count() entries (ignored for agents
   // that are done); jammer_action is ignored without a jammer.
@@ -154,13 +156,15 @@ class World {
   const VelocitySet& collector_actions() const { return shared_->collector_velocities; }
   const VelocitySet& jammer_actions() const { return shared_->jammer_velocities; }
   int collector_count() const { return static_cast<int>(collectors_.size()); }
-  bool has_jammer() const { return shared_->config.has_jammer(); }
+  // This episode has a jammer: the scenario's, unless reset() left it out.
+  bool has_jammer() const { return shared_->config.has_jammer() && jammer_present_; }
   const std::vector<UavState>& collectors() const { return collectors_; }
   const UavState& jammer() const { return jammer_; }
   bool jammer_active() const { return has_jammer() && jammer_.flying(); }
   const std::vector<Device>& devices() const { return devices_; }
   const Traffic& traffic() const { return traffic_; }
-  const std::vector<Polygon>& polygons() const { return shared_->polygons; }
+  // This episode's buildings: the config's fixed polygons, then its random buildings.
+  const std::vector<Polygon>& polygons() const { return polygons_; }
   const std::vector<Circle>& circles() const { return shared_->circles; }
   double time_s() const { return time_s_; }
   int step_count() const { return step_count_; }
@@ -198,6 +202,7 @@ class World {
   };
 
   void place_layout(Rng& rng);
+  void place_buildings(Rng& rng);
   void move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2& previous);
   bool hits_obstacle(const Vec2& from, const Vec2& to, double radius) const;
   bool out_of_bounds(const Vec2& p) const;
@@ -209,6 +214,7 @@ class World {
   void write_self(const UavState& u, const KinematicsConfig& k, double frame_angle, float* p) const;
   void write_obstacles(const Vec2& position, double ca, double sa, double range, int slots,
                        bool boundary, float* p) const;
+  void write_buildings(const Vec2& position, double ca, double sa, int slots, float* p) const;
   void record_history();
   // The "legal_actions" block (ObservationSpec::action_mask) of collector i, or of the jammer
   // for i = -1.
@@ -282,6 +288,9 @@ class World {
   double time_s_ = 0;
   int step_count_ = 0;
   bool episode_over_ = true;
+  bool jammer_present_ = true;  // this episode's; see reset()
+  // The fixed polygons (Shared) and this episode's random buildings (obstacles.random_buildings).
+  std::vector<Polygon> polygons_;
 };
 
 }  // namespace uavarena

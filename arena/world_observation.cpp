@@ -64,11 +64,11 @@ void World::write_self(const UavState& u, const KinematicsConfig& k, double fram
 void World::write_obstacles(const Vec2& position, double ca, double sa, double range, int slots,
                             bool boundary, float* p) const {
   scratch_.clear();
-  const int np = static_cast<int>(shared_->polygons.size());
+  const int np = static_cast<int>(polygons_.size());
   const int zones = np + static_cast<int>(shared_->circles.size());
   const double L = shared_->config.size_m;
   auto nearest_point = [&](int id) -> Vec2 {
-    if (id < np) return closest_point_on_polygon(shared_->polygons[id], position);
+    if (id < np) return closest_point_on_polygon(polygons_[id], position);
     if (id == zones) {  // the area boundary: project onto the nearest of the four sides
       const double x = std::clamp(position.x(), 0.0, L), y = std::clamp(position.y(), 0.0, L);
       const double to_side[4] = {x, L - x, y, L - y};
@@ -93,6 +93,38 @@ void World::write_obstacles(const Vec2& position, double ca, double sa, double r
     float* s = p + k * ObservationLayout::kObstacleWidth;
     s[0] = 1.0f;
     put_frame(s + 1, nearest_point(scratch_[k].second) - position, ca, sa, range);
+  }
+}
+
+// The `slots` nearest buildings and no-fly zones (surface distance, any range: a map), nearest
+// first, in the frame (ca, sa), positions divided by the area's side: a polygon as its (at
+// most 4) vertices, a circle as its centre (x1, y1) and radius.
+void World::write_buildings(const Vec2& position, double ca, double sa, int slots, float* p) const {
+  scratch_.clear();
+  const int np = static_cast<int>(polygons_.size());
+  const int total = np + static_cast<int>(shared_->circles.size());
+  for (int id = 0; id < total; ++id) {
+    const double d = id < np ? (closest_point_on_polygon(polygons_[id], position) - position).norm()
+                             : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
+                                                 shared_->circles[id - np].radius_m);
+    scratch_.emplace_back(d, id);
+  }
+  std::sort(scratch_.begin(), scratch_.end());
+  const double L = shared_->config.size_m;
+  for (int k = 0; k < slots && k < static_cast<int>(scratch_.size()); ++k) {
+    float* s = p + k * ObservationLayout::kBuildingWidth;
+    const int id = scratch_[k].second;
+    s[0] = 1.0f;
+    if (id < np) {
+      const std::vector<Vec2>& v = polygons_[id].vertices;
+      for (size_t j = 0; j < v.size() && j < 4; ++j)
+        put_frame(s + 2 + 2 * j, v[j] - position, ca, sa, L);
+    } else {
+      const Circle& z = shared_->circles[id - np];
+      s[1] = 1.0f;
+      put_frame(s + 2, z.center - position, ca, sa, L);
+      s[10] = static_cast<float>(z.radius_m / L);
+    }
   }
 }
 
@@ -181,6 +213,10 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
 
   write_obstacles(u.position, ca, sa, R, spec.max_obstacles, spec.boundary_in_obstacles, p);
   p += spec.max_obstacles * ObservationLayout::kObstacleWidth;
+  if (spec.max_buildings > 0) {
+    write_buildings(u.position, ca, sa, spec.max_buildings, p);
+    p += spec.max_buildings * ObservationLayout::kBuildingWidth;
+  }
 
   // time
   double time_left = c.deadline_s - time_s_;
@@ -279,8 +315,8 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
   const double reach = kin.max_speed_mps * c.step_s + rc, L = c.size_m;
   bool far = u.position.x() >= reach && u.position.y() >= reach && u.position.x() <= L - reach &&
              u.position.y() <= L - reach;
-  for (size_t k = 0; far && k < shared_->polygons.size(); ++k)
-    far = (closest_point_on_polygon(shared_->polygons[k], u.position) - u.position).norm() > reach;
+  for (size_t k = 0; far && k < polygons_.size(); ++k)
+    far = (closest_point_on_polygon(polygons_[k], u.position) - u.position).norm() > reach;
   for (size_t k = 0; far && k < shared_->circles.size(); ++k)
     far = (shared_->circles[k].center - u.position).norm() > reach + shared_->circles[k].radius_m;
   // The traffic check looks `horizon` seconds ahead (one step unless the spec says longer).

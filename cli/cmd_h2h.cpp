@@ -109,7 +109,7 @@ int cmd_h2h(int argc, char** argv) {
   for (const auto* list : {&collector_list, &jammer_list})
     for (const auto& entry : *list)
       for (const MixtureEntry& member : entry.second.entries)
-        if (!is_scripted_name(member.policy) &&
+        if (!member.absent() && !is_scripted_name(member.policy) &&
             !std::filesystem::exists(checkpoint_files(member.policy).weights))
           throw UsageError("policy '" + member.policy +
                            "' is neither a scripted name nor a checkpoint (no file " +

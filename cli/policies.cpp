@@ -39,7 +39,9 @@ void record_asked_keys(const po::variables_map& vm, const ScenarioConfig& preset
 LoadedMixture load_players(const Mixture& mixture, Role role, const ScenarioConfig& scenario,
                            const std::function<uint64_t(size_t)>& member_seed) {
   for (const MixtureEntry& member : mixture.entries)
-    for (const auto& [key, trained] : checkpoint_fixed_keys(member.policy, role)) {
+    for (const auto& [key, trained] : member.absent()
+                                          ? std::vector<std::pair<std::string, std::string>>{}
+                                          : checkpoint_fixed_keys(member.policy, role)) {
       const auto asked = asked_keys().find(key);
       if (asked == asked_keys().end()) continue;
       // Compare as the registry formats values (the sidecar may be older than the format).

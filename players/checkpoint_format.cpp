@@ -229,6 +229,8 @@ ObservationSpec spec_from_sidecar(const nlohmann::json& sidecar, const std::stri
   field("max_obstacles", s.max_obstacles);
   field("jammer_history", s.jammer_history);
   field("max_peers", s.max_peers);
+  // Newer than the format: the buildings block (absent: none).
+  if (it->contains("max_buildings")) field("max_buildings", s.max_buildings);
   // Two fields newer than the format: sidecars without them were trained with all devices
   // nearest first and without the area boundary in the obstacle slots.
   const auto order = it->find("device_order");

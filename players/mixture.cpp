@@ -28,8 +28,6 @@ std::vector<double> Mixture::normalised_weights(const std::string& what) const {
   double sum = 0;
   for (const MixtureEntry& e : entries) {
     if (e.policy.empty()) throw std::invalid_argument(what + ": a member has no policy name");
-    if (e.policy == "none")
-      throw std::invalid_argument(what + ": 'none' (nobody acts) cannot be a member");
     if (!std::isfinite(e.weight) || e.weight < 0)
       throw std::invalid_argument(what + ": weight of '" + e.policy + "' must be finite and >= 0");
     sum += e.weight;
@@ -63,9 +61,6 @@ Mixture parse_mixture(const std::string& text) {
       item = item.substr(0, colon);
     }
     if (item.empty()) throw std::invalid_argument("policy list '" + text + "' has an empty entry");
-    if (item == "none")
-      throw std::invalid_argument("policy list '" + text +
-                                  "': 'none' (nobody acts) cannot be a member of a mixture");
     e.policy = item;
     out.entries.push_back(std::move(e));
   }
@@ -100,8 +95,17 @@ LoadedMixture load_mixture(const Mixture& mixture, Role role, const ScenarioConf
   LoadedMixture out;
   for (size_t k = 0; k < mixture.entries.size(); ++k) {
     const MixtureEntry& e = mixture.entries[k];
-    out.owned.push_back(load_policy(e.policy, role, scenario, member_seed(k)));
-    out.side.members.push_back(out.owned.back().get());
+    if (e.absent()) {
+      if (role == Role::kCollector)
+        throw std::invalid_argument("policy mixture '" + mixture.text() +
+                                    "': 'none' can be a member of a jammer mixture only (an "
+                                    "episode without a jammer); a collector mixture needs "
+                                    "collectors");
+      out.side.members.push_back(nullptr);
+    } else {
+      out.owned.push_back(load_policy(e.policy, role, scenario, member_seed(k)));
+      out.side.members.push_back(out.owned.back().get());
+    }
     out.side.weights.push_back(e.weight);
   }
   return out;

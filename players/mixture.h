@@ -1,9 +1,11 @@
 // A mixture of policies for one role: the one way to name opponents, targets and league
 // strategies ("A", "A,B" uniform, "A:0.2,B:0.8" weighted; each entry a scripted name or a
-// checkpoint path; "none" = nobody). One list syntax everywhere: ',' between entries, ':' for
-// a weight. Where an option takes one player (--jammer), its entries are the mixture's
-// members; where it takes a list of players (h2h, impact), each entry is a player, and a
-// mixture among them joins its members with '+' ("chase:0.5+guard:0.5", accepted by
+// checkpoint path; "none" = nobody). A jammer mixture may also have "none" as a weighted
+// member ("chase:0.4,none:0.2"): the episodes that draw it have no jammer at all (World::reset
+// with jammer_present = false), which trains a collector for both. One list syntax everywhere: ','
+// between entries, ':' for a weight. Where an option takes one player (--jammer), its entries are
+// the mixture's members; where it takes a list of players (h2h, impact), each entry is a player,
+// and a mixture among them joins its members with '+' ("chase:0.5+guard:0.5", accepted by
 // one-player options too). The spec (Mixture) is plain data; loading it gives the
 // policies and the rollout's non-owning view of them (players/rollout.h `Side`).
 #pragma once
@@ -21,9 +23,11 @@
 namespace uavarena {
 
 struct MixtureEntry {
-  std::string policy;  // scripted name or checkpoint path
+  std::string policy;  // scripted name, checkpoint path, or "none" (no jammer that episode)
   double weight = 1.0;
   std::string id;  // league member id, when the entry came from a league
+
+  bool absent() const { return policy == "none"; }
 };
 
 struct Mixture {
@@ -33,8 +37,8 @@ struct Mixture {
   // "A:0.25,B:0.75" with the weights as given (one entry: its policy alone), or "none".
   std::string text() const;
   // The weights normalised to sum 1. Throws std::invalid_argument (message starts with
-  // `what`) for an empty mixture, an empty name, "none" as a member, or weights that are
-  // negative, not finite or sum to zero.
+  // `what`) for an empty mixture, an empty name, or weights that are negative, not finite or
+  // sum to zero.
   std::vector<double> normalised_weights(const std::string& what) const;
 };
 
@@ -55,8 +59,10 @@ struct LoadedMixture {
   Side side;
 };
 
-// Loads every entry for `role` in `scenario`; entry k gets the seed member_seed(k). Throws
-// FileError / std::invalid_argument (players/policy_factory.h) naming the entry.
+// Loads every entry for `role` in `scenario`; entry k gets the seed member_seed(k). A "none"
+// member becomes a null member of the side (no jammer in the episodes that draw it). Throws
+// FileError / std::invalid_argument (players/policy_factory.h) naming the entry, and for a
+// "none" member of a collector mixture (an episode needs its collectors).
 LoadedMixture load_mixture(const Mixture& mixture, Role role, const ScenarioConfig& scenario,
                            const std::function<uint64_t(size_t)>& member_seed);
 

@@ -12,18 +12,21 @@ namespace uavarena {
 namespace {
 
 nlohmann::json spec_json(const ObservationSpec& s) {
-  return {{"max_uavs", s.max_uavs},
-          {"max_devices", s.max_devices},
-          {"max_obstacles", s.max_obstacles},
-          {"jammer_history", s.jammer_history},
-          {"max_peers", s.max_peers},
-          {"device_order", s.active_devices_first ? "active_first" : "nearest"},
-          {"boundary_in_obstacles", s.boundary_in_obstacles},
-          {"action_mask", action_mask_name(s.action_mask)},
-          {"mask_actions", s.mask_actions},
-          {"mask_clearance_m", s.mask_clearance_m},
-          {"mask_horizon_s", s.mask_horizon_s},
-          {"collector_record", s.collector_record}};
+  nlohmann::json j = {{"max_uavs", s.max_uavs},
+                      {"max_devices", s.max_devices},
+                      {"max_obstacles", s.max_obstacles},
+                      {"jammer_history", s.jammer_history},
+                      {"max_peers", s.max_peers},
+                      {"device_order", s.active_devices_first ? "active_first" : "nearest"},
+                      {"boundary_in_obstacles", s.boundary_in_obstacles},
+                      {"action_mask", action_mask_name(s.action_mask)},
+                      {"mask_actions", s.mask_actions},
+                      {"mask_clearance_m", s.mask_clearance_m},
+                      {"mask_horizon_s", s.mask_horizon_s},
+                      {"collector_record", s.collector_record}};
+  // Written only when used, so that the sidecars of layouts without it stay as they were.
+  if (s.max_buildings > 0) j["max_buildings"] = s.max_buildings;
+  return j;
 }
 
 }  // namespace
@@ -78,7 +81,8 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
                                     "obs.boundary",
                                     "obs.action_mask_clearance_m"};
   if (role == Role::kCollector) {
-    for (const char* k : {"obs.jammer_history", "obs.max_peers", "obs.action_mask"})
+    for (const char* k :
+         {"obs.jammer_history", "obs.max_peers", "obs.action_mask", "obs.max_buildings"})
       fixed.push_back(k);
   } else {
     for (const char* k : {"obs.jammer_history_of_collector", "obs.jammer_action_mask",

@@ -49,9 +49,20 @@ Rollout::Rollout(VecWorld& env, Side collector, Side jammer)
   for (Policy* p : collector_.members)
     collector_layouts_.emplace_back(Role::kCollector,
                                     p->observation_spec().value_or(env_.collector_layout().spec()));
-  for (Policy* p : jammer_.members)
+  std::vector<uint8_t> absent;  // per jammer member: "none", no jammer in its episodes
+  for (Policy* p : jammer_.members) {
     jammer_layouts_.emplace_back(Role::kJammer,
-                                 p->observation_spec().value_or(env_.jammer_layout().spec()));
+                                 p ? p->observation_spec().value_or(env_.jammer_layout().spec())
+                                   : env_.jammer_layout().spec());
+    absent.push_back(p == nullptr);
+  }
+  // The worlds leave the jammer out of exactly the episodes that draw_members() gives "none".
+  VecWorld::JammerAbsence absence;
+  if (std::find(absent.begin(), absent.end(), 1) != absent.end())
+    absence = [side = jammer_, absent](uint64_t episode_seed) {
+      return absent[draw(side, derive_seed(episode_seed, kJammerDrawStream))] != 0;
+    };
+  env_.set_jammer_absence(std::move(absence));
   collector_member_.assign(M, 0);
   jammer_member_.assign(M, 0);
   drawn_for_episode_.assign(M, -2);
@@ -88,6 +99,7 @@ void Rollout::act_side(const Side& side, Role role, const std::vector<Observatio
                        std::vector<int32_t>& out) {
   std::fill(out.begin(), out.end(), 0);
   for (size_t m = 0; m < side.members.size(); ++m) {
+    if (side.members[m] == nullptr) continue;  // "none": its worlds have no jammer to act
     gather_rows_.clear();
     for (int w = 0; w < env_.num_worlds(); ++w) {
       if (member[w] != static_cast<int>(m)) continue;
@@ -138,13 +150,13 @@ void Rollout::step() {
   if (keep_transitions_) {
     last_collector_obs_.assign(env_.collector_obs(),
                                env_.collector_obs() + collector_actions_.size() * Dc);
-    if (env_.world(0).has_jammer())
+    if (env_.has_jammer())
       last_jammer_obs_.assign(env_.jammer_obs(), env_.jammer_obs() + jammer_actions_.size() * Dj);
   }
   act_side(collector_, Role::kCollector, collector_layouts_, collector_member_,
            env_.collector_obs(), Dc, env_.collectors_per_world(), env_.collector_live(),
            collector_actions_);
-  if (env_.world(0).has_jammer())
+  if (env_.has_jammer())
     act_side(jammer_, Role::kJammer, jammer_layouts_, jammer_member_, env_.jammer_obs(), Dj, 1,
              env_.jammer_live(), jammer_actions_);
   auto t2 = Clock::now();

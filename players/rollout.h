@@ -18,8 +18,10 @@
 namespace uavarena {
 
 struct Side {
-  std::vector<Policy*> members;  // empty: nobody acts (hover); not owned
-  std::vector<double> weights;   // same length; normalised by the rollout
+  // Empty: nobody acts (hover). Not owned. A null jammer member: the episodes that draw it
+  // have no jammer (the rollout tells the worlds through VecWorld::set_jammer_absence).
+  std::vector<Policy*> members;
+  std::vector<double> weights;  // same length; normalised by the rollout
 
   static Side single(Policy* p) { return Side{{p}, {1.0}}; }
 };

@@ -314,9 +314,10 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   std::vector<float> fill_obs;
   std::vector<int32_t> fill_actions;
   std::vector<ObservationLayout> opponent_layouts;
-  for (Policy* p : opponents_.members)
+  for (Policy* p : opponents_.members)  // null: "none", an episode without a jammer
     opponent_layouts.emplace_back(Role::kJammer,
-                                  p->observation_spec().value_or(env.jammer_layout().spec()));
+                                  p ? p->observation_spec().value_or(env.jammer_layout().spec())
+                                    : env.jammer_layout().spec());
 
   while (learner_->env_steps() < config_.total_steps) {
     const long long segment_end =

@@ -228,6 +228,45 @@ TEST(Determinism, VecWorldEpisodesDoNotDependOnWorldCount) {
   }
 }
 
+// An episode that leaves the jammer out (a mixture's "none") is the single scenario's episode
+// with the same seed: the same observations, rewards and metrics, step for step.
+TEST(VecWorld, AnEpisodeWithoutItsJammerIsTheSingleScenarios) {
+  const ScenarioConfig jam = preset("jammer");
+  ScenarioConfig single = jam;
+  single.name = "single";
+  const ObservationSpec spec = collector_spec(jam);  // with the jammer's fields (zero here)
+  for (uint64_t seed : {3u, 4u}) {
+    World without(jam), with(jam), plain(single);
+    without.reset(seed, false);
+    with.reset(seed);
+    plain.reset(seed);
+    EXPECT_FALSE(without.has_jammer());
+    EXPECT_FALSE(without.jammer_active());
+    EXPECT_TRUE(with.jammer_active());
+    const ObservationLayout layout(Role::kCollector, spec);
+    std::vector<float> a(layout.size()), b(layout.size());
+    const int n = without.collector_actions().size();
+    for (int t = 0; !plain.episode_over(); ++t) {
+      ASSERT_FALSE(without.episode_over()) << "step " << t;
+      without.write_collector_observation(0, layout, a.data());
+      plain.write_collector_observation(0, layout, b.data());
+      ASSERT_EQ(a, b) << "seed " << seed << " step " << t;
+      const int32_t action = (7 * t + 3) % n;
+      without.step(&action, 0);
+      plain.step(&action, 0);
+      ASSERT_EQ(without.collector_step(0).reward, plain.collector_step(0).reward) << t;
+    }
+    EXPECT_TRUE(without.episode_over());
+    EXPECT_EQ(without.metrics().bits_collected, plain.metrics().bits_collected);
+    EXPECT_EQ(without.metrics().steps, plain.metrics().steps);
+    EXPECT_EQ(without.metrics().success, plain.metrics().success);
+    EXPECT_FALSE(without.metrics().jammer_arrived);
+    // The next reset brings the jammer back.
+    without.reset(seed);
+    EXPECT_TRUE(without.jammer_active());
+  }
+}
+
 TEST(VecWorld, EpisodeLimitRunsExactlyThoseEpisodes) {
   ScenarioConfig c = preset("single");
   c.deadline_s = 20;

@@ -30,7 +30,7 @@ TEST(Mixture, ParsesNamesWeightsAndNone) {
 
 TEST(Mixture, RefusesBadEntriesNamingThem) {
   for (const char* bad :
-       {"greedy:-1", "greedy:x", "greedy:", ",greedy", "greedy,", "chase:1+", "greedy,none", ""}) {
+       {"greedy:-1", "greedy:x", "greedy:", ",greedy", "greedy,", "chase:1+", "none:-1", ""}) {
     try {
       parse_mixture(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";
@@ -67,6 +67,29 @@ TEST(Mixture, LoadsEveryMemberWithItsSeed) {
   EXPECT_THROW(
       load_mixture(parse_mixture("/no/such.pt"), Role::kJammer, c, [](size_t) { return 1; }),
       FileError);
+}
+
+// "none" as a weighted member of a jammer mixture: episodes without a jammer (a null member);
+// a collector mixture refuses it, naming it.
+TEST(Mixture, NoneIsAJammerMemberWithoutAPolicy) {
+  const ScenarioConfig c = *scenario_preset("jammer");
+  const Mixture m = parse_mixture("chase:0.75,none:0.25");
+  ASSERT_EQ(m.entries.size(), 2u);
+  EXPECT_TRUE(m.entries[1].absent());
+  EXPECT_FALSE(m.entries[0].absent());
+  EXPECT_EQ(m.text(), "chase:0.75,none:0.25");
+  EXPECT_DOUBLE_EQ(m.normalised_weights("test")[1], 0.25);
+  const LoadedMixture l = load_mixture(m, Role::kJammer, c, [](size_t) { return 1; });
+  ASSERT_EQ(l.side.members.size(), 2u);
+  EXPECT_NE(l.side.members[0], nullptr);
+  EXPECT_EQ(l.side.members[1], nullptr);
+  EXPECT_DOUBLE_EQ(l.side.weights[1], 0.25);
+  try {
+    load_mixture(parse_mixture("greedy,none"), Role::kCollector, c, [](size_t) { return 1; });
+    ADD_FAILURE() << "a collector mixture accepted 'none'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'none'"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -61,5 +61,56 @@ TEST(Rollout, EpisodesAreDealtToMembersByEpisodeSeed) {
   EXPECT_NEAR(share, 0.25, 0.07);  // 400 Bernoulli(0.25) draws: sd 0.022
 }
 
+// A jammer mixture with "none": the episodes that draw it run without a jammer (each equals
+// the single scenario's episode with its seed), the others with it, in the drawn share; which
+// episodes lose the jammer does not depend on the number of worlds.
+TEST(Rollout, NoneMemberEpisodesHaveNoJammer) {
+  ScenarioConfig c = *scenario_preset("jammer");
+  c.traffic_count = 2;
+  c.iot_count = 3;
+  c.deadline_s = 60;
+  ScenarioConfig single = c;
+  single.name = "single";
+  auto episodes_of = [&](const ScenarioConfig& config, int worlds, bool with_none,
+                         long long* jammer_rows) {
+    VecWorld env(config, worlds, 1, collector_spec(c), jammer_spec(c));
+    const ObservationLayout layout(Role::kCollector, collector_spec(c));
+    auto greedy = make_scripted_policy("greedy", Role::kCollector, config, layout, 1);
+    CountingHover jammer;
+    Side jammers = with_none ? Side{{&jammer, nullptr}, {0.6, 0.4}} : Side{{&jammer}, {1.0}};
+    Rollout rollout(env, Side::single(greedy.get()), jammers);
+    rollout.reset(21, 200);
+    auto out = rollout.run_to_end();
+    if (jammer_rows) *jammer_rows = jammer.rows;
+    return out;
+  };
+  long long rows3 = 0, rows5 = 0, rows_all = 0;
+  const auto mixed = episodes_of(c, 3, true, &rows3);
+  const auto mixed5 = episodes_of(c, 5, true, &rows5);
+  const auto plain = episodes_of(single, 4, false, nullptr);
+  const auto always = episodes_of(c, 4, false, &rows_all);
+  ASSERT_EQ(mixed.size(), 200u);
+  ASSERT_EQ(plain.size(), 200u);
+  EXPECT_EQ(rows3, rows5);  // the same episodes lost the jammer
+  EXPECT_GT(rows3, 0);
+  EXPECT_LT(rows3, rows_all);
+  int absent = 0;
+  for (size_t e = 0; e < mixed.size(); ++e) {
+    const EpisodeMetrics &m = mixed[e].metrics, &p = plain[e].metrics, &a = always[e].metrics;
+    ASSERT_EQ(mixed[e].seed, plain[e].seed);
+    EXPECT_EQ(m.bits_collected, mixed5[e].metrics.bits_collected);
+    // Without the jammer the episode is the single scenario's; with it, the jammer's.
+    const bool like_single = m.bits_collected == p.bits_collected && m.steps == p.steps &&
+                             m.return_collector == p.return_collector;
+    const bool like_jammer = m.bits_collected == a.bits_collected && m.steps == a.steps &&
+                             m.return_collector == a.return_collector;
+    EXPECT_TRUE(like_single || like_jammer) << "episode " << e;
+    absent += like_single && !like_jammer;
+  }
+  // 200 draws of 0.4 (sd 0.035); episodes the jammer leaves untouched count as neither.
+  EXPECT_GT(absent, 0.25 * 200);
+  EXPECT_LT(absent, 0.5 * 200);
+}
+
 }  // namespace
 }  // namespace uavarena
