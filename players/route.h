@@ -63,6 +63,10 @@ class Router {
     int obstacle;
     Vec2 to_prev, to_next;  // unit vectors toward the neighbouring corners, for tangency
   };
+  struct Graph {
+    std::vector<int> begin;  // node i's edges are edges[begin[i]] .. edges[begin[i + 1] - 1]
+    std::vector<std::pair<int, double>> edges;  // (other node, length)
+  };
 
   void add_obstacle(const std::vector<Vec2>& ccw);
   bool contains(int obstacle, const Vec2& p) const;
@@ -88,12 +92,8 @@ class Router {
   std::vector<Vec2> verts_, normals_;  // per obstacle edge i: vertex i -> i+1, outward normal
   std::vector<double> offsets_;        // normal . vertex: the edge's line
   std::vector<Node> nodes_;            // corners not inside another obstacle
-  struct Graph {
-    std::vector<int> begin;  // node i's edges are edges[begin[i]] .. edges[begin[i + 1] - 1]
-    std::vector<std::pair<int, double>> edges;  // (other node, length)
-  };
-  Graph tight_;  // along supporting lines at both ends
-  Graph full_;   // all corner pairs in sight, for starts inside an obstacle
+  Graph tight_;                        // along supporting lines at both ends
+  Graph full_;                         // all corner pairs in sight, for starts inside an obstacle
 
   // Scratch for the queries.
   mutable std::vector<double> dist_;
