@@ -128,6 +128,7 @@ ObservationSpec collector_spec(const ScenarioConfig& c) {
   if (s.action_mask != ActionMask::kNone) {
     s.mask_actions = VelocitySet(c.collector, c.step_s).size();
     s.mask_clearance_m = c.obs_action_mask_clearance_m;
+    s.mask_horizon_s = c.obs_action_mask_horizon_s;
   }
   return s;
 }

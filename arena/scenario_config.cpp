@@ -124,6 +124,9 @@ KeyRegistry<ScenarioConfig> make_keys() {
                       "legal-action flags in the collector state: none | geometry | traffic");
   UAVARENA_CONFIG_KEY(r, "obs.action_mask_clearance_m", obs_action_mask_clearance_m, "m",
                       "traffic mask: a move is illegal if it comes this close to a sensed UAV");
+  UAVARENA_CONFIG_KEY(r, "obs.action_mask_horizon_s", obs_action_mask_horizon_s, "s",
+                      "collector traffic flags: a move must stay clear of the sensed UAVs this "
+                      "long, each holding its velocity (0: one step)");
   UAVARENA_CONFIG_KEY(r, "obs.jammer_action_mask", obs_jammer_action_mask, "",
                       "legal-action flags in the jammer state: none | geometry | traffic (jammer "
                       "scenario)");
@@ -483,6 +486,9 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
     return e;
   if ((e = check(c.obs_action_mask_clearance_m >= 0, "obs.action_mask_clearance_m",
                  "must be >= 0")))
+    return e;
+  if ((e = check(c.obs_action_mask_horizon_s >= 0 && c.obs_action_mask_horizon_s <= 60,
+                 "obs.action_mask_horizon_s", "must be in 0..60")))
     return e;
   if ((e = check(
            c.obs_jammer_action_mask_horizon_s >= 0 && c.obs_jammer_action_mask_horizon_s <= 60,

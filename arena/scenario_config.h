@@ -175,6 +175,9 @@ struct ScenarioConfig {
   // the area and out of obstacles) | traffic (geometry, and clear of sensed UAVs flying on).
   std::string obs_action_mask = "none";
   double obs_action_mask_clearance_m = 5.0;  // traffic mask: extra gap beyond the two radii
+  // Traffic flags of the collector: how long a move must stay clear (0: one step). A
+  // fixed-wing airframe, which cannot stop, needs a few seconds (docs/decisions.md).
+  double obs_action_mask_horizon_s = 0.0;
   // The same flags for the jammer (traffic: clear of the T2 UAVs and of the collectors).
   std::string obs_jammer_action_mask = "none";
   // Traffic flags of the jammer: a move must stay clear of the sensed UAVs for this long

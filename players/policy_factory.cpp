@@ -81,8 +81,8 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
                                     "obs.boundary",
                                     "obs.action_mask_clearance_m"};
   if (role == Role::kCollector) {
-    for (const char* k :
-         {"obs.jammer_history", "obs.max_peers", "obs.action_mask", "obs.max_buildings"})
+    for (const char* k : {"obs.jammer_history", "obs.max_peers", "obs.action_mask",
+                          "obs.action_mask_horizon_s", "obs.max_buildings"})
       fixed.push_back(k);
   } else {
     for (const char* k : {"obs.jammer_history_of_collector", "obs.jammer_action_mask",

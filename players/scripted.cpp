@@ -43,8 +43,13 @@ GreedyCollector::GreedyCollector(const ScenarioConfig& config, const Observation
       set_(config.collector, config.step_s),
       legal_actions_offset_(layout.legal_actions_offset()),
       evade_(evade) {
-  for (const ObservationBlock& b : layout.blocks())
+  for (const ObservationBlock& b : layout.blocks()) {
     if (evade && b.name == "jammer_trace" && b.count > 0) trace_offset_ = b.offset;
+    if (b.name == "buildings" && b.count > 0) {
+      buildings_offset_ = b.offset;
+      building_slots_ = b.count;
+    }
+  }
   // The channel over a device at hover, and the jammer distance that cuts it (bisection: the
   // jammer's power falls with distance, so the rate is 0 inside the radius and > 0 outside).
   ChannelModel ch(config_);
@@ -75,7 +80,11 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
     const float* trace = trace_offset_ >= 0 ? obs + trace_offset_ : nullptr;
     const bool jammer_known = trace && trace[0] > 0.5f;
     const Vec2 jammer = jammer_known ? Vec2(read2(trace + 1) * half) : Vec2::Zero();
+    // Among buildings: path lengths to every device slot and home (the last target).
+    const bool routed = buildings_offset_ >= 0;
+    if (routed) route_from_origin(obs, goal, devices, half);
     Vec2 target = goal;
+    int target_slot = -1;  // -1: home
     bool hold = false;
     double best_cost = std::numeric_limits<double>::infinity();
     for (int k = 0; k < devices.count; ++k) {
@@ -83,8 +92,16 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
       if (s[0] < 0.5f) break;
       if (s[3] < 0.5f) continue;  // no data left
       Vec2 dev = read2(s + 1) * half;
-      if (!can_afford(dev, goal, time_left, vmax, c.step_s)) continue;
-      double fly_s = dev.norm() / vmax;
+      if (routed) {
+        // The nearest by path, which need not be the nearest slot; home from it by path too.
+        const double to_dev = paths_[k].length;
+        if (to_dev / vmax >= best_cost && !jammer_known) continue;
+        const double detour_s = (to_dev + router_.path(dev, goal).length) / vmax;
+        if (time_left < 1.15 * detour_s + 10.0 * c.step_s) continue;
+      } else if (!can_afford(dev, goal, time_left, vmax, c.step_s)) {
+        continue;
+      }
+      double fly_s = (routed ? paths_[k].length : dev.norm()) / vmax;
       double done_s = fly_s + s[6] * mean_bits / hover_rate_bps_;
       double cost = fly_s;
       if (jammer_known) {
@@ -97,17 +114,55 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
       if (cost < best_cost) {
         best_cost = cost;
         target = dev;
+        target_slot = k;
         hold = dev.norm() < 0.5 * vmax * c.step_s;  // above it: hover while it uploads
       }
-      if (!jammer_known) break;  // greedy: the nearest device it can afford (slots: nearest first)
+      // Greedy: the nearest device it can afford (slots: nearest first; by path: all of them).
+      if (!jammer_known && !routed) break;
     }
     Vec2 desired = hold ? Vec2::Zero() : seek(target, vmax, c.step_s);
+    if (routed && !hold) {
+      // Round a corner at full speed; only the last leg slows down to arrive.
+      const Router::Path& p = target_slot >= 0 ? paths_[target_slot] : paths_.back();
+      if (!p.direct && p.first_waypoint.norm() > 1e-6)
+        desired = p.first_waypoint.normalized() * vmax;
+    }
     if (jammer_known && jammer.norm() < danger && jammer.norm() > 1e-9)
       desired -= jammer.normalized() * vmax * (danger - jammer.norm()) / danger;
     desired = repel(obs, layout_, c, c.collector.sensing_radius_m, vmax, desired);
     const float* legal = legal_actions_offset_ >= 0 ? obs + legal_actions_offset_ : nullptr;
     actions[i] = nearest_action(set_, desired, heading, legal);
   }
+}
+
+void GreedyCollector::route_from_origin(const float* obs, const Vec2& goal,
+                                        const ObservationBlock& devices, double half) {
+  const double L = config_.size_m;
+  polygons_.clear();
+  circles_.clear();
+  for (int k = 0; k < building_slots_; ++k) {
+    const float* s = obs + buildings_offset_ + k * ObservationLayout::kBuildingWidth;
+    if (s[0] < 0.5f) break;
+    if (s[1] > 0.5f) {
+      circles_.push_back(Circle{read2(s + 2) * L, s[10] * L});
+      continue;
+    }
+    Polygon p;
+    for (int j = 0; j < 4; ++j) {
+      const Vec2 v = read2(s + 2 + 2 * j) * L;
+      // Triangles (and fewer) leave the last slots at the origin, i.e. where the UAV is.
+      if (j < 3 || v.squaredNorm() > 0) p.vertices.push_back(v);
+    }
+    polygons_.push_back(std::move(p));
+  }
+  router_.set_obstacles(polygons_, circles_, config_.collector.radius_m + kRouteGap);
+  targets_.clear();
+  for (int k = 0; k < devices.count; ++k) {
+    const float* s = obs + devices.offset + k * devices.width;
+    targets_.push_back(s[0] > 0.5f ? Vec2(read2(s + 1) * half) : Vec2::Zero());
+  }
+  targets_.push_back(goal);
+  router_.lengths_from(Vec2::Zero(), targets_, &paths_);
 }
 
 ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,

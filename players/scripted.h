@@ -37,6 +37,7 @@
 #include "arena/rng.h"
 #include "arena/scenario_config.h"
 #include "players/policy.h"
+#include "players/route.h"
 
 namespace uavarena {
 
@@ -65,6 +66,19 @@ class GreedyCollector : public Policy {
   int trace_offset_ = -1;  // evade: the jammer trace, when the layout has one
   double hover_rate_bps_;  // unjammed rate over a device
   double cutoff_m_;
+  // Path lengths (paths_) from the UAV to each device slot and, last, to `goal`.
+  void route_from_origin(const float* obs, const Vec2& goal, const ObservationBlock& devices,
+                         double half);
+  // Beyond its radius, the gap the routes keep from buildings and no-fly zones.
+  static constexpr double kRouteGap = 10.0;
+  // With the "buildings" block in the layout: routes around them (players/route.h), rebuilt
+  // from each row's block (the agent frame moves every step). Scratch, not thread-safe.
+  int buildings_offset_ = -1, building_slots_ = 0;
+  Router router_;
+  std::vector<Polygon> polygons_;
+  std::vector<Circle> circles_;
+  std::vector<Vec2> targets_;
+  std::vector<Router::Path> paths_;
 };
 
 class ChaseJammer : public Policy {

@@ -1,7 +1,7 @@
 set terminal pngcairo size 760,760 font 'sans,10'
 if (!exists('outfile')) outfile = 'docs/figures/traj_fig3b_jammer_aware.png'
 set output outfile
-set title "jammer-aware D3QN collector vs chase jammer (red), same episode\nsuccess, DR 0.428, path 5160 m" noenhanced
+set title "jammer-aware D3QN collector vs chase jammer (red), same episode\nsuccess, DR 0.520, path 4860 m" noenhanced
 set xrange [0:1000]
 set yrange [0:1000]
 set size square
