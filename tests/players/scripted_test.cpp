@@ -9,6 +9,7 @@
 
 #include "arena/vec_world.h"
 #include "players/policy_factory.h"
+#include "players/rollout.h"
 #include "players/scripted.h"
 
 namespace uavarena {
@@ -86,6 +87,37 @@ TEST(GreedyCollector, WithTrafficFlagsTakesOnlyLegalActions) {
 
 // Chase in the game's jammer scenario (flags on by default) among T2 traffic: every action it
 // takes is flagged legal, and the flags did restrict it in some states.
+// With the buildings block greedy routes around a wall across the diagonal that it cannot
+// fly through; with the flags alone it stops at the wall and times out.
+TEST(GreedyCollector, WithTheBuildingsBlockRoutesAroundAWall) {
+  ScenarioConfig c = *scenario_preset("single");
+  c.obstacles_polygons = "40 560 560 40 588 68 68 588";  // a wall across y = x
+  c.iot_count = 5;
+  c.obs_action_mask = "traffic";
+  auto success_rate = [](const ScenarioConfig& config) {
+    VecWorld env(config, 8, 1, collector_spec(config), jammer_spec(config));
+    auto greedy =
+        make_scripted_policy("greedy", Role::kCollector, config,
+                             ObservationLayout(Role::kCollector, collector_spec(config)), 1);
+    Rollout rollout(env, Side::single(greedy.get()), Side{});
+    rollout.reset(5, 24);
+    int successes = 0, obstacles = 0;
+    for (const FinishedEpisode& e : rollout.run_to_end()) {
+      successes += e.metrics.success;
+      obstacles += e.metrics.obstacle;
+    }
+    EXPECT_EQ(obstacles, 0);
+    return successes / 24.0;
+  };
+  ASSERT_FALSE(validate(c));
+  const double flags_only = success_rate(c);
+  c.obs_max_buildings = 4;
+  ASSERT_FALSE(validate(c));
+  const double routed = success_rate(c);
+  EXPECT_GE(routed, 0.95);
+  EXPECT_LT(flags_only, routed - 0.3);  // 0.5 when written
+}
+
 TEST(ChaseJammer, WithTrafficFlagsTakesOnlyLegalActions) {
   ScenarioConfig c = *scenario_preset("jammer");
   ASSERT_EQ(c.obs_jammer_action_mask, "traffic");
