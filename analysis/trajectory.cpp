@@ -24,6 +24,8 @@ Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector
   while (env.episode_of(0) < episode) rollout.step();
   const World& w = env.world(0);
   t.devices = w.devices();
+  t.polygons = w.polygons();
+  t.circles = w.circles();
   t.collectors.assign(w.collector_count(), {});
   t.traffic.assign(w.traffic().count(), {});
   auto record = [&] {
@@ -43,6 +45,26 @@ Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector
   }
   return t;
 }
+
+namespace {
+
+// Buildings (grey) and no-fly zones (pink) as gnuplot objects behind the paths.
+std::string obstacle_objects(const Trajectory& t) {
+  std::ostringstream out;
+  int id = 10;  // 1 and 2 are the departure and landing squares
+  for (const Polygon& p : t.polygons) {
+    out << "set object " << id++ << " polygon from ";
+    for (const Vec2& v : p.vertices) out << v.x() << "," << v.y() << " to ";
+    out << p.vertices[0].x() << "," << p.vertices[0].y()
+        << " fc rgb '#bdbdbd' fs solid 0.9 border lc rgb '#636363' behind\n";
+  }
+  for (const Circle& z : t.circles)
+    out << "set object " << id++ << " circle at " << z.center.x() << "," << z.center.y()
+        << " size " << z.radius_m << " fc rgb '#fcbba1' fs solid 0.7 noborder behind\n";
+  return out.str();
+}
+
+}  // namespace
 
 std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
                             const std::string& title) {
@@ -99,6 +121,7 @@ std::string plot_trajectory(const Trajectory& t, const std::string& prefix,
      << " fc rgb '#9ecae1' fs solid 0.6 noborder behind\n"
      << "set object 2 rect from " << L - land << "," << L - land << " to " << L << "," << L
      << " fc rgb '#a1d99b' fs solid 0.6 noborder behind\n"
+     << obstacle_objects(t)
      << "set palette defined (0 '#08306b', 1 '#e6550d', 2 '#31a354', 3 '#756bb1', 4 '#636363')\n"
      << "set cbrange [0:4]\nunset colorbox\n"
      << "plot keyentry with boxes fc rgb '#9ecae1' fs solid 0.6 noborder title 'departure area', "

@@ -18,6 +18,8 @@ struct Trajectory {
   std::vector<Vec2> jammer;
   std::vector<std::vector<Vec2>> traffic;  // [uav][step]
   std::vector<Device> devices;             // at the start
+  std::vector<Polygon> polygons;           // the episode's buildings (random ones included)
+  std::vector<Circle> circles;             // no-fly zones
   EpisodeMetrics metrics;
 };
 
