@@ -55,7 +55,11 @@ LoadedMixture load_players(const Mixture& mixture, Role role, const ScenarioConf
                          "); this command asks for " + asked->second +
                          ". Leave the key out, or use a policy trained with that value");
     }
-  return load_mixture(mixture, role, scenario, member_seed);
+  try {
+    return load_mixture(mixture, role, scenario, member_seed);
+  } catch (const std::invalid_argument& e) {  // a "none" member of a collector mixture
+    throw UsageError(e.what());
+  }
 }
 
 LoadedMixture load_policy_option(const std::string& text, Role role, const ScenarioConfig& scenario,

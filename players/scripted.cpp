@@ -138,7 +138,8 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
 void GreedyCollector::route_from_origin(const float* obs, const Vec2& goal,
                                         const ObservationBlock& devices, double half) {
   const double L = config_.size_m;
-  polygons_.clear();
+  // Polygons are reused (resize keeps each one's vertex capacity): no allocation per row.
+  size_t polygons = 0;
   circles_.clear();
   for (int k = 0; k < building_slots_; ++k) {
     const float* s = obs + buildings_offset_ + k * ObservationLayout::kBuildingWidth;
@@ -147,14 +148,16 @@ void GreedyCollector::route_from_origin(const float* obs, const Vec2& goal,
       circles_.push_back(Circle{read2(s + 2) * L, s[10] * L});
       continue;
     }
-    Polygon p;
+    if (polygons_.size() <= polygons) polygons_.resize(polygons + 1);
+    std::vector<Vec2>& vertices = polygons_[polygons++].vertices;
+    vertices.clear();
     for (int j = 0; j < 4; ++j) {
       const Vec2 v = read2(s + 2 + 2 * j) * L;
       // Triangles (and fewer) leave the last slots at the origin, i.e. where the UAV is.
-      if (j < 3 || v.squaredNorm() > 0) p.vertices.push_back(v);
+      if (j < 3 || v.squaredNorm() > 0) vertices.push_back(v);
     }
-    polygons_.push_back(std::move(p));
   }
+  polygons_.resize(polygons);
   router_.set_obstacles(polygons_, circles_, config_.collector.radius_m + kRouteGap);
   targets_.clear();
   for (int k = 0; k < devices.count; ++k) {

@@ -1,7 +1,7 @@
 set terminal pngcairo size 760,760 font 'sans,10'
 if (!exists('outfile')) outfile = 'docs/figures/traj_urban.png'
 set output outfile
-set title "urban D3QN collector (models/collector_urban.pt), configs/urban.ini\nsuccess, DR 1.000, path 3572 m" noenhanced
+set title "urban D3QN collector (models/collector_urban.pt), configs/urban.ini\nsuccess, DR 1.000, path 3428 m" noenhanced
 set xrange [0:1000]
 set yrange [0:1000]
 set size square

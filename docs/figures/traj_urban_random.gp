@@ -1,7 +1,7 @@
 set terminal pngcairo size 760,760 font 'sans,10'
 if (!exists('outfile')) outfile = 'docs/figures/traj_urban_random.png'
 set output outfile
-set title "urban D3QN collector, 6 random buildings (seed 7)\nsuccess, DR 1.000, path 4075 m" noenhanced
+set title "urban D3QN collector, 6 random buildings (seed 7)\nsuccess, DR 1.000, path 4180 m" noenhanced
 set xrange [0:1000]
 set yrange [0:1000]
 set size square

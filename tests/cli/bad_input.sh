@@ -139,6 +139,13 @@ expect train-negative-expert-margin 2 "expert_margin" train --out "$T/never_marg
 expect bench-negative-repeats 2 "repeats" bench --repeats -3
 expect simulate-stray-argument 2 "unexpected argument 'episodes'" simulate episodes 10
 expect eval-stray-argument 2 "unexpected argument 'chase'" eval --collector greedy chase
+expect eval-none-collector-member 2 "'none'|jammer mixture" eval --collector greedy,none
+expect train-none-collector-member 2 "'none'|jammer mixture" train --out "$T/never_none" \
+  --train.role=jammer --scenario.name=jammer --collector greedy:0.5,none:0.5 "${TINY[@]}"
+expect eval-random-buildings 2 "obstacles.random_buildings" eval --collector greedy \
+  --obstacles.random_buildings=-1
+expect eval-buildings-block-pentagon 2 "obs.max_buildings" eval --collector greedy \
+  --obs.max_buildings=4 --obstacles.polygons="100 100 200 100 250 150 200 200 100 200"
 # --- The league's per-role settings and generation-0 lists; exploit's budgets. ---
 expect league-role-key-in-train 2 "d3qn.epsilon_start|league.collector_" league \
   --out "$T/never_league_eps" --d3qn.epsilon_start=0.5
