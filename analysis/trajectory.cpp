@@ -59,8 +59,8 @@ std::string obstacle_objects(const Trajectory& t) {
         << " fc rgb '#bdbdbd' fs solid 0.9 border lc rgb '#636363' behind\n";
   }
   for (const Circle& z : t.circles)
-    out << "set object " << id++ << " circle at " << z.center.x() << "," << z.center.y()
-        << " size " << z.radius_m << " fc rgb '#fcbba1' fs solid 0.7 noborder behind\n";
+    out << "set object " << id++ << " circle at " << z.center.x() << "," << z.center.y() << " size "
+        << z.radius_m << " fc rgb '#fcbba1' fs solid 0.7 noborder behind\n";
   return out.str();
 }
 
