@@ -59,6 +59,12 @@ class Rng {
 };
 
 // Named random streams of an episode, so changing how one is used does not shift the others.
-enum class RngStream : uint64_t { kLayout = 1, kTraffic = 2, kFading = 3, kJammer = 4, kBuildings = 5 };
+enum class RngStream : uint64_t {
+  kLayout = 1,
+  kTraffic = 2,
+  kFading = 3,
+  kJammer = 4,
+  kBuildings = 5
+};
 
 }  // namespace uavarena
