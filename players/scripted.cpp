@@ -138,7 +138,7 @@ void GreedyCollector::act(const float* observations, int count, int obs_dim, int
 void GreedyCollector::route_from_origin(const float* obs, const Vec2& goal,
                                         const ObservationBlock& devices, double half) {
   const double L = config_.size_m;
-  // Polygons are reused (resize keeps each one's vertex capacity): no allocation per row.
+  // The polygons are reused row to row (their vertex capacity kept) while the count holds.
   size_t polygons = 0;
   circles_.clear();
   for (int k = 0; k < building_slots_; ++k) {
