@@ -57,11 +57,16 @@ find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
 
 # Each layer is one library built from every .cpp in its folder.
-# Dependency direction: analysis -> league -> players -> arena.
+# Dependency direction: analysis -> league -> players -> arena -> core.
+# core: config keys, the INI reader and writer, FileError, atomic files, text helpers.
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
+add_library(uavarena_core STATIC ${CORE_SOURCES})
+target_include_directories(uavarena_core PUBLIC ${CMAKE_SOURCE_DIR})
+
 file(GLOB ARENA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/arena/*.cpp)
 add_library(uavarena_arena STATIC ${ARENA_SOURCES})
 target_include_directories(uavarena_arena PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(uavarena_arena PUBLIC Eigen3::Eigen Threads::Threads)
+target_link_libraries(uavarena_arena PUBLIC uavarena_core Eigen3::Eigen Threads::Threads)
 
 # Scale-out layer: the MPI C API behind a small interface (parallel/comm.h); without MPI the
 # same interface with one process. MPI's headers and flags stay private to this library.
@@ -82,7 +87,8 @@ endif()
 enable_testing()
 include(GoogleTest)
 
-file(GLOB ARENA_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/arena/*.cpp)
+file(GLOB ARENA_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/arena/*.cpp
+     ${CMAKE_SOURCE_DIR}/tests/core/*.cpp)
 add_executable(arena_tests ${ARENA_TESTS})
 target_link_libraries(arena_tests PRIVATE uavarena_arena GTest::gtest_main)
 target_compile_definitions(arena_tests PRIVATE UAVARENA_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
@@ -103,9 +109,10 @@ if(UAVARENA_FUZZ)
   find_package(Boost REQUIRED COMPONENTS program_options)
   # Only the arena sources they need (configs, layouts, action sets, ORCA), to keep the
   # instrumented build short.
-  set(FORMAT_SOURCES arena/channel.cpp arena/kinematics.cpp arena/observation.cpp arena/orca.cpp
+  set(FORMAT_SOURCES core/atomic_file.cpp core/ini.cpp core/text.cpp
+      arena/channel.cpp arena/kinematics.cpp arena/observation.cpp arena/orca.cpp
       arena/orca_neighbors.cpp arena/orca_scenario.cpp arena/scenario_config.cpp
-      players/atomic_file.cpp players/checkpoint_format.cpp players/train_config.cpp
+      players/checkpoint_format.cpp players/train_config.cpp
       players/scripted.cpp players/planner.cpp players/steering.cpp players/route.cpp
       league/manifest.cpp league/league_config.cpp league/meta_solver.cpp)
   list(TRANSFORM FORMAT_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)

@@ -20,8 +20,8 @@
 #include "analysis/exploit.h"
 #include "analysis/trajectory.h"
 #include "arena/rng.h"
+#include "core/atomic_file.h"
 #include "league/league.h"
-#include "players/atomic_file.h"
 #include "players/policy_factory.h"
 
 namespace uavarena {

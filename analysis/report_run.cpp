@@ -21,8 +21,9 @@
 #include "analysis/exploit.h"
 #include "analysis/trajectory.h"
 #include "arena/rng.h"
+#include "core/atomic_file.h"
+#include "core/ini.h"
 #include "league/league.h"
-#include "players/atomic_file.h"
 #include "players/policy_factory.h"
 
 namespace uavarena {
@@ -62,21 +63,7 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
   std::map<std::string, std::string> config;  // section.key -> value (for the heading)
   if (fs::exists(config_path)) {
     config_ini = read_file(config_path);
-    std::istringstream in(config_ini);
-    std::string section;
-    for (std::string line; std::getline(in, line);) {
-      if (!line.empty() && line[0] == '[' && line.back() == ']') {
-        section = line.substr(1, line.size() - 2);
-      } else if (size_t eq = line.find('='); eq != std::string::npos) {
-        auto trim = [](std::string t) {
-          t.erase(0, t.find_first_not_of(" \t"));
-          t.erase(t.find_last_not_of(" \t\r") + 1);
-          return t;
-        };
-        config[(section.empty() ? "" : section + ".") + trim(line.substr(0, eq))] =
-            trim(line.substr(eq + 1));
-      }
-    }
+    for (const IniEntry& e : parse_ini(config_ini, config_path)) config[e.key] = e.value;
   }
   check_gnuplot();
   ReportWriter w(out_dir);

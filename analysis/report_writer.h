@@ -16,7 +16,7 @@
 
 #include "analysis/report.h"
 #include "analysis/trajectory.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace uavarena::report_detail {
 

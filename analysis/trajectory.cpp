@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace uavarena {
 

@@ -13,7 +13,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
+#include "core/ini.h"
 #include "players/stop_signal.h"
 
 namespace uavarena {
@@ -415,24 +416,10 @@ std::string format_best_ini(const std::vector<TuneParameter>& params, const std:
                                 std::to_string(params.size()) + " parameters");
   std::string out;
   for (const auto& line : comment) out += "# " + line + "\n";
-  // Sections in order of first appearance; keys without a section first.
-  std::vector<std::string> sections;
-  std::map<std::string, std::vector<std::pair<std::string, double>>> keys;
-  for (size_t k = 0; k < params.size(); ++k) {
-    const std::string& name = params[k].name;
-    const size_t dot = name.rfind('.');
-    const std::string section = dot == std::string::npos ? "" : name.substr(0, dot);
-    const std::string key = dot == std::string::npos ? name : name.substr(dot + 1);
-    if (!keys.count(section)) sections.push_back(section);
-    keys[section].emplace_back(key, x[k]);
-  }
-  std::stable_partition(sections.begin(), sections.end(),
-                        [](const std::string& s) { return s.empty(); });
-  for (const auto& section : sections) {
-    if (!section.empty()) out += (out.empty() ? "[" : "\n[") + section + "]\n";
-    for (const auto& [key, value] : keys[section]) out += key + " = " + format_double(value) + "\n";
-  }
-  return out;
+  IniPairs entries;
+  for (size_t k = 0; k < params.size(); ++k)
+    entries.emplace_back(params[k].name, format_double(x[k]));
+  return out + format_ini(entries);
 }
 
 TuneResult run_tuner(const TuneConfig& config, const Objective& objective,

@@ -77,6 +77,8 @@ KeyRegistry<ScenarioConfig> make_keys() {
   UAVARENA_CONFIG_KEY(r, "channel.rayleigh_fading", rayleigh_fading, "",
                       "multiply received power by an exponential(1) gain per link and step");
 
+  UAVARENA_CONFIG_KEY(r, "jammer.enabled", jammer_enabled, "",
+                      "a mobile jammer attacks the links (the jammer preset sets it)");
   UAVARENA_KINEMATICS_KEYS("jammer", jammer);
 #undef UAVARENA_KINEMATICS_KEYS
   UAVARENA_CONFIG_KEY(r, "jammer.tx_power_dbm", jammer_tx_power_dbm, "dBm",
@@ -239,6 +241,7 @@ const std::vector<ScenarioPreset>& scenario_presets() {
       // destination of its own.
       {"jammer", "one collector against a mobile jammer: the game the league scores",
        [](ScenarioConfig& c) {
+         c.jammer_enabled = true;
          c.obs_jammer_history = 4;
          c.obs_action_mask = "traffic";
          c.obs_jammer_action_mask = "traffic";
@@ -404,6 +407,10 @@ std::optional<std::string> validate(const ScenarioConfig& c) {
     return e;
   if ((e = check(c.name == "swarm" || c.collector_count == 1, "collector.count",
                  "scenario '" + c.name + "' has exactly one collector (use scenario.name=swarm)")))
+    return e;
+  if ((e = check(!c.jammer_enabled || c.collector_count == 1, "jammer.enabled",
+                 "the jammer plays against one collector (collector.count is " +
+                     std::to_string(c.collector_count) + ")")))
     return e;
   if ((e = validate_kinematics(c.collector, "collector"))) return e;
   // Collectors start and land at least one radius inside their squares.

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "arena/config_keys.h"
 #include "arena/geometry.h"
+#include "core/config_keys.h"
 
 namespace uavarena {
 
@@ -91,7 +91,9 @@ struct JammerRewardConfig {
 };
 
 struct ScenarioConfig {
-  std::string name = "single";  // single | swarm | jammer
+  // The preset the config started from (single | swarm | jammer): a label for reports and
+  // the base that keys are applied to, never a feature switch.
+  std::string name = "single";
 
   // world
   double size_m = 1000.0;
@@ -136,8 +138,10 @@ struct ScenarioConfig {
   double nlos_excess_db = 20.0;
   bool rayleigh_fading = false;
 
-  // jammer (present when name == "jammer"). Slower than the collector by default, so that
-  // evasion is possible at all (docs/decisions.md, "Jammer speed").
+  // jammer: present when jammer_enabled (the jammer preset sets it). Slower than the
+  // collector by default, so that evasion is possible at all (docs/decisions.md, "Jammer
+  // speed").
+  bool jammer_enabled = false;
   KinematicsConfig jammer = [] {
     KinematicsConfig k;
     k.max_speed_mps = 12.0;
@@ -190,7 +194,7 @@ struct ScenarioConfig {
   CollectorRewardConfig reward;
   JammerRewardConfig jammer_reward;
 
-  bool has_jammer() const { return name == "jammer"; }
+  bool has_jammer() const { return jammer_enabled; }
   bool jammer_has_destination() const { return jammer_destination == "random"; }
   bool jammer_game_reward() const { return jammer_reward.mode == "game"; }
 };

@@ -7,27 +7,25 @@ namespace uavarena {
 
 VecWorld::VecWorld(const ScenarioConfig& config, int num_worlds, int threads,
                    const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec)
-    : VecWorld(std::vector<ScenarioConfig>(std::max(1, num_worlds), config), threads,
-               collector_spec, jammer_spec) {}
+    : VecWorld(std::vector<std::shared_ptr<const Scenario>>(std::max(1, num_worlds),
+                                                            compile_scenario(config)),
+               threads, collector_spec, jammer_spec) {}
 
-VecWorld::VecWorld(const std::vector<ScenarioConfig>& configs, int threads,
+VecWorld::VecWorld(const std::vector<std::shared_ptr<const Scenario>>& scenarios, int threads,
                    const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec)
-    : collectors_per_world_(configs.at(0).collector_count),
-      jammer_(configs.at(0).has_jammer()),
+    : collectors_per_world_(scenarios.at(0)->config.collector_count),
+      jammer_(scenarios.at(0)->config.has_jammer()),
       collector_layout_(Role::kCollector, collector_spec),
       jammer_layout_(Role::kJammer, jammer_spec),
-      pool_(std::max(1, std::min(threads, static_cast<int>(configs.size())))) {
-  const int num_worlds = static_cast<int>(configs.size());
+      pool_(std::max(1, std::min(threads, static_cast<int>(scenarios.size())))) {
+  const int num_worlds = static_cast<int>(scenarios.size());
   worlds_.reserve(num_worlds);
-  for (int w = 0; w < num_worlds; ++w) {
-    if (configs[w].collector_count != collectors_per_world_ || configs[w].name != configs[0].name)
+  for (const auto& scenario : scenarios) {
+    if (scenario->config.collector_count != collectors_per_world_ ||
+        scenario->config.has_jammer() != jammer_)
       throw std::invalid_argument(
-          "VecWorld: every world needs the same scenario and collector count");
-    // Worlds with the same config share its immutable part.
-    if (w > 0 && scenario_keys().to_ini(configs[w]) == scenario_keys().to_ini(configs[w - 1]))
-      worlds_.push_back(worlds_.back());
-    else
-      worlds_.emplace_back(configs[w]);
+          "VecWorld: every world needs the same collector count and jammer presence");
+    worlds_.emplace_back(scenario);
   }
   const size_t rows = static_cast<size_t>(num_worlds) * collectors_per_world_;
   collector_obs_.assign(rows * collector_layout_.size(), 0.0f);

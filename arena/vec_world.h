@@ -32,9 +32,10 @@ class VecWorld {
   // Observations are written in the given layouts (a checkpoint's, or the config's).
   VecWorld(const ScenarioConfig& config, int num_worlds, int threads,
            const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec);
-  // One world per config (e.g. different device counts for domain randomisation); every
-  // config must have the same scenario name and collector count.
-  VecWorld(const std::vector<ScenarioConfig>& configs, int threads,
+  // One world per scenario (e.g. different device counts for domain randomisation; worlds
+  // given the same pointer share it); every scenario must have the same collector count and
+  // jammer presence.
+  VecWorld(const std::vector<std::shared_ptr<const Scenario>>& scenarios, int threads,
            const ObservationSpec& collector_spec, const ObservationSpec& jammer_spec);
 
   // Starts episodes F..F+M-1 (F = first_episode; fewer if episode_limit < F+M).

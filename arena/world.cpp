@@ -34,20 +34,12 @@ const char* jammer_term_name(int term) {
 }
 #undef UAVARENA_TERM_NAME
 
-World::Shared::Shared(const ScenarioConfig& c)
-    : config(c),
-      collector_velocities(c.collector, c.step_s),
-      jammer_velocities(c.jammer, c.step_s),
-      channel(config),
-      polygons(parse_polygons(c.obstacles_polygons)),
-      circles(parse_circles(c.nofly_circles)),
-      jammer_game_reward(c.jammer_game_reward()),
-      jammer_has_destination(c.jammer_has_destination()) {}
+World::World(const ScenarioConfig& config) : World(compile_scenario(config)) {}
 
-World::World(const ScenarioConfig& config) : shared_(std::make_shared<const Shared>(config)) {
-  const ScenarioConfig& c = shared_->config;
-  polygons_ = shared_->polygons;
-  traffic_.build(c, polygons_, shared_->circles);
+World::World(std::shared_ptr<const Scenario> scenario) : scenario_(std::move(scenario)) {
+  const ScenarioConfig& c = scenario_->config;
+  polygons_ = scenario_->polygons;
+  traffic_.build(c, polygons_, scenario_->circles);
   const int k = c.collector_count;
   collectors_.assign(k, UavState());
   collector_previous_.assign(k, Vec2::Zero());
@@ -64,12 +56,12 @@ World::World(const ScenarioConfig& config) : shared_(std::make_shared<const Shar
   jammer_history_valid_.assign(kMaxHistory, 0);
   collector_history_.assign(kMaxHistory, CollectorTrace{Vec2::Zero(), Vec2::Zero(), false, false});
   scratch_.reserve(static_cast<size_t>(c.traffic_count + k + 1 + c.iot_count) +
-                   shared_->polygons.size() + c.random_buildings + shared_->circles.size());
+                   scenario_->polygons.size() + c.random_buildings + scenario_->circles.size());
   keep_clear_.reserve(static_cast<size_t>(k) + 1);
 }
 
 void World::place_layout(Rng& rng) {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   const double margin = c.collector.radius_m;
   // Collectors: distinct starts in the departure square, goals in the landing square.
   for (int i = 0; i < collector_count(); ++i) {
@@ -92,7 +84,7 @@ void World::place_layout(Rng& rng) {
       d.position = uniform_in_square(rng, c.iot_edge_margin_m, c.size_m - 2 * c.iot_edge_margin_m);
       bool free = true;
       for (const Polygon& p : polygons_) free = free && !point_in_convex_polygon(p, d.position);
-      for (const Circle& z : shared_->circles)
+      for (const Circle& z : scenario_->circles)
         free = free && (d.position - z.center).norm() > z.radius_m;
       if (free) break;
     }
@@ -103,18 +95,18 @@ void World::place_layout(Rng& rng) {
 }
 
 void World::reset(uint64_t seed, bool jammer_present) {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   jammer_present_ = jammer_present;
   Rng layout(derive_seed(seed, static_cast<uint64_t>(RngStream::kLayout)));
   Rng traffic_rng(derive_seed(seed, static_cast<uint64_t>(RngStream::kTraffic)));
   Rng jammer_rng(derive_seed(seed, static_cast<uint64_t>(RngStream::kJammer)));
   fading_rng_.reseed(derive_seed(seed, static_cast<uint64_t>(RngStream::kFading)));
-  polygons_.resize(shared_->polygons.size());  // the last episode's random buildings go
+  polygons_.resize(scenario_->polygons.size());  // the last episode's random buildings go
   place_layout(layout);
   if (c.random_buildings > 0) {
     Rng buildings(derive_seed(seed, static_cast<uint64_t>(RngStream::kBuildings)));
     place_buildings(buildings);
-    traffic_.set_obstacles(polygons_, shared_->circles);
+    traffic_.set_obstacles(polygons_, scenario_->circles);
   }
 
   // Swarm groups: K-means over device positions; cluster g goes to the free collector whose
@@ -189,7 +181,7 @@ void World::reset(uint64_t seed, bool jammer_present) {
 // block (bounding circles against other obstacles, exact distance to devices and squares). A
 // building that finds no place in 200 draws is left out, so a crowded config gets fewer.
 void World::place_buildings(Rng& rng) {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   const double L = c.size_m, gap = c.building_spacing_m;
   auto bounding_circle = [](const Polygon& p) {
     Vec2 centre = Vec2::Zero();
@@ -218,7 +210,7 @@ void World::place_buildings(Rng& rng) {
         const Circle o = bounding_circle(polygons_[k]);
         clear = (o.center - centre).norm() > o.radius_m + r + gap;
       }
-      for (const Circle& z : shared_->circles)
+      for (const Circle& z : scenario_->circles)
         clear = clear && (z.center - centre).norm() > z.radius_m + r + gap;
       if (!clear) continue;
       Polygon rect;
@@ -237,7 +229,7 @@ void World::place_buildings(Rng& rng) {
 }
 
 void World::move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2& previous) {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   previous = uav.position;
   if (action < 0 || action >= set.size()) action = 0;  // out-of-range actions hover / hold
   uav.velocity = set.next_velocity(action, uav.velocity, uav.frame_angle(), uav.heading);
@@ -250,18 +242,18 @@ void World::move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2
 bool World::hits_obstacle(const Vec2& from, const Vec2& to, double radius) const {
   for (const Polygon& p : polygons_)
     if (swept_hits_polygon(p, from, to, radius)) return true;
-  for (const Circle& z : shared_->circles)
+  for (const Circle& z : scenario_->circles)
     if (swept_hits_circle(z, from, to, radius)) return true;
   return false;
 }
 
 bool World::out_of_bounds(const Vec2& p) const {
-  double s = shared_->config.size_m;
+  double s = scenario_->config.size_m;
   return p.x() < 0 || p.y() < 0 || p.x() > s || p.y() > s;
 }
 
 void World::update_device_rx() {
-  const ChannelModel& ch = shared_->channel;
+  const ChannelModel& ch = scenario_->channel;
   for (Device& d : devices_) {
     const UavState& u = collectors_[d.group];
     d.rx_dbm = ch.device_rx_dbm_fast((u.position - d.position).norm());
@@ -269,8 +261,8 @@ void World::update_device_rx() {
 }
 
 void World::collect_data() {
-  const ScenarioConfig& c = shared_->config;
-  const ChannelModel& ch = shared_->channel;
+  const ScenarioConfig& c = scenario_->config;
+  const ChannelModel& ch = scenario_->channel;
   update_device_rx();
   for (Device& d : devices_) d.associated = false;
   for (int i = 0; i < collector_count(); ++i) {
@@ -320,18 +312,18 @@ double World::shaping_potential(int i) const {
   for (const Device& d : devices_)
     if (d.group == i && d.active()) best = std::min(best, (d.position - u.position).norm());
   if (best == kInf) best = (u.goal - u.position).norm();
-  return -best / shared_->config.size_m;
+  return -best / scenario_->config.size_m;
 }
 
 double World::nearest_uav_gap(int i) const {
   const UavState& u = collectors_[i];
-  const double r = shared_->config.collector.radius_m;
+  const double r = scenario_->config.collector.radius_m;
   double gap = kInf;
   for (int t = 0; t < traffic_.count(); ++t)
     gap = std::min(gap, (traffic_.position(t) - u.position).norm() - r - traffic_.radius());
   if (jammer_active())
-    gap =
-        std::min(gap, (jammer_.position - u.position).norm() - r - shared_->config.jammer.radius_m);
+    gap = std::min(gap,
+                   (jammer_.position - u.position).norm() - r - scenario_->config.jammer.radius_m);
   for (int j = 0; j < collector_count(); ++j)
     if (j != i && collectors_[j].flying())
       gap = std::min(gap, (collectors_[j].position - u.position).norm() - 2 * r);
@@ -339,7 +331,7 @@ double World::nearest_uav_gap(int i) const {
 }
 
 void World::compute_collector_rewards() {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   const CollectorRewardConfig& w = c.reward;
   for (int i = 0; i < collector_count(); ++i) {
     AgentStep& st = collector_steps_[i];
@@ -393,7 +385,7 @@ void World::compute_collector_rewards() {
 }
 
 void World::compute_jammer_reward() {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   const JammerRewardConfig& w = c.jammer_reward;
   bool acted = jammer_step_.acted;
   jammer_terms_.fill(0.0);
@@ -401,7 +393,7 @@ void World::compute_jammer_reward() {
   jammer_step_.acted = acted;
   if (!acted) return;
   const UavState& target = collectors_[0];
-  if (shared_->jammer_game_reward) {
+  if (scenario_->jammer_game_reward) {
     // Minus the mission score, paid as it accrues (docs/model.md, "Rewards"); per step the
     // share of all bits collected, then the correction when the mission ends or the jammer
     // stops flying first.
@@ -425,14 +417,14 @@ void World::compute_jammer_reward() {
     double snr_db = collector_snr_no_jam_db_[0];
     if (snr_db >= c.sinr_threshold_db && !is_obstacle_status(jammer_.status)) {
       double interference_mw =
-          shared_->channel.jammer_rx_mw((jammer_.position - target.position).norm());
-      double loss_db = 10.0 * std::log10(1.0 + interference_mw / shared_->channel.noise_mw);
+          scenario_->channel.jammer_rx_mw((jammer_.position - target.position).norm());
+      double loss_db = 10.0 * std::log10(1.0 + interference_mw / scenario_->channel.noise_mw);
       jammer_terms_[kJamTermSinr] = w.sinr * std::min(loss_db / 20.0, 1.0);
     }
     jammer_terms_[kJamTermDistance] =
         -w.distance * (jammer_.position - target.position).norm() / c.size_m;
   }
-  if (!shared_->jammer_game_reward) {
+  if (!scenario_->jammer_game_reward) {
     if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
     if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
     if (jammer_.status == UavStatus::kTimedOut)
@@ -451,7 +443,7 @@ void World::record_history() {
   jammer_history_valid_[history_head_] = jammer_active();
   const UavState& u = collectors_[0];
   bool sensed = jammer_active() && u.flying() &&
-                (u.position - jammer_.position).norm() <= shared_->config.jammer.sensing_radius_m;
+                (u.position - jammer_.position).norm() <= scenario_->config.jammer.sensing_radius_m;
   record_.serving = false;  // TDMA: at most one device of group 0 is served
   for (size_t k = 0; k < devices_.size(); ++k)
     if (devices_[k].group == 0 && devices_[k].associated) {
@@ -477,17 +469,17 @@ double World::bits_collected(int group) const {
 
 void World::step(const int32_t* collector_actions, int32_t jammer_action) {
   if (episode_over_) return;
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   for (int i = 0; i < collector_count(); ++i) {
     was_flying_[i] = collectors_[i].flying();
     if (was_flying_[i] && c.reward.shaping != 0) potential_before_[i] = shaping_potential(i);
     if (was_flying_[i])
-      move_uav(collectors_[i], shared_->collector_velocities, collector_actions[i],
+      move_uav(collectors_[i], scenario_->collector_velocities, collector_actions[i],
                collector_previous_[i]);
   }
   jammer_step_.acted = jammer_active();
   if (jammer_step_.acted)
-    move_uav(jammer_, shared_->jammer_velocities, jammer_action, jammer_previous_);
+    move_uav(jammer_, scenario_->jammer_velocities, jammer_action, jammer_previous_);
   traffic_.step(c.step_s);
   time_s_ += c.step_s;
   ++step_count_;
@@ -529,7 +521,7 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
     if (hits_obstacle(jammer_previous_, jammer_.position, rj))
       set_status(jammer_, UavStatus::kHitObstacle);
     if (out_of_bounds(jammer_.position)) set_status(jammer_, UavStatus::kOutOfBounds);
-    if (shared_->jammer_has_destination &&
+    if (scenario_->jammer_has_destination &&
         distance_sq_point_segment(jammer_previous_, jammer_.position, jammer_.goal) <=
             square(c.arrival_radius_m))
       set_status(jammer_, UavStatus::kArrived);
@@ -555,7 +547,7 @@ void World::step(const int32_t* collector_actions, int32_t jammer_action) {
   episode_over_ = true;
   // The jammer flying on is cut short, unless it plays the game: then nothing is left to win.
   if (jammer_.flying() && has_jammer()) {
-    if (shared_->jammer_game_reward)
+    if (scenario_->jammer_game_reward)
       jammer_step_.terminated = jammer_step_.acted;
     else
       jammer_step_.truncated = jammer_step_.acted;

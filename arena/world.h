@@ -7,9 +7,9 @@
 // caller's float buffer with the layout the caller names (so a policy trained with another
 // layout can be served where it makes sense). One seed fixes the whole episode.
 //
-// A World is cheap to copy: the immutable part (config, velocity sets, obstacle geometry) is
-// shared; the state is a few flat vectors. After reset(), step() and the observation writers
-// do not allocate.
+// A World is cheap to copy: the immutable part (arena/scenario.h: config, velocity sets,
+// obstacle geometry) is shared; the state is a few flat vectors. After reset(), step() and the
+// observation writers do not allocate.
 #pragma once
 
 #include <array>
@@ -21,6 +21,7 @@
 #include "arena/channel.h"
 #include "arena/kinematics.h"
 #include "arena/observation.h"
+#include "arena/scenario.h"
 #include "arena/scenario_config.h"
 #include "arena/traffic.h"
 
@@ -125,7 +126,9 @@ struct AgentStep {
 
 class World {
  public:
-  // `config` must have passed validate().
+  // Plays `scenario` (shared with every other World that plays it).
+  explicit World(std::shared_ptr<const Scenario> scenario);
+  // Compiles `config` (which must have passed validate()) for this World alone.
   explicit World(const ScenarioConfig& config);
 
   // Starts an episode. Same seed, same episode. In the jammer scenario, jammer_present =
@@ -152,12 +155,13 @@ class World {
   }
   const std::array<double, kJammerTermCount>& jammer_terms() const { return jammer_terms_; }
 
-  const ScenarioConfig& config() const { return shared_->config; }
-  const VelocitySet& collector_actions() const { return shared_->collector_velocities; }
-  const VelocitySet& jammer_actions() const { return shared_->jammer_velocities; }
+  const Scenario& scenario() const { return *scenario_; }
+  const ScenarioConfig& config() const { return scenario_->config; }
+  const VelocitySet& collector_actions() const { return scenario_->collector_velocities; }
+  const VelocitySet& jammer_actions() const { return scenario_->jammer_velocities; }
   int collector_count() const { return static_cast<int>(collectors_.size()); }
   // This episode has a jammer: the scenario's, unless reset() left it out.
-  bool has_jammer() const { return shared_->config.has_jammer() && jammer_present_; }
+  bool has_jammer() const { return scenario_->config.has_jammer() && jammer_present_; }
   const std::vector<UavState>& collectors() const { return collectors_; }
   const UavState& jammer() const { return jammer_; }
   bool jammer_active() const { return has_jammer() && jammer_.flying(); }
@@ -165,7 +169,7 @@ class World {
   const Traffic& traffic() const { return traffic_; }
   // This episode's buildings: the config's fixed polygons, then its random buildings.
   const std::vector<Polygon>& polygons() const { return polygons_; }
-  const std::vector<Circle>& circles() const { return shared_->circles; }
+  const std::vector<Circle>& circles() const { return scenario_->circles; }
   double time_s() const { return time_s_; }
   int step_count() const { return step_count_; }
   // SINR (dB) at collector i for its association during the last step, or -inf.
@@ -189,18 +193,6 @@ class World {
   void set_device_remaining_for_test(int k, double bits);
 
  private:
-  struct Shared {
-    explicit Shared(const ScenarioConfig& c);
-    ScenarioConfig config;
-    VelocitySet collector_velocities;
-    VelocitySet jammer_velocities;
-    ChannelModel channel;
-    std::vector<Polygon> polygons;
-    std::vector<Circle> circles;
-    // The config's string switches, read once: the step asks them every step.
-    bool jammer_game_reward, jammer_has_destination;
-  };
-
   void place_layout(Rng& rng);
   void place_buildings(Rng& rng);
   void move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2& previous);
@@ -222,7 +214,7 @@ class World {
   // Bits collected so far from the devices of group i (all groups for i = -1).
   double bits_collected(int group) const;
 
-  std::shared_ptr<const Shared> shared_;
+  std::shared_ptr<const Scenario> scenario_;
   Traffic traffic_;
   std::vector<UavState> collectors_;
   std::vector<Vec2> collector_previous_;
@@ -289,7 +281,7 @@ class World {
   int step_count_ = 0;
   bool episode_over_ = true;
   bool jammer_present_ = true;  // this episode's; see reset()
-  // The fixed polygons (Shared) and this episode's random buildings (obstacles.random_buildings).
+  // The fixed polygons (Scenario) and this episode's random buildings (obstacles.random_buildings).
   std::vector<Polygon> polygons_;
 };
 

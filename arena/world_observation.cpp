@@ -49,7 +49,7 @@ Vec2 closest_point_on_polygon(const Polygon& poly, const Vec2& p) {
 void World::write_self(const UavState& u, const KinematicsConfig& k, double frame_angle,
                        float* p) const {
   const double ca = std::cos(frame_angle), sa = std::sin(frame_angle);
-  p[0] = static_cast<float>((u.goal - u.position).norm() / shared_->config.size_m);
+  p[0] = static_cast<float>((u.goal - u.position).norm() / scenario_->config.size_m);
   put_frame(p + 1, u.velocity, ca, sa, kSpeedScale);
   p[3] = static_cast<float>(k.radius_m / kRadiusScale);
   p[4] = static_cast<float>(k.max_speed_mps / kSpeedScale);
@@ -65,8 +65,8 @@ void World::write_obstacles(const Vec2& position, double ca, double sa, double r
                             bool boundary, float* p) const {
   scratch_.clear();
   const int np = static_cast<int>(polygons_.size());
-  const int zones = np + static_cast<int>(shared_->circles.size());
-  const double L = shared_->config.size_m;
+  const int zones = np + static_cast<int>(scenario_->circles.size());
+  const double L = scenario_->config.size_m;
   auto nearest_point = [&](int id) -> Vec2 {
     if (id < np) return closest_point_on_polygon(polygons_[id], position);
     if (id == zones) {  // the area boundary: project onto the nearest of the four sides
@@ -75,7 +75,7 @@ void World::write_obstacles(const Vec2& position, double ca, double sa, double r
       const int side = static_cast<int>(std::min_element(to_side, to_side + 4) - to_side);
       return side == 0 ? Vec2(0, y) : side == 1 ? Vec2(L, y) : side == 2 ? Vec2(x, 0) : Vec2(x, L);
     }
-    const Circle& z = shared_->circles[id - np];
+    const Circle& z = scenario_->circles[id - np];
     Vec2 dir = position - z.center;
     double n = dir.norm();
     return n > 0 ? Vec2(z.center + dir * (z.radius_m / n)) : z.center;
@@ -84,8 +84,8 @@ void World::write_obstacles(const Vec2& position, double ca, double sa, double r
   for (int id = 0; id < total; ++id) {
     double d = id < np || id == zones
                    ? (nearest_point(id) - position).norm()
-                   : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
-                                       shared_->circles[id - np].radius_m);
+                   : std::max(0.0, (scenario_->circles[id - np].center - position).norm() -
+                                       scenario_->circles[id - np].radius_m);
     if (d <= range) scratch_.emplace_back(d, id);
   }
   std::sort(scratch_.begin(), scratch_.end());
@@ -102,15 +102,16 @@ void World::write_obstacles(const Vec2& position, double ca, double sa, double r
 void World::write_buildings(const Vec2& position, double ca, double sa, int slots, float* p) const {
   scratch_.clear();
   const int np = static_cast<int>(polygons_.size());
-  const int total = np + static_cast<int>(shared_->circles.size());
+  const int total = np + static_cast<int>(scenario_->circles.size());
   for (int id = 0; id < total; ++id) {
-    const double d = id < np ? (closest_point_on_polygon(polygons_[id], position) - position).norm()
-                             : std::max(0.0, (shared_->circles[id - np].center - position).norm() -
-                                                 shared_->circles[id - np].radius_m);
+    const double d = id < np
+                         ? (closest_point_on_polygon(polygons_[id], position) - position).norm()
+                         : std::max(0.0, (scenario_->circles[id - np].center - position).norm() -
+                                             scenario_->circles[id - np].radius_m);
     scratch_.emplace_back(d, id);
   }
   std::sort(scratch_.begin(), scratch_.end());
-  const double L = shared_->config.size_m;
+  const double L = scenario_->config.size_m;
   for (int k = 0; k < slots && k < static_cast<int>(scratch_.size()); ++k) {
     float* s = p + k * ObservationLayout::kBuildingWidth;
     const int id = scratch_[k].second;
@@ -120,7 +121,7 @@ void World::write_buildings(const Vec2& position, double ca, double sa, int slot
       for (size_t j = 0; j < v.size() && j < 4; ++j)
         put_frame(s + 2 + 2 * j, v[j] - position, ca, sa, L);
     } else {
-      const Circle& z = shared_->circles[id - np];
+      const Circle& z = scenario_->circles[id - np];
       s[1] = 1.0f;
       put_frame(s + 2, z.center - position, ca, sa, L);
       s[10] = static_cast<float>(z.radius_m / L);
@@ -141,7 +142,7 @@ void World::sort_device_slots(const ObservationSpec& spec) const {
 }
 
 void World::write_collector_observation(int i, const ObservationLayout& layout, float* out) const {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   const ObservationSpec& spec = layout.spec();
   std::fill(out, out + layout.size(), 0.0f);
   const UavState& u = collectors_[i];
@@ -198,7 +199,7 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
     scratch_.emplace_back((devices_[k].position - u.position).squaredNorm(), static_cast<int>(k));
   }
   sort_device_slots(spec);
-  const double margin_base = shared_->channel.noise_dbm + c.sinr_threshold_db;
+  const double margin_base = scenario_->channel.noise_dbm + c.sinr_threshold_db;
   for (int k = 0; k < spec.max_devices && k < static_cast<int>(scratch_.size()); ++k) {
     const Device& d = devices_[scratch_[k].second];
     float* s = p + k * ObservationLayout::kDeviceWidth;
@@ -274,9 +275,10 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
 // fixed-wing UAV already committed) gets every action. Finished agents get all 1s. For the
 // jammer (i = -1) the collectors count as traffic: it jams them, it does not ram them.
 void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) const {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   const bool is_jammer = i < 0;
-  const VelocitySet& set = is_jammer ? shared_->jammer_velocities : shared_->collector_velocities;
+  const VelocitySet& set =
+      is_jammer ? scenario_->jammer_velocities : scenario_->collector_velocities;
   const KinematicsConfig& kin = is_jammer ? c.jammer : c.collector;
   const int n = spec.mask_actions;
   const UavState& u = is_jammer ? jammer_ : collectors_[i];
@@ -317,8 +319,9 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
              u.position.y() <= L - reach;
   for (size_t k = 0; far && k < polygons_.size(); ++k)
     far = (closest_point_on_polygon(polygons_[k], u.position) - u.position).norm() > reach;
-  for (size_t k = 0; far && k < shared_->circles.size(); ++k)
-    far = (shared_->circles[k].center - u.position).norm() > reach + shared_->circles[k].radius_m;
+  for (size_t k = 0; far && k < scenario_->circles.size(); ++k)
+    far =
+        (scenario_->circles[k].center - u.position).norm() > reach + scenario_->circles[k].radius_m;
   // The traffic check looks `horizon` seconds ahead (one step unless the spec says longer).
   const double horizon = std::max(c.step_s, spec.mask_horizon_s);
   const double reach_ahead = kin.max_speed_mps * horizon + rc;
@@ -365,7 +368,7 @@ void World::write_legal_actions(int i, const ObservationSpec& spec, float* p) co
 }
 
 void World::write_jammer_observation(const ObservationLayout& layout, float* out) const {
-  const ScenarioConfig& c = shared_->config;
+  const ScenarioConfig& c = scenario_->config;
   const ObservationSpec& spec = layout.spec();
   std::fill(out, out + layout.size(), 0.0f);
   if (!has_jammer()) return;

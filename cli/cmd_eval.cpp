@@ -8,8 +8,8 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "core/atomic_file.h"
 #include "parallel/comm.h"
-#include "players/atomic_file.h"
 
 namespace uavarena::cli {
 
@@ -38,9 +38,9 @@ int cmd_eval(int argc, char** argv) {
   std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
                                                : (config.has_jammer() ? "chase" : "none");
   if (print_config_if_asked(
-          vm, "seed = " + std::to_string(seed_from(vm)) + "\n\n" + scenario_keys().to_ini(config)))
+          vm, format_ini(with_seed(seed_from(vm), {scenario_keys().entries(config)}))))
     return 0;
-  if (jammer_text == "none" && config.has_jammer()) config.name = "single";
+  if (jammer_text == "none") config.jammer_enabled = false;
   EvalOptions options = eval_options_from(vm, 1000);
   if (vm.count("episodes-csv")) ensure_writable_parent(vm["episodes-csv"].as<std::string>());
   const std::string collector_text = vm["collector"].as<std::string>();

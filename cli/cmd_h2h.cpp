@@ -8,9 +8,9 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "core/atomic_file.h"
 #include "league/league.h"
 #include "parallel/comm.h"
-#include "players/atomic_file.h"
 #include "players/d3qn.h"
 #include "players/mixture.h"
 #include "players/policy_factory.h"
@@ -76,17 +76,9 @@ int cmd_h2h(int argc, char** argv) {
   if (metric != "score" && metric != "sr")
     throw UsageError("option 'metric': must be score or sr (got '" + metric + "')");
 
-  std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : "jammer";
-  std::optional<ScenarioConfig> preset = scenario_preset(name);
-  if (!preset)
-    throw UsageError("config key 'scenario.name': unknown scenario '" + name + "' (" +
-                     scenario_preset_names() + ")");
-  ScenarioConfig config = *preset;
-  apply_keys(vm, scenario_keys(), config);
-  if (auto err = validate(config)) throw UsageError(*err);
-  record_asked_keys(vm, *preset);
+  const ScenarioConfig config = with_scenario_keys(vm, preset_from(vm, "jammer"));
   ScenarioConfig no_jammer = config;
-  no_jammer.name = "single";  // the jammer scenario without its jammer (as `eval --jammer none`)
+  no_jammer.jammer_enabled = false;  // the scenario without its jammer (as `eval --jammer none`)
   for (const std::string& j : jammers)
     if (j != "none" && !config.has_jammer())
       throw UsageError("--jammers " + j + " needs scenario.name=jammer");

@@ -67,7 +67,7 @@ int cmd_impact(int argc, char** argv) {
     throw UsageError("need at least one collector and one jammer");
   EvalOptions options = eval_options_from(vm, 1000);
   ScenarioConfig no_jammer = config;
-  no_jammer.name = "single";
+  no_jammer.jammer_enabled = false;
   const bool csv = vm.count("csv") > 0;
   if (!vm.count("json"))
     std::cout

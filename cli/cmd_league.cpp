@@ -2,15 +2,14 @@
 #include <cstdio>
 #include <iostream>
 #include <set>
-#include <sstream>
 
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "core/atomic_file.h"
 #include "league/league.h"
 #include "parallel/comm.h"
-#include "players/atomic_file.h"
 
 namespace uavarena::cli {
 namespace {
@@ -88,11 +87,7 @@ int cmd_league(int argc, char** argv) {
     apply_keys(vm, scenario_keys(), settings.scenario);
     if (vm.count("seed")) settings.seed = seed_from(vm);
   } else {
-    std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : "jammer";
-    if (name != "jammer")
-      throw UsageError("config key 'scenario.name': a league needs the jammer scenario (got '" +
-                       name + "')");
-    settings.scenario = *scenario_preset("jammer");
+    settings.scenario = preset_from(vm, "jammer");  // validate() below: it needs a jammer
     apply_keys(vm, scenario_keys(), settings.scenario);
     settings.seed = seed_from(vm);
   }
@@ -100,14 +95,10 @@ int cmd_league(int argc, char** argv) {
   apply_keys(vm, league_keys(), settings.league);
   if (auto err = validate(settings)) throw UsageError(*err);
   if (vm.count("print-config")) {  // the manifest's form, without the keys set per role
-    std::istringstream in(to_ini(settings));
-    std::string line, section, printed;
-    while (std::getline(in, line)) {
-      if (!line.empty() && line.front() == '[') section = line.substr(1, line.size() - 2);
-      const std::string key = section + "." + line.substr(0, line.find(' '));
-      if (!kSetPerRole.count(key)) printed += line + "\n";
-    }
-    print_config_if_asked(vm, printed);
+    IniPairs printed;
+    for (auto& entry : ini_entries(settings))
+      if (!kSetPerRole.count(entry.first)) printed.push_back(std::move(entry));
+    print_config_if_asked(vm, format_ini(printed));
     return 0;
   }
 

@@ -4,7 +4,7 @@
 #include "analysis/report.h"
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace uavarena::cli {
 namespace {

@@ -33,9 +33,9 @@ int cmd_simulate(int argc, char** argv) {
       scenario_from(vm, vm["jammer"].defaulted() ? "" : vm["jammer"].as<std::string>());
   std::string jammer_name = vm["jammer"].as<std::string>();
   if (print_config_if_asked(
-          vm, "seed = " + std::to_string(seed_from(vm)) + "\n\n" + scenario_keys().to_ini(config)))
+          vm, format_ini(with_seed(seed_from(vm), {scenario_keys().entries(config)}))))
     return 0;
-  if (jammer_name == "none" && config.has_jammer()) config.name = "single";
+  if (jammer_name == "none") config.jammer_enabled = false;
 
   EvalOptions options = eval_options_from(vm, 1000);
   ObservationLayout collector_layout(Role::kCollector, collector_spec(config));

@@ -5,7 +5,7 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "cli/policies.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace uavarena::cli {
 

@@ -22,10 +22,10 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "core/atomic_file.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
-#include "players/atomic_file.h"
 #include "players/mixture.h"
 #include "players/policy_factory.h"
 #include "players/trainer.h"
@@ -127,27 +127,17 @@ double bits_double(uint64_t bits) {
 
 }  // namespace
 
-// The first "section.key" whose line differs between two INI texts (KeyRegistry::to_ini form,
-// "seed = N" first), skipping `may_change`; nothing when they agree.
+// The first key whose value differs between two INI texts, skipping `may_change`; nothing
+// when they agree.
 static std::optional<std::string> first_changed_key(const std::string& a, const std::string& b,
                                                     const std::set<std::string>& may_change) {
-  auto lines = [&](const std::string& text) {
+  auto values = [&](const std::string& text) {
     std::map<std::string, std::string> out;
-    std::istringstream in(text);
-    std::string line, section;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;
-      if (line.front() == '[') {
-        section = line.substr(1, line.find(']') - 1);
-        continue;
-      }
-      const size_t eq = line.find(" = ");
-      const std::string key = (section.empty() ? "" : section + ".") + line.substr(0, eq);
-      if (!may_change.count(key)) out[key] = canonical_config_line(line);
-    }
+    for (const IniEntry& e : parse_ini(text, "tune.ini"))
+      if (!may_change.count(e.key)) out[e.key] = canonical_config_value(e.value);
     return out;
   };
-  const auto x = lines(a), y = lines(b);
+  const auto x = values(a), y = values(b);
   for (const auto& [key, value] : y)
     if (!x.count(key) || x.at(key) != value) return key;
   for (const auto& [key, value] : x)
@@ -215,9 +205,9 @@ int cmd_tune(int argc, char** argv) {
   settings.tuner.seed = seed_from(vm);
   // Resolved (the opponents named, a teacher's imitation in the training keys); read back by
   // --config it resolves to itself.
-  const std::string given_ini = "seed = " + std::to_string(settings.tuner.seed) + "\n\n" +
-                                scenario_keys().to_ini(base) + "\n" + train_keys().to_ini(train) +
-                                "\n" + tune_keys().to_ini(settings);
+  const std::string given_ini = format_ini(with_seed(
+      settings.tuner.seed,
+      {scenario_keys().entries(base), train_keys().entries(train), tune_keys().entries(settings)}));
   if (settings.train_seeds < 1) throw UsageError("config key 'tune.train_seeds': must be >= 1");
   if (settings.budget_steps < 1) throw UsageError("config key 'tune.budget_steps': must be >= 1");
   if (settings.eval_episodes < 1) throw UsageError("config key 'tune.eval_episodes': must be >= 1");

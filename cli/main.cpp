@@ -8,8 +8,8 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "core/atomic_file.h"
 #include "parallel/comm.h"
-#include "players/atomic_file.h"
 #include "players/compute_threads.h"
 #include "players/stop_signal.h"
 

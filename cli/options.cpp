@@ -7,6 +7,8 @@
 
 #include "cli/commands.h"
 #include "cli/policies.h"
+#include "core/atomic_file.h"
+#include "core/ini.h"
 #include "league/manifest.h"
 #include "players/checkpoint_format.h"
 #include "players/train_config.h"
@@ -51,13 +53,26 @@ void store_config_file(const std::string& path, const po::options_description& d
                        po::variables_map& vm) {
   std::ifstream in(path);
   if (!in) throw UsageError("config file '" + path + "' cannot be read");
+  std::vector<IniEntry> entries;
   try {
-    po::parsed_options parsed = po::parse_config_file(in, desc, /*allow_unregistered=*/true);
+    entries = parse_ini(read_file(path), path);
+  } catch (const FileError& e) {
+    throw UsageError(e.what());
+  }
+  po::parsed_options parsed(&desc);
+  for (const IniEntry& e : entries) {
     // A key of another command is left to it (a run's config.ini holds the training keys,
     // which eval does not take); a key no command knows is a mistake.
-    for (const po::option& o : parsed.options)
-      if (o.unregistered && !is_config_key_of_any_command(o.string_key))
-        throw UsageError(path + ": unknown config key '" + o.string_key + "'");
+    if (!desc.find_nothrow(e.key, /*approx=*/false)) {
+      if (is_config_key_of_any_command(e.key)) continue;
+      throw UsageError(path + ": line " + std::to_string(e.line) + ": unknown config key '" +
+                       e.key + "'");
+    }
+    po::option option(e.key, {e.value});
+    option.original_tokens = {e.key, e.value};
+    parsed.options.push_back(option);
+  }
+  try {
     po::store(parsed, vm);
   } catch (const po::error& e) {
     throw UsageError(path + ": " + e.what());
@@ -110,28 +125,38 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
   return true;
 }
 
-ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jammer) {
-  const bool wants_jammer = !jammer.empty() && jammer != "none";
-  std::string name = vm.count("scenario.name") ? vm["scenario.name"].as<std::string>()
-                     : wants_jammer            ? "jammer"
-                                               : "single";
-  if (wants_jammer && name != "jammer")
-    throw UsageError("a jammer ('" + jammer + "') plays only in the jammer scenario, and " +
-                     "config key 'scenario.name' is '" + name + "' (leave it out, or use jammer)");
+ScenarioConfig preset_from(const po::variables_map& vm, const std::string& default_name) {
+  const std::string name =
+      vm.count("scenario.name") ? vm["scenario.name"].as<std::string>() : default_name;
   std::optional<ScenarioConfig> preset = scenario_preset(name);
   if (!preset)
     throw UsageError("config key 'scenario.name': unknown scenario '" + name + "' (" +
                      scenario_preset_names() + ")");
-  ScenarioConfig config = *preset;
+  return *preset;
+}
+
+ScenarioConfig with_scenario_keys(const po::variables_map& vm, const ScenarioConfig& base) {
+  ScenarioConfig config = base;
   apply_keys(vm, scenario_keys(), config);
   if (auto err = validate(config)) throw UsageError(*err);
-  record_asked_keys(vm, *preset);
+  record_asked_keys(vm, base);
+  return config;
+}
+
+ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jammer) {
+  const bool wants_jammer = !jammer.empty() && jammer != "none";
+  const ScenarioConfig preset = preset_from(vm, wants_jammer ? "jammer" : "single");
+  const ScenarioConfig config = with_scenario_keys(vm, preset);
+  if (wants_jammer && !config.has_jammer())
+    throw UsageError("a jammer ('" + jammer + "') needs a scenario with one, and config key " +
+                     "'scenario.name' is '" + config.name +
+                     "' without jammer.enabled (leave scenario.name out, or use jammer)");
   // Keys that only mean something with a jammer are refused when asked for without one (a
   // saved config.ini lists them at the preset's value, which asks for nothing).
   for (const char* key :
        {"obs.jammer_action_mask", "obs.jammer_action_mask_horizon_s", "obs.jammer_record"})
     if (vm.count(key) && !config.has_jammer() &&
-        scenario_keys().find(key)->get(config) != scenario_keys().find(key)->get(*preset))
+        scenario_keys().find(key)->get(config) != scenario_keys().find(key)->get(preset))
       throw UsageError(std::string("config key '") + key + "': scenario '" + config.name +
                        "' has no jammer (use scenario.name=jammer)");
   return config;

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "analysis/evaluate.h"
-#include "arena/config_keys.h"
 #include "arena/scenario_config.h"
+#include "core/config_keys.h"
 
 namespace uavarena::cli {
 
@@ -74,9 +74,17 @@ nlohmann::json provenance(const std::string& command, const ScenarioConfig& scen
 // Whether `key` is a config key of some command (scenario, train, league, tune) or `seed`.
 bool is_config_key_of_any_command(const std::string& key);
 
-// The scenario: preset of scenario.name, then every scenario key from vm; validated. A
-// command that was given a jammer (`jammer`: its text, other than empty or "none") plays the
-// jammer scenario: the default scenario.name becomes jammer, and another one is an error.
+// The preset scenario.name names (`default_name` when vm has none). Throws UsageError naming
+// the key for an unknown one.
+ScenarioConfig preset_from(const po::variables_map& vm, const std::string& default_name);
+
+// `base` with every scenario key of vm applied, validated; the keys asked for are recorded
+// against `base` (load_players refuses a policy whose sidecar fixes another value).
+ScenarioConfig with_scenario_keys(const po::variables_map& vm, const ScenarioConfig& base);
+
+// The scenario of a command: preset_from, then with_scenario_keys. A command that was given a
+// jammer (`jammer`: its text, other than empty or "none") needs a scenario with one: the
+// default scenario.name becomes jammer, and one without a jammer is an error.
 ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jammer = "");
 
 // `seed` as an unsigned 64-bit integer (default 1).

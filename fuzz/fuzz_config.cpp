@@ -11,8 +11,8 @@
 #include <string>
 
 #include "arena/scenario_config.h"
+#include "core/atomic_file.h"
 #include "league/manifest.h"
-#include "players/atomic_file.h"
 #include "players/train_config.h"
 
 namespace po = boost::program_options;

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "core/atomic_file.h"
 #include "league/manifest.h"
-#include "players/atomic_file.h"
 
 using namespace uavarena;
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "arena/scenario_config.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/checkpoint_format.h"
 
 using namespace uavarena;

@@ -4,7 +4,7 @@
 
 #include "arena/kinematics.h"
 #include "arena/observation.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/checkpoint_format.h"
 
 namespace uavarena {

@@ -14,10 +14,10 @@
 
 #include "arena/rng.h"
 #include "arena/vec_world.h"
+#include "core/atomic_file.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
-#include "players/atomic_file.h"
 #include "players/checkpoint_format.h"
 #include "players/policy_factory.h"
 #include "players/rollout.h"
@@ -550,16 +550,6 @@ void Runner::run() {
   if (root()) write_derived_files();
 }
 
-// The "section.key" of line `index` of an INI text written by to_ini.
-std::string ini_key_at(const std::vector<std::string>& lines, size_t index) {
-  std::string section;
-  for (size_t i = 0; i <= index && i < lines.size(); ++i)
-    if (!lines[i].empty() && lines[i][0] == '[') section = lines[i].substr(1, lines[i].size() - 2);
-  const std::string& l = lines[index];
-  std::string key = trim(l.substr(0, l.find('=')));
-  return section.empty() ? key : section + "." + key;
-}
-
 }  // namespace
 
 std::string payoff_csv(const std::vector<std::string>& rows, const std::vector<std::string>& cols,
@@ -604,14 +594,11 @@ LeagueState run_league(const LeagueSettings& settings, const std::string& dir, b
     merged.league.generations = settings.league.generations;
     merged.train.threads = settings.train.threads;
     merged.league.eval_threads = settings.league.eval_threads;
-    std::vector<std::string> have = split_lines(to_ini(merged)),
-                             want = split_lines(to_ini(settings));
-    for (size_t i = 0; i < std::max(have.size(), want.size()); ++i) {
-      if (i < have.size() && i < want.size() && have[i] == want[i]) continue;
-      size_t k = std::min(i, std::min(have.size(), want.size()) - 1);
-      throw FileError(manifest_path(dir) + ": the league was made with '" + ini_key_at(have, k) +
-                      " = " + trim(have[k].substr(have[k].find('=') + 1)) + "' but '" +
-                      trim(want[k].substr(want[k].find('=') + 1)) +
+    const IniPairs have = ini_entries(merged), want = ini_entries(settings);
+    for (size_t i = 0; i < have.size(); ++i) {
+      if (have[i] == want.at(i)) continue;  // the same keys in the same order: one binary
+      throw FileError(manifest_path(dir) + ": the league was made with '" + have[i].first + " = " +
+                      have[i].second + "' but '" + want[i].second +
                       "' was given (only league.generations, train.threads and "
                       "league.eval_threads may change on resume)");
     }

@@ -65,8 +65,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arena/config_keys.h"
 #include "arena/scenario_config.h"
+#include "core/config_keys.h"
 #include "league/manifest.h"
 #include "league/meta_solver.h"
 #include "players/mixture.h"

@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "arena/rng.h"
+#include "core/atomic_file.h"
 #include "league/manifest.h"
-#include "players/atomic_file.h"
 #include "players/train_config.h"
 
 namespace uavarena {
@@ -103,8 +103,9 @@ std::optional<std::string> validate(const LeagueConfig& c) {
 std::optional<std::string> validate(const LeagueSettings& s) {
   if (auto err = validate(s.scenario)) return err;
   if (!s.scenario.has_jammer())
-    return std::string("config key 'scenario.name': a league needs the jammer scenario (got '") +
-           s.scenario.name + "')";
+    return std::string(
+               "config key 'scenario.name': a league needs a scenario with a jammer (got '") +
+           s.scenario.name + "' without jammer.enabled)";
   if (auto err = validate(s.league)) return err;
   for (const char* role : {"collector", "jammer"}) {
     const Role r = std::string(role) == "collector" ? Role::kCollector : Role::kJammer;
@@ -119,31 +120,18 @@ uint64_t effective_eval_seed(const LeagueSettings& s) {
   return s.league.eval_seed != 0 ? s.league.eval_seed : derive_seed(s.seed, 0xE7A1);
 }
 
+IniPairs ini_entries(const LeagueSettings& s) {
+  return with_seed(s.seed, {scenario_keys().entries(s.scenario), train_keys().entries(s.train),
+                            league_keys().entries(s.league)});
+}
+
 std::string to_ini(const LeagueSettings& s) {
-  return "seed = " + std::to_string(s.seed) + "\n\n" + scenario_keys().to_ini(s.scenario) + "\n" +
-         train_keys().to_ini(s.train) + "\n" + league_keys().to_ini(s.league);
+  return format_ini(ini_entries(s));
 }
 
 LeagueSettings settings_from_ini(const std::string& text, const std::string& source) {
   std::vector<std::pair<std::string, std::string>> entries;  // (section.key, value)
-  std::string section;
-  int number = 0;
-  for (const std::string& raw : split_lines(text)) {
-    ++number;
-    std::string line = trim(raw);
-    if (line.empty() || line[0] == '#') continue;
-    if (line[0] == '[') {
-      if (line.back() != ']')
-        throw FileError(source + ": line " + std::to_string(number) + ": bad section header");
-      section = trim(line.substr(1, line.size() - 2));
-      continue;
-    }
-    size_t eq = line.find('=');
-    if (eq == std::string::npos)
-      throw FileError(source + ": line " + std::to_string(number) + ": expected 'key = value'");
-    std::string key = trim(line.substr(0, eq));
-    entries.emplace_back(section.empty() ? key : section + "." + key, trim(line.substr(eq + 1)));
-  }
+  for (const IniEntry& e : parse_ini(text, source)) entries.emplace_back(e.key, e.value);
   LeagueSettings s;
   std::string name = "single";
   for (auto& [k, v] : entries)

@@ -9,7 +9,8 @@
 #include <sstream>
 
 #include "arena/rng.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
+#include "core/text.h"
 #include "players/checkpoint_format.h"
 #include "players/policy_factory.h"
 
@@ -22,11 +23,7 @@ std::string member_id(Role role, int generation, int k) {
 }
 
 std::vector<std::string> initial_members(const LeagueConfig& config, Role role) {
-  std::vector<std::string> out;
-  std::stringstream in(role == Role::kCollector ? config.initial_collector : config.initial_jammer);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(trim(item));
-  return out;
+  return split_list(role == Role::kCollector ? config.initial_collector : config.initial_jammer);
 }
 
 std::string manifest_path(const std::string& dir) {
@@ -517,21 +514,6 @@ PoolMember parse_member(const json& j, Role role, const std::string& where,
                         const std::string& dir) {
   return read_member(Reader(where), j, "member", role, dir,
                      [](const std::string& f) { return fs::exists(f); });
-}
-
-std::string trim(const std::string& s) {
-  size_t b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  size_t e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(line);
-  return out;
 }
 
 }  // namespace uavarena

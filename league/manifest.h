@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arena/config_keys.h"
 #include "arena/observation.h"
 #include "arena/scenario_config.h"
+#include "core/config_keys.h"
 #include "league/meta_solver.h"
 #include "players/train_config.h"
 
@@ -66,7 +66,9 @@ std::optional<std::string> validate(const LeagueSettings& settings);
 // The evaluation seed actually used (league.eval_seed, or one derived from the seed).
 uint64_t effective_eval_seed(const LeagueSettings& settings);
 
-// Every key as an INI file (a valid --config file for `uavarena league`).
+// Every key with its value ("seed", then the scenario, training and league keys).
+IniPairs ini_entries(const LeagueSettings& settings);
+// The same as an INI file (a valid --config file for `uavarena league`).
 std::string to_ini(const LeagueSettings& settings);
 
 // Parses what to_ini wrote. Throws FileError naming `source` and the bad line or key.
@@ -159,9 +161,5 @@ LeagueState load_league(const std::string& dir);
 // member of a role is "c0", "c0b", "c0c", ... (k < 26).
 std::string manifest_path(const std::string& dir);
 std::string member_id(Role role, int generation, int k = 0);
-// `s` without surrounding blanks.
-std::string trim(const std::string& s);
-// The lines of `text` (without their newlines; a last line without one counts).
-std::vector<std::string> split_lines(const std::string& text);
 
 }  // namespace uavarena

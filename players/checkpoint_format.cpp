@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "arena/kinematics.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace uavarena {
 

@@ -16,7 +16,7 @@
 #include <torch/serialize.h>
 
 #include "arena/thread_pool.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/binary_io.h"
 #include "players/blas_info.h"
 #include "players/compute_threads.h"

@@ -4,7 +4,8 @@
 #include <sstream>
 
 #include "arena/kinematics.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
+#include "core/ini.h"
 #include "players/d3qn.h"
 #include "players/scripted.h"
 
@@ -89,21 +90,11 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
                           "obs.jammer_action_mask_horizon_s", "obs.jammer_record"})
       fixed.push_back(k);
   }
-  // "[section]" headers and "key = value" lines, as KeyRegistry::to_ini writes them.
   std::vector<std::pair<std::string, std::string>> out;
-  std::istringstream in(sidecar["scenario_ini"].get<std::string>());
-  std::string line, section;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.front() == '[') {
-      section = line.substr(1, line.find(']') - 1);
-      continue;
-    }
-    const size_t eq = line.find(" = ");
-    if (eq == std::string::npos) continue;
-    const std::string key = section + "." + line.substr(0, eq);
-    if (std::find(fixed.begin(), fixed.end(), key) != fixed.end())
-      out.emplace_back(key, line.substr(eq + 3));
-  }
+  for (const IniEntry& e :
+       parse_ini(sidecar["scenario_ini"].get<std::string>(), sidecar_path + " (scenario_ini)"))
+    if (std::find(fixed.begin(), fixed.end(), e.key) != fixed.end())
+      out.emplace_back(e.key, e.value);
   return out;
 }
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/binary_io.h"
 
 namespace uavarena {

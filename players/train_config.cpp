@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <set>
-#include <sstream>
 
 #include "players/policy_factory.h"
 #include "players/scripted.h"
@@ -240,62 +239,37 @@ std::optional<std::string> validate(const TrainConfig& c) {
 
 std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& train,
                            uint64_t seed) {
-  // The seed first: after a [section] it would read as a key of that section.
-  return "seed = " + std::to_string(seed) + "\n\n" + scenario_keys().to_ini(scenario) + "\n" +
-         train_keys().to_ini(train);
-}
-
-std::string canonical_config_line(const std::string& line) {
-  const size_t eq = line.find(" = ");
-  if (eq == std::string::npos) return line;
-  const std::string value = line.substr(eq + 3);
-  char* end = nullptr;
-  const double v = std::strtod(value.c_str(), &end);
-  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v)) return line;
-  return line.substr(0, eq + 3) + format_config_number(v);
+  return format_ini(
+      with_seed(seed, {scenario_keys().entries(scenario), train_keys().entries(train)}));
 }
 
 std::optional<std::string> resume_config_mismatch(const std::string& started,
                                                   const std::string& resumed,
                                                   const std::string& defaults) {
-  // The lines that count: "[section] key = value" for every line but the two that may change.
+  // The lines that count: "section.key = value" for every key but the two that may change.
+  // The seed keeps its place at the top (files from before session 8 wrote it after the last
+  // section, where it reads as "d3qn.seed").
   auto lines = [](const std::string& text) {
     std::vector<std::string> out;
-    std::istringstream in(text);
-    std::string line, section;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;
-      if (line.front() == '[') {
-        section = line;
-        continue;
-      }
-      const std::string key = line.substr(0, line.find(' '));
-      if (section == "[train]" && (key == "total_steps" || key == "threads")) continue;
-      line = canonical_config_line(line);
-      // The seed line follows the last section but is not one of its keys.
-      out.push_back(section.empty() || key == "seed" ? line : section + " " + line);
+    std::string seed = "(no seed)";
+    for (const IniEntry& e : parse_ini(text, "config.ini")) {
+      if (e.key == "train.total_steps" || e.key == "train.threads") continue;
+      const bool is_seed =
+          e.key == "seed" || (e.key.size() > 5 && e.key.substr(e.key.size() - 5) == ".seed");
+      if (is_seed)
+        seed = "seed = " + e.value;
+      else
+        out.push_back(e.key + " = " + canonical_config_value(e.value));
     }
+    out.insert(out.begin(), seed);
     return out;
   };
-  // The seed line, wherever it is (before the sections since session 8, after them before).
-  auto take_seed = [](std::vector<std::string>& v) {
-    std::string seed = "(no seed)";
-    for (auto it = v.begin(); it != v.end(); ++it)
-      if (it->rfind("seed = ", 0) == 0) {
-        seed = *it;
-        v.erase(it);
-        break;
-      }
-    return seed;
-  };
   std::vector<std::string> a = lines(started), all_b = lines(resumed), d = lines(defaults);
-  const std::string seed_a = take_seed(a), seed_b = take_seed(all_b);
-  take_seed(d);
-  if (seed_a != seed_b) return "started with '" + seed_a + "', resumed with '" + seed_b + "'";
+  if (a[0] != all_b[0]) return "started with '" + a[0] + "', resumed with '" + all_b[0] + "'";
   // A key the started file lacks (it was added to the code later) is dropped from the
   // comparison when its resumed line is the default's: the old run behaved as the default.
   auto key_of = [](const std::string& line) { return line.substr(0, line.find(" = ")); };
-  std::set<std::string> started_keys, default_lines(d.begin(), d.end());
+  std::set<std::string> started_keys, default_lines(d.begin() + 1, d.end());
   for (const std::string& line : a) started_keys.insert(key_of(line));
   std::vector<std::string> b;
   for (const std::string& line : all_b)

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "arena/config_keys.h"
 #include "arena/scenario_config.h"
+#include "core/config_keys.h"
 #include "players/checkpoint_format.h"
 
 namespace uavarena {
@@ -103,11 +103,6 @@ std::optional<std::string> validate(const TrainConfig& config);
 
 // A training run's DIR/config.ini: every scenario and training key, then the seed.
 std::string run_config_ini(const ScenarioConfig& scenario, const TrainConfig& train, uint64_t seed);
-
-// "key = value" with a numeric value written as config files write it now
-// (format_config_number): files written before session 10 had 17 significant digits
-// ("0.050000000000000003"), and a run they describe must still compare equal.
-std::string canonical_config_line(const std::string& line);
 
 // Why a run whose config.ini is `started` cannot be resumed with the config.ini text
 // `resumed`: the first line that differs, or nothing. Only train.total_steps (a larger

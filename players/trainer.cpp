@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/policy_factory.h"
 #include "players/stop_signal.h"
 
@@ -228,7 +228,10 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     // A resumed run must be the run that was started: same seed, scenario and training keys.
     if (!std::filesystem::exists(config_ini))
       throw FileError(config_ini + ": missing; cannot tell which run this directory holds");
-    const std::string defaults = run_config_ini(ScenarioConfig(), TrainConfig(), seed_);
+    // A key added since the run started behaved as its preset's value.
+    const std::optional<ScenarioConfig> preset = scenario_preset(scenario_.name);
+    const std::string defaults =
+        run_config_ini(preset ? *preset : ScenarioConfig(), TrainConfig(), seed_);
     if (auto why = resume_config_mismatch(read_file(config_ini), run_config_text, defaults))
       throw FileError(config_ini +
                       ": --resume with other settings than the run was started with (" + *why +
@@ -281,12 +284,18 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   }
   write_file_atomic(config_ini, run_config_text);
 
-  // Worlds: one config per world, cycling through the device counts asked for.
-  std::vector<ScenarioConfig> configs(config_.worlds, scenario_);
-  std::vector<int64_t> counts = parse_int_list(config_.iot_counts);
-  for (int w = 0; w < config_.worlds && !counts.empty(); ++w)
-    configs[w].iot_count = static_cast<int>(counts[w % counts.size()]);
-  VecWorld env(configs, config_.threads, collector_spec(scenario_), jammer_spec(scenario_));
+  // Worlds cycle through the device counts asked for; one compiled scenario per count.
+  const std::vector<int64_t> counts = parse_int_list(config_.iot_counts);
+  std::vector<std::shared_ptr<const Scenario>> per_count;
+  for (int64_t count : counts) {
+    ScenarioConfig c = scenario_;
+    c.iot_count = static_cast<int>(count);
+    per_count.push_back(compile_scenario(c));
+  }
+  if (per_count.empty()) per_count.push_back(compile_scenario(scenario_));
+  std::vector<std::shared_ptr<const Scenario>> scenarios;
+  for (int w = 0; w < config_.worlds; ++w) scenarios.push_back(per_count[w % per_count.size()]);
+  VecWorld env(scenarios, config_.threads, collector_spec(scenario_), jammer_spec(scenario_));
   // The update's batch shards run on the worlds' threads (they never run at the same time).
   learner_->set_thread_pool(&env.pool());
   struct Unset {

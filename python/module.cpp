@@ -17,7 +17,7 @@
 #include "arena/world.h"
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/compute_threads.h"
 #include "players/d3qn.h"
 #include "players/policy_factory.h"

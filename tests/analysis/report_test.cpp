@@ -15,8 +15,8 @@
 
 #include <unistd.h>
 
+#include "core/atomic_file.h"
 #include "league/league.h"
-#include "players/atomic_file.h"
 
 namespace uavarena {
 namespace {

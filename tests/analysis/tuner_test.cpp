@@ -15,7 +15,8 @@
 
 #include <unistd.h>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
+#include "core/ini.h"
 
 namespace uavarena {
 namespace {
@@ -423,30 +424,12 @@ TEST(Tuner, WallTimeBudget) {
   EXPECT_EQ(more.replayed, before_more);
 }
 
-// Minimal reader for the INI subset Boost.Program_options accepts: [section] headers,
-// key = value lines, # comments.
-std::map<std::string, std::string> parse_ini(const std::string& text) {
+// The file as the config reader sees it: key -> value, each key once.
+std::map<std::string, std::string> ini_values(const std::string& text) {
   std::map<std::string, std::string> out;
-  std::istringstream in(text);
-  std::string section;
-  auto trim = [](std::string s) {
-    s.erase(0, s.find_first_not_of(" \t"));
-    s.erase(s.find_last_not_of(" \t") + 1);
-    return s;
-  };
-  for (std::string line; std::getline(in, line);) {
-    line = trim(line.substr(0, line.find('#')));
-    if (line.empty()) continue;
-    if (line.front() == '[') {
-      EXPECT_EQ(line.back(), ']') << line;
-      section = line.substr(1, line.size() - 2);
-      continue;
-    }
-    const size_t eq = line.find('=');
-    EXPECT_NE(eq, std::string::npos) << line;
-    const std::string key = trim(line.substr(0, eq));
-    EXPECT_EQ(out.count((section.empty() ? "" : section + ".") + key), 0u) << "duplicate " << key;
-    out[(section.empty() ? "" : section + ".") + key] = trim(line.substr(eq + 1));
+  for (const IniEntry& e : parse_ini(text, "best.ini")) {
+    EXPECT_EQ(out.count(e.key), 0u) << "duplicate " << e.key;
+    out[e.key] = e.value;
   }
   return out;
 }
@@ -466,8 +449,8 @@ TEST(Tuner, BestIniFormat) {
             "collision_weight = -3\n"
             "\n[train]\n"
             "lr = 0.001\n"
-            "\n[jammer.reward]\n"
-            "sinr_weight = 0.1\n");
+            "\n[jammer]\n"
+            "reward.sinr_weight = 0.1\n");
   EXPECT_THROW(format_best_ini(params, {1.0}), std::invalid_argument);
 
   // run_tuner's best.ini holds the best point exactly.
@@ -481,7 +464,7 @@ TEST(Tuner, BestIniFormat) {
   const std::string first_line =
       "# uavarena tune: best of " + std::to_string(r.evaluations.size()) + " evaluations";
   EXPECT_EQ(text.rfind(first_line, 0), 0u) << text;
-  std::map<std::string, std::string> values = parse_ini(text);
+  std::map<std::string, std::string> values = ini_values(text);
   ASSERT_EQ(values.size(), 3u);
   for (size_t k = 0; k < config.params.size(); ++k) {
     ASSERT_EQ(values.count(config.params[k].name), 1u) << config.params[k].name;

@@ -11,6 +11,7 @@
 
 #include "arena/kmeans.h"
 #include "arena/scenario_config.h"
+#include "core/ini.h"
 
 namespace uavarena {
 namespace {
@@ -254,23 +255,8 @@ TEST(ScenarioConfig, NoFlyCircles) {
 
 // Parses the output of to_ini back through the registry.
 ScenarioConfig from_ini(const std::string& ini, ScenarioConfig c = ScenarioConfig()) {
-  std::istringstream in(ini);
-  std::string line, section;
-  auto trim = [](std::string s) {
-    size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
-    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-  };
-  while (std::getline(in, line)) {
-    line = trim(line);
-    if (line.empty()) continue;
-    if (line.front() == '[') {
-      section = line.substr(1, line.size() - 2);
-      continue;
-    }
-    size_t eq = line.find('=');
-    EXPECT_NE(eq, std::string::npos) << line;
-    std::string key = section + "." + trim(line.substr(0, eq));
-    auto err = keys().set(c, key, trim(line.substr(eq + 1)));
+  for (const IniEntry& e : parse_ini(ini, "to_ini")) {
+    auto err = keys().set(c, e.key, e.value);
     EXPECT_FALSE(err.has_value()) << *err;
   }
   return c;

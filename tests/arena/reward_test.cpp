@@ -623,7 +623,7 @@ TEST(JammerReward, WithoutADestinationTheJammerNeverArrives) {
 
 TEST(CollectorReward, DataOnSuccessSumsToDataTimesTheMissionScore) {
   ScenarioConfig c = game();
-  c.name = "single";
+  c.jammer_enabled = false;
   int failures = 0;
   for (uint64_t seed = 1; seed <= 8; ++seed)
     for (int hover : {0, 300}) {

@@ -233,7 +233,7 @@ TEST(Determinism, VecWorldEpisodesDoNotDependOnWorldCount) {
 TEST(VecWorld, AnEpisodeWithoutItsJammerIsTheSingleScenarios) {
   const ScenarioConfig jam = preset("jammer");
   ScenarioConfig single = jam;
-  single.name = "single";
+  single.jammer_enabled = false;                     // the scenario without its jammer
   const ObservationSpec spec = collector_spec(jam);  // with the jammer's fields (zero here)
   for (uint64_t seed : {3u, 4u}) {
     World without(jam), with(jam), plain(single);

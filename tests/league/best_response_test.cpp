@@ -8,7 +8,7 @@
 
 #include <filesystem>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/policy_factory.h"
 #include "tests/support/temp_dir.h"
 

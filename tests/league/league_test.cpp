@@ -11,7 +11,7 @@
 #include <set>
 #include <string>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "tests/support/temp_dir.h"
 
 namespace uavarena {

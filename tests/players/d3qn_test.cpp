@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "arena/thread_pool.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/policy_factory.h"
 #include "tests/support/temp_dir.h"
 

@@ -5,7 +5,7 @@
 
 #include <stdexcept>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace uavarena {
 namespace {

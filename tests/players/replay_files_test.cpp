@@ -10,7 +10,7 @@
 #include <random>
 #include <set>
 
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/binary_io.h"
 #include "players/d3qn.h"
 #include "tests/support/temp_dir.h"

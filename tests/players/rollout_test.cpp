@@ -70,7 +70,7 @@ TEST(Rollout, NoneMemberEpisodesHaveNoJammer) {
   c.iot_count = 3;
   c.deadline_s = 60;
   ScenarioConfig single = c;
-  single.name = "single";
+  single.jammer_enabled = false;
   auto episodes_of = [&](const ScenarioConfig& config, int worlds, bool with_none,
                          long long* jammer_rows) {
     VecWorld env(config, worlds, 1, collector_spec(c), jammer_spec(c));

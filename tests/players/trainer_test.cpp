@@ -18,7 +18,7 @@
 
 #include "analysis/evaluate.h"
 #include "analysis/metrics.h"
-#include "players/atomic_file.h"
+#include "core/atomic_file.h"
 #include "players/d3qn.h"
 #include "players/policy_factory.h"
 #include "players/scripted.h"
@@ -319,7 +319,7 @@ TEST(Trainer, ResumeWithOtherSettingsIsRefused) {
       "seed = 7");
   ScenarioConfig more_devices = scenario;
   more_devices.iot_count += 1;
-  refused([&] { train(more_devices, tiny_train(2000), dir, true); }, "[iot] count");
+  refused([&] { train(more_devices, tiny_train(2000), dir, true); }, "iot.count");
   TrainConfig other_lr = tiny_train(2000);
   other_lr.d3qn.learning_rate *= 2;
   refused([&] { train(scenario, other_lr, dir, true); }, "learning_rate");
@@ -341,7 +341,7 @@ TEST(Trainer, ResumeConfigMismatchNamesTheFirstDifference) {
   const std::string worlds =
       "[iot]\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = 8\n\nseed = 3\n";
   EXPECT_EQ(resume_config_mismatch(a, worlds).value_or(""),
-            "started with '[train] worlds = 4', resumed with '[train] worlds = 8'");
+            "started with 'train.worlds = 4', resumed with 'train.worlds = 8'");
   // total_steps outside [train] is not the training budget.
   const std::string other =
       "[iot]\ntotal_steps = 1\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = "
@@ -364,7 +364,7 @@ TEST(Trainer, ResumeConfigMismatchNamesTheFirstDifference) {
   std::string changed = newer;
   changed.replace(changed.find("expert_weight = 0"), 17, "expert_weight = 1");
   EXPECT_EQ(resume_config_mismatch(a, changed, defaults).value_or(""),
-            "started with '(nothing)', resumed with '[d3qn] expert_weight = 1'");
+            "started with '(nothing)', resumed with 'd3qn.expert_weight = 1'");
   EXPECT_TRUE(resume_config_mismatch(newer, a, defaults).has_value());
   // The seed is compared wherever it is: config.ini puts it first since session 8, after
   // the sections before.

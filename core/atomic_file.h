@@ -3,19 +3,13 @@
 // is flushed and fsync'ed, then renamed over the target (rename is atomic on POSIX).
 #pragma once
 
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
-namespace uavarena {
+#include "core/file_error.h"
 
-// Thrown for a file that cannot be written or read, or whose content is invalid. The message
-// names the file and the problem; the CLI turns it into exit code 2.
-class FileError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace uavarena {
 
 // Writes `contents` to `path` atomically (and syncs the directory, so the rename is durable).
 // Throws FileError naming the path on failure; the previous content of `path`, if any, is

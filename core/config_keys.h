@@ -9,10 +9,12 @@
 #include <cstdlib>
 #include <functional>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
+
+#include "core/ini.h"
 
 namespace uavarena {
 
@@ -29,6 +31,15 @@ inline std::string format_config_number(double v) {
     if (std::strtod(text, nullptr) == v) break;
   }
   return text;
+}
+
+// A value as config files write it now: a number in format_config_number's form (files from
+// before session 10 wrote 17 significant digits, "0.050000000000000003"), other text as it is.
+inline std::string canonical_config_value(const std::string& value) {
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v)) return value;
+  return format_config_number(v);
 }
 
 template <typename Config>
@@ -76,20 +87,15 @@ class KeyRegistry {
     return std::nullopt;
   }
 
-  // All keys as "section.key = value" lines grouped by section: a valid INI file.
-  std::string to_ini(const Config& config) const {
-    std::ostringstream out;
-    std::string section;
-    for (const Key& k : keys_) {
-      std::string sec = k.name.substr(0, k.name.find('.'));
-      if (sec != section) {
-        out << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
-        section = sec;
-      }
-      out << k.name.substr(k.name.find('.') + 1) << " = " << k.get(config) << "\n";
-    }
-    return out.str();
+  // Every key with its value, in registration order: what to_ini writes.
+  std::vector<std::pair<std::string, std::string>> entries(const Config& config) const {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const Key& k : keys_) out.emplace_back(k.name, k.get(config));
+    return out;
   }
+
+  // All keys as "key = value" lines under their [section]: a valid INI file (core/ini.h).
+  std::string to_ini(const Config& config) const { return format_ini(entries(config)); }
 
  private:
   static std::string format(double v) { return format_config_number(v); }
