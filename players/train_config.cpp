@@ -35,6 +35,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_CONFIG_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
   UAVARENA_CONFIG_KEY(r, "train.demo_noise", demo_noise, "",
                       "probability of a random action during demonstrations");
+  UAVARENA_CONFIG_KEY(r, "train.expert_labels", expert_labels, "",
+                      "when the imitation expert labels a row: sampled (in every batch it is "
+                      "drawn in) or collected (once, stored with the row; same labels, fewer calls)");
   UAVARENA_CONFIG_KEY(r, "train.lookahead_every", lookahead_every, "",
                       "privileged teacher: every k steps the imitation label is train.demo_policy "
                       "improved by exact rollouts with the episode's true opponent (collector, one "
@@ -209,6 +212,11 @@ std::optional<std::string> validate(const TrainConfig& c) {
     return bad("train.lookahead_base", "must be teacher or learner");
   if (c.lookahead_fill != "none" && c.lookahead_fill != "learner")
     return bad("train.lookahead_fill", "must be none or learner");
+  if (c.expert_labels != "sampled" && c.expert_labels != "collected")
+    return bad("train.expert_labels", "must be sampled or collected");
+  if (c.expert_labels == "collected" && c.lookahead_every > 0)
+    return bad("train.expert_labels",
+               "the lookahead teacher stores its own labels (leave it at sampled)");
   if (c.lookahead_every > 0 && c.role != "collector")
     return bad("train.lookahead_every", "the lookahead teacher is for collectors only");
   if (c.lookahead_every > 0 && (c.demo_policy.empty() || !(c.d3qn.expert_weight > 0)))

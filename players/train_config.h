@@ -34,6 +34,14 @@ struct TrainConfig {
   std::string demo_policy;
   long long demo_steps = 0;
   double demo_noise = 0.2;
+  // When the imitation expert (demo_policy with d3qn.expert_weight > 0) labels a row:
+  // "sampled" (each time the row is in a sampled batch) or "collected" (once, when the row is
+  // collected; the label is stored with it). The labels are the same for an expert that reads
+  // only the observation, as every scripted policy does; "collected" calls it once per
+  // transition instead of batch_size times per train_every transitions (16x fewer with the
+  // defaults), which matters for a slow expert: the routing greedy took 98% of an urban
+  // training's time.
+  std::string expert_labels = "sampled";
   // A privileged teacher (players/lookahead_teacher.h): every `lookahead_every` steps the
   // imitation label is demo_policy improved by exact rollouts in the simulator, with the
   // episode's true opponent; 0 = demo_policy's own action (queried on each sampled batch).

@@ -149,6 +149,9 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
                                                       config_.lookahead_min_gain,
                                                       config_.lookahead_safety_m);
       learner_->use_stored_labels();
+    } else if (imitate && config_.expert_labels == "collected") {
+      learner_->use_stored_labels();
+      label_when_collected_ = true;
     } else if (imitate) {
       const int dim = layout_.size();
       learner_->set_expert(
@@ -369,6 +372,24 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
           for (size_t i = 0; i < fill_rows.size(); ++i) labels[fill_rows[i]] = fill_actions[i];
         }
         times_.teacher_s += since(t);
+      } else if (label_when_collected_) {
+        // The expert labels the live rows from the observations they act on now.
+        auto t = Clock::now();
+        const float* now = collector ? env.collector_obs() : env.jammer_obs();
+        fill_rows.clear();
+        for (int w = 0; w < rows; ++w) {
+          labels[w] = -1;
+          if (live[w]) fill_rows.push_back(w);
+        }
+        fill_obs.resize(fill_rows.size() * static_cast<size_t>(D));
+        for (size_t i = 0; i < fill_rows.size(); ++i)
+          std::copy_n(now + static_cast<size_t>(fill_rows[i]) * D, D, fill_obs.data() + i * D);
+        fill_actions.resize(fill_rows.size());
+        if (!fill_rows.empty())
+          demonstrator_->act(fill_obs.data(), static_cast<int>(fill_rows.size()), D,
+                             fill_actions.data());
+        for (size_t i = 0; i < fill_rows.size(); ++i) labels[fill_rows[i]] = fill_actions[i];
+        times_.expert_labels_s += since(t);
       }
       try {
         rollout.step();
@@ -466,6 +487,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
                               {"evaluation", times_.eval_s},
                               {"checkpoints", times_.checkpoint_s},
                               {"lookahead_teacher", times_.teacher_s},
+                              {"expert_labels", times_.expert_labels_s},
                               {"this_session_total", times_.total_s}}}};
   if (lookahead_)  // how often the teacher's label differs from its base's move
     summary["lookahead_this_session"] = {{"improvement_steps", lookahead_->improvement_steps()},

@@ -31,7 +31,8 @@ struct TrainProgress {
 
 struct TrainTimes {
   double arena_s = 0, acting_s = 0, replay_s = 0, update_s = 0, eval_s = 0, checkpoint_s = 0;
-  double teacher_s = 0;  // the lookahead teacher's rollouts (train.lookahead_every)
+  double teacher_s = 0;        // the lookahead teacher's rollouts (train.lookahead_every)
+  double expert_labels_s = 0;  // the expert labelling rows as they are collected
   double total_s = 0;
 };
 
@@ -79,6 +80,7 @@ class Trainer {
   std::unique_ptr<Policy> demonstrator_;
   std::unique_ptr<GreedyLearner> greedy_learner_;  // train.lookahead_base = learner
   std::unique_ptr<LookaheadTeacher> lookahead_;    // train.lookahead_every > 0
+  bool label_when_collected_ = false;              // train.expert_labels = collected
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
   // The checkpoint was written by a stop request inside segment_ (not at its end): the

@@ -196,6 +196,46 @@ TEST(Trainer, ResumeWithTheImitationLossEqualsTheUninterruptedRun) {
   EXPECT_NE(error->find("d3qn.expert_weight"), std::string::npos) << *error;
 }
 
+// train.expert_labels = collected: the expert labels each row once, when it is collected;
+// the labels are stored with the rows (a resumed run equals the uninterrupted one), they
+// change the training (an unlabelled replay would leave TD alone), and the time is reported.
+TEST(Trainer, ExpertLabelsStoredWhenCollectedTeachAndResume) {
+  TempDir tmp;
+  const ScenarioConfig scenario = tiny_scenario();
+  auto imitating = [](long long steps, const std::string& labels) {
+    TrainConfig t = tiny_train(steps);
+    t.demo_policy = "greedy";
+    t.d3qn.expert_weight = 1.0;
+    t.expert_labels = labels;
+    EXPECT_FALSE(validate(t).has_value());
+    return t;
+  };
+  const std::string split = tmp.sub("split"), whole = tmp.sub("whole"), plain = tmp.sub("plain");
+  const std::string sampled = tmp.sub("sampled");
+  train(scenario, imitating(1000, "collected"), split, false);
+  train(scenario, imitating(2000, "collected"), split, true);
+  train(scenario, imitating(2000, "collected"), whole, false);
+  expect_same_run(split, whole);
+  train(scenario, tiny_train(2000), plain, false);
+  EXPECT_FALSE(read_file(plain + "/policy.pt") == read_file(whole + "/policy.pt"));
+  const nlohmann::json summary = nlohmann::json::parse(read_file(whole + "/summary.json"));
+  EXPECT_GT(summary.at("time_breakdown_s").at("expert_labels").get<double>(), 0.0);
+  train(scenario, imitating(2000, "sampled"), sampled, false);
+  const nlohmann::json by_batch = nlohmann::json::parse(read_file(sampled + "/summary.json"));
+  EXPECT_EQ(by_batch.at("time_breakdown_s").at("expert_labels").get<double>(), 0.0);
+
+  TrainConfig unknown = imitating(1000, "collected");
+  unknown.expert_labels = "never";
+  auto error = validate(unknown);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("train.expert_labels"), std::string::npos) << *error;
+  TrainConfig with_lookahead = imitating(1000, "collected");
+  with_lookahead.lookahead_every = 40;
+  error = validate(with_lookahead);
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("train.expert_labels"), std::string::npos) << *error;
+}
+
 // The lookahead teacher's labels are stored with the rows, so a resumed run still equals the
 // uninterrupted one; the teacher's time is reported; it is refused for a jammer and without an
 // expert to improve.
