@@ -15,7 +15,8 @@ void check_sample(const std::vector<double>& values, const char* what) {
       throw std::invalid_argument(std::string(what) + ": sample has a non-finite value");
 }
 
-// Quantile of sorted data by linear interpolation between order statistics (R type 7).
+}  // namespace
+
 double sorted_quantile(const std::vector<double>& sorted, double q) {
   const double pos = q * static_cast<double>(sorted.size() - 1);
   const size_t below = static_cast<size_t>(std::floor(pos));
@@ -23,8 +24,6 @@ double sorted_quantile(const std::vector<double>& sorted, double q) {
   const double frac = pos - static_cast<double>(below);
   return sorted[below] + frac * (sorted[above] - sorted[below]);
 }
-
-}  // namespace
 
 Interval wilson_interval(int64_t successes, int64_t trials, double z) {
   if (trials < 0 || successes < 0 || successes > trials)

@@ -36,6 +36,10 @@ double sample_mean(const std::vector<double>& values);
 // 0 for a single value. Requires a non-empty sample.
 double standard_error(const std::vector<double>& values);
 
+// The q-quantile (0 <= q <= 1) of non-empty sorted data, by linear interpolation between
+// order statistics (R's type 7).
+double sorted_quantile(const std::vector<double>& sorted, double q);
+
 // An index drawn uniformly from [0, n) (n >= 1) by rejection, without modulo bias; one or
 // (rarely) more rng() draws. Reproducible across standard libraries.
 uint64_t uniform_index(std::mt19937_64& rng, uint64_t n);

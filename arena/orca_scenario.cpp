@@ -344,4 +344,16 @@ void write_orca_csv(const OrcaScenario& scenario, std::ostream& out, OrcaNeighbo
       search);
 }
 
+OrcaAgent benchmark_crowd_agent(const Vec2& position) {
+  OrcaAgent a;
+  a.position = position;
+  a.radius = 1.5;
+  a.max_speed = 2.0;
+  a.neighbor_dist = 15.0;
+  a.max_neighbors = 10;
+  a.time_horizon = 10.0;
+  a.time_horizon_obst = 10.0;
+  return a;
+}
+
 }  // namespace uavarena

@@ -14,6 +14,10 @@
 
 namespace uavarena {
 
+// An agent of RVO2's crossing benchmarks (radius 1.5 m, 2 m/s, neighbours within 15 m, at
+// most 10, horizons 10 s) at `position`: the crowd of `uavarena bench` and bench_arena.
+OrcaAgent benchmark_crowd_agent(const Vec2& position);
+
 // One `agent` statement: the ORCA agent (initial state and parameters) and where it goes.
 struct OrcaScenarioAgent {
   OrcaAgent agent;           // pref_velocity is set from the goal before every step

@@ -12,14 +12,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Vec2 uniform_in_square(Rng& rng, double lo, double size) {
-  return {lo + rng.uniform() * size, lo + rng.uniform() * size};
-}
-
-bool is_obstacle_status(UavStatus s) {
-  return s == UavStatus::kHitObstacle || s == UavStatus::kOutOfBounds;
-}
-
 }  // namespace
 
 #define UAVARENA_TERM_NAME(id, name) name,
@@ -58,40 +50,6 @@ World::World(std::shared_ptr<const Scenario> scenario) : scenario_(std::move(sce
   scratch_.reserve(static_cast<size_t>(c.traffic_count + k + 1 + c.iot_count) +
                    scenario_->polygons.size() + c.random_buildings + scenario_->circles.size());
   keep_clear_.reserve(static_cast<size_t>(k) + 1);
-}
-
-void World::place_layout(Rng& rng) {
-  const ScenarioConfig& c = scenario_->config;
-  const double margin = c.collector.radius_m;
-  // Collectors: distinct starts in the departure square, goals in the landing square.
-  for (int i = 0; i < collector_count(); ++i) {
-    UavState& u = collectors_[i];
-    u = UavState();
-    for (int attempt = 0; attempt < 1000; ++attempt) {
-      u.position = uniform_in_square(rng, margin, c.departure_size_m - 2 * margin);
-      bool clear = true;
-      for (int j = 0; j < i; ++j)
-        clear = clear && (u.position - collectors_[j].position).norm() > 4 * c.collector.radius_m;
-      if (clear) break;
-    }
-    u.goal =
-        uniform_in_square(rng, c.size_m - c.landing_size_m + margin, c.landing_size_m - 2 * margin);
-    u.heading = u.frame_angle();
-  }
-  // Devices: uniform in the area, outside obstacles and no-fly zones.
-  for (Device& d : devices_) {
-    for (int attempt = 0; attempt < 1000; ++attempt) {
-      d.position = uniform_in_square(rng, c.iot_edge_margin_m, c.size_m - 2 * c.iot_edge_margin_m);
-      bool free = true;
-      for (const Polygon& p : polygons_) free = free && !point_in_convex_polygon(p, d.position);
-      for (const Circle& z : scenario_->circles)
-        free = free && (d.position - z.center).norm() > z.radius_m;
-      if (free) break;
-    }
-    d.initial_bits = d.remaining_bits = rng.uniform(c.iot_min_data_bits, c.iot_max_data_bits);
-    d.group = 0;
-    d.associated = false;
-  }
 }
 
 void World::reset(uint64_t seed, bool jammer_present) {
@@ -180,54 +138,6 @@ void World::reset(uint64_t seed, bool jammer_present) {
 // Rectangles of random size and orientation, each kept `spacing` clear of what it must not
 // block (bounding circles against other obstacles, exact distance to devices and squares). A
 // building that finds no place in 200 draws is left out, so a crowded config gets fewer.
-void World::place_buildings(Rng& rng) {
-  const ScenarioConfig& c = scenario_->config;
-  const double L = c.size_m, gap = c.building_spacing_m;
-  auto bounding_circle = [](const Polygon& p) {
-    Vec2 centre = Vec2::Zero();
-    for (const Vec2& v : p.vertices) centre += v;
-    centre /= static_cast<double>(p.vertices.size());
-    double r = 0;
-    for (const Vec2& v : p.vertices) r = std::max(r, (v - centre).norm());
-    return Circle{centre, r};
-  };
-  // Distance from p to the axis-aligned square [lo, lo + side]^2.
-  auto to_square = [](const Vec2& p, double lo, double side) {
-    const double dx = std::max({lo - p.x(), 0.0, p.x() - lo - side});
-    const double dy = std::max({lo - p.y(), 0.0, p.y() - lo - side});
-    return std::hypot(dx, dy);
-  };
-  for (int b = 0; b < c.random_buildings; ++b) {
-    for (int attempt = 0; attempt < 200; ++attempt) {
-      const double w = rng.uniform(c.building_min_m, c.building_max_m);
-      const double h = rng.uniform(c.building_min_m, c.building_max_m);
-      const double angle = rng.uniform(0.0, 0.5 * M_PI);
-      const double r = 0.5 * std::hypot(w, h);
-      const Vec2 centre(rng.uniform(r, L - r), rng.uniform(r, L - r));
-      bool clear = to_square(centre, 0.0, c.departure_size_m) > r + gap &&
-                   to_square(centre, L - c.landing_size_m, c.landing_size_m) > r + gap;
-      for (size_t k = 0; clear && k < polygons_.size(); ++k) {
-        const Circle o = bounding_circle(polygons_[k]);
-        clear = (o.center - centre).norm() > o.radius_m + r + gap;
-      }
-      for (const Circle& z : scenario_->circles)
-        clear = clear && (z.center - centre).norm() > z.radius_m + r + gap;
-      if (!clear) continue;
-      Polygon rect;
-      const Vec2 corners[4] = {{-0.5 * w, -0.5 * h},
-                               {0.5 * w, -0.5 * h},
-                               {0.5 * w, 0.5 * h},
-                               {-0.5 * w, 0.5 * h}};  // counterclockwise
-      for (const Vec2& v : corners) rect.vertices.push_back(centre + rotate(v, angle));
-      for (const Device& d : devices_)
-        clear = clear && !swept_hits_polygon(rect, d.position, d.position, gap);
-      if (!clear) continue;
-      polygons_.push_back(std::move(rect));
-      break;
-    }
-  }
-}
-
 void World::move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2& previous) {
   const ScenarioConfig& c = scenario_->config;
   previous = uav.position;
@@ -304,137 +214,6 @@ void World::collect_data() {
     metrics_.sinr_db_sum += collector_sinr_db_[i];
     ++metrics_.associated_steps;
   }
-}
-
-double World::shaping_potential(int i) const {
-  const UavState& u = collectors_[i];
-  double best = kInf;
-  for (const Device& d : devices_)
-    if (d.group == i && d.active()) best = std::min(best, (d.position - u.position).norm());
-  if (best == kInf) best = (u.goal - u.position).norm();
-  return -best / scenario_->config.size_m;
-}
-
-double World::nearest_uav_gap(int i) const {
-  const UavState& u = collectors_[i];
-  const double r = scenario_->config.collector.radius_m;
-  double gap = kInf;
-  for (int t = 0; t < traffic_.count(); ++t)
-    gap = std::min(gap, (traffic_.position(t) - u.position).norm() - r - traffic_.radius());
-  if (jammer_active())
-    gap = std::min(gap,
-                   (jammer_.position - u.position).norm() - r - scenario_->config.jammer.radius_m);
-  for (int j = 0; j < collector_count(); ++j)
-    if (j != i && collectors_[j].flying())
-      gap = std::min(gap, (collectors_[j].position - u.position).norm() - 2 * r);
-  return gap;
-}
-
-void World::compute_collector_rewards() {
-  const ScenarioConfig& c = scenario_->config;
-  const CollectorRewardConfig& w = c.reward;
-  for (int i = 0; i < collector_count(); ++i) {
-    AgentStep& st = collector_steps_[i];
-    auto& terms = collector_terms_[i];
-    terms.fill(0.0);
-    st = AgentStep();
-    st.acted = was_flying_[i];
-    if (!st.acted) continue;
-    const UavState& u = collectors_[i];
-    if (group_bits_available_[i] > 0)
-      terms[kTermData] = w.data * step_bits_[i] / group_bits_available_[i];
-    if (u.status != UavStatus::kCollided && !is_obstacle_status(u.status)) {
-      double gap = nearest_uav_gap(i);
-      if (gap < w.safety_distance_m)
-        terms[kTermProximity] =
-            -w.proximity * (w.safety_distance_m - std::max(gap, 0.0)) / w.safety_distance_m;
-    }
-    if (u.status == UavStatus::kCollided) terms[kTermCollision] = -w.collision;
-    if (is_obstacle_status(u.status)) terms[kTermObstacle] = -w.obstacle;
-    if (u.flying() || u.status == UavStatus::kTimedOut) {
-      double time_left = c.deadline_s - time_s_;
-      double time_home = (u.goal - u.position).norm() / c.collector.max_speed_mps;
-      if (time_left < w.deadline_margin * time_home) terms[kTermDeadline] = -w.deadline;
-    }
-    // Payoff alignment: a flight that ends without arrival takes its data reward back.
-    if (w.data_on_success && !u.flying() && u.status != UavStatus::kArrived &&
-        group_bits_available_[i] > 0)
-      terms[kTermData] -= w.data * bits_collected(i) / group_bits_available_[i];
-    if (u.status == UavStatus::kTimedOut) terms[kTermMissedDeadline] = -w.missed_deadline;
-    if (u.status == UavStatus::kArrived) terms[kTermArrival] = w.arrival;
-    terms[kTermStep] = -w.step;
-    if (has_jammer() && jammer_step_.acted) {
-      double d = (jammer_.position - u.position).norm();
-      if (d < w.jammer_range_m)
-        terms[kTermJammerDistance] = -w.jammer_distance * (w.jammer_range_m - d) / w.jammer_range_m;
-    }
-    double peer = kInf;
-    for (int j = 0; j < collector_count(); ++j)
-      if (j != i && was_flying_[j])
-        peer = std::min(peer, (collectors_[j].position - u.position).norm());
-    if (peer < w.peer_range_m)
-      terms[kTermPeerDistance] = -w.peer_distance * (w.peer_range_m - peer) / w.peer_range_m;
-    if (w.shaping != 0) {
-      double after = u.flying() ? shaping_potential(i) : 0.0;
-      terms[kTermShaping] = w.shaping * (w.shaping_gamma * after - potential_before_[i]);
-    }
-    for (double t : terms) st.reward += t;
-    st.terminated = !u.flying();
-    metrics_.return_collector += i == 0 ? st.reward : 0.0;
-  }
-}
-
-void World::compute_jammer_reward() {
-  const ScenarioConfig& c = scenario_->config;
-  const JammerRewardConfig& w = c.jammer_reward;
-  bool acted = jammer_step_.acted;
-  jammer_terms_.fill(0.0);
-  jammer_step_ = AgentStep();
-  jammer_step_.acted = acted;
-  if (!acted) return;
-  const UavState& target = collectors_[0];
-  if (scenario_->jammer_game_reward) {
-    // Minus the mission score, paid as it accrues (docs/model.md, "Rewards"); per step the
-    // share of all bits collected, then the correction when the mission ends or the jammer
-    // stops flying first.
-    const double total = metrics_.bits_available;
-    double step_bits = 0;
-    for (double b : step_bits_) step_bits += b;
-    double score = total > 0 ? -w.score * step_bits / total : 0.0;
-    bool mission_over = true, success = true;
-    for (const UavState& u : collectors_) {
-      mission_over = mission_over && !u.flying();
-      success = success && u.status == UavStatus::kArrived;
-    }
-    if (total > 0 && mission_over && !success) score += w.score * bits_collected(-1) / total;
-    if (total > 0 && !mission_over && !jammer_.flying())
-      score -= w.score * (total - bits_collected(-1)) / total;  // it concedes the rest
-    jammer_terms_[kJamTermScore] = score;
-    if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
-    if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
-  } else if (was_flying_[0]) {
-    // SINR loss it causes: only counts when the collector has a decodable device to lose.
-    double snr_db = collector_snr_no_jam_db_[0];
-    if (snr_db >= c.sinr_threshold_db && !is_obstacle_status(jammer_.status)) {
-      double interference_mw =
-          scenario_->channel.jammer_rx_mw((jammer_.position - target.position).norm());
-      double loss_db = 10.0 * std::log10(1.0 + interference_mw / scenario_->channel.noise_mw);
-      jammer_terms_[kJamTermSinr] = w.sinr * std::min(loss_db / 20.0, 1.0);
-    }
-    jammer_terms_[kJamTermDistance] =
-        -w.distance * (jammer_.position - target.position).norm() / c.size_m;
-  }
-  if (!scenario_->jammer_game_reward) {
-    if (jammer_.status == UavStatus::kCollided) jammer_terms_[kJamTermCollision] = -w.collision;
-    if (is_obstacle_status(jammer_.status)) jammer_terms_[kJamTermObstacle] = -w.obstacle;
-    if (jammer_.status == UavStatus::kTimedOut)
-      jammer_terms_[kJamTermMissedDeadline] = -w.missed_deadline;
-    if (jammer_.status == UavStatus::kArrived) jammer_terms_[kJamTermArrival] = w.arrival;
-    jammer_terms_[kJamTermStep] = -w.step;
-  }
-  for (double t : jammer_terms_) jammer_step_.reward += t;
-  jammer_step_.terminated = !jammer_.flying();
-  metrics_.return_jammer += jammer_step_.reward;
 }
 
 void World::record_history() {

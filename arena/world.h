@@ -68,6 +68,11 @@ enum class UavStatus : uint8_t {
   kTimedOut
 };
 
+// The UAV entered an obstacle or no-fly zone, or left the area.
+inline bool is_obstacle_status(UavStatus s) {
+  return s == UavStatus::kHitObstacle || s == UavStatus::kOutOfBounds;
+}
+
 // A controlled UAV (collector or jammer).
 struct UavState {
   Vec2 position = Vec2::Zero();
@@ -193,6 +198,8 @@ class World {
   void set_device_remaining_for_test(int k, double bits);
 
  private:
+  // A point uniform in the square [lo, lo + size]^2 (x drawn first).
+  static Vec2 uniform_in_square(Rng& rng, double lo, double size);
   void place_layout(Rng& rng);
   void place_buildings(Rng& rng);
   void move_uav(UavState& uav, const VelocitySet& set, int32_t action, Vec2& previous);

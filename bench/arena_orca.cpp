@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "arena/orca.h"
+#include "arena/orca_scenario.h"
 
 namespace {
 
@@ -34,15 +35,7 @@ struct Crossing {
 
   Crossing(int n, OrcaNeighborSearch mode) : side(std::sqrt(kAreaPerAgent * n)) {
     for (int i = 0; i < n; ++i) {
-      OrcaAgent a;
-      a.position = random_point();
-      a.radius = 1.5;
-      a.max_speed = 2.0;
-      a.neighbor_dist = 15.0;
-      a.max_neighbors = 10;
-      a.time_horizon = 10.0;
-      a.time_horizon_obst = 10.0;
-      simulator.add_agent(a);
+      simulator.add_agent(uavarena::benchmark_crowd_agent(random_point()));
       goals.push_back(random_point());
     }
     simulator.set_neighbor_search(mode);

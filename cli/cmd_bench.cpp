@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arena/orca.h"
+#include "arena/orca_scenario.h"
 #include "arena/rng.h"
 #include "arena/vec_world.h"
 #include "cli/commands.h"
@@ -87,14 +88,7 @@ nlohmann::json bench_orca(int n, int repeats) {
   double side = 10.0 * std::sqrt(static_cast<double>(n));  // 100 m^2 per agent
   std::vector<Vec2> goals;
   for (int i = 0; i < n; ++i) {
-    OrcaAgent a;
-    a.position = {rng.uniform(0, side), rng.uniform(0, side)};
-    a.radius = 1.5;
-    a.max_speed = 2.0;
-    a.neighbor_dist = 15.0;
-    a.max_neighbors = 10;
-    a.time_horizon = 10.0;
-    a.time_horizon_obst = 10.0;
+    const OrcaAgent a = benchmark_crowd_agent({rng.uniform(0, side), rng.uniform(0, side)});
     sim.add_agent(a);
     goals.emplace_back(side - a.position.x(), side - a.position.y());
   }

@@ -3,7 +3,7 @@
 # runs each for SECONDS (default 60), two at a time, from seed corpora made of the repository's
 # own files (configs/*.ini, tests/data/orca/*.scn, fuzz/corpus/*). A crash stops the script
 # with exit code 1 and leaves the input in build-fuzz/crash-* (commit it under
-# tests/data/fuzz/TARGET/ and fix the bug: tests/arena/fuzz_regression_test.cpp and
+# tests/data/fuzz/TARGET/ and fix the bug: tests/arena/fuzz_scn_test.cpp and
 # tests/players/... replay those files). Prints one summary line per target.
 #   ./scripts/fuzz.sh [SECONDS]
 set -euo pipefail
