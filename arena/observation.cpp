@@ -115,38 +115,41 @@ std::optional<std::string> map_layout(const ObservationLayout& from, const Obser
   return std::nullopt;
 }
 
-ObservationSpec collector_spec(const ScenarioConfig& c) {
+namespace {
+
+// The fields both roles' layouts take from the config, with the role's airframe and flags.
+ObservationSpec shared_spec(const ScenarioConfig& c, const KinematicsConfig& airframe,
+                            const std::string& action_mask, double mask_horizon_s) {
   ObservationSpec s;
   s.max_uavs = c.obs_max_uavs;
   s.max_devices = c.obs_max_devices;
-  s.jammer_history = c.obs_jammer_history;
-  s.max_peers = c.obs_max_peers;
-  s.max_buildings = c.obs_max_buildings;
   s.active_devices_first = c.obs_device_order == "active_first";
   s.boundary_in_obstacles = c.obs_boundary;
-  s.action_mask = parse_action_mask(c.obs_action_mask);
+  s.action_mask = parse_action_mask(action_mask);
   if (s.action_mask != ActionMask::kNone) {
-    s.mask_actions = VelocitySet(c.collector, c.step_s).size();
+    s.mask_actions = VelocitySet(airframe, c.step_s).size();
     s.mask_clearance_m = c.obs_action_mask_clearance_m;
-    s.mask_horizon_s = c.obs_action_mask_horizon_s;
+    s.mask_horizon_s = mask_horizon_s;
   }
   return s;
 }
 
+}  // namespace
+
+ObservationSpec collector_spec(const ScenarioConfig& c) {
+  ObservationSpec s =
+      shared_spec(c, c.collector, c.obs_action_mask, c.obs_action_mask_horizon_s);
+  s.jammer_history = c.obs_jammer_history;
+  s.max_peers = c.obs_max_peers;
+  s.max_buildings = c.obs_max_buildings;
+  return s;
+}
+
 ObservationSpec jammer_spec(const ScenarioConfig& c) {
-  ObservationSpec s;
-  s.max_uavs = c.obs_max_uavs;
-  s.max_devices = c.obs_max_devices;
+  ObservationSpec s =
+      shared_spec(c, c.jammer, c.obs_jammer_action_mask, c.obs_jammer_action_mask_horizon_s);
   s.jammer_history = c.jammer_obs_history;
   s.max_peers = 0;
-  s.active_devices_first = c.obs_device_order == "active_first";
-  s.boundary_in_obstacles = c.obs_boundary;
-  s.action_mask = parse_action_mask(c.obs_jammer_action_mask);
-  if (s.action_mask != ActionMask::kNone) {
-    s.mask_actions = VelocitySet(c.jammer, c.step_s).size();
-    s.mask_clearance_m = c.obs_action_mask_clearance_m;
-    s.mask_horizon_s = c.obs_jammer_action_mask_horizon_s;
-  }
   s.collector_record = c.obs_jammer_record;
   return s;
 }

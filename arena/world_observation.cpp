@@ -22,6 +22,15 @@ inline void put_frame(float* out, const Vec2& v, double c, double s, double scal
   out[1] = static_cast<float>((-s * v.x() + c * v.y()) / scale);
 }
 
+// The fields a device slot has in both roles' states: mask, position in the agent frame,
+// active, associated.
+void put_device(float* s, const Device& d, const Vec2& from, double c, double sn, double scale) {
+  s[0] = 1.0f;
+  put_frame(s + 1, d.position - from, c, sn, scale);
+  s[3] = d.active() ? 1.0f : 0.0f;
+  s[4] = d.associated ? 1.0f : 0.0f;
+}
+
 // Closest point of a convex polygon to p (p itself when inside).
 Vec2 closest_point_on_polygon(const Polygon& poly, const Vec2& p) {
   if (point_in_convex_polygon(poly, p)) return p;
@@ -203,10 +212,7 @@ void World::write_collector_observation(int i, const ObservationLayout& layout, 
   for (int k = 0; k < spec.max_devices && k < static_cast<int>(scratch_.size()); ++k) {
     const Device& d = devices_[scratch_[k].second];
     float* s = p + k * ObservationLayout::kDeviceWidth;
-    s[0] = 1.0f;
-    put_frame(s + 1, d.position - u.position, ca, sa, half);
-    s[3] = d.active() ? 1.0f : 0.0f;
-    s[4] = d.associated ? 1.0f : 0.0f;
+    put_device(s, d, u.position, ca, sa, half);
     s[5] = static_cast<float>(std::clamp((d.rx_dbm - margin_base) / 20.0, -1.0, 1.0));
     s[6] = static_cast<float>(d.remaining_bits / d.initial_bits);
   }
@@ -416,12 +422,8 @@ void World::write_jammer_observation(const ObservationLayout& layout, float* out
   }
   sort_device_slots(spec);
   for (int k = 0; k < spec.max_devices && k < static_cast<int>(scratch_.size()); ++k) {
-    const Device& d = devices_[scratch_[k].second];
-    float* s = p + k * ObservationLayout::kJammerDeviceWidth;
-    s[0] = 1.0f;
-    put_frame(s + 1, d.position - u.position, ca, sa, half);
-    s[3] = d.active() ? 1.0f : 0.0f;
-    s[4] = d.associated ? 1.0f : 0.0f;
+    put_device(p + k * ObservationLayout::kJammerDeviceWidth, devices_[scratch_[k].second],
+               u.position, ca, sa, half);
   }
   p += spec.max_devices * ObservationLayout::kJammerDeviceWidth;
 

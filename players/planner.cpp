@@ -10,10 +10,7 @@
 namespace uavarena {
 
 PlannerCollector::PlannerCollector(const ScenarioConfig& config, const ObservationLayout& layout)
-    : config_(config),
-      layout_(layout),
-      set_(config.collector, config.step_s),
-      legal_actions_offset_(layout.legal_actions_offset()) {
+    : ScriptedPolicy(config, layout, config.collector) {
   ChannelModel ch(config_);
   hover_rate_bps_ = ch.rate_bps(dbm_to_mw(ch.device_rx_dbm(0.0)) / ch.noise_mw);
 }

@@ -22,11 +22,11 @@
 #include "arena/kinematics.h"
 #include "arena/observation.h"
 #include "arena/scenario_config.h"
-#include "players/policy.h"
+#include "players/scripted.h"
 
 namespace uavarena {
 
-class PlannerCollector : public Policy {
+class PlannerCollector : public ScriptedPolicy {
  public:
   static constexpr double kDetourFactor = 1.0;
   static constexpr double kUploadShare = 0.1;
@@ -50,10 +50,6 @@ class PlannerCollector : public Policy {
   // Flight and upload time of origin -> tour -> goal.
   double tour_s(const std::vector<Stop>& tour, const Vec2& goal) const;
 
-  ScenarioConfig config_;
-  ObservationLayout layout_;
-  VelocitySet set_;
-  int legal_actions_offset_;
   double hover_rate_bps_;
 };
 

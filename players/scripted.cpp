@@ -38,11 +38,7 @@ int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_i
 
 GreedyCollector::GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout,
                                  bool evade)
-    : config_(config),
-      layout_(layout),
-      set_(config.collector, config.step_s),
-      legal_actions_offset_(layout.legal_actions_offset()),
-      evade_(evade) {
+    : ScriptedPolicy(config, layout, config.collector), evade_(evade) {
   for (const ObservationBlock& b : layout.blocks()) {
     if (evade && b.name == "jammer_trace" && b.count > 0) trace_offset_ = b.offset;
     if (b.name == "buildings" && b.count > 0) {
@@ -170,11 +166,7 @@ void GreedyCollector::route_from_origin(const float* obs, const Vec2& goal,
 
 ChaseJammer::ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
                          Waiting waiting)
-    : config_(config),
-      layout_(layout),
-      set_(config.jammer, config.step_s),
-      legal_actions_offset_(layout.legal_actions_offset()),
-      waiting_(waiting) {
+    : ScriptedPolicy(config, layout, config.jammer), waiting_(waiting) {
   for (const ObservationBlock& b : layout.blocks())
     if (b.name == "collector_record") record_offset_ = b.offset;
 }

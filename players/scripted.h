@@ -41,13 +41,29 @@
 
 namespace uavarena {
 
+// What every scripted player reads its rows with: the config, the layout it was built for,
+// its role's action set, and where the legal-action flags are (-1: not in the layout).
+class ScriptedPolicy : public Policy {
+ protected:
+  ScriptedPolicy(const ScenarioConfig& config, const ObservationLayout& layout,
+                 const KinematicsConfig& airframe)
+      : config_(config),
+        layout_(layout),
+        set_(airframe, config.step_s),
+        legal_actions_offset_(layout.legal_actions_offset()) {}
+  ScenarioConfig config_;
+  ObservationLayout layout_;
+  VelocitySet set_;
+  int legal_actions_offset_;
+};
+
 // Picks the action of `set` whose velocity is closest to `desired` (agent frame). For
 // fixed-wing, heading_in_frame is the current heading relative to the agent frame. With
 // `legal` (one flag per action, never all 0), only actions flagged 1 are considered.
 int nearest_action(const VelocitySet& set, const Vec2& desired, double heading_in_frame,
                    const float* legal = nullptr);
 
-class GreedyCollector : public Policy {
+class GreedyCollector : public ScriptedPolicy {
  public:
   // evade: the "evade" variant (above); without the jammer trace in the layout it is greedy.
   GreedyCollector(const ScenarioConfig& config, const ObservationLayout& layout,
@@ -58,10 +74,6 @@ class GreedyCollector : public Policy {
   double cutoff_radius_m() const { return cutoff_m_; }
 
  private:
-  ScenarioConfig config_;
-  ObservationLayout layout_;
-  VelocitySet set_;
-  int legal_actions_offset_;  // -1: no flags in the observation
   bool evade_;
   int trace_offset_ = -1;  // evade: the jammer trace, when the layout has one
   double hover_rate_bps_;  // unjammed rate over a device
@@ -81,7 +93,7 @@ class GreedyCollector : public Policy {
   std::vector<Router::Path> paths_;
 };
 
-class ChaseJammer : public Policy {
+class ChaseJammer : public ScriptedPolicy {
  public:
   enum class Waiting { kNearest, kGuard, kIntercept };  // chase, guard, intercept (above)
   ChaseJammer(const ScenarioConfig& config, const ObservationLayout& layout,
@@ -90,10 +102,6 @@ class ChaseJammer : public Policy {
   void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
 
  private:
-  ScenarioConfig config_;
-  ObservationLayout layout_;
-  VelocitySet set_;
-  int legal_actions_offset_;
   Waiting waiting_;
   int record_offset_ = -1;  // intercept: the collector record, when the layout has one
 };
