@@ -141,15 +141,22 @@ int fastest_toward_goal(const VelocitySet& set, int heading_count) {
   return a;
 }
 
-TEST(WorldCollision, CollectorFlyingThroughTrafficBetweenSamplesCollides) {
+// One step of the collector flying east at full speed from (400, 500), with the T2 UAV
+// starting at (410, traffic_y) flying north at 20 m/s.
+World one_crossing_step(double traffic_y) {
   ScenarioConfig c = one_traffic_config();
   World world(c);
   world.reset(1);
-  // Collector: (400,500) -> (420,500) at 20 m/s; T2: (410,490) -> (410,510) at 20 m/s.
   world.set_collector_for_test(0, {400, 500}, {0, 0}, {900, 500});
-  world.set_traffic_for_test(0, {410, 490}, {410, 1000}, 20.0);
+  world.set_traffic_for_test(0, {410, traffic_y}, {410, 1000}, 20.0);
   int32_t action = fastest_toward_goal(world.collector_actions(), c.collector.heading_count);
   world.step(&action, 0);
+  return world;
+}
+
+TEST(WorldCollision, CollectorFlyingThroughTrafficBetweenSamplesCollides) {
+  // Collector: (400,500) -> (420,500) at 20 m/s; T2: (410,490) -> (410,510) at 20 m/s.
+  const World world = one_crossing_step(490);
   EXPECT_NEAR((world.collectors()[0].position - Vec2(420, 500)).norm(), 0.0, 1e-6);
   EXPECT_NEAR((world.traffic().position(0) - Vec2(410, 510)).norm(), 0.0, 1e-6);
   // Sampled distance at the end is 14.1 m > 10 m, yet it collided.
@@ -162,14 +169,8 @@ TEST(WorldCollision, CollectorFlyingThroughTrafficBetweenSamplesCollides) {
 }
 
 TEST(WorldCollision, NearMissWithTrafficDoesNotCollide) {
-  ScenarioConfig c = one_traffic_config();
-  World world(c);
-  world.reset(1);
   // T2 starts 20 m further back: the closest approach is 14.1 m at the end of the step.
-  world.set_collector_for_test(0, {400, 500}, {0, 0}, {900, 500});
-  world.set_traffic_for_test(0, {410, 470}, {410, 1000}, 20.0);
-  int32_t action = fastest_toward_goal(world.collector_actions(), c.collector.heading_count);
-  world.step(&action, 0);
+  const World world = one_crossing_step(470);
   EXPECT_EQ(world.collectors()[0].status, UavStatus::kFlying);
   EXPECT_FALSE(world.episode_over());
   EXPECT_LT(world.collector_terms(0)[kTermProximity], 0.0);  // 4.1 m gap: inside safety

@@ -219,17 +219,32 @@ void place_collector_jammer_and_three_devices(World& w) {
     w.set_device_remaining_for_test(static_cast<int>(k), 0);
 }
 
+// The jammer scenario without traffic, seed 3, placed as above, and the jammer's state.
+struct ThreeDevices {
+  static ScenarioConfig config() {
+    ScenarioConfig c = *scenario_preset("jammer");
+    c.traffic_count = 0;
+    return c;
+  }
+  ThreeDevices() {
+    w.reset(3);
+    place_collector_jammer_and_three_devices(w);
+    w.write_jammer_observation(l, obs.data());
+  }
+  const ScenarioConfig c = config();
+  World w{c};
+  ObservationLayout l{Role::kJammer, jammer_spec(c)};
+  std::vector<float> obs = std::vector<float>(l.size());
+};
+
 TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
-  ScenarioConfig c = *scenario_preset("jammer");
-  c.traffic_count = 0;
-  World w(c);
-  w.reset(3);
   // The collector far off and unseen, no device being served: device 1 is the jammer's nearest,
   // the centre of the three with data lies to the south-west.
-  place_collector_jammer_and_three_devices(w);
-  ObservationLayout l(Role::kJammer, jammer_spec(c));
-  std::vector<float> obs(l.size());
-  w.write_jammer_observation(l, obs.data());
+  ThreeDevices t;
+  const ScenarioConfig& c = t.c;
+  World& w = t.w;
+  const ObservationLayout& l = t.l;
+  std::vector<float>& obs = t.obs;
   auto next_position = [&](Policy& p) {
     int32_t action = -1;
     p.act(obs.data(), 1, l.size(), &action);
@@ -251,14 +266,11 @@ TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
 }
 
 TEST(InterceptJammer, WaitsByTheDeviceNearestTheCollectorsRecord) {
-  ScenarioConfig c = *scenario_preset("jammer");
-  c.traffic_count = 0;
-  World w(c);
-  w.reset(3);
-  place_collector_jammer_and_three_devices(w);
-  ObservationLayout l(Role::kJammer, jammer_spec(c));
-  std::vector<float> obs(l.size());
-  w.write_jammer_observation(l, obs.data());
+  ThreeDevices t;
+  const ScenarioConfig& c = t.c;
+  World& w = t.w;
+  const ObservationLayout& l = t.l;
+  std::vector<float>& obs = t.obs;
   // The record says: the collector was sensed a second ago at (420, 190), next to device 2.
   const int r = l.block("collector_record").offset;
   const Vec2 d = w.jammer().goal - w.jammer().position;

@@ -170,70 +170,54 @@ TEST(Trainer, ResumedRunWithALargerBudgetEqualsTheUninterruptedRun) {
   EXPECT_EQ(calls_whole, 4);
 }
 
+// Imitation of greedy (weight 1), its labels asked when sampled or stored when collected.
+TrainConfig imitating_greedy(long long steps, const std::string& labels = "sampled") {
+  TrainConfig t = tiny_train(steps);
+  t.demo_policy = "greedy";
+  t.d3qn.expert_weight = 1.0;
+  t.expert_labels = labels;
+  EXPECT_FALSE(validate(t).has_value());
+  return t;
+}
+
 // With the imitation loss toward greedy, a resumed run still equals the uninterrupted one (the
-// trainer gives the resumed learner its expert again), and the loss changes the training.
+// trainer gives the resumed learner its expert again, or the labels stored with the rows:
+// train.expert_labels = collected), and the loss changes the training.
 TEST(Trainer, ResumeWithTheImitationLossEqualsTheUninterruptedRun) {
   TempDir tmp;
   const ScenarioConfig scenario = tiny_scenario();
-  auto imitating = [](long long steps) {
-    TrainConfig t = tiny_train(steps);
-    t.demo_policy = "greedy";
-    t.d3qn.expert_weight = 1.0;
-    EXPECT_FALSE(validate(t).has_value());
-    return t;
-  };
-  const std::string split = tmp.sub("split"), whole = tmp.sub("whole"), plain = tmp.sub("plain");
-  train(scenario, imitating(1000), split, false);
-  train(scenario, imitating(2000), split, true);
-  train(scenario, imitating(2000), whole, false);
-  expect_same_run(split, whole);
+  const std::string plain = tmp.sub("plain");
   train(scenario, tiny_train(2000), plain, false);
-  EXPECT_FALSE(read_file(plain + "/policy.pt") == read_file(whole + "/policy.pt"));
+  for (const std::string labels : {"sampled", "collected"}) {
+    SCOPED_TRACE(labels);
+    const std::string split = tmp.sub("split_" + labels), whole = tmp.sub("whole_" + labels);
+    train(scenario, imitating_greedy(1000, labels), split, false);
+    train(scenario, imitating_greedy(2000, labels), split, true);
+    train(scenario, imitating_greedy(2000, labels), whole, false);
+    expect_same_run(split, whole);
+    // An unlabelled replay would leave TD alone, as in the plain run.
+    EXPECT_FALSE(read_file(plain + "/policy.pt") == read_file(whole + "/policy.pt"));
+    const nlohmann::json summary = nlohmann::json::parse(read_file(whole + "/summary.json"));
+    const double labelling = summary.at("time_breakdown_s").at("expert_labels").get<double>();
+    if (labels == "collected")
+      EXPECT_GT(labelling, 0.0);
+    else
+      EXPECT_EQ(labelling, 0.0);
+  }
+  auto refused = [](TrainConfig t, const std::string& key) {
+    auto error = validate(t);
+    ASSERT_TRUE(error.has_value()) << key;
+    EXPECT_NE(error->find(key), std::string::npos) << *error;
+  };
   TrainConfig no_expert = tiny_train(2000);
   no_expert.d3qn.expert_weight = 1.0;
-  auto error = validate(no_expert);
-  ASSERT_TRUE(error.has_value());
-  EXPECT_NE(error->find("d3qn.expert_weight"), std::string::npos) << *error;
-}
-
-// train.expert_labels = collected: the expert labels each row once, when it is collected;
-// the labels are stored with the rows (a resumed run equals the uninterrupted one), they
-// change the training (an unlabelled replay would leave TD alone), and the time is reported.
-TEST(Trainer, ExpertLabelsStoredWhenCollectedTeachAndResume) {
-  TempDir tmp;
-  const ScenarioConfig scenario = tiny_scenario();
-  auto imitating = [](long long steps, const std::string& labels) {
-    TrainConfig t = tiny_train(steps);
-    t.demo_policy = "greedy";
-    t.d3qn.expert_weight = 1.0;
-    t.expert_labels = labels;
-    EXPECT_FALSE(validate(t).has_value());
-    return t;
-  };
-  const std::string split = tmp.sub("split"), whole = tmp.sub("whole"), plain = tmp.sub("plain");
-  const std::string sampled = tmp.sub("sampled");
-  train(scenario, imitating(1000, "collected"), split, false);
-  train(scenario, imitating(2000, "collected"), split, true);
-  train(scenario, imitating(2000, "collected"), whole, false);
-  expect_same_run(split, whole);
-  train(scenario, tiny_train(2000), plain, false);
-  EXPECT_FALSE(read_file(plain + "/policy.pt") == read_file(whole + "/policy.pt"));
-  const nlohmann::json summary = nlohmann::json::parse(read_file(whole + "/summary.json"));
-  EXPECT_GT(summary.at("time_breakdown_s").at("expert_labels").get<double>(), 0.0);
-  train(scenario, imitating(2000, "sampled"), sampled, false);
-  const nlohmann::json by_batch = nlohmann::json::parse(read_file(sampled + "/summary.json"));
-  EXPECT_EQ(by_batch.at("time_breakdown_s").at("expert_labels").get<double>(), 0.0);
-
-  TrainConfig unknown = imitating(1000, "collected");
+  refused(no_expert, "d3qn.expert_weight");
+  TrainConfig unknown = imitating_greedy(1000);
   unknown.expert_labels = "never";
-  auto error = validate(unknown);
-  ASSERT_TRUE(error.has_value());
-  EXPECT_NE(error->find("train.expert_labels"), std::string::npos) << *error;
-  TrainConfig with_lookahead = imitating(1000, "collected");
+  refused(unknown, "train.expert_labels");
+  TrainConfig with_lookahead = imitating_greedy(1000, "collected");
   with_lookahead.lookahead_every = 40;
-  error = validate(with_lookahead);
-  ASSERT_TRUE(error.has_value());
-  EXPECT_NE(error->find("train.expert_labels"), std::string::npos) << *error;
+  refused(with_lookahead, "train.expert_labels");
 }
 
 // The lookahead teacher's labels are stored with the rows, so a resumed run still equals the
@@ -243,9 +227,7 @@ TEST(Trainer, ResumeWithTheLookaheadTeacherEqualsTheUninterruptedRun) {
   TempDir tmp;
   const ScenarioConfig scenario = tiny_scenario();
   auto teaching = [](long long steps) {
-    TrainConfig t = tiny_train(steps);
-    t.demo_policy = "greedy";
-    t.d3qn.expert_weight = 1.0;
+    TrainConfig t = imitating_greedy(steps);
     t.lookahead_every = 40;
     EXPECT_FALSE(validate(t).has_value());
     return t;
