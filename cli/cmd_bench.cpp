@@ -118,9 +118,7 @@ int cmd_bench(int argc, char** argv) {
   desc.add_options()("repeats", po::value<std::string>(), "timed repeats per figure (default 5)")(
       "quick", "short runs (for tests)")("skip-players", "arena figures only")(
       "json", "print JSON (the only output; accepted so every command takes it)");
-  po::options_description keys("scenario config keys");
-  add_key_options(keys, scenario_keys());
-  desc.add(keys);
+  add_scenario_key_options(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "bench", "[options]", desc, vm)) return 0;
   ScenarioConfig config = scenario_from(vm);

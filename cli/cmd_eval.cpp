@@ -20,13 +20,11 @@ int cmd_eval(int argc, char** argv) {
       "jammer", po::value<std::string>(),
       "jammer policy or mixture, or none (default: chase in the jammer scenario, else none)")(
       "episodes", po::value<std::string>(), "episodes (default 1000)")(
-      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
-      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+
       "episodes-csv", po::value<std::string>(), "write per-episode results to this CSV")(
       "json", "print one JSON object");
-  po::options_description keys("scenario config keys");
-  add_key_options(keys, scenario_keys());
-  desc.add(keys);
+  add_world_options(desc);
+  add_scenario_key_options(desc);
   add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "eval", "--collector POLICY [--jammer POLICY|none]", desc,

@@ -53,13 +53,11 @@ int cmd_h2h(int argc, char** argv) {
       "comma-separated jammers (checkpoints, scripted names, none, or a mixture A:w+B:w; "
       "required)")("episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
       "metric", po::value<std::string>(), "score (success x DR, default) | sr (success)")(
-      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
-      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+
       "out", po::value<std::string>(), "also write the CSV to this file")(
       "json", "print one JSON object (means, standard errors, provenance) instead of the CSV");
-  po::options_description keys("scenario config keys");
-  add_key_options(keys, scenario_keys());
-  desc.add(keys);
+  add_world_options(desc);
+  add_scenario_key_options(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "h2h", kH2hUsage, desc, vm)) return 0;
   if (!vm.count("collectors")) throw UsageError("missing --collectors A,B,...");

@@ -33,13 +33,11 @@ int cmd_impact(int argc, char** argv) {
       "jammers, separated by ',' (policy, A:w+B:w mixture, or none)")(
       "league", po::value<std::string>(), "add the league's final Nash mixtures (row and column)")(
       "episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
-      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
-      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+
       "csv", "print CSV instead of a Markdown table")(
       "json", "print one JSON object (every cell's metrics, provenance)");
-  po::options_description keys("scenario config keys");
-  add_key_options(keys, scenario_keys());
-  desc.add(keys);
+  add_world_options(desc);
+  add_scenario_key_options(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "impact", "--collectors A,B --jammers none,chase,J", desc,
                           vm))

@@ -19,12 +19,10 @@ int cmd_simulate(int argc, char** argv) {
                      collector_help.c_str())(
       "jammer", po::value<std::string>()->default_value("chase"), jammer_help.c_str())(
       "episodes", po::value<std::string>(), "episodes to run (default 1000)")(
-      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
-      "threads", po::value<std::string>(), "threads over worlds (default 1)")(
+
       "json", "print one JSON object instead of text");
-  po::options_description keys("scenario config keys");
-  add_key_options(keys, scenario_keys());
-  desc.add(keys);
+  add_world_options(desc);
+  add_scenario_key_options(desc);
   add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "simulate", "[options]", desc, vm)) return 0;

@@ -18,9 +18,7 @@ int cmd_trajectory(int argc, char** argv) {
       "title", po::value<std::string>(), "figure title")(
       "out", po::value<std::string>(),
       "output prefix: PREFIX.png, PREFIX.gp, PREFIX_*.dat (required)");
-  po::options_description keys("scenario config keys");
-  add_key_options(keys, scenario_keys());
-  desc.add(keys);
+  add_scenario_key_options(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "trajectory", "--out PREFIX [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out PREFIX");

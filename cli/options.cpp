@@ -33,6 +33,17 @@ nlohmann::json provenance(const std::string& command, const ScenarioConfig& scen
   return p;
 }
 
+void add_scenario_key_options(po::options_description& desc) {
+  po::options_description keys("scenario config keys");
+  add_key_options(keys, scenario_keys());
+  desc.add(keys);
+}
+
+void add_world_options(po::options_description& desc) {
+  desc.add_options()("worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
+      "threads", po::value<std::string>(), "threads over worlds (default 1)");
+}
+
 void add_print_config_option(po::options_description& desc) {
   desc.add_options()("print-config",
                      "print the resolved configuration as an INI file (for --config) and exit");

@@ -35,6 +35,13 @@ void add_key_options(po::options_description& desc, const KeyRegistry<Config>& r
   }
 }
 
+// The "scenario config keys" group: one flag per scenario key.
+void add_scenario_key_options(po::options_description& desc);
+
+// --worlds and --threads, as every evaluating command takes them (eval_options_from reads
+// them).
+void add_world_options(po::options_description& desc);
+
 // The --print-config flag: prints the resolved configuration as an INI file that --config
 // accepts, and exits without running. Commands that resolve a configuration add it.
 void add_print_config_option(po::options_description& desc);
