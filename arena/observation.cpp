@@ -137,8 +137,7 @@ ObservationSpec shared_spec(const ScenarioConfig& c, const KinematicsConfig& air
 }  // namespace
 
 ObservationSpec collector_spec(const ScenarioConfig& c) {
-  ObservationSpec s =
-      shared_spec(c, c.collector, c.obs_action_mask, c.obs_action_mask_horizon_s);
+  ObservationSpec s = shared_spec(c, c.collector, c.obs_action_mask, c.obs_action_mask_horizon_s);
   s.jammer_history = c.obs_jammer_history;
   s.max_peers = c.obs_max_peers;
   s.max_buildings = c.obs_max_buildings;

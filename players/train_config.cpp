@@ -35,9 +35,10 @@ KeyRegistry<TrainConfig> make_train_keys() {
   UAVARENA_CONFIG_KEY(r, "train.demo_steps", demo_steps, "", "learner steps of demonstrations");
   UAVARENA_CONFIG_KEY(r, "train.demo_noise", demo_noise, "",
                       "probability of a random action during demonstrations");
-  UAVARENA_CONFIG_KEY(r, "train.expert_labels", expert_labels, "",
-                      "when the imitation expert labels a row: sampled (in every batch it is "
-                      "drawn in) or collected (once, stored with the row; same labels, fewer calls)");
+  UAVARENA_CONFIG_KEY(
+      r, "train.expert_labels", expert_labels, "",
+      "when the imitation expert labels a row: sampled (in every batch it is "
+      "drawn in) or collected (once, stored with the row; same labels, fewer calls)");
   UAVARENA_CONFIG_KEY(r, "train.lookahead_every", lookahead_every, "",
                       "privileged teacher: every k steps the imitation label is train.demo_policy "
                       "improved by exact rollouts with the episode's true opponent (collector, one "

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/file_error.h"
+#include "tests/support/file_error_message.h"
 
 namespace uavarena {
 namespace {
@@ -37,12 +38,7 @@ TEST(ParseIni, SectionsMakeDottedKeysAndBareKeysComeFirst) {
 
 TEST(ParseIni, MalformedLinesNameTheSourceAndTheLine) {
   auto message = [](const std::string& text) {
-    try {
-      parse_ini(text, "bad.ini");
-    } catch (const FileError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
+    return file_error_message([&] { parse_ini(text, "bad.ini"); });
   };
   EXPECT_EQ(message("[iot]\ncount 20\n"),
             "bad.ini: line 2: expected 'key = value' (got 'count 20')");

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/ini.h"
+#include "tests/support/file_error_message.h"
 
 namespace uavarena {
 namespace {
@@ -91,12 +92,7 @@ TEST(LeagueSettingsIni, ALeagueWrittenBeforeJammerEnabledStillHasItsJammer) {
 
 TEST(LeagueSettingsIni, BadTextNamesTheSourceAndTheKeyOrLine) {
   auto message = [](const std::string& text) {
-    try {
-      settings_from_ini(text, "m.json (config_ini)");
-    } catch (const FileError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
+    return file_error_message([&] { settings_from_ini(text, "m.json (config_ini)"); });
   };
   EXPECT_EQ(message("[league]\nno_such_key = 1\n"),
             "m.json (config_ini): unknown config key 'league.no_such_key'");
