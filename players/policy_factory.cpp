@@ -95,6 +95,25 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
        parse_ini(sidecar["scenario_ini"].get<std::string>(), sidecar_path + " (scenario_ini)"))
     if (std::find(fixed.begin(), fixed.end(), e.key) != fixed.end())
       out.emplace_back(e.key, e.value);
+  // Keys added after the sidecar was written: its observation_spec still says what the policy
+  // reads (a missing field there is the older layout: no buildings block, one-step flags).
+  const nlohmann::json spec = sidecar.value("observation_spec", nlohmann::json::object());
+  auto has_key = [&](const std::string& key) {
+    for (const auto& [k, v] : out)
+      if (k == key) return true;
+    return false;
+  };
+  auto number = [&](const char* field) {
+    const auto it = spec.find(field);
+    return it != spec.end() && it->is_number() ? it->get<double>() : 0.0;
+  };
+  const std::string horizon_key =
+      role == Role::kCollector ? "obs.action_mask_horizon_s" : "obs.jammer_action_mask_horizon_s";
+  const bool flags = spec.is_object() && spec.value("action_mask", std::string("none")) != "none";
+  if (flags && !has_key(horizon_key))
+    out.emplace_back(horizon_key, format_config_number(number("mask_horizon_s")));
+  if (role == Role::kCollector && spec.is_object() && !has_key("obs.max_buildings"))
+    out.emplace_back("obs.max_buildings", format_config_number(number("max_buildings")));
   return out;
 }
 

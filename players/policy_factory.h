@@ -25,8 +25,9 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
 // sidecar's scenario_ini): the keys of its observation layout and of its action set (airframe,
 // speeds, headings, turn rate, step). A policy reads its own layout, so another value of such
 // a key would be ignored for it, and another action set would fly its moves at other
-// velocities. Keys an older sidecar lacks are left out; a sidecar without scenario_ini (or a
-// scripted name) gives none.
+// velocities. A layout key an older sidecar's scenario_ini lacks (obs.max_buildings, the
+// flags' horizon) takes the value its observation_spec implies; other missing keys are left
+// out; a sidecar without scenario_ini (or a scripted name) gives none.
 std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
     const std::string& checkpoint, Role role);
 

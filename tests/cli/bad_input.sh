@@ -195,6 +195,12 @@ expect train-init-other-role 2 "$T/jam|jammer" train --out "$T/never_i" "${TINY[
   --train.init="$T/jam"
 expect train-init-unmappable-layout 2 "$T/jam/policy.json|devices" "${JT[@]}" \
   --out "$T/never_l" --collector greedy --obs.max_devices=30 --train.init="$T/jam"
+# A committed policy from before the flags' horizon and the buildings block: its sidecar's
+# observation_spec still fixes both.
+expect eval-horizon-of-an-older-policy 2 "obs.action_mask_horizon_s|fixes it" eval \
+  --collector "$SRC/models/collector_single.pt" --episodes 2 --obs.action_mask_horizon_s=3
+expect eval-buildings-of-an-older-policy 2 "obs.max_buildings|fixes it" eval \
+  --collector "$SRC/models/collector_single.pt" --episodes 2 --obs.max_buildings=8
 
 # --- orca. ---
 expect orca-missing-file 2 "$T/none.scn" orca "$T/none.scn"
