@@ -2,7 +2,6 @@
 
 #include <cerrno>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "cli/commands.h"
@@ -62,10 +61,8 @@ bool is_config_key_of_any_command(const std::string& key) {
 
 void store_config_file(const std::string& path, const po::options_description& desc,
                        po::variables_map& vm) {
-  std::ifstream in(path);
-  if (!in) throw UsageError("config file '" + path + "' cannot be read");
   std::vector<IniEntry> entries;
-  try {
+  try {  // read_file and parse_ini name the file (and the line) in their messages
     entries = parse_ini(read_file(path), path);
   } catch (const FileError& e) {
     throw UsageError(e.what());

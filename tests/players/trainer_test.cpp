@@ -180,6 +180,13 @@ TrainConfig imitating_greedy(long long steps, const std::string& labels = "sampl
   return t;
 }
 
+// validate() refuses `t` with a message naming `key`.
+void expect_refused(const TrainConfig& t, const std::string& key) {
+  auto error = validate(t);
+  ASSERT_TRUE(error.has_value()) << key;
+  EXPECT_NE(error->find(key), std::string::npos) << *error;
+}
+
 // With the imitation loss toward greedy, a resumed run still equals the uninterrupted one (the
 // trainer gives the resumed learner its expert again, or the labels stored with the rows:
 // train.expert_labels = collected), and the loss changes the training.
@@ -204,20 +211,15 @@ TEST(Trainer, ResumeWithTheImitationLossEqualsTheUninterruptedRun) {
     else
       EXPECT_EQ(labelling, 0.0);
   }
-  auto refused = [](TrainConfig t, const std::string& key) {
-    auto error = validate(t);
-    ASSERT_TRUE(error.has_value()) << key;
-    EXPECT_NE(error->find(key), std::string::npos) << *error;
-  };
   TrainConfig no_expert = tiny_train(2000);
   no_expert.d3qn.expert_weight = 1.0;
-  refused(no_expert, "d3qn.expert_weight");
+  expect_refused(no_expert, "d3qn.expert_weight");
   TrainConfig unknown = imitating_greedy(1000);
   unknown.expert_labels = "never";
-  refused(unknown, "train.expert_labels");
+  expect_refused(unknown, "train.expert_labels");
   TrainConfig with_lookahead = imitating_greedy(1000, "collected");
   with_lookahead.lookahead_every = 40;
-  refused(with_lookahead, "train.expert_labels");
+  expect_refused(with_lookahead, "train.expert_labels");
 }
 
 // The lookahead teacher's labels are stored with the rows, so a resumed run still equals the
@@ -252,25 +254,16 @@ TEST(Trainer, ResumeWithTheLookaheadTeacherEqualsTheUninterruptedRun) {
   }
   TrainConfig unknown_base = teaching(1000);
   unknown_base.lookahead_base = "oracle";
-  auto base_error = validate(unknown_base);
-  ASSERT_TRUE(base_error.has_value());
-  EXPECT_NE(base_error->find("train.lookahead_base"), std::string::npos) << *base_error;
+  expect_refused(unknown_base, "train.lookahead_base");
   TrainConfig unknown_fill = teaching(1000);
   unknown_fill.lookahead_fill = "teacher";
-  auto fill_error = validate(unknown_fill);
-  ASSERT_TRUE(fill_error.has_value());
-  EXPECT_NE(fill_error->find("train.lookahead_fill"), std::string::npos) << *fill_error;
-
+  expect_refused(unknown_fill, "train.lookahead_fill");
   TrainConfig jammer = teaching(1000);
   jammer.role = "jammer";
-  auto error = validate(jammer);
-  ASSERT_TRUE(error.has_value());
-  EXPECT_NE(error->find("train.lookahead_every"), std::string::npos) << *error;
+  expect_refused(jammer, "train.lookahead_every");
   TrainConfig no_expert = teaching(1000);
   no_expert.d3qn.expert_weight = 0;
-  error = validate(no_expert);
-  ASSERT_TRUE(error.has_value());
-  EXPECT_NE(error->find("train.lookahead_every"), std::string::npos) << *error;
+  expect_refused(no_expert, "train.lookahead_every");
 }
 
 // --resume continues the run that was started: another seed, scenario or training key is
