@@ -331,6 +331,18 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
                                   p ? p->observation_spec().value_or(env.jammer_layout().spec())
                                     : env.jammer_layout().spec());
 
+  // labels[r] for each row r of fill_rows: `act` on those rows of `obs`, gathered in one batch.
+  auto label_fill_rows = [&](const float* obs,
+                             const std::function<void(const float*, int, int32_t*)>& act) {
+    fill_obs.resize(fill_rows.size() * static_cast<size_t>(D));
+    for (size_t i = 0; i < fill_rows.size(); ++i)
+      std::copy_n(obs + static_cast<size_t>(fill_rows[i]) * D, D, fill_obs.data() + i * D);
+    fill_actions.resize(fill_rows.size());
+    if (!fill_rows.empty())
+      act(fill_obs.data(), static_cast<int>(fill_rows.size()), fill_actions.data());
+    for (size_t i = 0; i < fill_rows.size(); ++i) labels[fill_rows[i]] = fill_actions[i];
+  };
+
   while (learner_->env_steps() < config_.total_steps) {
     const long long segment_end =
         std::min<long long>((segment_ + 1) * config_.checkpoint_every, config_.total_steps);
@@ -361,34 +373,22 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
           fill_rows.clear();
           for (int w = 0; w < rows; ++w)
             if (live[w] && labels[w] < 0) fill_rows.push_back(w);
-          fill_obs.resize(fill_rows.size() * static_cast<size_t>(D));
-          for (size_t i = 0; i < fill_rows.size(); ++i)
-            std::copy_n(env.collector_obs() + static_cast<size_t>(fill_rows[i]) * D, D,
-                        fill_obs.data() + i * D);
-          fill_actions.resize(fill_rows.size());
-          if (!fill_rows.empty())
-            learner_->act_greedy(fill_obs.data(), static_cast<int>(fill_rows.size()),
-                                 fill_actions.data());
-          for (size_t i = 0; i < fill_rows.size(); ++i) labels[fill_rows[i]] = fill_actions[i];
+          label_fill_rows(env.collector_obs(), [&](const float* obs, int n, int32_t* out) {
+            learner_->act_greedy(obs, n, out);
+          });
         }
         times_.teacher_s += since(t);
       } else if (label_when_collected_) {
         // The expert labels the live rows from the observations they act on now.
         auto t = Clock::now();
-        const float* now = collector ? env.collector_obs() : env.jammer_obs();
         fill_rows.clear();
         for (int w = 0; w < rows; ++w) {
           labels[w] = -1;
           if (live[w]) fill_rows.push_back(w);
         }
-        fill_obs.resize(fill_rows.size() * static_cast<size_t>(D));
-        for (size_t i = 0; i < fill_rows.size(); ++i)
-          std::copy_n(now + static_cast<size_t>(fill_rows[i]) * D, D, fill_obs.data() + i * D);
-        fill_actions.resize(fill_rows.size());
-        if (!fill_rows.empty())
-          demonstrator_->act(fill_obs.data(), static_cast<int>(fill_rows.size()), D,
-                             fill_actions.data());
-        for (size_t i = 0; i < fill_rows.size(); ++i) labels[fill_rows[i]] = fill_actions[i];
+        label_fill_rows(
+            collector ? env.collector_obs() : env.jammer_obs(),
+            [&](const float* obs, int n, int32_t* out) { demonstrator_->act(obs, n, D, out); });
         times_.expert_labels_s += since(t);
       }
       try {
