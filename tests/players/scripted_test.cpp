@@ -220,7 +220,8 @@ void place_collector_jammer_and_three_devices(World& w) {
 }
 
 // The jammer scenario without traffic, seed 3, placed as above, and the jammer's state.
-struct ThreeDevices {
+class ThreeDevices : public ::testing::Test {
+ protected:
   static ScenarioConfig config() {
     ScenarioConfig c = *scenario_preset("jammer");
     c.traffic_count = 0;
@@ -237,14 +238,9 @@ struct ThreeDevices {
   std::vector<float> obs = std::vector<float>(l.size());
 };
 
-TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
+TEST_F(ThreeDevices, GuardJammerWaitsAtTheCentreOfTheDataLeft) {
   // The collector far off and unseen, no device being served: device 1 is the jammer's nearest,
   // the centre of the three with data lies to the south-west.
-  ThreeDevices t;
-  const ScenarioConfig& c = t.c;
-  World& w = t.w;
-  const ObservationLayout& l = t.l;
-  std::vector<float>& obs = t.obs;
   auto next_position = [&](Policy& p) {
     int32_t action = -1;
     p.act(obs.data(), 1, l.size(), &action);
@@ -265,12 +261,7 @@ TEST(GuardJammer, WaitsAtTheCentreOfTheDataLeft) {
   EXPECT_LT(g.y(), 700.0);
 }
 
-TEST(InterceptJammer, WaitsByTheDeviceNearestTheCollectorsRecord) {
-  ThreeDevices t;
-  const ScenarioConfig& c = t.c;
-  World& w = t.w;
-  const ObservationLayout& l = t.l;
-  std::vector<float>& obs = t.obs;
+TEST_F(ThreeDevices, InterceptJammerWaitsByTheDeviceNearestTheCollectorsRecord) {
   // The record says: the collector was sensed a second ago at (420, 190), next to device 2.
   const int r = l.block("collector_record").offset;
   const Vec2 d = w.jammer().goal - w.jammer().position;
