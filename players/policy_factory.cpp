@@ -109,7 +109,8 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
   };
   const std::string horizon_key =
       role == Role::kCollector ? "obs.action_mask_horizon_s" : "obs.jammer_action_mask_horizon_s";
-  const bool flags = spec.is_object() && spec.value("action_mask", std::string("none")) != "none";
+  const auto mask = spec.is_object() ? spec.find("action_mask") : spec.end();
+  const bool flags = mask != spec.end() && mask->is_string() && mask->get<std::string>() != "none";
   if (flags && !has_key(horizon_key))
     out.emplace_back(horizon_key, format_config_number(number("mask_horizon_s")));
   if (role == Role::kCollector && spec.is_object() && !has_key("obs.max_buildings"))
