@@ -156,9 +156,10 @@ ScenarioConfig scenario_from(const po::variables_map& vm, const std::string& jam
   const ScenarioConfig preset = preset_from(vm, wants_jammer ? "jammer" : "single");
   const ScenarioConfig config = with_scenario_keys(vm, preset);
   if (wants_jammer && !config.has_jammer())
-    throw UsageError("a jammer ('" + jammer + "') needs a scenario with one, and config key " +
+    throw UsageError("a jammer ('" + jammer + "') needs a scenario with one: config key " +
                      "'scenario.name' is '" + config.name +
-                     "' without jammer.enabled (leave scenario.name out, or use jammer)");
+                     "' and jammer.enabled is false (leave scenario.name out, use jammer, or set "
+                     "jammer.enabled=true)");
   // Keys that only mean something with a jammer are refused when asked for without one (a
   // saved config.ini lists them at the preset's value, which asks for nothing).
   for (const char* key :

@@ -130,17 +130,18 @@ std::string to_ini(const LeagueSettings& s) {
 }
 
 LeagueSettings settings_from_ini(const std::string& text, const std::string& source) {
-  std::vector<std::pair<std::string, std::string>> entries;  // (section.key, value)
-  for (const IniEntry& e : parse_ini(text, source)) entries.emplace_back(e.key, e.value);
+  const std::vector<IniEntry> entries = parse_ini(text, source);
   LeagueSettings s;
   std::string name = "single";
-  for (auto& [k, v] : entries)
-    if (k == "scenario.name") name = v;
+  for (const IniEntry& e : entries)
+    if (e.key == "scenario.name") name = e.value;
   std::optional<ScenarioConfig> preset = scenario_preset(name);
   if (!preset)
     throw FileError(source + ": config key 'scenario.name': unknown scenario '" + name + "'");
   s.scenario = *preset;
-  for (auto& [k, v] : entries) {
+  for (const IniEntry& e : entries) {
+    const std::string& k = e.key;
+    const std::string& v = e.value;
     std::optional<std::string> err;
     if (k == "seed") {
       char* end = nullptr;
