@@ -130,23 +130,17 @@ std::vector<EvalRecord> read_log(const std::string& path,
   return records;
 }
 
+// TuneResult::stop_reason for each way NLopt stops (named after the key that set the limit).
 const char* result_text(nlopt::result r) {
-  switch (r) {
-    case nlopt::SUCCESS:
-      return "success";
-    case nlopt::STOPVAL_REACHED:
-      return "stopval reached";
-    case nlopt::FTOL_REACHED:
-      return "ftol reached";
-    case nlopt::XTOL_REACHED:
-      return "xtol reached";
-    case nlopt::MAXEVAL_REACHED:
-      return "max_evals reached";
-    case nlopt::MAXTIME_REACHED:
-      return "max_seconds reached";
-    default:
-      return "nlopt stopped";
-  }
+  static const std::map<nlopt::result, const char*> kText = {
+      {nlopt::SUCCESS, "success"},
+      {nlopt::STOPVAL_REACHED, "stopval reached"},
+      {nlopt::FTOL_REACHED, "ftol reached"},
+      {nlopt::XTOL_REACHED, "xtol reached"},
+      {nlopt::MAXEVAL_REACHED, "max_evals reached"},
+      {nlopt::MAXTIME_REACHED, "max_seconds reached"}};
+  const auto it = kText.find(r);
+  return it == kText.end() ? "nlopt stopped" : it->second;
 }
 
 // Stops NLopt from inside the objective; the reason is kept in the Search.

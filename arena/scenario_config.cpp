@@ -339,7 +339,7 @@ namespace {
 
 std::optional<std::string> check(bool ok, const std::string& key, const std::string& what) {
   if (ok) return std::nullopt;
-  return "config key '" + key + "': " + what;
+  return config_key_error(key, what);
 }
 
 std::optional<std::string> validate_kinematics(const KinematicsConfig& k, const std::string& who) {

@@ -27,57 +27,56 @@ VecWorld::VecWorld(const std::vector<std::shared_ptr<const Scenario>>& scenarios
           "VecWorld: every world needs the same collector count and jammer presence");
     worlds_.emplace_back(scenario);
   }
-  const size_t rows = static_cast<size_t>(num_worlds) * collectors_per_world_;
-  collector_obs_.assign(rows * collector_layout_.size(), 0.0f);
-  collector_next_obs_.assign(rows * collector_layout_.size(), 0.0f);
-  jammer_obs_.assign(static_cast<size_t>(num_worlds) * jammer_layout_.size(), 0.0f);
-  jammer_next_obs_.assign(static_cast<size_t>(num_worlds) * jammer_layout_.size(), 0.0f);
-  collector_rewards_.assign(rows, 0.0f);
-  collector_terminated_.assign(rows, 0);
-  collector_truncated_.assign(rows, 0);
-  collector_acted_.assign(rows, 0);
-  collector_live_.assign(rows, 0);
-  jammer_rewards_.assign(num_worlds, 0.0f);
-  collector_terms_.assign(rows * kCollectorTermCount, 0.0f);
-  jammer_terms_.assign(static_cast<size_t>(num_worlds) * kJammerTermCount, 0.0f);
-  jammer_terminated_.assign(num_worlds, 0);
-  jammer_truncated_.assign(num_worlds, 0);
-  jammer_acted_.assign(num_worlds, 0);
-  jammer_live_.assign(num_worlds, 0);
+  collector_rows_.resize(static_cast<size_t>(num_worlds) * collectors_per_world_,
+                         collector_layout_.size(), kCollectorTermCount);
+  jammer_rows_.resize(num_worlds, jammer_layout_.size(), kJammerTermCount);
   episode_.assign(num_worlds, -1);
   ended_.assign(num_worlds, 0);
   ended_episode_.assign(num_worlds, FinishedEpisode{});
   finished_.reserve(num_worlds);
 }
 
-void VecWorld::write_obs(int w, float* collector_out, float* jammer_out) {
+void AgentRows::resize(size_t rows, size_t obs_size, size_t term_count) {
+  obs.assign(rows * obs_size, 0.0f);
+  next_obs.assign(rows * obs_size, 0.0f);
+  rewards.assign(rows, 0.0f);
+  terminated.assign(rows, 0);
+  truncated.assign(rows, 0);
+  acted.assign(rows, 0);
+  terms.assign(rows * term_count, 0.0f);
+  live.assign(rows, 0);
+}
+
+void VecWorld::write_obs(int w, std::vector<float> AgentRows::*into) {
   const World& world = worlds_[w];
   const int K = collectors_per_world_;
+  float* collector_out = (collector_rows_.*into).data();
   for (int k = 0; k < K; ++k) {
     size_t row = static_cast<size_t>(w) * K + k;
     world.write_collector_observation(k, collector_layout_,
                                       collector_out + row * collector_layout_.size());
   }
   if (jammer_)
-    world.write_jammer_observation(jammer_layout_,
-                                   jammer_out + static_cast<size_t>(w) * jammer_layout_.size());
+    world.write_jammer_observation(
+        jammer_layout_,
+        (jammer_rows_.*into).data() + static_cast<size_t>(w) * jammer_layout_.size());
 }
 
 void VecWorld::start_episode(int w, int64_t episode) {
   const int K = collectors_per_world_;
   if (episode_limit_ >= 0 && episode >= episode_limit_) {
     episode_[w] = -1;
-    for (int k = 0; k < K; ++k) collector_live_[static_cast<size_t>(w) * K + k] = 0;
-    jammer_live_[w] = 0;
+    for (int k = 0; k < K; ++k) collector_rows_.live[static_cast<size_t>(w) * K + k] = 0;
+    jammer_rows_.live[w] = 0;
     return;
   }
   episode_[w] = episode;
   const uint64_t seed = derive_seed(base_seed_, static_cast<uint64_t>(episode));
   worlds_[w].reset(seed, !jammer_ || !jammer_absent_ || !jammer_absent_(seed));
   for (int k = 0; k < K; ++k)
-    collector_live_[static_cast<size_t>(w) * K + k] = worlds_[w].collectors()[k].flying();
-  jammer_live_[w] = worlds_[w].jammer_active();
-  write_obs(w, collector_obs_.data(), jammer_obs_.data());
+    collector_rows_.live[static_cast<size_t>(w) * K + k] = worlds_[w].collectors()[k].flying();
+  jammer_rows_.live[w] = worlds_[w].jammer_active();
+  write_obs(w, &AgentRows::obs);
 }
 
 void VecWorld::reset(uint64_t base_seed, int64_t episode_limit, int64_t first_episode) {
@@ -94,32 +93,17 @@ void VecWorld::step_range(int begin, int end) {
   const int K = collectors_per_world_;
   for (int w = begin; w < end; ++w) {
     ended_[w] = 0;
-    for (int k = 0; k < K; ++k) collector_acted_[static_cast<size_t>(w) * K + k] = 0;
-    jammer_acted_[w] = 0;
+    for (int k = 0; k < K; ++k) collector_rows_.acted[static_cast<size_t>(w) * K + k] = 0;
+    jammer_rows_.acted[w] = 0;
     if (episode_[w] < 0) continue;
     World& world = worlds_[w];
     world.step(step_collector_actions_ + static_cast<size_t>(w) * K,
                step_jammer_actions_ ? step_jammer_actions_[w] : 0);
-    for (int k = 0; k < K; ++k) {
-      size_t row = static_cast<size_t>(w) * K + k;
-      const AgentStep& s = world.collector_step(k);
-      collector_rewards_[row] = static_cast<float>(s.reward);
-      collector_terminated_[row] = s.terminated;
-      collector_truncated_[row] = s.truncated;
-      collector_acted_[row] = s.acted;
-      collector_live_[row] = world.collectors()[k].flying();
-      std::copy(world.collector_terms(k).begin(), world.collector_terms(k).end(),
-                collector_terms_.begin() + row * kCollectorTermCount);
-    }
-    const AgentStep& j = world.jammer_step();
-    jammer_rewards_[w] = static_cast<float>(j.reward);
-    std::copy(world.jammer_terms().begin(), world.jammer_terms().end(),
-              jammer_terms_.begin() + static_cast<size_t>(w) * kJammerTermCount);
-    jammer_terminated_[w] = j.terminated;
-    jammer_truncated_[w] = j.truncated;
-    jammer_acted_[w] = j.acted;
-    jammer_live_[w] = world.jammer_active();
-    write_obs(w, collector_next_obs_.data(), jammer_next_obs_.data());
+    for (int k = 0; k < K; ++k)
+      collector_rows_.record(static_cast<size_t>(w) * K + k, world.collector_step(k),
+                             world.collector_terms(k), world.collectors()[k].flying());
+    jammer_rows_.record(w, world.jammer_step(), world.jammer_terms(), world.jammer_active());
+    write_obs(w, &AgentRows::next_obs);
     if (world.episode_over()) {
       // Auto-reset in the same parallel pass (one synchronisation per step): keep what
       // finished() reports, then start this world's next episode number.
@@ -131,9 +115,9 @@ void VecWorld::step_range(int begin, int end) {
     } else {
       // Live worlds: the next observation is the current one.
       const size_t n = static_cast<size_t>(K) * collector_layout_.size();
-      std::copy_n(collector_next_obs_.data() + w * n, n, collector_obs_.data() + w * n);
+      std::copy_n(collector_rows_.next_obs.data() + w * n, n, collector_rows_.obs.data() + w * n);
       const size_t m = jammer_layout_.size();
-      std::copy_n(jammer_next_obs_.data() + w * m, m, jammer_obs_.data() + w * m);
+      std::copy_n(jammer_rows_.next_obs.data() + w * m, m, jammer_rows_.obs.data() + w * m);
     }
   }
 }

@@ -10,6 +10,8 @@
 // numbering (how MPI ranks share one evaluation).
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -26,6 +28,39 @@ struct FinishedEpisode {
   uint64_t seed = 0;
   EpisodeMetrics metrics;
 };
+
+// One role's agents after the last step, a row per agent (collectors: row w*K + k, the
+// jammer: row w), in buffers that batched inference and the replay read directly.
+struct AgentRows {
+  // Allocated once, so that stepping never allocates.
+  void resize(size_t rows, size_t obs_size, size_t term_count);
+  // Row `row` takes the outcome of the agent's step, its per-term breakdown and whether it
+  // flies on.
+  template <size_t kTerms>
+  void record(size_t row, const AgentStep& step, const std::array<double, kTerms>& step_terms,
+              bool flying);
+
+  std::vector<float> obs;       // now (after an auto-reset: of the new episode)
+  std::vector<float> next_obs;  // at the end of the step, before any auto-reset: next_obs of
+                                // transitions
+  std::vector<float> rewards;
+  std::vector<uint8_t> terminated, truncated, acted;
+  // The reward's breakdown (World::collector_terms), before any auto-reset: the role's term
+  // count of floats per row, in CollectorTerm or JammerTerm order.
+  std::vector<float> terms;
+  std::vector<uint8_t> live;  // flying now, i.e. will act on the next step
+};
+
+template <size_t kTerms>
+void AgentRows::record(size_t row, const AgentStep& step,
+                       const std::array<double, kTerms>& step_terms, bool flying) {
+  rewards[row] = static_cast<float>(step.reward);
+  terminated[row] = step.terminated;
+  truncated[row] = step.truncated;
+  acted[row] = step.acted;
+  live[row] = flying;
+  std::copy(step_terms.begin(), step_terms.end(), terms.begin() + row * kTerms);
+}
 
 class VecWorld {
  public:
@@ -60,30 +95,9 @@ class VecWorld {
   const ObservationLayout& collector_layout() const { return collector_layout_; }
   const ObservationLayout& jammer_layout() const { return jammer_layout_; }
 
-  // Current observations (after auto-reset: of the new episode). Row w*K + k.
-  const float* collector_obs() const { return collector_obs_.data(); }
-  const float* jammer_obs() const { return jammer_obs_.data(); }
-  // Observation at the end of the step, before any auto-reset: the next_obs of transitions.
-  const float* collector_next_obs() const { return collector_next_obs_.data(); }
-  const float* jammer_next_obs() const { return jammer_next_obs_.data(); }
-
-  // Per agent, from the last step (row w*K + k for collectors, w for the jammer).
-  const std::vector<float>& collector_rewards() const { return collector_rewards_; }
-  const std::vector<uint8_t>& collector_terminated() const { return collector_terminated_; }
-  const std::vector<uint8_t>& collector_truncated() const { return collector_truncated_; }
-  const std::vector<uint8_t>& collector_acted() const { return collector_acted_; }
-  const std::vector<float>& jammer_rewards() const { return jammer_rewards_; }
-  const std::vector<uint8_t>& jammer_terminated() const { return jammer_terminated_; }
-  const std::vector<uint8_t>& jammer_truncated() const { return jammer_truncated_; }
-  const std::vector<uint8_t>& jammer_acted() const { return jammer_acted_; }
-  // The reward's per-term breakdown from the last step (World::collector_terms), before any
-  // auto-reset: row w*K + k holds kCollectorTermCount floats, in CollectorTerm order (the
-  // jammer: row w, kJammerTermCount floats, JammerTerm order).
-  const std::vector<float>& collector_terms() const { return collector_terms_; }
-  const std::vector<float>& jammer_terms() const { return jammer_terms_; }
-  // Which collectors are flying now, i.e. will act on the next step.
-  const std::vector<uint8_t>& collector_live() const { return collector_live_; }
-  const std::vector<uint8_t>& jammer_live() const { return jammer_live_; }
+  // Observations, outcomes and reward breakdowns of the last step, per role.
+  const AgentRows& collector_rows() const { return collector_rows_; }
+  const AgentRows& jammer_rows() const { return jammer_rows_; }
 
   // Episodes that ended during the last step, in world order.
   const std::vector<FinishedEpisode>& finished() const { return finished_; }
@@ -100,7 +114,8 @@ class VecWorld {
 
  private:
   void start_episode(int w, int64_t episode);
-  void write_obs(int w, float* collector_out, float* jammer_out);
+  // Writes world w's observations into `obs` or `next_obs` of both roles' rows.
+  void write_obs(int w, std::vector<float> AgentRows::*into);
   void step_range(int begin, int end);
 
   std::vector<World> worlds_;
@@ -112,12 +127,7 @@ class VecWorld {
   uint64_t base_seed_ = 0;
   int64_t episode_limit_ = -1;
   std::vector<int64_t> episode_;
-  std::vector<float> collector_obs_, jammer_obs_, collector_next_obs_, jammer_next_obs_;
-  std::vector<float> collector_rewards_, jammer_rewards_;
-  std::vector<float> collector_terms_, jammer_terms_;
-  std::vector<uint8_t> collector_terminated_, collector_truncated_, collector_acted_;
-  std::vector<uint8_t> jammer_terminated_, jammer_truncated_, jammer_acted_;
-  std::vector<uint8_t> collector_live_, jammer_live_;
+  AgentRows collector_rows_, jammer_rows_;
   std::vector<uint8_t> ended_;
   std::vector<FinishedEpisode> ended_episode_;  // per world, valid where ended_
   std::vector<FinishedEpisode> finished_;

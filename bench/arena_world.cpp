@@ -69,7 +69,7 @@ void BM_VecWorldStep(benchmark::State& state) {
   for (auto _ : state) {
     vec.step(actions.data() + static_cast<size_t>(round) * M, nullptr);
     round = (round + 1) % kRounds;
-    benchmark::DoNotOptimize(vec.collector_obs());
+    benchmark::DoNotOptimize(vec.collector_rows().obs.data());
   }
   state.counters["steps_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * M, benchmark::Counter::kIsRate);

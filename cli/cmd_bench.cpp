@@ -118,7 +118,7 @@ int cmd_bench(int argc, char** argv) {
   desc.add_options()("repeats", po::value<std::string>(), "timed repeats per figure (default 5)")(
       "quick", "short runs (for tests)")("skip-players", "arena figures only")(
       "json", "print JSON (the only output; accepted so every command takes it)");
-  add_scenario_key_options(desc);
+  add_key_group(desc, "scenario config keys", scenario_keys());
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "bench", "[options]", desc, vm)) return 0;
   ScenarioConfig config = scenario_from(vm);

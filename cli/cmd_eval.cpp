@@ -19,12 +19,9 @@ int cmd_eval(int argc, char** argv) {
                      "collector policy or mixture (checkpoint path or scripted name; required)")(
       "jammer", po::value<std::string>(),
       "jammer policy or mixture, or none (default: chase in the jammer scenario, else none)")(
-      "episodes", po::value<std::string>(), "episodes (default 1000)")(
-
       "episodes-csv", po::value<std::string>(), "write per-episode results to this CSV")(
       "json", "print one JSON object");
-  add_world_options(desc);
-  add_scenario_key_options(desc);
+  add_episode_options(desc, "episodes (default 1000)");
   add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "eval", "--collector POLICY [--jammer POLICY|none]", desc,

@@ -51,13 +51,11 @@ int cmd_h2h(int argc, char** argv) {
                      "comma-separated collectors (checkpoints or scripted names; required)")(
       "jammers", po::value<std::string>(),
       "comma-separated jammers (checkpoints, scripted names, none, or a mixture A:w+B:w; "
-      "required)")("episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
-      "metric", po::value<std::string>(), "score (success x DR, default) | sr (success)")(
-
+      "required)")("metric", po::value<std::string>(),
+                   "score (success x DR, default) | sr (success)")(
       "out", po::value<std::string>(), "also write the CSV to this file")(
       "json", "print one JSON object (means, standard errors, provenance) instead of the CSV");
-  add_world_options(desc);
-  add_scenario_key_options(desc);
+  add_episode_options(desc, "episodes per cell (default 1000)");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "h2h", kH2hUsage, desc, vm)) return 0;
   if (!vm.count("collectors")) throw UsageError("missing --collectors A,B,...");

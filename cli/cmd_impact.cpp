@@ -32,12 +32,9 @@ int cmd_impact(int argc, char** argv) {
       "jammers", po::value<std::string>()->default_value("none,chase"),
       "jammers, separated by ',' (policy, A:w+B:w mixture, or none)")(
       "league", po::value<std::string>(), "add the league's final Nash mixtures (row and column)")(
-      "episodes", po::value<std::string>(), "episodes per cell (default 1000)")(
-
       "csv", "print CSV instead of a Markdown table")(
       "json", "print one JSON object (every cell's metrics, provenance)");
-  add_world_options(desc);
-  add_scenario_key_options(desc);
+  add_episode_options(desc, "episodes per cell (default 1000)");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "impact", "--collectors A,B --jammers none,chase,J", desc,
                           vm))

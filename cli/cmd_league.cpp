@@ -47,20 +47,13 @@ std::string weight_text(const std::vector<double>& w, const std::vector<PoolMemb
 
 int cmd_league(int argc, char** argv) {
   po::options_description desc("league options");
-  desc.add_options()("out", po::value<std::string>(), "league directory (required)")(
-      "resume", "continue the league in --out from its manifest.json");
-  po::options_description scenario("scenario config keys");
-  add_key_options(scenario, scenario_keys());
-  po::options_description training("training config keys (every training of the league)");
-  add_key_options(training, train_keys());
-  po::options_description league("league config keys");
-  add_key_options(league, league_keys());
-  desc.add(league).add(training).add(scenario);
-  add_print_config_option(desc);
+  add_run_dir_options(desc, "league directory (required)",
+                      "continue the league in --out from its manifest.json");
+  add_key_group(desc, "league config keys", league_keys());
+  add_training_key_groups(desc, "training config keys (every training of the league)");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "league", kLeagueUsage, desc, vm)) return 0;
-  if (!vm.count("out") && !vm.count("print-config")) throw UsageError("missing --out DIR");
-  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+  const std::string out = run_dir_from(vm);
   const bool resume = vm.count("resume") > 0;
   // The training keys the league sets per role (from league.collector_* and league.jammer_*).
   static const std::set<std::string> kSetPerRole = {

@@ -18,11 +18,8 @@ int cmd_simulate(int argc, char** argv) {
   desc.add_options()("collector", po::value<std::string>()->default_value("greedy"),
                      collector_help.c_str())(
       "jammer", po::value<std::string>()->default_value("chase"), jammer_help.c_str())(
-      "episodes", po::value<std::string>(), "episodes to run (default 1000)")(
-
       "json", "print one JSON object instead of text");
-  add_world_options(desc);
-  add_scenario_key_options(desc);
+  add_episode_options(desc, "episodes to run (default 1000)");
   add_print_config_option(desc);
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "simulate", "[options]", desc, vm)) return 0;

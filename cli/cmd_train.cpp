@@ -13,25 +13,19 @@ namespace uavarena::cli {
 
 int cmd_train(int argc, char** argv) {
   po::options_description desc("train options");
-  desc.add_options()("out", po::value<std::string>(), "output directory (required)")(
-      "resume",
+  add_run_dir_options(
+      desc, "output directory (required)",
       "continue the run in --out from its last checkpoint, with the configuration saved in "
-      "--out/config.ini (only train.total_steps and train.threads may change)")(
-      "role", po::value<std::string>(), "collector | jammer (same as train.role)")(
+      "--out/config.ini (only train.total_steps and train.threads may change)");
+  desc.add_options()("role", po::value<std::string>(), "collector | jammer (same as train.role)")(
       "collector", po::value<std::string>(),
       "collector policy or mixture the jammer trains against (jammer role)")(
       "jammer", po::value<std::string>(),
       "jammer policy or mixture the collector trains against (jammer scenario; default chase)");
-  po::options_description scenario("scenario config keys");
-  add_key_options(scenario, scenario_keys());
-  po::options_description training("training config keys");
-  add_key_options(training, train_keys());
-  desc.add(scenario).add(training);
-  add_print_config_option(desc);
+  add_training_key_groups(desc, "training config keys");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "train", "--out DIR [options]", desc, vm)) return 0;
-  if (!vm.count("out") && !vm.count("print-config")) throw UsageError("missing --out DIR");
-  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+  const std::string out = run_dir_from(vm);
   bool restart_before_first_checkpoint = false;
   bool resume = vm.count("resume") > 0;
   if (resume && !std::filesystem::exists(out + "/resume.bin")) {

@@ -18,7 +18,7 @@ int cmd_trajectory(int argc, char** argv) {
       "title", po::value<std::string>(), "figure title")(
       "out", po::value<std::string>(),
       "output prefix: PREFIX.png, PREFIX.gp, PREFIX_*.dat (required)");
-  add_scenario_key_options(desc);
+  add_key_group(desc, "scenario config keys", scenario_keys());
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "trajectory", "--out PREFIX [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out PREFIX");

@@ -23,6 +23,7 @@
 #include "cli/policies.h"
 #include "cli/progress.h"
 #include "core/atomic_file.h"
+#include "core/text.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
@@ -84,11 +85,7 @@ const KeyRegistry<TuneSettings>& tune_keys() {
 
 std::vector<TuneParameter> parse_params(const std::string& text) {
   std::vector<TuneParameter> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
+  for (const std::string& item : split_list(text)) {
     if (item.empty()) continue;
     std::vector<std::string> f;
     std::stringstream parts(item);
@@ -151,21 +148,14 @@ bool is_tune_key(const std::string& key) {
 
 int cmd_tune(int argc, char** argv) {
   po::options_description desc("tune options");
-  desc.add_options()("out", po::value<std::string>(), "output directory (required)")(
-      "resume", "reuse the finished evaluations logged in --out");
-  po::options_description scenario("scenario config keys");
-  add_key_options(scenario, scenario_keys());
-  po::options_description training("training config keys");
-  add_key_options(training, train_keys());
-  po::options_description tuning("tuning config keys");
-  add_key_options(tuning, tune_keys());
-  desc.add(scenario).add(training).add(tuning);
-  add_print_config_option(desc);
+  add_run_dir_options(desc, "output directory (required)",
+                      "reuse the finished evaluations logged in --out");
+  add_training_key_groups(desc, "training config keys");
+  add_key_group(desc, "tuning config keys", tune_keys());
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "tune", "--config FILE --out DIR [--resume]", desc, vm))
     return 0;
-  if (!vm.count("out") && !vm.count("print-config")) throw UsageError("missing --out DIR");
-  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+  const std::string out = run_dir_from(vm);
   // A resumed search reads its configuration from the run directory (as train and league do):
   // the keys not given here take the saved values; keys given must match them (below).
   const bool resume = vm.count("resume") > 0;

@@ -32,20 +32,33 @@ nlohmann::json provenance(const std::string& command, const ScenarioConfig& scen
   return p;
 }
 
-void add_scenario_key_options(po::options_description& desc) {
-  po::options_description keys("scenario config keys");
-  add_key_options(keys, scenario_keys());
-  desc.add(keys);
-}
-
-void add_world_options(po::options_description& desc) {
-  desc.add_options()("worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
+void add_episode_options(po::options_description& desc, const char* episodes_help) {
+  desc.add_options()("episodes", po::value<std::string>(), episodes_help)(
+      "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)");
+  add_key_group(desc, "scenario config keys", scenario_keys());
 }
 
 void add_print_config_option(po::options_description& desc) {
   desc.add_options()("print-config",
                      "print the resolved configuration as an INI file (for --config) and exit");
+}
+
+void add_training_key_groups(po::options_description& desc, const char* training_title) {
+  add_key_group(desc, "scenario config keys", scenario_keys());
+  add_key_group(desc, training_title, train_keys());
+}
+
+void add_run_dir_options(po::options_description& desc, const char* out_help,
+                         const char* resume_help) {
+  desc.add_options()("out", po::value<std::string>(), out_help)("resume", resume_help);
+  add_print_config_option(desc);
+}
+
+std::string run_dir_from(const po::variables_map& vm) {
+  if (vm.count("out")) return vm["out"].as<std::string>();
+  if (vm.count("print-config")) return "";
+  throw UsageError("missing --out DIR");
 }
 
 bool print_config_if_asked(const po::variables_map& vm, const std::string& ini) {

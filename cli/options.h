@@ -35,12 +35,29 @@ void add_key_options(po::options_description& desc, const KeyRegistry<Config>& r
   }
 }
 
-// The "scenario config keys" group: one flag per scenario key.
-void add_scenario_key_options(po::options_description& desc);
+// A titled group of --help ("scenario config keys") with one flag per key of `registry`.
+template <typename Config>
+void add_key_group(po::options_description& desc, const char* title,
+                   const KeyRegistry<Config>& registry) {
+  po::options_description group(title);
+  add_key_options(group, registry);
+  desc.add(group);
+}
 
-// --worlds and --threads, as every evaluating command takes them (eval_options_from reads
-// them).
-void add_world_options(po::options_description& desc);
+// What every command that trains takes: the scenario config keys and, titled
+// `training_title`, the training config keys.
+void add_training_key_groups(po::options_description& desc, const char* training_title);
+
+// What every command that runs episodes takes: --episodes (described by `episodes_help`),
+// --worlds and --threads (eval_options_from reads them) and the scenario config keys.
+void add_episode_options(po::options_description& desc, const char* episodes_help);
+
+// --out DIR and --resume, for the commands that write a run directory they can resume
+// (train, league, tune), and --print-config.
+void add_run_dir_options(po::options_description& desc, const char* out_help,
+                         const char* resume_help);
+// The --out directory. Missing, it is a usage error unless --print-config is given ("" then).
+std::string run_dir_from(const po::variables_map& vm);
 
 // The --print-config flag: prints the resolved configuration as an INI file that --config
 // accepts, and exits without running. Commands that resolve a configuration add it.

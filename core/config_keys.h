@@ -42,6 +42,11 @@ inline std::string canonical_config_value(const std::string& value) {
   return format_config_number(v);
 }
 
+// How a validator names a bad value: "config key 'KEY': WHAT".
+inline std::string config_key_error(const std::string& key, const std::string& what) {
+  return "config key '" + key + "': " + what;
+}
+
 template <typename Config>
 class KeyRegistry {
  public:

@@ -65,36 +65,36 @@ const KeyRegistry<LeagueConfig>& league_keys() {
 }
 
 std::optional<std::string> validate(const LeagueConfig& c) {
-  auto bad = [](const std::string& key, const std::string& what) {
-    return std::optional<std::string>("config key '" + key + "': " + what);
-  };
   if (c.generations < 0 || c.generations > 10000)
-    return bad("league.generations", "must be in 0..10000");
+    return config_key_error("league.generations", "must be in 0..10000");
   try {
     parse_meta_solver(c.meta_solver);
   } catch (const std::invalid_argument& e) {
-    return bad("league.meta_solver", e.what());
+    return config_key_error("league.meta_solver", e.what());
   }
-  if (!(c.pfsp_p > 0)) return bad("league.pfsp_p", "must be positive");
-  if (c.payoff != "score" && c.payoff != "sr") return bad("league.payoff", "must be score or sr");
+  if (!(c.pfsp_p > 0)) return config_key_error("league.pfsp_p", "must be positive");
+  if (c.payoff != "score" && c.payoff != "sr")
+    return config_key_error("league.payoff", "must be score or sr");
   if (c.eval_episodes < 1 || c.eval_episodes > 100000000)
-    return bad("league.eval_episodes", "must be positive");
+    return config_key_error("league.eval_episodes", "must be positive");
   if (c.eval_worlds < 1 || c.eval_worlds > 4096)
-    return bad("league.eval_worlds", "must be in 1..4096");
+    return config_key_error("league.eval_worlds", "must be in 1..4096");
   if (c.eval_threads < 1 || c.eval_threads > 256)
-    return bad("league.eval_threads", "must be in 1..256");
+    return config_key_error("league.eval_threads", "must be in 1..256");
   if (auto err = validate(c.collector, "league.collector_")) return err;
   if (auto err = validate(c.jammer, "league.jammer_")) return err;
   for (Role role : {Role::kCollector, Role::kJammer}) {
     const std::string key = std::string("league.initial_") + role_name(role);
     const std::vector<std::string> names = initial_members(c, role);
-    if (names.empty()) return bad(key, "must name a policy (scripted name or checkpoint)");
-    if (names.size() > 26) return bad(key, "at most 26 members");
+    if (names.empty())
+      return config_key_error(key, "must name a policy (scripted name or checkpoint)");
+    if (names.size() > 26) return config_key_error(key, "at most 26 members");
     std::set<std::string> seen;
     for (const std::string& n : names) {
       if (n.empty() || n == "none")
-        return bad(key, "must name policies (scripted names or checkpoints, comma-separated)");
-      if (!seen.insert(n).second) return bad(key, "names '" + n + "' twice");
+        return config_key_error(
+            key, "must name policies (scripted names or checkpoints, comma-separated)");
+      if (!seen.insert(n).second) return config_key_error(key, "names '" + n + "' twice");
     }
   }
   return std::nullopt;

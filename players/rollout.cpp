@@ -148,17 +148,18 @@ void Rollout::step() {
   auto t = Clock::now();
   const int Dc = env_.collector_layout().size(), Dj = env_.jammer_layout().size();
   if (keep_transitions_) {
-    last_collector_obs_.assign(env_.collector_obs(),
-                               env_.collector_obs() + collector_actions_.size() * Dc);
+    last_collector_obs_.assign(env_.collector_rows().obs.data(),
+                               env_.collector_rows().obs.data() + collector_actions_.size() * Dc);
     if (env_.has_jammer())
-      last_jammer_obs_.assign(env_.jammer_obs(), env_.jammer_obs() + jammer_actions_.size() * Dj);
+      last_jammer_obs_.assign(env_.jammer_rows().obs.data(),
+                              env_.jammer_rows().obs.data() + jammer_actions_.size() * Dj);
   }
   act_side(collector_, Role::kCollector, collector_layouts_, collector_member_,
-           env_.collector_obs(), Dc, env_.collectors_per_world(), env_.collector_live(),
-           collector_actions_);
+           env_.collector_rows().obs.data(), Dc, env_.collectors_per_world(),
+           env_.collector_rows().live, collector_actions_);
   if (env_.has_jammer())
-    act_side(jammer_, Role::kJammer, jammer_layouts_, jammer_member_, env_.jammer_obs(), Dj, 1,
-             env_.jammer_live(), jammer_actions_);
+    act_side(jammer_, Role::kJammer, jammer_layouts_, jammer_member_, env_.jammer_rows().obs.data(),
+             Dj, 1, env_.jammer_rows().live, jammer_actions_);
   auto t2 = Clock::now();
   times_.acting_s += std::chrono::duration<double>(t2 - t).count();
   env_.step(collector_actions_.data(), jammer_actions_.data());

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <set>
 
+#include "core/text.h"
 #include "players/policy_factory.h"
 #include "players/scripted.h"
 
@@ -123,7 +124,7 @@ ResponseTraining default_response_training(Role role) {
 
 std::optional<std::string> validate(const ResponseTraining& r, const std::string& prefix) {
   auto bad = [&](const std::string& key, const std::string& what) {
-    return std::optional<std::string>("config key '" + prefix + key + "': " + what);
+    return config_key_error(prefix + key, what);
   };
   if (r.steps < 1) return bad("steps", "must be positive");
   if (!(r.epsilon_start >= 0 && r.epsilon_start <= 1))
@@ -163,11 +164,9 @@ TrainConfig response_train_config(TrainConfig t, Role role, const ResponseTraini
 
 std::vector<int64_t> parse_int_list(const std::string& text) {
   std::vector<int64_t> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
+  for (const std::string& item : split_list(text)) {
     char* end = nullptr;
-    long long v = std::strtoll(item.c_str(), &end, 10);
+    const long long v = std::strtoll(item.c_str(), &end, 10);
     if (item.empty() || *end != '\0') return {};
     out.push_back(v);
   }
@@ -180,61 +179,64 @@ const KeyRegistry<TrainConfig>& train_keys() {
 }
 
 std::optional<std::string> validate(const TrainConfig& c) {
-  auto bad = [](const std::string& key, const std::string& what) {
-    return std::optional<std::string>("config key '" + key + "': " + what);
-  };
   if (c.role != "collector" && c.role != "jammer")
-    return bad("train.role", "must be collector or jammer");
-  if (c.total_steps < 1) return bad("train.total_steps", "must be positive");
-  if (c.worlds < 1 || c.worlds > 4096) return bad("train.worlds", "must be in 1..4096");
-  if (c.threads < 1 || c.threads > 256) return bad("train.threads", "must be in 1..256");
-  if (c.checkpoint_every < 1) return bad("train.checkpoint_every", "must be positive");
+    return config_key_error("train.role", "must be collector or jammer");
+  if (c.total_steps < 1) return config_key_error("train.total_steps", "must be positive");
+  if (c.worlds < 1 || c.worlds > 4096)
+    return config_key_error("train.worlds", "must be in 1..4096");
+  if (c.threads < 1 || c.threads > 256)
+    return config_key_error("train.threads", "must be in 1..256");
+  if (c.checkpoint_every < 1) return config_key_error("train.checkpoint_every", "must be positive");
   if (c.eval_every < c.checkpoint_every || c.eval_every % c.checkpoint_every != 0)
-    return bad("train.eval_every", "must be a positive multiple of train.checkpoint_every");
-  if (c.eval_episodes < 1) return bad("train.eval_episodes", "must be positive");
-  if (c.demo_steps < 0) return bad("train.demo_steps", "must be >= 0");
+    return config_key_error("train.eval_every",
+                            "must be a positive multiple of train.checkpoint_every");
+  if (c.eval_episodes < 1) return config_key_error("train.eval_episodes", "must be positive");
+  if (c.demo_steps < 0) return config_key_error("train.demo_steps", "must be >= 0");
   if (!(c.demo_noise >= 0 && c.demo_noise <= 1))
-    return bad("train.demo_noise", "must be in [0, 1]");
+    return config_key_error("train.demo_noise", "must be in [0, 1]");
   const bool checkpoint =
       c.demo_policy.size() > 3 && c.demo_policy.compare(c.demo_policy.size() - 3, 3, ".pt") == 0;
   if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy) &&
       !checkpoint)
-    return bad("train.demo_policy", "must be auto, a scripted policy (" +
-                                        scripted_names(Role::kCollector) + "; " +
-                                        scripted_names(Role::kJammer) + ") or a checkpoint (.pt)");
+    return config_key_error("train.demo_policy",
+                            "must be auto, a scripted policy (" + scripted_names(Role::kCollector) +
+                                "; " + scripted_names(Role::kJammer) + ") or a checkpoint (.pt)");
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
-    return bad("d3qn.expert_weight", "needs an expert: set train.demo_policy");
-  if (c.lookahead_every < 0) return bad("train.lookahead_every", "must be >= 0");
+    return config_key_error("d3qn.expert_weight", "needs an expert: set train.demo_policy");
+  if (c.lookahead_every < 0) return config_key_error("train.lookahead_every", "must be >= 0");
   if (!(c.lookahead_min_gain >= 0 && c.lookahead_min_gain <= 1))
-    return bad("train.lookahead_min_gain", "must be in [0, 1]");
+    return config_key_error("train.lookahead_min_gain", "must be in [0, 1]");
   if (!(c.lookahead_safety_m >= 0 && c.lookahead_safety_m <= 1e4))
-    return bad("train.lookahead_safety_m", "must be in [0, 10000]");
+    return config_key_error("train.lookahead_safety_m", "must be in [0, 10000]");
   if (c.lookahead_base != "teacher" && c.lookahead_base != "learner")
-    return bad("train.lookahead_base", "must be teacher or learner");
+    return config_key_error("train.lookahead_base", "must be teacher or learner");
   if (c.lookahead_fill != "none" && c.lookahead_fill != "learner")
-    return bad("train.lookahead_fill", "must be none or learner");
+    return config_key_error("train.lookahead_fill", "must be none or learner");
   if (c.expert_labels != "sampled" && c.expert_labels != "collected")
-    return bad("train.expert_labels", "must be sampled or collected");
+    return config_key_error("train.expert_labels", "must be sampled or collected");
   if (c.expert_labels == "collected" && c.lookahead_every > 0)
-    return bad("train.expert_labels",
-               "the lookahead teacher stores its own labels (leave it at sampled)");
+    return config_key_error("train.expert_labels",
+                            "the lookahead teacher stores its own labels (leave it at sampled)");
   if (c.lookahead_every > 0 && c.role != "collector")
-    return bad("train.lookahead_every", "the lookahead teacher is for collectors only");
+    return config_key_error("train.lookahead_every",
+                            "the lookahead teacher is for collectors only");
   if (c.lookahead_every > 0 && (c.demo_policy.empty() || !(c.d3qn.expert_weight > 0)))
-    return bad("train.lookahead_every",
-               "improves the imitation expert: set train.demo_policy and d3qn.expert_weight > 0");
+    return config_key_error(
+        "train.lookahead_every",
+        "improves the imitation expert: set train.demo_policy and d3qn.expert_weight > 0");
   if (!c.iot_counts.empty()) {
     std::vector<int64_t> counts = parse_int_list(c.iot_counts);
     if (counts.empty())
-      return bad("train.iot_counts", "must be a comma-separated list of integers");
+      return config_key_error("train.iot_counts", "must be a comma-separated list of integers");
     for (int64_t n : counts)
-      if (n < 0 || n > 100000) return bad("train.iot_counts", "device counts must be in 0..100000");
+      if (n < 0 || n > 100000)
+        return config_key_error("train.iot_counts", "device counts must be in 0..100000");
   }
   std::vector<int64_t> hidden = parse_int_list(c.hidden);
   if (hidden.empty() && !c.hidden.empty())
-    return bad("train.hidden", "must be a comma-separated list of widths");
+    return config_key_error("train.hidden", "must be a comma-separated list of widths");
   for (int64_t h : hidden)
-    if (h < 1 || h > 8192) return bad("train.hidden", "widths must be in 1..8192");
+    if (h < 1 || h > 8192) return config_key_error("train.hidden", "widths must be in 1..8192");
   try {
     D3QNConfig d = c.d3qn;
     d.hidden_sizes = hidden;

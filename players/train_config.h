@@ -121,7 +121,7 @@ std::optional<std::string> resume_config_mismatch(const std::string& started,
                                                   const std::string& resumed,
                                                   const std::string& defaults = "");
 
-// "16,32" -> {16, 32}; empty on any malformed item.
+// "16,32" or "16, 32" -> {16, 32}; empty on any malformed item.
 std::vector<int64_t> parse_int_list(const std::string& text);
 
 }  // namespace uavarena

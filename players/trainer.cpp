@@ -312,6 +312,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
 
   const bool collector = role_ == Role::kCollector;
   const int rows = collector ? env.num_worlds() * env.collectors_per_world() : env.num_worlds();
+  const AgentRows& learner_rows = collector ? env.collector_rows() : env.jammer_rows();
   const int D = layout_.size();
   std::vector<uint8_t> ended(rows);
   const StopSignalScope stop_on_signal;
@@ -352,7 +353,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
                       : segment_seed);
     stopped_mid_segment_ = false;
     for (;;) {
-      const std::vector<uint8_t>& live = collector ? env.collector_live() : env.jammer_live();
+      const std::vector<uint8_t>& live = learner_rows.live;
       long long live_rows = 0;
       for (uint8_t l : live) live_rows += l;
       test_signal_point(learner_->env_steps());
@@ -373,9 +374,9 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
           fill_rows.clear();
           for (int w = 0; w < rows; ++w)
             if (live[w] && labels[w] < 0) fill_rows.push_back(w);
-          label_fill_rows(env.collector_obs(), [&](const float* obs, int n, int32_t* out) {
-            learner_->act_greedy(obs, n, out);
-          });
+          label_fill_rows(
+              env.collector_rows().obs.data(),
+              [&](const float* obs, int n, int32_t* out) { learner_->act_greedy(obs, n, out); });
         }
         times_.teacher_s += since(t);
       } else if (label_when_collected_) {
@@ -386,9 +387,9 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
           labels[w] = -1;
           if (live[w]) fill_rows.push_back(w);
         }
-        label_fill_rows(
-            collector ? env.collector_obs() : env.jammer_obs(),
-            [&](const float* obs, int n, int32_t* out) { demonstrator_->act(obs, n, D, out); });
+        label_fill_rows(learner_rows.obs.data(), [&](const float* obs, int n, int32_t* out) {
+          demonstrator_->act(obs, n, D, out);
+        });
         times_.expert_labels_s += since(t);
       }
       try {
@@ -399,22 +400,16 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
         diverged(e.what());  // a non-finite Q-value while acting
       }
       auto t = Clock::now();
-      const std::vector<uint8_t>& acted = collector ? env.collector_acted() : env.jammer_acted();
-      const std::vector<uint8_t>& term =
-          collector ? env.collector_terminated() : env.jammer_terminated();
-      const std::vector<uint8_t>& trunc =
-          collector ? env.collector_truncated() : env.jammer_truncated();
-      const std::vector<float>& reward = collector ? env.collector_rewards() : env.jammer_rewards();
       const float* obs =
           collector ? rollout.last_collector_obs().data() : rollout.last_jammer_obs().data();
-      const float* next = collector ? env.collector_next_obs() : env.jammer_next_obs();
       const std::vector<int32_t>& actions =
           collector ? rollout.collector_actions() : rollout.jammer_actions();
       for (int r = 0; r < rows; ++r) {
-        if (!acted[r]) continue;
-        bool episode_ended = term[r] || trunc[r] || cut;
-        learner_->add(r, obs + static_cast<size_t>(r) * D, actions[r], reward[r],
-                      next + static_cast<size_t>(r) * D, term[r], episode_ended, labels[r]);
+        if (!learner_rows.acted[r]) continue;
+        const bool episode_ended = learner_rows.terminated[r] || learner_rows.truncated[r] || cut;
+        learner_->add(r, obs + static_cast<size_t>(r) * D, actions[r], learner_rows.rewards[r],
+                      learner_rows.next_obs.data() + static_cast<size_t>(r) * D,
+                      learner_rows.terminated[r], episode_ended, labels[r]);
       }
       replay_s += since(t);
       t = Clock::now();

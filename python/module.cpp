@@ -287,28 +287,20 @@ class PyVecWorld {
   py::dict views(py::object self, int agent) const {
     const int K = env_->collectors_per_world();
     const py::ssize_t W = env_->num_worlds();
+    // The agent's rows: every `stride`-th row of its role's buffers from row `first`.
+    const bool collector = agent >= 0;
+    const AgentRows& rows = collector ? env_->collector_rows() : env_->jammer_rows();
+    const py::ssize_t stride = collector ? K : 1, first = collector ? agent : 0;
+    const py::ssize_t dim = (collector ? env_->collector_layout() : env_->jammer_layout()).size();
+    const py::ssize_t terms = collector ? static_cast<int>(kCollectorTermCount) : kJammerTermCount;
     py::dict d;
-    if (agent >= 0) {
-      const py::ssize_t dim = env_->collector_layout().size();
-      d["obs"] = view(env_->collector_obs() + agent * dim, W, dim, K * dim, self);
-      d["final_obs"] = view(env_->collector_next_obs() + agent * dim, W, dim, K * dim, self);
-      d["reward"] = view(env_->collector_rewards().data() + agent, W, 0, K, self);
-      d["terminated"] = bools(env_->collector_terminated().data() + agent, W, K, self);
-      d["truncated"] = bools(env_->collector_truncated().data() + agent, W, K, self);
-      d["live"] = bools(env_->collector_live().data() + agent, W, K, self);
-      d["reward_terms"] = view(env_->collector_terms().data() + agent * kCollectorTermCount, W,
-                               kCollectorTermCount, K * kCollectorTermCount, self);
-    } else {
-      const py::ssize_t dim = env_->jammer_layout().size();
-      d["obs"] = view(env_->jammer_obs(), W, dim, dim, self);
-      d["final_obs"] = view(env_->jammer_next_obs(), W, dim, dim, self);
-      d["reward"] = view(env_->jammer_rewards().data(), W, 0, 1, self);
-      d["terminated"] = bools(env_->jammer_terminated().data(), W, 1, self);
-      d["truncated"] = bools(env_->jammer_truncated().data(), W, 1, self);
-      d["live"] = bools(env_->jammer_live().data(), W, 1, self);
-      d["reward_terms"] =
-          view(env_->jammer_terms().data(), W, kJammerTermCount, kJammerTermCount, self);
-    }
+    d["obs"] = view(rows.obs.data() + first * dim, W, dim, stride * dim, self);
+    d["final_obs"] = view(rows.next_obs.data() + first * dim, W, dim, stride * dim, self);
+    d["reward"] = view(rows.rewards.data() + first, W, 0, stride, self);
+    d["terminated"] = bools(rows.terminated.data() + first, W, stride, self);
+    d["truncated"] = bools(rows.truncated.data() + first, W, stride, self);
+    d["live"] = bools(rows.live.data() + first, W, stride, self);
+    d["reward_terms"] = view(rows.terms.data() + first * terms, W, terms, stride * terms, self);
     return d;
   }
 

@@ -11,51 +11,23 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
-
-#include <unistd.h>
 
 #include "core/atomic_file.h"
 #include "league/league.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path test_root() {
-  return fs::temp_directory_path() / ("uavarena_report_test." + std::to_string(::getpid()));
-}
-
-class RemoveTestRoot : public ::testing::Environment {
- public:
-  void TearDown() override { fs::remove_all(test_root()); }
-};
-const ::testing::Environment* const kRemoveTestRoot =
-    ::testing::AddGlobalTestEnvironment(new RemoveTestRoot);
-
-std::string fresh_dir(const std::string& name) {
-  fs::path dir = test_root() / name;
-  fs::remove_all(dir);
-  return dir.string();
-}
-
-using test::set_key;
+using test_support::fresh_process_path;
 
 // As tests/league/league_test.cpp: a small world, 2 generations of 1000-step trainings.
 LeagueSettings tiny_settings() {
-  LeagueSettings s;
-  s.scenario = test::tiny_jammer_scenario();
-  s.train = test::tiny_train("500");
-  for (auto [k, v] : std::map<std::string, std::string>{{"league.generations", "2"},
-                                                        {"league.meta_solver", "nash"},
-                                                        {"league.eval_episodes", "6"},
-                                                        {"league.eval_worlds", "6"},
-                                                        {"league.collector_steps", "1000"},
-                                                        {"league.jammer_steps", "1000"}})
-    set_key(league_keys(), s.league, k, v);
-  s.seed = 11;
-  return s;
+  return test::tiny_league("nash", "500", 11);
 }
 
 void expect_non_empty(const std::string& path) {
@@ -84,26 +56,21 @@ void expect_file_error(const std::function<void()>& f, const std::string& fragme
 class ReportTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    league_dir_ = fresh_dir("league");
-    state_ = new LeagueState(run_league(tiny_settings(), league_dir_, false));
+    league_dir_ = fresh_process_path("league");
+    state_ = std::make_unique<LeagueState>(run_league(tiny_settings(), league_dir_, false));
   }
-  static void TearDownTestSuite() {
-    delete state_;
-    state_ = nullptr;
-  }
+  static void TearDownTestSuite() { state_.reset(); }
   static std::string copy_league(const std::string& name) {
-    std::string dir = fresh_dir(name);
-    fs::copy(league_dir_, dir, fs::copy_options::recursive);
-    return dir;
+    return test_support::fresh_copy(league_dir_, name);
   }
   static std::string league_dir_;
-  static LeagueState* state_;
+  static std::unique_ptr<LeagueState> state_;
 };
 std::string ReportTest::league_dir_;
-LeagueState* ReportTest::state_ = nullptr;
+std::unique_ptr<LeagueState> ReportTest::state_;
 
 TEST_F(ReportTest, LeagueReportHasEveryFigureAndMember) {
-  const std::string out = fresh_dir("league_report");
+  const std::string out = fresh_process_path("league_report");
   ReportFiles files = write_league_report(league_dir_, out);
   EXPECT_EQ(files.markdown, (fs::path(out) / "report.md").string());
   EXPECT_TRUE(files.skipped.empty()) << files.skipped.front();
@@ -140,7 +107,7 @@ TEST_F(ReportTest, LeagueReportHasEveryFigureAndMember) {
 TEST_F(ReportTest, DeletedRunDirIsSkipped) {
   const std::string dir = copy_league("league_no_run");
   fs::remove_all(dir + "/policies/j1.run");
-  const std::string out = fresh_dir("league_no_run_report");
+  const std::string out = fresh_process_path("league_no_run_report");
   ReportFiles files = write_league_report(dir, out);
   ASSERT_EQ(files.skipped.size(), 1u);
   EXPECT_NE(files.skipped[0].find("j1"), std::string::npos) << files.skipped[0];
@@ -152,15 +119,16 @@ TEST_F(ReportTest, CorruptOrMissingLeagueIsFileError) {
   const std::string dir = copy_league("league_corrupt");
   std::string manifest = read_file(dir + "/manifest.json");
   write_file_atomic(dir + "/manifest.json", manifest.substr(0, manifest.size() / 2));
-  const std::string out = fresh_dir("league_corrupt_report");
+  const std::string out = fresh_process_path("league_corrupt_report");
   expect_file_error([&] { write_league_report(dir, out); }, "manifest.json");
   EXPECT_FALSE(fs::exists(out));
-  expect_file_error([&] { write_league_report(fresh_dir("no_league"), out); }, "manifest.json");
+  expect_file_error([&] { write_league_report(fresh_process_path("no_league"), out); },
+                    "manifest.json");
   EXPECT_FALSE(fs::exists(out));
 }
 
 TEST_F(ReportTest, RunReportOfALeagueMember) {
-  const std::string out = fresh_dir("run_report");
+  const std::string out = fresh_process_path("run_report");
   ReportFiles files = write_run_report(league_dir_ + "/policies/c1.run", out);
   for (const char* f : {"report.md", "return.png", "return.gp", "return.dat"})
     expect_non_empty(out + "/" + f);
@@ -172,7 +140,7 @@ TEST_F(ReportTest, RunReportOfALeagueMember) {
 
 TEST_F(ReportTest, RunReportWithEvaluations) {
   // A synthetic run dir: the figures of eval.csv and a final evaluation with intervals.
-  const std::string run = fresh_dir("synthetic_run");
+  const std::string run = fresh_process_path("synthetic_run");
   fs::create_directories(run);
   std::string train = "episode,steps,return,success,dr,collision,length,epsilon,loss\n";
   for (int e = 0; e < 350; ++e)
@@ -192,7 +160,7 @@ TEST_F(ReportTest, RunReportWithEvaluations) {
                          "gradient_updates": 25, "replay": 0.5, "this_session_total": 36.5}})");
   write_file_atomic(run + "/config.ini",
                     "[scenario]\nname = single\n\n[train]\nrole = collector\n");
-  const std::string out = fresh_dir("synthetic_run_report");
+  const std::string out = fresh_process_path("synthetic_run_report");
   ReportFiles files = write_run_report(run, out);
   EXPECT_TRUE(files.skipped.empty());
   for (const char* stem : {"eval_vs_wall", "eval_vs_steps", "return"})
@@ -207,7 +175,7 @@ TEST_F(ReportTest, RunReportWithEvaluations) {
     EXPECT_NE(md.find(fragment), std::string::npos) << fragment;
 
   // Corrupt or missing inputs name the file; nothing is written.
-  const std::string bad_out = fresh_dir("bad_run_report");
+  const std::string bad_out = fresh_process_path("bad_run_report");
   write_file_atomic(run + "/summary.json", "{\"episodes\": 3");
   expect_file_error([&] { write_run_report(run, bad_out); }, "summary.json");
   write_file_atomic(run + "/eval.csv", "steps,wall_s,sr,dr,cr,apl,score\n5000,x,0.2,0.3,0.5,9,0\n");
@@ -222,10 +190,10 @@ TEST_F(ReportTest, RunReportWithEvaluations) {
 TEST_F(ReportTest, MissingGnuplotIsFileError) {
   const char* path = std::getenv("PATH");
   const std::string saved = path ? path : "";
-  const std::string empty = fresh_dir("empty_path");
+  const std::string empty = fresh_process_path("empty_path");
   fs::create_directories(empty);
   ::setenv("PATH", empty.c_str(), 1);
-  const std::string out = fresh_dir("no_gnuplot_report");
+  const std::string out = fresh_process_path("no_gnuplot_report");
   try {
     write_league_report(league_dir_, out);
     ADD_FAILURE() << "no FileError without gnuplot";

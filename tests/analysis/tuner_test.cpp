@@ -13,39 +13,16 @@
 #include <thread>
 #include <vector>
 
-#include <unistd.h>
-
 #include "core/atomic_file.h"
 #include "core/ini.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavarena {
 namespace {
 
 namespace fs = std::filesystem;
 
-// All test output goes under one directory per process, removed when the tests end.
-fs::path test_root() {
-  return fs::temp_directory_path() / ("uavarena_tuner_test." + std::to_string(::getpid()));
-}
-
-class RemoveTestRoot : public ::testing::Environment {
- public:
-  void TearDown() override { fs::remove_all(test_root()); }
-};
-const ::testing::Environment* const kRemoveTestRoot =
-    ::testing::AddGlobalTestEnvironment(new RemoveTestRoot);
-
-// A fresh, empty directory per test.
-std::string temp_dir(const std::string& name) {
-  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string leaf = std::string(info->test_suite_name()) + "_" + info->name() + "_" + name;
-  for (char& c : leaf)
-    if (c == '/') c = '_';
-  fs::path dir = test_root() / leaf;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+using test_support::fresh_process_dir;
 
 std::vector<std::string> read_lines(const std::string& path) {
   std::vector<std::string> lines;
@@ -123,7 +100,7 @@ TEST_P(TunerAlgorithmTest, FindsTheOptimumWithinBounds) {
   config.local_algorithm = tc.local_algorithm;
   Synthetic f;
   f.config = config;
-  const std::string dir = temp_dir(tc.algorithm + tc.local_algorithm);
+  const std::string dir = fresh_process_dir(tc.algorithm + tc.local_algorithm);
   int progress_calls = 0;
   TuneResult r = run_tuner(config, f.objective(), dir, false,
                            [&](const EvalRecord& latest, const EvalRecord& best) {
@@ -178,7 +155,7 @@ TEST(Tuner, PointsAreClippedToBounds) {
     Synthetic f;
     f.config = config;
     f.target = {5.0, -3.0, 6.0};
-    TuneResult r = run_tuner(config, f.objective(), temp_dir(algorithm), false);
+    TuneResult r = run_tuner(config, f.objective(), fresh_process_dir(algorithm), false);
     EXPECT_EQ(f.out_of_bounds, 0) << algorithm;
     ASSERT_TRUE(r.found);
     EXPECT_NEAR(r.best.x[0], 3.0, 0.02) << algorithm;
@@ -222,12 +199,12 @@ TEST_P(TunerResumeTest, ResumeReplaysWithoutReevaluating) {
   // Reference: one uninterrupted run.
   Synthetic f_ref;
   f_ref.config = full;
-  const std::string ref_dir = temp_dir("ref");
+  const std::string ref_dir = fresh_process_dir("ref");
   TuneResult ref = run_tuner(full, f_ref.objective(), ref_dir, false);
   ASSERT_EQ(ref.objective_calls, 60);
 
   // A run killed after 20 evaluations, in the middle of writing the 21st line.
-  const std::string killed_dir = temp_dir("killed");
+  const std::string killed_dir = fresh_process_dir("killed");
   {
     std::vector<std::string> lines = read_lines(ref_dir + "/evals.csv");
     std::string text;
@@ -262,7 +239,7 @@ TEST_P(TunerResumeTest, ResumeReplaysWithoutReevaluating) {
     // Extending the evaluation budget of a finished search continues it.
     Synthetic f_small;
     f_small.config = half;
-    const std::string grow_dir = temp_dir("grow");
+    const std::string grow_dir = fresh_process_dir("grow");
     run_tuner(half, f_small.objective(), grow_dir, false);
     EXPECT_EQ(f_small.calls, 30);
     Synthetic f_more;
@@ -283,7 +260,7 @@ TEST(Tuner, ResumeWithAnotherConfigurationIsAnError) {
   TuneConfig config = base_config("GN_CRS2_LM", 40);
   Synthetic f;
   f.config = config;
-  const std::string dir = temp_dir("mismatch");
+  const std::string dir = fresh_process_dir("mismatch");
   run_tuner(config, f.objective(), dir, false);
   const std::string before = log_text(dir);
   TuneConfig other = config;
@@ -312,7 +289,7 @@ TEST(Tuner, ResumeWithoutALogStartsFresh) {
   TuneConfig config = base_config("LN_SBPLX", 10);
   Synthetic f;
   f.config = config;
-  const std::string dir = temp_dir("fresh") + "/nested/out";
+  const std::string dir = fresh_process_dir("fresh") + "/nested/out";
   TuneResult r = run_tuner(config, f.objective(), dir, true);
   EXPECT_EQ(f.calls, 10);
   EXPECT_EQ(r.replayed, 0);
@@ -329,7 +306,7 @@ TEST(Tuner, NanObjectiveStopsCleanlyWithWhatWasFound) {
     if (id == 7) return ObjectiveResult{std::nan(""), {0, 0}};
     return f(x, id);
   };
-  const std::string dir = temp_dir("nan");
+  const std::string dir = fresh_process_dir("nan");
   TuneResult r = run_tuner(config, nan_at_7, dir, false);
   EXPECT_EQ(calls, 8);
   ASSERT_TRUE(r.found);
@@ -360,7 +337,7 @@ TEST(Tuner, ThrowingObjectiveStopsCleanly) {
     if (id == 3) throw std::runtime_error("training diverged");
     return f(x, id);
   };
-  const std::string dir = temp_dir("throw");
+  const std::string dir = fresh_process_dir("throw");
   TuneResult r = run_tuner(config, boom_at_3, dir, false);
   ASSERT_TRUE(r.found);
   EXPECT_TRUE(r.stopped_by_objective);
@@ -370,7 +347,7 @@ TEST(Tuner, ThrowingObjectiveStopsCleanly) {
 
   // Failing on the very first evaluation: nothing found, no best.ini.
   Objective nan_always = [](const std::vector<double>&, int) { return ObjectiveResult{}; };
-  const std::string dir0 = temp_dir("nan0");
+  const std::string dir0 = fresh_process_dir("nan0");
   TuneResult r0 = run_tuner(config, nan_always, dir0, false);
   EXPECT_FALSE(r0.found);
   EXPECT_TRUE(r0.evaluations.empty());
@@ -382,7 +359,7 @@ TEST(Tuner, ProgressCallbackErrorsPropagate) {
   TuneConfig config = base_config("LN_SBPLX", 20);
   Synthetic f;
   f.config = config;
-  EXPECT_THROW(run_tuner(config, f.objective(), temp_dir("cb"), false,
+  EXPECT_THROW(run_tuner(config, f.objective(), fresh_process_dir("cb"), false,
                          [](const EvalRecord& latest, const EvalRecord&) {
                            if (latest.id == 2) throw std::logic_error("progress sink closed");
                          }),
@@ -400,7 +377,7 @@ TEST(Tuner, WallTimeBudget) {
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
     return f(x, id);
   };
-  const std::string dir = temp_dir("time");
+  const std::string dir = fresh_process_dir("time");
   TuneResult r = run_tuner(config, slow, dir, false);
   EXPECT_EQ(r.stop_reason, "max_seconds reached");
   EXPECT_FALSE(r.stopped_by_objective);
@@ -457,7 +434,7 @@ TEST(Tuner, BestIniFormat) {
   TuneConfig config = base_config("LN_BOBYQA", 50);
   Synthetic f;
   f.config = config;
-  const std::string dir = temp_dir("ini");
+  const std::string dir = fresh_process_dir("ini");
   TuneResult r = run_tuner(config, f.objective(), dir, false);
   ASSERT_TRUE(r.found);
   const std::string text = read_file(dir + "/best.ini");
@@ -477,7 +454,7 @@ TEST(Tuner, EvalsCsvRoundTripsExactly) {
   TuneConfig config = base_config("GN_CRS2_LM", 25);
   Synthetic f;
   f.config = config;
-  const std::string dir = temp_dir("csv");
+  const std::string dir = fresh_process_dir("csv");
   TuneResult r = run_tuner(config, f.objective(), dir, false);
   const std::vector<std::string> lines = read_lines(dir + "/evals.csv");
   ASSERT_EQ(lines.size(), 26u);
@@ -538,7 +515,7 @@ TEST(Tuner, ConfigValidation) {
   EXPECT_EQ(tune_algorithm_names(), (std::vector<std::string>{"LN_SBPLX", "LN_COBYLA", "LN_BOBYQA",
                                                               "GN_CRS2_LM", "GN_ESCH"}));
   // run_tuner validates before touching the output directory.
-  const std::string dir = temp_dir("invalid") + "/never";
+  const std::string dir = fresh_process_dir("invalid") + "/never";
   c = ok;
   c.algorithm = "nope";
   EXPECT_THROW(run_tuner(c, f.objective(), dir, false), std::invalid_argument);

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "arena/collision.h"
 #include "arena/world.h"
+#include "tests/support/worlds.h"
 
 namespace uavarena {
 namespace {
@@ -176,30 +178,37 @@ TEST(WorldCollision, NearMissWithTrafficDoesNotCollide) {
   EXPECT_LT(world.collector_terms(0)[kTermProximity], 0.0);  // 4.1 m gap: inside safety
 }
 
-TEST(WorldCollision, CollectorsCrossingEachOtherBothCollide) {
-  ScenarioConfig c = *scenario_preset("swarm");
+// Collector 0 flies +x from (500, 500); the other UAV (collector 1 in the swarm scenario, the
+// jammer in the jammer scenario) flies +y from (510, 490): both pass (510, 500) at t = 0.5.
+// No traffic. The world before the step.
+World crossing_pair(const std::string& preset) {
+  ScenarioConfig c = *scenario_preset(preset);
   c.traffic_count = 0;
-  World world(c);
-  world.reset(2);
-  // Collector 0 flies +x, collector 1 flies +y, both through (510,500) at t = 0.5.
+  World world = test_support::reset_world(c, preset == "swarm" ? 2 : 3);
   world.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
-  world.set_collector_for_test(1, {510, 490}, {0, 0}, {510, 900});
-  int a = fastest_toward_goal(world.collector_actions(), c.collector.heading_count);
-  int32_t actions[2] = {a, a};
+  if (preset == "swarm")
+    world.set_collector_for_test(1, {510, 490}, {0, 0}, {510, 900});
+  else
+    world.set_jammer_for_test({510, 490}, {0, 0}, {510, 900});
+  return world;
+}
+
+TEST(WorldCollision, CollectorsCrossingEachOtherBothCollide) {
+  World world = crossing_pair("swarm");
+  const int32_t a =
+      fastest_toward_goal(world.collector_actions(), world.config().collector.heading_count);
+  const int32_t actions[2] = {a, a};
   world.step(actions, 0);
   EXPECT_EQ(world.collectors()[0].status, UavStatus::kCollided);
   EXPECT_EQ(world.collectors()[1].status, UavStatus::kCollided);
 }
 
 TEST(WorldCollision, CollectorAndJammerCrossingBothCollide) {
-  ScenarioConfig c = *scenario_preset("jammer");
-  c.traffic_count = 0;
-  World world(c);
-  world.reset(3);
-  world.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
-  world.set_jammer_for_test({510, 490}, {0, 0}, {510, 900});
-  int32_t a = fastest_toward_goal(world.collector_actions(), c.collector.heading_count);
-  int32_t j = fastest_toward_goal(world.jammer_actions(), c.jammer.heading_count);
+  World world = crossing_pair("jammer");
+  const int32_t a =
+      fastest_toward_goal(world.collector_actions(), world.config().collector.heading_count);
+  const int32_t j =
+      fastest_toward_goal(world.jammer_actions(), world.config().jammer.heading_count);
   world.step(&a, j);
   EXPECT_EQ(world.collectors()[0].status, UavStatus::kCollided);
   EXPECT_EQ(world.jammer().status, UavStatus::kCollided);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "arena/world.h"
+#include "tests/support/worlds.h"
 
 namespace uavarena {
 namespace {
@@ -455,10 +456,7 @@ World quiet_jammer_world(int tau) {
   ScenarioConfig c = *scenario_preset("jammer");
   c.traffic_count = 0;
   c.jammer_obs_history = tau;
-  EXPECT_FALSE(validate(c).has_value());
-  World w(c);
-  w.reset(21);
-  return w;
+  return test_support::reset_world(c, 21);
 }
 
 TEST(ObservationTraces, JammerSeesCollectorOnlyInsideSensingRadius) {

@@ -9,6 +9,7 @@
 
 #include "arena/collision.h"
 #include "arena/world.h"
+#include "tests/support/worlds.h"
 
 namespace uavarena {
 namespace {
@@ -115,9 +116,7 @@ TEST(LegalActions, JammerFlagsWithAHorizonKeepClearForTheWholeHorizon) {
     ScenarioConfig c = *scenario_preset("jammer");
     c.traffic_count = 1;
     c.obs_jammer_action_mask_horizon_s = horizon;
-    ASSERT_FALSE(validate(c).has_value());
-    World w(c);
-    w.reset(3);
+    World w = test_support::reset_world(c, 3);
     w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
     w.set_traffic_for_test(0, {560, 500}, {0, 500}, 20);
     w.set_jammer_for_test({500, 500}, {0, 0}, w.jammer().goal);

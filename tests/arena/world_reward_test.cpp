@@ -4,12 +4,14 @@
 // the reward.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <vector>
 
 #include "arena/channel.h"
 #include "arena/world.h"
+#include "tests/support/worlds.h"
 
 namespace uavarena {
 namespace {
@@ -64,9 +66,7 @@ struct Case {
 };
 
 World run(const Case& k) {
-  EXPECT_FALSE(validate(k.config).has_value()) << *validate(k.config);
-  World w(k.config);
-  w.reset(k.seed);
+  World w = test_support::reset_world(k.config, k.seed);
   k.setup(w);
   std::vector<int32_t> actions(w.collector_count(), k.action);
   for (int s = 0; s < k.steps; ++s) {
@@ -76,54 +76,82 @@ World run(const Case& k) {
   return w;
 }
 
-// Runs the case with its weights and with `weight` set to 0. Checks the sign of the term in the
-// first run, that it is exactly 0 in the second and that nothing else changed. Returns the term.
-double expect_collector_term(const Case& base, CollectorTerm term,
-                             double CollectorRewardConfig::*weight, int sign, int collector = 0) {
-  SCOPED_TRACE(collector_term_name(term));
-  World on = run(base);
-  double value = on.collector_terms(collector)[term];
-  if (sign > 0) {
-    EXPECT_GT(value, 0.0);
-  }
-  if (sign < 0) {
-    EXPECT_LT(value, 0.0);
+// One agent's reward as these tests read it: its per-term breakdown and its step reward.
+template <size_t kTerms>
+struct RewardReader {
+  std::function<const std::array<double, kTerms>&(const World&)> terms;
+  std::function<double(const World&)> reward;
+  const char* (*term_name)(int);
+};
+
+// Runs the case with its weights and with the term's weight set to 0 (`without`). Checks the
+// sign of the term in the first run, that it is exactly 0 in the second and that nothing else
+// changed. Returns the term.
+template <size_t kTerms>
+double expect_term(const Case& base, int term, const std::function<void(ScenarioConfig&)>& without,
+                   int sign, const RewardReader<kTerms>& agent) {
+  SCOPED_TRACE(agent.term_name(term));
+  const World on = run(base);
+  const double value = agent.terms(on)[term];
+  if (sign != 0) {
+    EXPECT_EQ(value > 0 ? 1 : (value < 0 ? -1 : 0), sign) << value;
   }
   Case off_case = base;
-  off_case.config.reward.*weight = 0.0;
-  World off = run(off_case);
-  EXPECT_EQ(off.collector_terms(collector)[term], 0.0);
-  for (int t = 0; t < kCollectorTermCount; ++t)
+  without(off_case.config);
+  const World off = run(off_case);
+  EXPECT_EQ(agent.terms(off)[term], 0.0);
+  for (int t = 0; t < static_cast<int>(kTerms); ++t) {
     if (t != term) {
-      EXPECT_EQ(off.collector_terms(collector)[t], on.collector_terms(collector)[t])
-          << collector_term_name(t);
+      EXPECT_EQ(agent.terms(off)[t], agent.terms(on)[t]) << agent.term_name(t);
     }
-  EXPECT_NEAR(off.collector_step(collector).reward, on.collector_step(collector).reward - value,
-              1e-12);
+  }
+  EXPECT_NEAR(agent.reward(off), agent.reward(on) - value, 1e-12);
   return value;
 }
 
+double expect_collector_term(const Case& base, CollectorTerm term,
+                             double CollectorRewardConfig::*weight, int sign, int collector = 0) {
+  const RewardReader<kCollectorTermCount> reader{
+      [&](const World& w) -> const auto& {return w.collector_terms(collector);
+}
+, [&](const World& w) { return w.collector_step(collector).reward; }, collector_term_name
+};  // namespace
+return expect_term(
+    base, term, [&](ScenarioConfig& c) { c.reward.*weight = 0.0; }, sign, reader);
+}  // namespace uavarena
+
 double expect_jammer_term(const Case& base, JammerTerm term, double JammerRewardConfig::*weight,
                           int sign) {
-  SCOPED_TRACE(jammer_term_name(term));
-  World on = run(base);
-  double value = on.jammer_terms()[term];
-  if (sign > 0) {
-    EXPECT_GT(value, 0.0);
-  }
-  if (sign < 0) {
-    EXPECT_LT(value, 0.0);
-  }
-  Case off_case = base;
-  off_case.config.jammer_reward.*weight = 0.0;
-  World off = run(off_case);
-  EXPECT_EQ(off.jammer_terms()[term], 0.0);
-  for (int t = 0; t < kJammerTermCount; ++t)
-    if (t != term) {
-      EXPECT_EQ(off.jammer_terms()[t], on.jammer_terms()[t]) << jammer_term_name(t);
-    }
-  EXPECT_NEAR(off.jammer_step().reward, on.jammer_step().reward - value, 1e-12);
-  return value;
+  const RewardReader<kJammerTermCount> reader{
+      [](const World& w) -> const auto& {return w.jammer_terms();
+}
+, [](const World& w) { return w.jammer_step().reward; }, jammer_term_name
+}
+;
+return expect_term(
+    base, term, [&](ScenarioConfig& c) { c.jammer_reward.*weight = 0.0; }, sign, reader);
+}
+
+// A one-off penalty: a term that is minus its weight when it fires. Checked as
+// expect_collector_term does; returns the world of the run with the weights.
+World expect_collector_penalty(const Case& k, CollectorTerm term,
+                               double CollectorRewardConfig::*weight) {
+  EXPECT_EQ(expect_collector_term(k, term, weight, -1), -(k.config.reward.*weight));
+  return run(k);
+}
+
+World expect_jammer_penalty(const Case& k, JammerTerm term, double JammerRewardConfig::*weight) {
+  EXPECT_EQ(expect_jammer_term(k, term, weight, -1), -(k.config.jammer_reward.*weight));
+  return run(k);
+}
+
+// A setup that puts collector 0 and the jammer at rest at the given points, each with a goal.
+std::function<void(World&)> place_at_rest(Vec2 collector, Vec2 collector_goal, Vec2 jammer,
+                                          Vec2 jammer_goal) {
+  return [=](World& w) {
+    w.set_collector_for_test(0, collector, {0, 0}, collector_goal);
+    w.set_jammer_for_test(jammer, {0, 0}, jammer_goal);
+  };
 }
 
 // Puts every device far from (500, 500) except device 0, which is right below it.
@@ -183,9 +211,7 @@ TEST(CollectorReward, Collision) {
     w.set_collector_for_test(0, {400, 500}, {0, 0}, {900, 500});
     w.set_traffic_for_test(0, {410, 490}, {410, 1000}, 20.0);
   };
-  double value = expect_collector_term(k, kTermCollision, &CollectorRewardConfig::collision, -1);
-  EXPECT_EQ(value, -k.config.reward.collision);
-  World w = run(k);
+  World w = expect_collector_penalty(k, kTermCollision, &CollectorRewardConfig::collision);
   EXPECT_EQ(w.collectors()[0].status, UavStatus::kCollided);
   EXPECT_TRUE(w.collector_step(0).terminated);
   EXPECT_EQ(w.collector_terms(0)[kTermProximity], 0.0);  // the collision replaces it
@@ -196,9 +222,7 @@ TEST(CollectorReward, ObstacleEnteringNoFlyCircle) {
   k.config.nofly_circles = "600 500 50";
   k.action = fastest_toward_goal(k.config.collector);
   k.setup = [](World& w) { w.set_collector_for_test(0, {530, 500}, {0, 0}, {900, 500}); };
-  double value = expect_collector_term(k, kTermObstacle, &CollectorRewardConfig::obstacle, -1);
-  EXPECT_EQ(value, -k.config.reward.obstacle);
-  World w = run(k);
+  World w = expect_collector_penalty(k, kTermObstacle, &CollectorRewardConfig::obstacle);
   EXPECT_EQ(w.collectors()[0].status, UavStatus::kHitObstacle);
   EXPECT_TRUE(w.collector_step(0).terminated);
   // Hovering outside it: nothing.
@@ -210,9 +234,7 @@ TEST(CollectorReward, ObstacleLeavingTheArea) {
   Case k{quiet("single")};
   k.action = fastest_away_from_goal(k.config.collector);  // goal below, fly up and out
   k.setup = [](World& w) { w.set_collector_for_test(0, {500, 990}, {0, 0}, {500, 100}); };
-  double value = expect_collector_term(k, kTermObstacle, &CollectorRewardConfig::obstacle, -1);
-  EXPECT_EQ(value, -k.config.reward.obstacle);
-  World w = run(k);
+  World w = expect_collector_penalty(k, kTermObstacle, &CollectorRewardConfig::obstacle);
   EXPECT_EQ(w.collectors()[0].status, UavStatus::kOutOfBounds);
   EXPECT_TRUE(w.metrics().obstacle);
 }
@@ -221,8 +243,7 @@ TEST(CollectorReward, DeadlineInfeasible) {
   Case k{quiet("single")};
   k.config.deadline_s = 60;  // about 1270 m to fly at 20 m/s: 64 s, infeasible from the start
   k.setup = [](World& w) { w.set_collector_for_test(0, {50, 50}, {0, 0}, {950, 950}); };
-  double value = expect_collector_term(k, kTermDeadline, &CollectorRewardConfig::deadline, -1);
-  EXPECT_EQ(value, -k.config.reward.deadline);
+  expect_collector_penalty(k, kTermDeadline, &CollectorRewardConfig::deadline);
   // With the default 400 s it is feasible.
   k.config.deadline_s = 400;
   EXPECT_EQ(run(k).collector_terms(0)[kTermDeadline], 0.0);
@@ -272,19 +293,13 @@ TEST(CollectorReward, Step) {
 
 TEST(CollectorReward, JammerDistance) {
   Case k{quiet("jammer")};
-  k.setup = [](World& w) {
-    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
-    w.set_jammer_for_test({600, 500}, {0, 0}, {900, 100});
-  };
+  k.setup = place_at_rest({500, 500}, {950, 950}, {600, 500}, {900, 100});
   double value =
       expect_collector_term(k, kTermJammerDistance, &CollectorRewardConfig::jammer_distance, -1);
   const CollectorRewardConfig& r = k.config.reward;
   EXPECT_NEAR(value, -r.jammer_distance * (r.jammer_range_m - 100.0) / r.jammer_range_m, 1e-9);
   // Beyond the range: nothing.
-  k.setup = [](World& w) {
-    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
-    w.set_jammer_for_test({900, 500}, {0, 0}, {900, 100});
-  };
+  k.setup = place_at_rest({500, 500}, {950, 950}, {900, 500}, {900, 100});
   EXPECT_EQ(run(k).collector_terms(0)[kTermJammerDistance], 0.0);
   // No jammer, no term.
   Case single{quiet("single")};
@@ -410,10 +425,7 @@ TEST(JammerReward, JammingLowersTheCollectorsSinr) {
 
 TEST(JammerReward, Distance) {
   Case k{paper_jammer()};
-  k.setup = [](World& w) {
-    w.set_collector_for_test(0, {500, 500}, {0, 0}, {950, 950});
-    w.set_jammer_for_test({800, 900}, {0, 0}, {900, 100});
-  };
+  k.setup = place_at_rest({500, 500}, {950, 950}, {800, 900}, {900, 100});
   double value = expect_jammer_term(k, kJamTermDistance, &JammerRewardConfig::distance, -1);
   EXPECT_NEAR(value, -k.config.jammer_reward.distance * 500.0 / k.config.size_m, 1e-9);
 }
@@ -422,13 +434,8 @@ TEST(JammerReward, Collision) {
   Case k{paper_jammer()};
   k.action = fastest_toward_goal(k.config.collector);
   k.jammer_action = fastest_toward_goal(k.config.jammer);
-  k.setup = [](World& w) {
-    w.set_collector_for_test(0, {500, 500}, {0, 0}, {900, 500});
-    w.set_jammer_for_test({510, 490}, {0, 0}, {510, 900});
-  };
-  double value = expect_jammer_term(k, kJamTermCollision, &JammerRewardConfig::collision, -1);
-  EXPECT_EQ(value, -k.config.jammer_reward.collision);
-  World w = run(k);
+  k.setup = place_at_rest({500, 500}, {900, 500}, {510, 490}, {510, 900});
+  World w = expect_jammer_penalty(k, kJamTermCollision, &JammerRewardConfig::collision);
   EXPECT_EQ(w.jammer().status, UavStatus::kCollided);
   EXPECT_TRUE(w.jammer_step().terminated);
   EXPECT_EQ(w.collector_terms(0)[kTermCollision], -k.config.reward.collision);
@@ -437,13 +444,8 @@ TEST(JammerReward, Collision) {
 TEST(JammerReward, ObstacleLeavingTheArea) {
   Case k{paper_jammer()};
   k.jammer_action = fastest_away_from_goal(k.config.jammer);
-  k.setup = [](World& w) {
-    w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
-    w.set_jammer_for_test({500, 990}, {0, 0}, {500, 100});
-  };
-  double value = expect_jammer_term(k, kJamTermObstacle, &JammerRewardConfig::obstacle, -1);
-  EXPECT_EQ(value, -k.config.jammer_reward.obstacle);
-  World w = run(k);
+  k.setup = place_at_rest({100, 100}, {950, 950}, {500, 990}, {500, 100});
+  World w = expect_jammer_penalty(k, kJamTermObstacle, &JammerRewardConfig::obstacle);
   EXPECT_EQ(w.jammer().status, UavStatus::kOutOfBounds);
   EXPECT_FALSE(w.jammer_active());
   EXPECT_FALSE(w.episode_over());  // the collector goes on
@@ -453,12 +455,8 @@ TEST(JammerReward, ObstacleEnteringNoFlyCircle) {
   Case k{paper_jammer()};
   k.config.nofly_circles = "700 700 40";
   k.jammer_action = fastest_toward_goal(k.config.jammer);
-  k.setup = [](World& w) {
-    w.set_collector_for_test(0, {100, 100}, {0, 0}, {950, 950});
-    w.set_jammer_for_test({648, 700}, {0, 0}, {900, 700});
-  };
-  double value = expect_jammer_term(k, kJamTermObstacle, &JammerRewardConfig::obstacle, -1);
-  EXPECT_EQ(value, -k.config.jammer_reward.obstacle);
+  k.setup = place_at_rest({100, 100}, {950, 950}, {648, 700}, {900, 700});
+  expect_jammer_penalty(k, kJamTermObstacle, &JammerRewardConfig::obstacle);
   EXPECT_EQ(run(k).jammer().status, UavStatus::kHitObstacle);
 }
 

@@ -65,26 +65,26 @@ uint64_t vec_world_hash(const ScenarioConfig& c, int threads, int steps = 1000) 
   const uint32_t na = v.world(0).collector_actions().size();
   const uint32_t nj = v.world(0).jammer_actions().size();
   Fnv1a h;
-  h.add(v.collector_obs(), csize * sizeof(float));
-  h.add(v.jammer_obs(), jsize * sizeof(float));
+  h.add(v.collector_rows().obs.data(), csize * sizeof(float));
+  h.add(v.jammer_rows().obs.data(), jsize * sizeof(float));
   for (int s = 0; s < steps; ++s) {
     for (int32_t& a : ca) a = static_cast<int32_t>(rng.index(na));
     for (int32_t& a : ja) a = static_cast<int32_t>(rng.index(nj));
     v.step(ca.data(), ja.data());
-    h.add(v.collector_obs(), csize * sizeof(float));
-    h.add(v.collector_next_obs(), csize * sizeof(float));
-    h.add(v.jammer_obs(), jsize * sizeof(float));
-    h.add(v.jammer_next_obs(), jsize * sizeof(float));
-    h.add(v.collector_rewards());
-    h.add(v.collector_terminated());
-    h.add(v.collector_truncated());
-    h.add(v.collector_acted());
-    h.add(v.collector_live());
-    h.add(v.jammer_rewards());
-    h.add(v.jammer_terminated());
-    h.add(v.jammer_truncated());
-    h.add(v.jammer_acted());
-    h.add(v.jammer_live());
+    h.add(v.collector_rows().obs.data(), csize * sizeof(float));
+    h.add(v.collector_rows().next_obs.data(), csize * sizeof(float));
+    h.add(v.jammer_rows().obs.data(), jsize * sizeof(float));
+    h.add(v.jammer_rows().next_obs.data(), jsize * sizeof(float));
+    h.add(v.collector_rows().rewards);
+    h.add(v.collector_rows().terminated);
+    h.add(v.collector_rows().truncated);
+    h.add(v.collector_rows().acted);
+    h.add(v.collector_rows().live);
+    h.add(v.jammer_rows().rewards);
+    h.add(v.jammer_rows().terminated);
+    h.add(v.jammer_rows().truncated);
+    h.add(v.jammer_rows().acted);
+    h.add(v.jammer_rows().live);
     for (const FinishedEpisode& f : v.finished()) {
       h.value(f.world);
       h.value(f.episode);
@@ -223,7 +223,8 @@ TEST(Determinism, VecWorldEpisodesDoNotDependOnWorldCount) {
   const size_t n = a.collector_layout().size();
   for (int w = 0; w < 3; ++w) {
     EXPECT_EQ(a.episode_of(w), w);
-    EXPECT_EQ(std::memcmp(a.collector_obs() + w * n, b.collector_obs() + w * n, n * sizeof(float)),
+    EXPECT_EQ(std::memcmp(a.collector_rows().obs.data() + w * n,
+                          b.collector_rows().obs.data() + w * n, n * sizeof(float)),
               0);
   }
 }
@@ -304,10 +305,11 @@ TEST(VecWorld, RewardTermsOfEachStepSumToTheReward) {
     for (int w = 0; w < 3; ++w) {
       double sum = 0, jam = 0;
       for (int t = 0; t < kCollectorTermCount; ++t)
-        sum += v.collector_terms()[w * kCollectorTermCount + t];
-      for (int t = 0; t < kJammerTermCount; ++t) jam += v.jammer_terms()[w * kJammerTermCount + t];
-      EXPECT_NEAR(sum, v.collector_rewards()[w], 1e-4) << "step " << step << " world " << w;
-      EXPECT_NEAR(jam, v.jammer_rewards()[w], 1e-4) << "step " << step << " world " << w;
+        sum += v.collector_rows().terms[w * kCollectorTermCount + t];
+      for (int t = 0; t < kJammerTermCount; ++t)
+        jam += v.jammer_rows().terms[w * kJammerTermCount + t];
+      EXPECT_NEAR(sum, v.collector_rows().rewards[w], 1e-4) << "step " << step << " world " << w;
+      EXPECT_NEAR(jam, v.jammer_rows().rewards[w], 1e-4) << "step " << step << " world " << w;
       nonzero_jammer += jam != 0;
     }
   }

@@ -10,14 +10,9 @@ set -u
 BIN=${1:?usage: bad_input.sh UAVARENA_BINARY SOURCE_DIR}
 SRC=${2:?usage: bad_input.sh UAVARENA_BINARY SOURCE_DIR}
 PARALLEL=${UAVARENA_TEST_PARALLEL:-3}
-T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_bad_input.XXXXXX") || exit 1
-trap 'rm -rf "$T"' EXIT
+TEST_NAME=bad_input
+source "$(dirname "$0")/../lib/common.bash"
 mkdir -p "$T/cases"
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
 
 NAMES=() RCS=() PATTERNS=() COMMANDS=()
 

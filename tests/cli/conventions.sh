@@ -27,12 +27,8 @@
 set -u
 BIN=${1:?usage: conventions.sh UAVARENA_BINARY SOURCE_DIR}
 SRC=${2:?usage: conventions.sh UAVARENA_BINARY SOURCE_DIR}
-T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_conventions.XXXXXX") || exit 1
-trap 'rm -rf "$T"' EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
+TEST_NAME=conventions
+source "$(dirname "$0")/../lib/common.bash"
 
 TINY=(--world.size_m=300 --world.deadline_s=60 --world.departure_size_m=50 --world.landing_size_m=50
       --traffic.count=1 --iot.count=2 --iot.edge_margin_m=20 --train.worlds=4 --train.hidden=16

@@ -28,14 +28,19 @@ import tempfile
 import time
 
 # Tiny budgets: each uninterrupted run takes a few seconds on one core.
-# train: 3000 learner steps in 12 segments (checkpoints), an evaluation every other one.
-TRAIN = [
-    "train", "--seed", "5",
+# The small world of the train and tune runs, and the small network and replay of every run.
+SMALL_WORLD = [
     "--world.size_m=300", "--world.deadline_s=60", "--world.departure_size_m=50",
     "--world.landing_size_m=50", "--traffic.count=1", "--iot.count=2", "--iot.edge_margin_m=20",
-    "--train.worlds=4", "--train.hidden=16", "--train.total_steps=3000",
+]
+SMALL_TRAINING = [
+    "--train.worlds=4", "--train.hidden=16", "--d3qn.learning_starts=100",
+    "--d3qn.batch_size=16", "--d3qn.replay_capacity=2000",
+]
+# train: 3000 learner steps in 12 segments (checkpoints), an evaluation every other one.
+TRAIN = [
+    "train", "--seed", "5", *SMALL_WORLD, *SMALL_TRAINING, "--train.total_steps=3000",
     "--train.checkpoint_every=250", "--train.eval_every=500", "--train.eval_episodes=4",
-    "--d3qn.learning_starts=100", "--d3qn.batch_size=16", "--d3qn.replay_capacity=2000",
     "--d3qn.target_update_interval=50", "--d3qn.epsilon_decay_steps=1500",
     # Also through the resume paths of demonstrations, device-count randomisation,
     # n-step returns and prioritised replay.
@@ -46,18 +51,12 @@ LEAGUE = [
     "league", "--seed", "3",
     "--world.size_m=400", "--world.deadline_s=80", "--traffic.count=2", "--iot.count=3",
     "--obs.max_devices=4", "--jammer.start_min_distance_m=150", "--jammer.flight_time_s=80",
-    "--train.worlds=4", "--train.hidden=16", "--train.checkpoint_every=200",
-    "--d3qn.learning_starts=100", "--d3qn.replay_capacity=2000", "--d3qn.batch_size=16",
-    "--d3qn.target_update_interval=50",
+    *SMALL_TRAINING, "--train.checkpoint_every=200", "--d3qn.target_update_interval=50",
     "--league.generations=2", "--league.collector_steps=800", "--league.jammer_steps=600",
     "--league.eval_episodes=8", "--league.eval_worlds=4",
 ]
 TUNE = [
-    "tune", "--seed", "3",
-    "--world.size_m=300", "--world.deadline_s=60", "--world.departure_size_m=50",
-    "--world.landing_size_m=50", "--traffic.count=1", "--iot.count=2", "--iot.edge_margin_m=20",
-    "--train.worlds=4", "--train.hidden=16", "--d3qn.learning_starts=100",
-    "--d3qn.batch_size=16", "--d3qn.replay_capacity=2000", "--tune.train_seeds=2",
+    "tune", "--seed", "3", *SMALL_WORLD, *SMALL_TRAINING, "--tune.train_seeds=2",
     "--tune.budget_steps=400", "--tune.eval_episodes=4",
     "--tune.params=reward.data:1:20:10", "--tune.max_evals=5",
 ]

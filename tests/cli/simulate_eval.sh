@@ -7,28 +7,15 @@
 set -u
 
 BIN=${1:?usage: simulate_eval.sh UAVARENA_BINARY SOURCE_DIR}
-T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_simulate_eval.XXXXXX") || exit 1
-trap 'rm -rf "$T"' EXIT
+TEST_NAME=simulate_eval
+source "$(dirname "$0")/../lib/common.bash"
 start=$SECONDS
 
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-
-# run NAME ARGS...: `uavarena ARGS...` must exit 0; stdout goes to $T/NAME.json.
-run() {
-  local name=$1
-  shift
-  "$BIN" "$@" >"$T/$name.json" 2>"$T/$name.err" ||
-    fail "'uavarena $*' exited $?: $(tail -c 1500 "$T/$name.err")"
-}
-
-# check_json NAME EPISODES: $T/NAME.json is one JSON object with the eval contract's keys,
+# check_json NAME EPISODES: $T/NAME.out is one JSON object with the eval contract's keys,
 # `episodes` = EPISODES, rates in [0, 1] and each value inside its 95% interval (DR and APL
 # null without a successful mission).
 check_json() {
-  python3 - "$T/$1.json" "$2" <<'EOF' || fail "$1: bad JSON output: $(head -c 1500 "$T/$1.json")"
+  python3 - "$T/$1.out" "$2" <<'EOF' || fail "$1: bad JSON output: $(head -c 1500 "$T/$1.out")"
 import json, math, sys
 text = open(sys.argv[1]).read()
 j = json.loads(text)
@@ -52,7 +39,7 @@ EOF
 # The results of a JSON output: everything but its provenance (which names the command and
 # the policies as they were written), one key per line.
 results() {
-  python3 -c "import json,sys; j=json.load(open(sys.argv[1])); j.pop('provenance', None); print(json.dumps(j, indent=0, sort_keys=True))" "$T/$1.json"
+  python3 -c "import json,sys; j=json.load(open(sys.argv[1])); j.pop('provenance', None); print(json.dumps(j, indent=0, sort_keys=True))" "$T/$1.out"
 }
 
 # same A B: the same results; when the runs asked for the same thing (the same provenance),
@@ -63,7 +50,7 @@ same() {
 }
 
 differ() {
-  [ "$(results "$1")" == "$(results "$2")" ] && fail "$1 and $2 are identical: $(cat "$T/$1.json")"
+  [ "$(results "$1")" == "$(results "$2")" ] && fail "$1 and $2 are identical: $(cat "$T/$1.out")"
   return 0
 }
 
@@ -72,7 +59,7 @@ run sim simulate --json --episodes 40 --seed 11
 check_json sim 40
 run sim_again simulate --json --episodes 40 --seed 11
 same sim sim_again
-cmp -s "$T/sim.json" "$T/sim_again.json" || fail "the same simulate twice printed different JSON"
+cmp -s "$T/sim.out" "$T/sim_again.out" || fail "the same simulate twice printed different JSON"
 run sim_w3t2 simulate --json --episodes 40 --seed 11 --worlds 3 --threads 2
 same sim sim_w3t2
 run sim_w64 simulate --json --episodes 40 --seed 11 --worlds 64

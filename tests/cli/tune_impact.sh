@@ -5,12 +5,8 @@
 #   bash tests/cli/tune_impact.sh UAVARENA_BINARY SOURCE_DIR
 set -u
 BIN=${1:?usage: tune_impact.sh UAVARENA_BINARY SOURCE_DIR}
-T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_tune_impact.XXXXXX") || exit 1
-trap 'rm -rf "$T"' EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
+TEST_NAME=tune_impact
+source "$(dirname "$0")/../lib/common.bash"
 
 TINY=(--world.size_m=300 --world.deadline_s=60 --world.departure_size_m=50
       --world.landing_size_m=50 --traffic.count=1 --iot.count=2 --iot.edge_margin_m=20

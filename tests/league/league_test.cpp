@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -22,28 +23,11 @@ using json = nlohmann::json;
 
 struct Killed {};  // not a std::exception: nothing in the league may swallow it
 
-using test::set_key;
-
 LeagueSettings tiny_settings() {
-  LeagueSettings s;
-  s.scenario = test::tiny_jammer_scenario();
-  s.train = test::tiny_train("400");
-  for (auto [k, v] : std::map<std::string, std::string>{{"league.generations", "2"},
-                                                        {"league.meta_solver", "uniform"},
-                                                        {"league.eval_episodes", "6"},
-                                                        {"league.eval_worlds", "6"},
-                                                        {"league.collector_steps", "1000"},
-                                                        {"league.jammer_steps", "1000"}})
-    set_key(league_keys(), s.league, k, v);
-  s.seed = 7;
-  return s;
+  return test::tiny_league("uniform", "400", 7);
 }
 
-std::string fresh_dir(const std::string& name) {
-  std::string dir = test_support::process_temp_path("league_test_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
+using test_support::fresh_process_path;
 
 std::string cell_key(const LeagueEvent& e) {
   return std::to_string(e.row) + "," + std::to_string(e.col);
@@ -53,37 +37,33 @@ std::string cell_key(const LeagueEvent& e) {
 class LeagueTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    baseline_dir_ = fresh_dir("baseline");
+    baseline_dir_ = fresh_process_path("baseline");
     LeagueHooks hooks;
     hooks.on_phase = [](const LeagueEvent& e) {
       ++phases_;
       if (e.kind == LeagueEvent::Kind::kCellDone)
         cells_by_generation_[e.generation].push_back(cell_key(e));
     };
-    state_ = new LeagueState(run_league(tiny_settings(), baseline_dir_, false, hooks));
+    state_ =
+        std::make_unique<LeagueState>(run_league(tiny_settings(), baseline_dir_, false, hooks));
     manifest_ = read_file(baseline_dir_ + "/manifest.json");
   }
-  static void TearDownTestSuite() {
-    delete state_;
-    state_ = nullptr;
-  }
+  static void TearDownTestSuite() { state_.reset(); }
 
   // Copies the finished baseline league (to corrupt it).
   static std::string copy_baseline(const std::string& name) {
-    std::string dir = fresh_dir(name);
-    fs::copy(baseline_dir_, dir, fs::copy_options::recursive);
-    return dir;
+    return test_support::fresh_copy(baseline_dir_, name);
   }
 
   static std::string baseline_dir_;
   static std::string manifest_;
-  static LeagueState* state_;
+  static std::unique_ptr<LeagueState> state_;
   static int phases_;
   static std::map<int, std::vector<std::string>> cells_by_generation_;
 };
 std::string LeagueTest::baseline_dir_;
 std::string LeagueTest::manifest_;
-LeagueState* LeagueTest::state_ = nullptr;
+std::unique_ptr<LeagueState> LeagueTest::state_;
 int LeagueTest::phases_ = 0;
 std::map<int, std::vector<std::string>> LeagueTest::cells_by_generation_;
 
@@ -157,7 +137,7 @@ TEST_F(LeagueTest, SettingsRoundTripThroughIni) {
 // Kills the league after the phases listed (counted from the start of each process), resumes
 // each time, and compares the final manifest with the uninterrupted run's.
 TEST_F(LeagueTest, KillAndResumeAtPhasesGivesTheSameManifest) {
-  const std::string dir = fresh_dir("kill_phases");
+  const std::string dir = fresh_process_path("kill_phases");
   std::multiset<std::string> cells;                // every cell evaluation over all processes
   const std::vector<int> kills = {1, 3, 4, 2, 5};  // phase 1, 4, 8, 10, 15 of 18 overall
   bool resume = false;
@@ -183,7 +163,7 @@ TEST_F(LeagueTest, KillAndResumeAtPhasesGivesTheSameManifest) {
 // Kills mid-training: after a Trainer checkpoint (resumes the Trainer) and before the first
 // one (restarts the training).
 TEST_F(LeagueTest, KillMidTrainingResumesTheTrainer) {
-  const std::string dir = fresh_dir("kill_training");
+  const std::string dir = fresh_process_path("kill_training");
   struct Kill {
     std::string member;
     long long at_step;
@@ -236,7 +216,7 @@ TEST_F(LeagueTest, RefusesToOverwriteAndChecksSettingsOnResume) {
 }
 
 TEST_F(LeagueTest, InitialCollectorFromACheckpointIsCopiedIntoTheLeague) {
-  const std::string dir = fresh_dir("initial_checkpoint");
+  const std::string dir = fresh_process_path("initial_checkpoint");
   LeagueSettings s = tiny_settings();
   s.league.generations = 0;
   s.league.initial_collector = baseline_dir_ + "/policies/c2.pt";
@@ -257,7 +237,7 @@ TEST_F(LeagueTest, InitialCollectorFromACheckpointIsCopiedIntoTheLeague) {
 }
 
 TEST_F(LeagueTest, ACollectorOfANarrowerLayoutIsWarmStartedAcrossLayouts) {
-  const std::string dir = fresh_dir("narrower_parent");
+  const std::string dir = fresh_process_path("narrower_parent");
   LeagueSettings s = tiny_settings();
   s.league.generations = 1;
   s.league.initial_collector = baseline_dir_ + "/policies/c2.pt";
@@ -270,7 +250,7 @@ TEST_F(LeagueTest, ACollectorOfANarrowerLayoutIsWarmStartedAcrossLayouts) {
   // ... and taught by it, reading the learner's observations projected onto its layout.
   EXPECT_EQ(state.collectors[1].teacher, "c0");
   // A wider parent cannot be mapped onto a narrower layout: that start is from scratch.
-  const std::string narrow = fresh_dir("wider_parent");
+  const std::string narrow = fresh_process_path("wider_parent");
   LeagueSettings n = tiny_settings();
   n.league.generations = 1;
   n.league.initial_collector = dir + "/policies/c1.pt";
@@ -292,7 +272,7 @@ TEST_F(LeagueTest, GenerationZeroHoldsSeveralMembersPerRole) {
   hooks.on_phase = [&](const LeagueEvent& e) {
     if (e.kind == LeagueEvent::Kind::kCellDone) cells.push_back(cell_key(e));
   };
-  const std::string dir = fresh_dir("several_initial");
+  const std::string dir = fresh_process_path("several_initial");
   LeagueState state = run_league(s, dir, false, hooks);
   ASSERT_EQ(state.collectors.size(), 3u);
   ASSERT_EQ(state.jammers.size(), 4u);
@@ -318,7 +298,7 @@ TEST_F(LeagueTest, GenerationZeroHoldsSeveralMembersPerRole) {
   const std::string manifest = read_file(dir + "/manifest.json");
   EXPECT_EQ(to_json(load_league(dir)).dump(1) + "\n", manifest);
   // Killed after the second member of generation 0 and after its third cell.
-  const std::string killed = fresh_dir("several_initial_killed");
+  const std::string killed = fresh_process_path("several_initial_killed");
   bool resume = false;
   for (int kill : {2, 7, 0}) {
     int phases = 0;
@@ -343,7 +323,7 @@ TEST_F(LeagueTest, RoleSettingsReachEachTraining) {
   s.league.jammer.teacher = "guard";
   s.league.jammer.epsilon_start = 0.7;
   s.league.jammer.warm_start = "scratch";
-  const std::string dir = fresh_dir("role_settings");
+  const std::string dir = fresh_process_path("role_settings");
   LeagueState state = run_league(s, dir, false);
   EXPECT_EQ(state.collectors[1].teacher, "");
   EXPECT_EQ(state.jammers[1].teacher, "guard");

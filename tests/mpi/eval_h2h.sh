@@ -20,7 +20,7 @@ J=(--scenario.name=jammer --traffic.count=4 --iot.count=8)
 check_eval() {
   local case=$1 ranks=$2
   shift 2
-  single "${case}_0" "$@" --json --seed 5 --episodes-csv "$T/${case}_0.csv"
+  run "${case}_0" "$@" --json --seed 5 --episodes-csv "$T/${case}_0.csv"
   for n in $ranks; do
     mpi $n "${case}_$n" "$@" --json --seed 5 --episodes-csv "$T/${case}_$n.csv"
     same "$T/${case}_0.out" "$T/${case}_$n.out"
@@ -36,7 +36,7 @@ check_eval mix 3 eval "${J[@]}" --collector "$T/run,greedy:2" --jammer "chase,ho
 
 # h2h: every cell's episodes shared between the ranks; the CSV on stdout and in --out.
 H=(h2h "${J[@]}" --collectors "greedy,$T/run" --jammers "none,chase" --episodes 12 --seed 9)
-single h2h_0 "${H[@]}" --out "$T/h2h_0.csv"
+run h2h_0 "${H[@]}" --out "$T/h2h_0.csv"
 for n in 2 3; do
   mpi $n h2h_$n "${H[@]}" --out "$T/h2h_$n.csv"
   same "$T/h2h_0.out" "$T/h2h_$n.out"
@@ -46,7 +46,7 @@ done
 # impact: the same list of cells x episodes shared between the ranks (7 episodes x 4 cells on
 # 3 ranks: slices that end inside cells).
 I=(impact "${J[@]}" --collectors "greedy,$T/run" --jammers none,chase --episodes 7 --seed 4 --csv)
-single impact_0 "${I[@]}"
+run impact_0 "${I[@]}"
 [ "$(wc -l <"$T/impact_0.out")" -eq 5 ] || fail "impact of 2 x 2 cells printed $(wc -l <"$T/impact_0.out") lines, not 5"
 for n in 2 3; do
   mpi $n impact_$n "${I[@]}"

@@ -51,7 +51,7 @@ same_league() {
   done
 }
 
-single ref league --config "$T/tiny.ini" --out "$T/ref"
+run ref league --config "$T/tiny.ini" --out "$T/ref"
 for n in 2 3; do
   mpi $n l$n league --config "$T/tiny.ini" --out "$T/l$n"
   same_league "$T/ref" "$T/l$n"
@@ -71,7 +71,7 @@ same_league "$T/ref" "$T/k1"
 # Rank 1 dies as it starts its second training (j2); resume without mpirun.
 mpi_dies 3 dies_train 1:league-train:2 league --config "$T/tiny.ini" --out "$T/k2"
 grep -q "gen 2: trained c2" "$T/k2/league.log" || fail "c2 (rank 0) should be ready before j2 died"
-single resume2 league --config "$T/tiny.ini" --out "$T/k2" --resume
+run resume2 league --config "$T/tiny.ini" --out "$T/k2" --resume
 same_league "$T/ref" "$T/k2"
 
 echo "mpi league: all checks passed in $((SECONDS - start)) s"

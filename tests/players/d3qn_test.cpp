@@ -17,6 +17,7 @@
 #include "core/atomic_file.h"
 #include "players/policy_factory.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/tiny_configs.h"
 
 namespace uavarena {
 namespace {
@@ -925,17 +926,14 @@ struct ChainLoop {
 };
 
 D3QNConfig chain_config() {
-  D3QNConfig c;
+  TrainConfig t;
+  test::set_keys(train_keys(), t,
+                 "d3qn.learning_rate=1e-3 d3qn.gamma=0.95 d3qn.batch_size=32 "
+                 "d3qn.replay_capacity=4000 d3qn.learning_starts=200 d3qn.train_every=2 "
+                 "d3qn.target_update_interval=100 d3qn.epsilon_decay_fraction=0.5");
+  D3QNConfig c = t.d3qn;
   c.hidden_sizes = {32, 32};
-  c.learning_rate = 1e-3;
-  c.gamma = 0.95;
-  c.batch_size = 32;
-  c.replay_capacity = 4000;
-  c.learning_starts = 200;
-  c.train_every = 2;
-  c.target_update_interval = 100;
   c.total_env_steps = 6000;
-  c.epsilon_decay_fraction = 0.5;
   c.seed = 3;
   return c;
 }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -37,13 +38,14 @@ double around_disc(double h, double r) {
   return 2 * std::sqrt(h * h - r * r) + r * (kPi - 2 * std::acos(r / h));
 }
 
-// Random scene: two rotated rectangles and a circle in [-100, 100]^2.
+// Random scene: two rotated rectangles and a circle in [-100, 100]^2, given to `router` with
+// 5 m of clearance.
 struct Scene {
   std::vector<Polygon> polygons;
   std::vector<Circle> circles;
 };
 
-Scene random_scene(std::mt19937* rng) {
+Scene random_scene(Router* router, std::mt19937* rng) {
   std::uniform_real_distribution<double> pos(-80, 80), size(5, 30), angle(0, kPi);
   Scene s;
   for (int i = 0; i < 2; ++i) {
@@ -55,6 +57,7 @@ Scene random_scene(std::mt19937* rng) {
     s.polygons.push_back(p);
   }
   s.circles.push_back({Vec2(pos(*rng), pos(*rng)), size(*rng)});
+  router->set_obstacles(s.polygons, s.circles, 5.0);
   return s;
 }
 
@@ -202,13 +205,21 @@ TEST(Route, UnreachableTargetFallsBackToTheStraightLine) {
   EXPECT_TRUE(router.path(from, {0, 60}).reachable);  // outside the box is fine
 }
 
-TEST(Route, LengthsFromAgreesWithPath) {
-  std::mt19937 rng(7);
+// Calls check(scene, its index, router, rng) on `count` random scenes drawn from `seed`, with
+// the router set to each.
+void on_random_scenes(unsigned seed, int count,
+                      const std::function<void(const Scene&, int, Router&, std::mt19937&)>& check) {
+  std::mt19937 rng(seed);
   Router router;
+  for (int i = 0; i < count; ++i) {
+    const Scene s = random_scene(&router, &rng);
+    check(s, i, router, rng);
+  }
+}
+
+TEST(Route, LengthsFromAgreesWithPath) {
   int detours = 0;
-  for (int scene = 0; scene < 4; ++scene) {
-    const Scene s = random_scene(&rng);
-    router.set_obstacles(s.polygons, s.circles, 5.0);
+  on_random_scenes(7, 4, [&](const Scene& s, int scene, Router& router, std::mt19937& rng) {
     const Vec2 from = random_free_point(router, &rng);
     std::vector<Vec2> targets;
     for (int i = 0; i < 50; ++i) targets.push_back(random_free_point(router, &rng));
@@ -225,17 +236,13 @@ TEST(Route, LengthsFromAgreesWithPath) {
       detours += !p.direct;
     }
     EXPECT_FALSE(paths.back().reachable);
-  }
+  });
   EXPECT_GT(detours, 20);  // the comparison covers the graph search, not only straight lines
 }
 
 TEST(Route, PathsAreClearSymmetricAndObeyTheTriangleInequality) {
-  std::mt19937 rng(11);
-  Router router;
   int detours = 0;
-  for (int scene = 0; scene < 20; ++scene) {
-    const Scene s = random_scene(&rng);
-    router.set_obstacles(s.polygons, s.circles, 5.0);
+  on_random_scenes(11, 20, [&](const Scene&, int, Router& router, std::mt19937& rng) {
     for (int q = 0; q < 10; ++q) {
       const Vec2 a = random_free_point(router, &rng), b = random_free_point(router, &rng),
                  c = random_free_point(router, &rng);
@@ -250,7 +257,7 @@ TEST(Route, PathsAreClearSymmetricAndObeyTheTriangleInequality) {
       EXPECT_LE(router.path(a, c).length, ab.length + router.path(b, c).length + 1e-9);
       detours += !ab.direct;
     }
-  }
+  });
   EXPECT_GT(detours, 20);
 }
 

@@ -64,12 +64,12 @@ TEST(GreedyCollector, WithTrafficFlagsTakesOnlyLegalActions) {
   env.reset(11);
   long long acted = 0, restricted = 0, would_break_a_flag = 0;
   for (int step = 0; step < 400; ++step) {
-    const float* obs = env.collector_obs();
+    const float* obs = env.collector_rows().obs.data();
     greedy.act(obs, rows, dim, actions.data());
     // The unflagged greedy reads the same rows: its layout is a prefix of the flagged one.
     unflagged.act(obs, rows, dim, unflagged_actions.data());
     for (int r = 0; r < rows; ++r) {
-      if (!env.collector_live()[r]) continue;
+      if (!env.collector_rows().live[r]) continue;
       const float* flags = obs + static_cast<size_t>(r) * dim + legal_at;
       ++acted;
       bool all_legal = true;
@@ -133,11 +133,11 @@ TEST(ChaseJammer, WithTrafficFlagsTakesOnlyLegalActions) {
   env.reset(5);
   long long acted = 0, restricted = 0;
   for (int step = 0; step < 300; ++step) {
-    chase.act(env.jammer_obs(), rows, dim, jam.data());
-    greedy.act(env.collector_obs(), rows, cdim, col.data());
+    chase.act(env.jammer_rows().obs.data(), rows, dim, jam.data());
+    greedy.act(env.collector_rows().obs.data(), rows, cdim, col.data());
     for (int r = 0; r < rows; ++r) {
-      if (!env.jammer_live()[r]) continue;
-      const float* flags = env.jammer_obs() + static_cast<size_t>(r) * dim + legal_at;
+      if (!env.jammer_rows().live[r]) continue;
+      const float* flags = env.jammer_rows().obs.data() + static_cast<size_t>(r) * dim + legal_at;
       ++acted;
       bool all = true;
       for (int a = 0; a < jl.block("legal_actions").count; ++a) all &= flags[a] > 0.5f;

@@ -23,6 +23,7 @@
 #include "players/policy_factory.h"
 #include "players/scripted.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/tiny_configs.h"
 
 namespace uavarena {
 namespace {
@@ -453,10 +454,9 @@ TEST(Trainer, NonFiniteLossStopsTrainingAndKeepsTheLastGoodCheckpoint) {
   TempDir tmp;
   const ScenarioConfig scenario = tiny_scenario();
   TrainConfig config = tiny_train(2000);
-  config.checkpoint_every = 250;
-  config.eval_every = 250;
-  config.d3qn.learning_starts = 300;
-  config.d3qn.learning_rate = 1e30;
+  test::set_keys(train_keys(), config,
+                 "train.checkpoint_every=250 train.eval_every=250 d3qn.learning_starts=300 "
+                 "d3qn.learning_rate=1e30");
   ASSERT_FALSE(validate(config).has_value());
   const std::string dir = tmp.sub("run");
   std::string message;
@@ -495,24 +495,17 @@ TEST(Trainer, NonFiniteLossStopsTrainingAndKeepsTheLastGoodCheckpoint) {
 TEST(Trainer, D3QNBeatsRandomOnATinyTask) {
   TempDir tmp;
   ScenarioConfig scenario = *scenario_preset("single");
-  scenario.iot_count = 1;
-  scenario.traffic_count = 0;
-  scenario.size_m = 300;
-  scenario.deadline_s = 120;
-  scenario.departure_size_m = 50;
-  scenario.landing_size_m = 50;
+  test::set_keys(scenario_keys(), scenario,
+                 "iot.count=1 traffic.count=0 world.size_m=300 world.deadline_s=120 "
+                 "world.departure_size_m=50 world.landing_size_m=50");
   ASSERT_FALSE(validate(scenario).has_value()) << *validate(scenario);
 
+  // One segment (checkpoint_every = total_steps): no checkpoint cost mid-run.
   TrainConfig config;
-  config.total_steps = 30000;
-  config.checkpoint_every = 30000;  // one segment: no checkpoint cost mid-run
-  config.eval_every = 30000;
-  config.worlds = 16;
-  config.hidden = "64,64";
-  config.d3qn.learning_starts = 1000;
-  config.d3qn.replay_capacity = 30000;
-  config.d3qn.n_step = 3;
-  config.d3qn.target_update_interval = 250;
+  test::set_keys(train_keys(), config,
+                 "train.total_steps=30000 train.checkpoint_every=30000 train.eval_every=30000 "
+                 "train.worlds=16 train.hidden=64,64 d3qn.learning_starts=1000 "
+                 "d3qn.replay_capacity=30000 d3qn.n_step=3 d3qn.target_update_interval=250");
   ASSERT_FALSE(validate(config).has_value()) << *validate(config);
 
   auto start = std::chrono::steady_clock::now();

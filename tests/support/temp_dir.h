@@ -19,6 +19,42 @@ inline std::string process_temp_path(const std::string& name) {
       .string();
 }
 
+// The root of fresh_process_path's directories, removed when the test program ends.
+class RemoveProcessTestRoot : public ::testing::Environment {
+ public:
+  static std::string root() { return process_temp_path("tests"); }
+  void TearDown() override {
+    std::error_code ignored;
+    std::filesystem::remove_all(root(), ignored);
+  }
+};
+inline const ::testing::Environment* const kRemoveProcessTestRoot =
+    ::testing::AddGlobalTestEnvironment(new RemoveProcessTestRoot);
+
+// A path of this process that nothing occupies (a previous run's leftovers are removed) and
+// nothing is created at; it lasts until the test program ends, so a fixture's directory can
+// serve every test of its suite. `name` may not contain '/'.
+inline std::string fresh_process_path(const std::string& name) {
+  const std::filesystem::path path = std::filesystem::path(RemoveProcessTestRoot::root()) / name;
+  std::filesystem::remove_all(path);
+  std::filesystem::create_directories(path.parent_path());
+  return path.string();
+}
+
+// A fresh_process_path made an empty directory.
+inline std::string fresh_process_dir(const std::string& name) {
+  const std::string path = fresh_process_path(name);
+  std::filesystem::create_directories(path);
+  return path;
+}
+
+// A fresh_process_path holding a copy of the directory `from`.
+inline std::string fresh_copy(const std::string& from, const std::string& name) {
+  const std::string path = fresh_process_path(name);
+  std::filesystem::copy(from, path, std::filesystem::copy_options::recursive);
+  return path;
+}
+
 struct TempDir {
   std::string path;
   TempDir() {

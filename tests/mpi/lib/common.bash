@@ -1,5 +1,6 @@
 # Shared by tests/mpi/*.sh: skip (exit 77, ctest's SKIP_RETURN_CODE) when the binary was built
-# without MPI; `mpi N ARGS...` runs `uavarena ARGS...` on N ranks on this machine.
+# without MPI; `mpi N ARGS...` runs `uavarena ARGS...` on N ranks on this machine (run, fail
+# and the scratch directory $T come from tests/lib/common.bash).
 #   source tests/mpi/lib/common.bash; BIN is the uavarena binary.
 set -u
 if ! "$BIN" --version 2>/dev/null | grep -q "MPI: yes"; then
@@ -8,14 +9,9 @@ if ! "$BIN" --version 2>/dev/null | grep -q "MPI: yes"; then
 fi
 command -v mpirun >/dev/null || { echo "FAIL: the binary has MPI but mpirun is missing" >&2; exit 1; }
 
-T=$(mktemp -d "${TMPDIR:-/tmp}/uavarena_mpi.XXXXXX") || exit 1
-trap 'rm -rf "$T"' EXIT
+TEST_NAME=mpi
+source "$(dirname "${BASH_SOURCE[0]}")/../../lib/common.bash"
 start=$SECONDS
-
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
 
 # This machine only: shared memory between the ranks (TCP on the loopback interface as the
 # fallback, and for mpirun's own channel), more ranks than cores allowed, no pinning (two
@@ -31,14 +27,6 @@ mpi() {
   shift 2
   "${MPIRUN[@]}" -n "$n" "$BIN" "$@" >"$T/$name.out" 2>"$T/$name.err" ||
     fail "'mpirun -n $n uavarena $*' exited $?: $(tail -c 1500 "$T/$name.err")"
-}
-
-# single NAME ARGS...: the same without mpirun.
-single() {
-  local name=$1
-  shift
-  "$BIN" "$@" >"$T/$name.out" 2>"$T/$name.err" ||
-    fail "'uavarena $*' exited $?: $(tail -c 1500 "$T/$name.err")"
 }
 
 # mpi_dies N NAME SPEC ARGS...: with UAVARENA_TEST_EXIT=SPEC (a rank exits during the work),
