@@ -26,11 +26,19 @@ std::vector<FinishedEpisode> evaluate(const ScenarioConfig& config, const Side& 
     if (env.finished().empty()) continue;
     out.insert(out.end(), env.finished().begin(), env.finished().end());
     if (options.progress) options.progress(static_cast<int64_t>(out.size()), count);
+    if (options.stop && options.stop()) break;
   }
   std::sort(out.begin(), out.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
     return a.episode < b.episode;
   });
   return out;
+}
+
+std::vector<FinishedEpisode> complete_prefix(std::vector<FinishedEpisode> episodes, int64_t first) {
+  size_t k = 0;
+  while (k < episodes.size() && episodes[k].episode == first + static_cast<int64_t>(k)) ++k;
+  episodes.resize(k);
+  return episodes;
 }
 
 std::pair<int64_t, int64_t> episode_slice(int64_t episodes, int rank, int ranks) {

@@ -23,7 +23,15 @@ struct EvalOptions {
   int64_t end_episode = -1;
   // Called after each step that finished episodes, with the running count.
   std::function<void(int64_t done, int64_t total)> progress;
+  // Polled after every step: true ends the evaluation there, with the episodes finished so
+  // far (eval's answer to SIGINT; complete_prefix gives the part that is a fair sample).
+  std::function<bool()> stop;
 };
+
+// The longest run of episodes first, first + 1, ... that `episodes` (in episode order) holds:
+// a stopped evaluation's fair part. The other finished episodes are not a fair sample, since
+// short episodes (a collision, an early landing) end first.
+std::vector<FinishedEpisode> complete_prefix(std::vector<FinishedEpisode> episodes, int64_t first);
 
 // Runs the episodes (of the slice) and returns them in episode order. The layouts the
 // environment writes are the config's; members that name their own layout get it (see Rollout).

@@ -77,28 +77,40 @@ std::string to_json(const MetricSummary& s) {
   return j.dump();
 }
 
-std::string to_text(const MetricSummary& s) {
+std::string to_text(const MetricSummary& s, bool with_jammer) {
   std::ostringstream o;
   o.setf(std::ios::fixed);
   o.precision(4);
   const bool any_success = s.successes > 0;
-  o << "episodes " << s.episodes << "\n"
-    << "SR   " << s.sr << "  [" << s.sr_ci.lo << ", " << s.sr_ci.hi << "]\n";
+  auto interval = [&](const Interval& ci) {
+    std::ostringstream t;
+    t.setf(std::ios::fixed);
+    t.precision(o.precision());
+    t << "  [" << ci.lo << ", " << ci.hi << "]";
+    return t.str();
+  };
+  o << "episodes " << s.episodes << "; [lo, hi] are 95% intervals (Wilson for rates, "
+    << "percentile bootstrap for means)\n"
+    << "SR   " << s.sr << interval(s.sr_ci)
+    << "  success: landed before the deadline, no collision\n";
   if (any_success)
-    o << "DR   " << s.dr << "  [" << s.dr_ci.lo << ", " << s.dr_ci.hi
-      << "]  (successful missions)\n";
+    o << "DR   " << s.dr << interval(s.dr_ci)
+      << "  data collected / available, successful missions\n";
   else
     o << "DR   n/a (no successful mission)\n";
-  o << "CR   " << s.cr << "  [" << s.cr_ci.lo << ", " << s.cr_ci.hi << "]\n";
+  o << "CR   " << s.cr << interval(s.cr_ci) << "  collision with a UAV\n";
   o.precision(1);
   if (any_success)
-    o << "APL  " << s.apl << " m  [" << s.apl_ci.lo << ", " << s.apl_ci.hi << "]\n";
+    o << "APL  " << s.apl << " m" << interval(s.apl_ci) << "  path length, successful missions\n";
   else
     o << "APL  n/a (no successful mission)\n";
   o.precision(4);
-  o << "score " << s.score << "  [" << s.score_ci.lo << ", " << s.score_ci.hi << "]\n"
-    << "obstacle/out-of-area " << s.obstacle_rate << ", timed out " << s.timeout_rate
-    << ", jammer collided " << s.jammer_collision_rate << "\n";
+  o << "score " << s.score << interval(s.score_ci)
+    << "  mission score: DR of a successful mission, else 0 (the league's payoff)\n"
+    << "obstacle/out-of-area " << s.obstacle_rate << ", timed out " << s.timeout_rate << "\n";
+  if (with_jammer)
+    o << "jammer collided " << s.jammer_collision_rate << interval(s.jammer_collision_ci)
+      << "  episodes whose jammer crashed\n";
   o.precision(2);
   if (std::isnan(s.mean_sinr_db))
     o << "mean SINR while associated n/a (never associated)\n";

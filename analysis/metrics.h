@@ -35,7 +35,8 @@ MetricSummary summarize(const std::vector<EpisodeMetrics>& episodes, uint64_t bo
 // {"episodes": .., "sr": .., "sr_ci": [lo, hi], ...} on one line.
 std::string to_json(const MetricSummary& s);
 
-// A short human-readable block.
-std::string to_text(const MetricSummary& s);
+// A short human-readable block: each figure with its 95% interval and what it measures; the
+// jammer's collision rate only `with_jammer`.
+std::string to_text(const MetricSummary& s, bool with_jammer = true);
 
 }  // namespace uavarena

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -118,6 +119,7 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
         {"obstacle_rate", "obstacle / out-of-area rate"},
         {"timeout_rate", "timeout rate"},
         {"mean_sinr_db", "mean SINR while associated (dB)"},
+        {"jammer_collision_rate", "jammer collision rate"},
         {"mean_return", "mean episode return"}};
     std::vector<std::string> shown;
     auto row = [&](const std::string& key, const std::string& label) {
@@ -149,8 +151,11 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     for (const auto& [key, label] : named) row(key, label);
     for (const auto& [key, value] : e.items())
       if (value.is_number() && key != "episodes" &&
-          std::find(shown.begin(), shown.end(), key) == shown.end())
-        row(key, key);
+          std::find(shown.begin(), shown.end(), key) == shown.end()) {
+        std::string label = key;  // a key without a label of its own, in words
+        std::replace(label.begin(), label.end(), '_', ' ');
+        row(key, label);
+      }
     md << "\n";
   } else {
     md << (have_summary ? "`summary.json` holds no final evaluation (`final_eval` is null).\n\n"
@@ -187,35 +192,68 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
   if (have_eval && !eval.rows.empty()) {
     const int steps = eval.column("steps"), wall = eval.column("wall_s"), sr = eval.column("sr"),
               dr = eval.column("dr"), cr = eval.column("cr");
-    const int apl = std::find(eval.header.begin(), eval.header.end(), "apl") != eval.header.end()
-                        ? eval.column("apl")
-                        : -1;
+    auto optional_column = [&](const char* name) {
+      return std::find(eval.header.begin(), eval.header.end(), name) != eval.header.end()
+                 ? eval.column(name)
+                 : -1;
+    };
+    const int apl = optional_column("apl"), score = optional_column("score");
+    // The 95% intervals of SR and the score (runs started before they were logged lack them).
+    const int sr_lo = optional_column("sr_lo"), sr_hi = optional_column("sr_hi"),
+              score_lo = optional_column("score_lo"), score_hi = optional_column("score_hi");
+    auto at = [](const std::vector<double>& r, int c) {
+      return c >= 0 ? r[c] : std::numeric_limits<double>::quiet_NaN();
+    };
+    // Wall time in seconds for a short run (minutes would all read 0), else in minutes.
+    const double last_wall = eval.rows.back()[wall];
+    const bool in_minutes = last_wall >= 120;
+    const double wall_unit = in_minutes ? 60 : 1;
     std::ostringstream dat;
-    dat << "# steps wall_min sr dr cr\n";
-    md << "From `eval.csv`: the greedy policy on held-out seeds every `train.eval_every` steps.\n\n"
-       << "| steps | wall time (min) | SR | DR | CR |" << (apl >= 0 ? " APL (m) |" : "") << "\n"
-       << "|---:|---:|---:|---:|---:|" << (apl >= 0 ? "---:|" : "") << "\n";
+    dat << "# steps wall_" << (in_minutes ? "min" : "s")
+        << " sr dr cr score sr_lo sr_hi score_lo score_hi\n";
+    md << "From `eval.csv`: the greedy policy on held-out seeds every `train.eval_every` steps; "
+       << "SR and the score with 95% intervals (Wilson, bootstrap) where the run logged them.\n\n"
+       << "| steps | wall time (" << (in_minutes ? "min" : "s") << ") | SR | DR | CR |"
+       << (apl >= 0 ? " APL (m) |" : "") << (score >= 0 ? " score |" : "") << "\n"
+       << "|---:|---:|---:|---:|---:|" << (apl >= 0 ? "---:|" : "") << (score >= 0 ? "---:|" : "")
+       << "\n";
     for (const auto& r : eval.rows) {
-      dat << num(r[steps]) << " " << num(r[wall] / 60) << " " << num(r[sr]) << " " << num(r[dr])
-          << " " << num(r[cr]) << "\n";
-      md << "| " << fmt(r[steps], 0) << " | " << fmt(r[wall] / 60, 1) << " | " << fmt(r[sr], 3)
-         << " | " << fmt(r[dr], 3) << " | " << fmt(r[cr], 3) << " |"
-         << (apl >= 0 ? " " + fmt(r[apl], 0) + " |" : "") << "\n";
+      dat << num(r[steps]) << " " << num(r[wall] / wall_unit) << " " << num(r[sr]) << " "
+          << num(r[dr]) << " " << num(r[cr]) << " " << num(at(r, score)) << " " << num(at(r, sr_lo))
+          << " " << num(at(r, sr_hi)) << " " << num(at(r, score_lo)) << " " << num(at(r, score_hi))
+          << "\n";
+      md << "| " << fmt(r[steps], 0) << " | " << fmt(r[wall] / wall_unit, 1) << " | "
+         << fmt(r[sr], 3) << " | " << fmt(r[dr], 3) << " | " << fmt(r[cr], 3) << " |"
+         << (apl >= 0 ? " " + fmt(r[apl], 0) + " |" : "")
+         << (score >= 0 ? " " + fmt(r[score], 3) + " |" : "") << "\n";
     }
     md << "\n";
+    if (eval.rows.size() == 1)
+      md << "Only one evaluation, at the end: a lower `train.eval_every` (a multiple of "
+            "`train.checkpoint_every`) draws a curve.\n\n";
     w.write("eval.dat", dat.str());
+    const bool intervals = sr_lo >= 0 && score_lo >= 0;
     for (int by_steps = 0; by_steps < 2; ++by_steps) {
       const std::string stem = by_steps ? "eval_vs_steps" : "eval_vs_wall";
       const std::string x = by_steps ? "1" : "2";
       std::ostringstream gp;
       gp << "set title 'Held-out evaluation of the " << role << " during training'\n"
-         << "set xlabel '" << (by_steps ? "learner steps" : "wall time (min)") << "'\n"
-         << "set ylabel 'rate (fraction of episodes)'\nset yrange [0:1.05]\nset grid\n"
-         << "set format x '%.0f'\n"
+         << "set xlabel '"
+         << (by_steps     ? "learner steps"
+             : in_minutes ? "wall time (min)"
+                          : "wall time (s)")
+         << "'\n"
+         << "set ylabel 'rate or score'\nset yrange [0:1.05]\nset grid\n"
+         << "set format x '%g'\n"
          << "set key outside below center horizontal\n"  // under the x label, not on it
          << "plot 'eval.dat' using " << x << ":3 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
-         << "title 'SR (success)', \\\n"
-         << "     '' using " << x << ":4 with linespoints lw 2 pt 5 lc rgb '#31a354' "
+         << "title 'SR (success)', \\\n";
+      if (intervals)
+        gp << "     '' using " << x << ":3:7:8 with yerrorbars lc rgb '#3182bd' notitle, \\\n"
+           << "     '' using " << x << ":6 with linespoints lw 2 pt 13 lc rgb '#756bb1' "
+           << "title 'mission score', \\\n"
+           << "     '' using " << x << ":6:9:10 with yerrorbars lc rgb '#756bb1' notitle, \\\n";
+      gp << "     '' using " << x << ":4 with linespoints lw 2 pt 5 lc rgb '#31a354' "
          << "title 'DR (data, successful missions)', \\\n"
          << "     '' using " << x << ":5 with linespoints lw 2 pt 9 lc rgb '#de2d26' "
          << "title 'CR (collision)'\n";
@@ -240,6 +278,11 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     // x is the window's mean learner step too: the worlds start together, so episodes end in
     // waves, and the step of each window's last episode would draw the waves as stairs.
     auto ma_steps = moving_average(steps, window, options.max_curve_points);
+    const double run_steps =
+        have_summary && summary.contains("steps") && summary["steps"].is_number()
+            ? summary["steps"].get<double>()
+            : 0.0;
+    const double last_step = std::max(run_steps, steps.empty() ? 0.0 : steps.back());
     std::ostringstream dat;
     dat << "# steps return_ma success_ma dr_ma (moving averages over " << window
         << " episodes; steps: the window's mean)\n";
@@ -252,6 +295,9 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
        << " episodes'\n"
        << "set xlabel 'learner steps'\nset ylabel 'episode return (shaped reward)'\nset grid\n"
        << "set format x '%.0f'\n"
+       // The curve's x is each window's mean step, so it ends short of the run's last step;
+       // the axis still spans the whole run.
+       << "set xrange [0:" << num(last_step) << "]\n"
        << "plot 'return.dat' using 1:2 with lines lw 2 lc rgb '#3182bd' notitle\n";
     w.figure("return", 860, 500, gp.str());
     md << train.rows.size() << " training episodes in `train.csv` (exploring behaviour policy, "

@@ -1,5 +1,7 @@
 #include "analysis/report_writer.h"
 
+#include <limits>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -110,9 +112,13 @@ NumericCsv read_numeric_csv(const std::string& path, const std::vector<std::stri
                       std::to_string(csv.header.size()));
     std::vector<double> row;
     for (const std::string& f : fields) {
+      if (f.empty()) {  // a missing value: an undefined metric (DR without a success)
+        row.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       char* end = nullptr;
       double v = std::strtod(f.c_str(), &end);
-      if (f.empty() || *end != '\0')
+      if (*end != '\0')
         throw FileError(path + ": line " + std::to_string(i + 1) + ": '" + f + "' is not a number");
       row.push_back(v);
     }

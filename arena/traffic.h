@@ -24,6 +24,9 @@ class Traffic {
   // `clearance` from every point in `keep_clear` and clear of the obstacles.
   void reset(Rng& rng, const std::vector<Vec2>& keep_clear, double clearance);
 
+  // New routes on arrival come from `seed` from now on (World::reseed_future).
+  void reseed_routes(uint64_t seed) { route_rng_.reseed(seed); }
+
   // One step: preferred velocities toward the goals, ORCA, move, new routes on arrival.
   void step(double dt);
 

@@ -52,6 +52,11 @@ World::World(std::shared_ptr<const Scenario> scenario) : scenario_(std::move(sce
   keep_clear_.reserve(static_cast<size_t>(k) + 1);
 }
 
+void World::reseed_future(uint64_t seed) {
+  fading_rng_.reseed(derive_seed(seed, static_cast<uint64_t>(RngStream::kFading)));
+  traffic_.reseed_routes(derive_seed(seed, static_cast<uint64_t>(RngStream::kTraffic)));
+}
+
 void World::reset(uint64_t seed, bool jammer_present) {
   const ScenarioConfig& c = scenario_->config;
   jammer_present_ = jammer_present;

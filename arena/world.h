@@ -145,6 +145,12 @@ class World {
   // that are done); jammer_action is ignored without a jammer.
   void step(const int32_t* collector_actions, int32_t jammer_action);
 
+  // Draws the rest of the episode's randomness (the traffic's new routes, the fading) from
+  // `seed` instead of the episode's own streams. The state is unchanged, so copies of one
+  // world reseeded alike play the same future, and reseeded differently, other futures: a
+  // planner's sampled futures (players/rollout_planner.h), which must not know the real one.
+  void reseed_future(uint64_t seed);
+
   bool episode_over() const { return episode_over_; }
   const EpisodeMetrics& metrics() const { return metrics_; }
 

@@ -141,6 +141,10 @@ int cmd_bench(int argc, char** argv) {
     out["orca_" + std::to_string(n) + "_agents"] = bench_orca(n, repeats);
   if (!vm.count("skip-players")) {
     out["players"] = bench_players(repeats, quick);
+    out["rollout_planner"] = bench_rollout_planner(repeats, quick);
+    out["rollout_planner"]["env_steps_over_arena_step_rate"] =
+        out["rollout_planner"]["rollout_env_steps_per_s_per_core"].get<double>() /
+        out["world_step_1thread"]["median"].get<double>();
     // Learner steps/s of a whole training, one and two threads side by side (issue 23).
     const long long train_steps = quick ? 6000 : 30000;
     out["train_1thread"] = bench_training(1, repeats, train_steps);

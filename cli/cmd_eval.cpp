@@ -1,5 +1,6 @@
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "analysis/evaluate.h"
@@ -10,6 +11,7 @@
 #include "cli/progress.h"
 #include "core/atomic_file.h"
 #include "parallel/comm.h"
+#include "players/stop_signal.h"
 
 namespace uavarena::cli {
 
@@ -47,13 +49,33 @@ int cmd_eval(int argc, char** argv) {
   options.progress = [&](int64_t done, int64_t total) {
     progress.update("eval: " + std::to_string(done) + "/" + std::to_string(total) + " episodes, " +
                     Progress::duration(progress.elapsed_s()));
+    test_signal_point(done);
   };
+  // With one process, SIGINT or SIGTERM ends the evaluation with what it has: the result over
+  // the episodes 0..k-1 that all finished (complete_prefix), marked as partial. Under MPI the
+  // signal keeps its default action (the ranks would wait for each other).
+  std::optional<StopSignalScope> stop_scope;
+  if (parallel::world().size() == 1) {
+    stop_scope.emplace();
+    options.stop = [] { return stop_signal() != 0; };
+  }
   // Under MPI every rank plays its slice of the episodes; the root gets them all.
   std::vector<FinishedEpisode> episodes =
       evaluate_shared(config, collector.side, jammer.side, options);
   progress.done();
   if (!parallel::world().is_root()) return 0;
-  if (vm.count("episodes-csv")) {
+  const int stopped_by = stop_scope ? stop_signal() : 0;
+  if (stopped_by) {
+    episodes = complete_prefix(std::move(episodes), 0);
+    std::cerr << "eval: stopped by " << signal_name(stopped_by) << "; the result below is over "
+              << "episodes 0.." << static_cast<int64_t>(episodes.size()) - 1 << ", the first "
+              << episodes.size() << " of " << options.episodes
+              << " (later ones that had finished are left out: short episodes end first)\n";
+    if (episodes.empty())
+      throw Interrupted(stopped_by, "stopped by " + signal_name(stopped_by) +
+                                        " before episode 0 finished: no result");
+  }
+  if (vm.count("episodes-csv") && !stopped_by) {
     std::ostringstream csv;
     csv << "episode,seed,success,collision,obstacle,timed_out,bits_collected,bits_available,"
            "path_length_m,steps,mean_sinr_db\n";
@@ -71,12 +93,20 @@ int cmd_eval(int argc, char** argv) {
     nlohmann::json j = nlohmann::json::parse(to_json(summary));
     j["provenance"] = provenance("eval", config, options.seed, options.episodes,
                                  {{"collector", collector_text}, {"jammer", jammer_text}});
+    if (stopped_by) j["interrupted"] = signal_name(stopped_by);
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << "collector " << collector_text << ", jammer " << jammer_text << ", "
-              << config.iot_count << " devices\n"
-              << to_text(summary);
+    // Mixtures as drawn from: the weights normalised to sum 1.
+    std::cout << "collector " << mixture_option("collector", collector_text).normalised_text()
+              << ", jammer " << mixture_option("jammer", jammer_text).normalised_text() << ", "
+              << config.iot_count << " devices, seed " << options.seed << "\n"
+              << to_text(summary, jammer_text != "none");
   }
+  if (stopped_by)
+    throw Interrupted(stopped_by, "stopped by " + signal_name(stopped_by) + " after " +
+                                      std::to_string(episodes.size()) + " of " +
+                                      std::to_string(options.episodes) +
+                                      " episodes: the result above is partial");
   return 0;
 }
 

@@ -1,9 +1,12 @@
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "analysis/evaluate.h"
+#include "analysis/stats.h"
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "cli/policies.h"
@@ -26,7 +29,9 @@ const std::string kH2hUsage =
     "checkpoint path or a scripted name (collectors: " +
     scripted_names(Role::kCollector) + ";\njammers: " + scripted_names(Role::kJammer) +
     ", or none = no\njammer). The scenario defaults to the jammer scenario.\n\n"
-    "Output (stdout, and FILE.csv with --out), CSV with one header row:\n"
+    "Output: a table, one row per collector and one column per jammer, each cell the mean\n"
+    "payoff and its 95% interval (eval's: Wilson for --metric sr, percentile bootstrap for the\n"
+    "score). With --csv (and always in FILE.csv with --out), CSV with one header row:\n"
     "  collector,<jammer 1>,...,<jammer n>,se:<jammer 1>,...,se:<jammer n>\n"
     "then one row per collector: its name, the n means of the payoff (mission score =\n"
     "success x DR, or success with --metric sr) against each jammer, then the n standard\n"
@@ -43,6 +48,40 @@ std::vector<std::pair<std::string, Mixture>> player_list(const std::string& text
   }
 }
 
+// The matrix as an aligned text table: "mean [lo, hi]" per cell.
+std::string payoff_table(const std::vector<std::string>& collectors,
+                         const std::vector<std::string>& jammers,
+                         const std::vector<std::vector<double>>& mean,
+                         const std::vector<std::vector<Interval>>& ci, const std::string& metric,
+                         const EvalOptions& options) {
+  auto cell = [&](size_t i, size_t j) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.3f [%.3f, %.3f]", mean[i][j], ci[i][j].lo, ci[i][j].hi);
+    return std::string(text);
+  };
+  std::vector<size_t> width(jammers.size() + 1, std::string("collector").size());
+  for (const std::string& c : collectors) width[0] = std::max(width[0], c.size());
+  for (size_t j = 0; j < jammers.size(); ++j) {
+    width[j + 1] = std::max(jammers[j].size(), cell(0, j).size());
+    for (size_t i = 0; i < collectors.size(); ++i)
+      width[j + 1] = std::max(width[j + 1], cell(i, j).size());
+  }
+  auto pad = [](const std::string& s, size_t w) { return s + std::string(w - s.size(), ' '); };
+  std::ostringstream out;
+  out << (metric == "sr" ? "SR" : "mission score (DR of a successful mission, else 0)")
+      << " of each collector (row) against each jammer (column), " << options.episodes
+      << " episodes per cell, seed " << options.seed << ", 95% intervals\n\n"
+      << pad("collector", width[0]);
+  for (size_t j = 0; j < jammers.size(); ++j) out << "  " << pad(jammers[j], width[j + 1]);
+  out << "\n";
+  for (size_t i = 0; i < collectors.size(); ++i) {
+    out << pad(collectors[i], width[0]);
+    for (size_t j = 0; j < jammers.size(); ++j) out << "  " << pad(cell(i, j), width[j + 1]);
+    out << "\n";
+  }
+  return out.str();
+}
+
 }  // namespace
 
 int cmd_h2h(int argc, char** argv) {
@@ -54,7 +93,8 @@ int cmd_h2h(int argc, char** argv) {
       "required)")("metric", po::value<std::string>(),
                    "score (success x DR, default) | sr (success)")(
       "out", po::value<std::string>(), "also write the CSV to this file")(
-      "json", "print one JSON object (means, standard errors, provenance) instead of the CSV");
+      "csv", "print the CSV (payoff.csv's format) instead of the table")(
+      "json", "print one JSON object (means, standard errors, 95% intervals, provenance)");
   add_episode_options(desc, "episodes per cell (default 1000)");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "h2h", kH2hUsage, desc, vm)) return 0;
@@ -94,14 +134,6 @@ int cmd_h2h(int argc, char** argv) {
   auto policy_seed = [&](Role role, size_t index) {
     return derive_seed(options.seed, 0x4000 + 2 * index + (role == Role::kJammer));
   };
-  for (const auto* list : {&collector_list, &jammer_list})
-    for (const auto& entry : *list)
-      for (const MixtureEntry& member : entry.second.entries)
-        if (!member.absent() && !is_scripted_name(member.policy) &&
-            !std::filesystem::exists(checkpoint_files(member.policy).weights))
-          throw UsageError("policy '" + member.policy +
-                           "' is neither a scripted name nor a checkpoint (no file " +
-                           checkpoint_files(member.policy).weights + ")");
   // Fresh policies per cell (a scripted random policy then plays every cell alike); the
   // members' seeds follow the row or column and the member's place in its mixture.
   auto load_player = [&](Role role, size_t index) {
@@ -140,23 +172,27 @@ int cmd_h2h(int argc, char** argv) {
   const std::vector<std::vector<FinishedEpisode>> cells =
       evaluate_cells_shared(static_cast<int64_t>(R * C), options.episodes, play);
   std::vector<std::vector<double>> mean(R, std::vector<double>(C)), se = mean;
+  std::vector<std::vector<Interval>> ci(R, std::vector<Interval>(C));
   for (size_t cell = 0; cell < cells.size(); ++cell) {
     const size_t i = cell / C, j = cell % C;
-    const std::vector<FinishedEpisode>& episodes = cells[cell];
-    const double n = static_cast<double>(episodes.size());
-    double sum = 0, ss = 0;
     std::vector<double> v;
-    for (const FinishedEpisode& e : episodes)
+    for (const FinishedEpisode& e : cells[cell])
       v.push_back(metric == "sr" ? (e.metrics.success ? 1.0 : 0.0) : e.metrics.mission_score());
-    for (double x : v) sum += x;
-    mean[i][j] = sum / n;
-    for (double x : v) ss += (x - mean[i][j]) * (x - mean[i][j]);
-    se[i][j] = n > 1 ? std::sqrt(ss / (n - 1) / n) : 0.0;
+    mean[i][j] = sample_mean(v);
+    se[i][j] = v.size() > 1 ? standard_error(v) : 0.0;
+    // eval's intervals: Wilson for a rate, the percentile bootstrap of the mean for the score.
+    int64_t successes = 0;
+    for (double x : v) successes += x > 0.5;
+    ci[i][j] = metric == "sr" ? wilson_interval(successes, static_cast<int64_t>(v.size()))
+                              : bootstrap_mean_interval(v, options.seed);
   }
   progress.done();
   if (!root) return 0;
   const std::string csv = payoff_csv(collectors, jammers, mean, se);
   if (vm.count("out")) write_file_atomic(vm["out"].as<std::string>(), csv);
+  std::vector<std::vector<nlohmann::json>> ci_json(R, std::vector<nlohmann::json>(C));
+  for (size_t i = 0; i < R; ++i)
+    for (size_t j = 0; j < C; ++j) ci_json[i][j] = {ci[i][j].lo, ci[i][j].hi};
   if (vm.count("json")) {
     const nlohmann::json j = {
         {"metric", metric},
@@ -164,11 +200,14 @@ int cmd_h2h(int argc, char** argv) {
         {"jammers", jammers},
         {"mean", mean},
         {"se", se},
+        {"ci", ci_json},
         {"provenance", provenance("h2h", config, options.seed, options.episodes,
                                   {{"collectors", collectors}, {"jammers", jammers}})}};
     std::cout << j.dump(2) << "\n";
-  } else {
+  } else if (vm.count("csv")) {
     std::cout << csv;
+  } else {
+    std::cout << payoff_table(collectors, jammers, mean, ci, metric, options);
   }
   return 0;
 }

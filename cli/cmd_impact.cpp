@@ -27,10 +27,12 @@ std::string cell(double v, const Interval& ci) {
 
 int cmd_impact(int argc, char** argv) {
   po::options_description desc("impact options");
-  desc.add_options()("collectors", po::value<std::string>()->default_value("greedy"),
-                     "collectors, separated by ',' (each a policy or an A:w+B:w mixture)")(
-      "jammers", po::value<std::string>()->default_value("none,chase"),
-      "jammers, separated by ',' (policy, A:w+B:w mixture, or none)")(
+  desc.add_options()("collectors", po::value<std::string>()->default_value("greedy", ""),
+                     "collectors, separated by ',' (each a policy or an A:w+B:w mixture; default "
+                     "greedy)")("jammers",
+                                po::value<std::string>()->default_value("none,chase", ""),
+                                "jammers, separated by ',' (policy, A:w+B:w mixture, or none; "
+                                "default none,chase)")(
       "league", po::value<std::string>(), "add the league's final Nash mixtures (row and column)")(
       "csv", "print CSV instead of a Markdown table")(
       "json", "print one JSON object (every cell's metrics, provenance)");

@@ -12,12 +12,13 @@ namespace uavarena::cli {
 
 int cmd_simulate(int argc, char** argv) {
   po::options_description desc("simulate options");
-  const std::string collector_help = "scripted collector: " + scripted_names(Role::kCollector);
+  const std::string collector_help =
+      "scripted collector: " + scripted_names(Role::kCollector) + " (default greedy)";
   const std::string jammer_help = "scripted jammer: " + scripted_names(Role::kJammer) +
-                                  ", or none (given: the jammer scenario)";
-  desc.add_options()("collector", po::value<std::string>()->default_value("greedy"),
+                                  ", or none (given: the jammer scenario; default chase there)";
+  desc.add_options()("collector", po::value<std::string>()->default_value("greedy", ""),
                      collector_help.c_str())(
-      "jammer", po::value<std::string>()->default_value("chase"), jammer_help.c_str())(
+      "jammer", po::value<std::string>()->default_value("chase", ""), jammer_help.c_str())(
       "json", "print one JSON object instead of text");
   add_episode_options(desc, "episodes to run (default 1000)");
   add_print_config_option(desc);

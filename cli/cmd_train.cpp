@@ -48,7 +48,7 @@ int cmd_train(int argc, char** argv) {
                                                                    : "");
   if (train.role == "jammer")
     apply_jammer_imitation_defaults(train, [&](const std::string& key) { return vm.count(key); });
-  if (auto err = validate(train)) throw UsageError(*err);
+  if (auto err = validate(train)) throw UsageError(train_keys().with_values(*err, train));
   const uint64_t seed = seed_from(vm);
   const bool jammer_role = train.role == "jammer";
   if (jammer_role && !config.has_jammer())
@@ -110,6 +110,21 @@ int cmd_train(int argc, char** argv) {
       t.arena_s, 100 * t.arena_s / total, t.acting_s, 100 * t.acting_s / total, t.replay_s,
       100 * t.replay_s / total, t.update_s, 100 * t.update_s / total, t.eval_s, t.checkpoint_s,
       t.total_s);
+  if (const nlohmann::json& e = trainer.last_eval(); e.is_object()) {
+    // The figures summary.json keeps, so that a run ends on what it reached.
+    auto figure = [&](const char* key) {
+      if (!e.contains(key) || !e[key].is_number()) return std::string("n/a");
+      char text[96];
+      std::snprintf(text, sizeof text, "%.3f [%.3f, %.3f]", e[key].get<double>(),
+                    e[key + std::string("_ci")][0].get<double>(),
+                    e[key + std::string("_ci")][1].get<double>());
+      return std::string(text);
+    };
+    std::printf("final evaluation (%d held-out episodes, 95%% intervals): SR %s, DR %s, %s %s\n",
+                e.value("episodes", 0), figure("sr").c_str(), figure("dr").c_str(),
+                jammer_role ? "jammer's score (1 - mission score)" : "mission score",
+                figure("score").c_str());
+  }
   std::printf("wrote %s/policy.pt, train.csv, eval.csv, summary.json\n", out.c_str());
   return 0;
 }

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -6,19 +7,22 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "core/atomic_file.h"
+#include "players/rollout_planner.h"
 
 namespace uavarena::cli {
 
 int cmd_trajectory(int argc, char** argv) {
   po::options_description desc("trajectory options");
-  desc.add_options()("collector", po::value<std::string>()->default_value("greedy"),
-                     "collector policy (checkpoint or scripted name)")(
+  desc.add_options()("collector", po::value<std::string>()->default_value("greedy", ""),
+                     "collector policy (checkpoint or scripted name; default greedy)")(
       "jammer", po::value<std::string>(), "jammer policy or none (jammer scenario: default chase)")(
       "episode", po::value<std::string>(), "episode number of the evaluation (default 0)")(
       "title", po::value<std::string>(), "figure title")(
       "out", po::value<std::string>(),
       "output prefix: PREFIX.png, PREFIX.gp, PREFIX_*.dat (required)");
   add_key_group(desc, "scenario config keys", scenario_keys());
+  add_key_group(desc, "rollout planner keys (--collector rollout, --jammer rollout)",
+                rollout_planner_keys());
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "trajectory", "--out PREFIX [options]", desc, vm)) return 0;
   if (!vm.count("out")) throw UsageError("missing --out PREFIX");
@@ -41,6 +45,17 @@ int cmd_trajectory(int argc, char** argv) {
   Trajectory t = record_trajectory(config, collector.side, jammer.side, seed, episode);
   std::string title = vm.count("title") ? vm["title"].as<std::string>()
                                         : "collector " + collector_text + ", jammer " + jammer_text;
+  const EpisodeMetrics& m = t.metrics;
+  const char* outcome = m.success     ? "success"
+                        : m.collision ? "collision with a UAV"
+                        : m.obstacle  ? "obstacle or out of the area"
+                        : m.timed_out ? "missed the deadline"
+                                      : "ended";
+  std::printf(
+      "episode %lld of evaluation seed %llu: %s after %d steps, data %.3f of the devices', "
+      "mission score %.3f, path %.0f m\n",
+      static_cast<long long>(episode), static_cast<unsigned long long>(seed), outcome, m.steps,
+      m.data_rate(), m.mission_score(), m.path_length_m);
   std::cout << "wrote " << plot_trajectory(t, out, title) << "\n";
   return 0;
 }

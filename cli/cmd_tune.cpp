@@ -213,7 +213,7 @@ int cmd_tune(int argc, char** argv) {
   train.total_steps = settings.budget_steps;
   train.checkpoint_every = settings.budget_steps;
   train.eval_every = settings.budget_steps;
-  if (auto err = validate(train)) throw UsageError(*err);
+  if (auto err = validate(train)) throw UsageError(train_keys().with_values(*err, train));
   try {
     validate_tune_config(settings.tuner);
   } catch (const std::exception& e) {

@@ -3,8 +3,10 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -100,8 +102,37 @@ int main(int argc, char** argv) {
 
 namespace {
 
+// The preset whose defaults `COMMAND --help` shows: the one --scenario.name names, else the
+// jammer scenario where a jammer is given (or the command plays it by default), else single.
+void set_help_scenario_from(const std::string& command, int argc, char** argv) {
+  std::string preset = command == "league" || command == "exploit" ? "jammer" : "single";
+  std::string named;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const std::string next = i + 1 < argc ? argv[i + 1] : "";
+    auto value_of = [&](const std::string& flag) -> std::optional<std::string> {
+      if (a.rfind(flag + "=", 0) == 0) return a.substr(flag.size() + 1);
+      if (a == flag) return next;
+      return std::nullopt;
+    };
+    if (auto v = value_of("--scenario.name")) named = *v;
+    for (const char* flag : {"--jammer", "--jammers"})
+      if (auto v = value_of(flag); v && *v != "none") preset = "jammer";
+    if (auto v = value_of("--role"); v && *v == "jammer") preset = "jammer";
+  }
+  uavarena::cli::set_help_scenario(named.empty() ? preset : named);
+}
+
 int run(int argc, char** argv) {
   const uavarena::parallel::Comm& comm = uavarena::parallel::world();
+  // `uavarena help COMMAND` is `uavarena COMMAND --help`.
+  std::vector<char*> help_args;
+  static char help_flag[] = "--help";
+  if (argc >= 3 && std::string(argv[1]) == "help") {
+    help_args = {argv[0], argv[2], help_flag, nullptr};
+    argc = 3;
+    argv = help_args.data();
+  }
   if (argc >= 2 && std::string(argv[1]) == "--version") {
     std::cout << "uavarena (MPI: "
               << (uavarena::parallel::built_with_mpi()
@@ -116,6 +147,7 @@ int run(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string name = argv[1];
+  set_help_scenario_from(name, argc, argv);
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
     if (!c.shared && !comm.is_root()) return 0;

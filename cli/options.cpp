@@ -8,8 +8,10 @@
 #include "cli/policies.h"
 #include "core/atomic_file.h"
 #include "core/ini.h"
+#include "core/text.h"
 #include "league/manifest.h"
 #include "players/checkpoint_format.h"
+#include "players/rollout_planner.h"
 #include "players/train_config.h"
 #include "source_commit.h"  // generated in the build directory (CMakeLists.txt)
 
@@ -37,6 +39,8 @@ void add_episode_options(po::options_description& desc, const char* episodes_hel
       "worlds", po::value<std::string>(), "worlds stepped together (default 16)")(
       "threads", po::value<std::string>(), "threads over worlds (default 1)");
   add_key_group(desc, "scenario config keys", scenario_keys());
+  add_key_group(desc, "rollout planner keys (--collector rollout, --jammer rollout)",
+                rollout_planner_keys());
 }
 
 void add_print_config_option(po::options_description& desc) {
@@ -46,6 +50,8 @@ void add_print_config_option(po::options_description& desc) {
 
 void add_training_key_groups(po::options_description& desc, const char* training_title) {
   add_key_group(desc, "scenario config keys", scenario_keys());
+  add_key_group(desc, "rollout planner keys (--collector rollout, --jammer rollout)",
+                rollout_planner_keys());
   add_key_group(desc, training_title, train_keys());
 }
 
@@ -67,9 +73,60 @@ bool print_config_if_asked(const po::variables_map& vm, const std::string& ini) 
   return true;
 }
 
+namespace {
+
+// The long names `desc` takes (for a suggestion when one is misspelt).
+std::vector<std::string> option_names(const po::options_description& desc) {
+  std::vector<std::string> names;
+  for (const auto& option : desc.options()) names.push_back(option->long_name());
+  return names;
+}
+
+// Whether `value` is a valid value of `key` in the registry that holds it: "" if so or if no
+// registry holds it, else the registry's message (which names the key).
+std::string key_value_error(const std::string& key, const std::string& value) {
+  if (scenario_keys().find(key)) {
+    ScenarioConfig scratch;
+    return scenario_keys().set(scratch, key, value).value_or("");
+  }
+  if (train_keys().find(key)) {
+    TrainConfig scratch;
+    return train_keys().set(scratch, key, value).value_or("");
+  }
+  if (rollout_planner_keys().find(key)) {
+    RolloutPlannerSettings scratch;
+    return rollout_planner_keys().set(scratch, key, value).value_or("");
+  }
+  return "";
+}
+
+}  // namespace
+
+namespace {
+struct HelpScenario {
+  std::string name = "single";
+  ScenarioConfig config = *scenario_preset("single");
+};
+HelpScenario& help_scenario_state() {
+  static HelpScenario state;
+  return state;
+}
+}  // namespace
+
+const ScenarioConfig& help_scenario() {
+  return help_scenario_state().config;
+}
+const std::string& help_scenario_name() {
+  return help_scenario_state().name;
+}
+void set_help_scenario(const std::string& preset_name) {
+  if (std::optional<ScenarioConfig> preset = scenario_preset(preset_name))
+    help_scenario_state() = {preset_name, *preset};
+}
+
 bool is_config_key_of_any_command(const std::string& key) {
   return key == "seed" || scenario_keys().find(key) || train_keys().find(key) ||
-         league_keys().find(key) || is_tune_key(key);
+         league_keys().find(key) || is_tune_key(key) || rollout_planner_keys().find(key);
 }
 
 void store_config_file(const std::string& path, const po::options_description& desc,
@@ -87,8 +144,11 @@ void store_config_file(const std::string& path, const po::options_description& d
     if (!desc.find_nothrow(e.key, /*approx=*/false)) {
       if (is_config_key_of_any_command(e.key)) continue;
       throw UsageError(path + ": line " + std::to_string(e.line) + ": unknown config key '" +
-                       e.key + "'");
+                       e.key + "'" + did_you_mean(e.key, option_names(desc)));
     }
+    // A bad value is named with its file and line here, where they are still known.
+    if (const std::string err = key_value_error(e.key, e.value); !err.empty())
+      throw UsageError(path + ": line " + std::to_string(e.line) + ": " + err);
     po::option option(e.key, {e.value});
     option.original_tokens = {e.key, e.value};
     parsed.options.push_back(option);
@@ -139,7 +199,11 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
     }
     po::notify(vm);
   } catch (const po::unknown_option& e) {
-    throw UsageError("unknown option or config key '" + e.get_option_name() + "' (see --help)");
+    std::string name = e.get_option_name();
+    if (name.rfind("--", 0) == 0) name = name.substr(2);
+    const std::string hint = did_you_mean(name, option_names(desc));
+    throw UsageError("unknown option or config key '" + e.get_option_name() + "'" +
+                     (hint.empty() ? " (see --help)" : hint));
   } catch (const po::error& e) {
     throw UsageError(e.what());
   }
@@ -159,8 +223,13 @@ ScenarioConfig preset_from(const po::variables_map& vm, const std::string& defau
 ScenarioConfig with_scenario_keys(const po::variables_map& vm, const ScenarioConfig& base) {
   ScenarioConfig config = base;
   apply_keys(vm, scenario_keys(), config);
-  if (auto err = validate(config)) throw UsageError(*err);
+  if (auto err = validate(config)) throw UsageError(scenario_keys().with_values(*err, config));
   record_asked_keys(vm, base);
+  // The settings of `rollout` players, for the policies this command loads.
+  RolloutPlannerSettings planner;
+  apply_keys(vm, rollout_planner_keys(), planner);
+  if (auto err = validate(planner)) throw UsageError(*err);
+  set_rollout_planner_settings(planner);
   return config;
 }
 

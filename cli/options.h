@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "analysis/evaluate.h"
 #include "arena/scenario_config.h"
@@ -35,13 +36,31 @@ void add_key_options(po::options_description& desc, const KeyRegistry<Config>& r
   }
 }
 
-// A titled group of --help ("scenario config keys") with one flag per key of `registry`.
+// The scenario whose values --help shows as the scenario keys' defaults, and its preset's
+// name: the preset the command line names (--scenario.name, or jammer where a jammer is given
+// or the command plays the jammer scenario by default), else single. main() sets it from argv
+// before a command builds its options.
+const ScenarioConfig& help_scenario();
+const std::string& help_scenario_name();
+void set_help_scenario(const std::string& preset_name);
+
+// A titled group of --help ("scenario config keys") with one flag per key of `registry`. The
+// scenario keys show help_scenario()'s values, and the title says which preset that is.
 template <typename Config>
 void add_key_group(po::options_description& desc, const char* title,
                    const KeyRegistry<Config>& registry) {
-  po::options_description group(title);
-  add_key_options(group, registry);
-  desc.add(group);
+  if constexpr (std::is_same_v<Config, ScenarioConfig>) {
+    const std::string heading = std::string(title) +
+                                " (defaults of scenario.name=" + help_scenario_name() +
+                                "; '--scenario.name=NAME --help' shows another preset's)";
+    po::options_description group(heading);
+    add_key_options(group, registry, help_scenario());
+    desc.add(group);
+  } else {
+    po::options_description group(title);
+    add_key_options(group, registry);
+    desc.add(group);
+  }
 }
 
 // What every command that trains takes: the scenario config keys and, titled

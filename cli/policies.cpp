@@ -36,25 +36,22 @@ void record_asked_keys(const po::variables_map& vm, const ScenarioConfig& preset
   }
 }
 
+void refuse_asked_conflicts(const std::string& policy, Role role, const std::string& asker) {
+  for (const auto& [key, trained] : checkpoint_fixed_keys(policy, role)) {
+    const auto asked = asked_keys().find(key);
+    if (asked == asked_keys().end() || trained == asked->second) continue;
+    throw UsageError("config key '" + key + "': " + policy + " was trained with " + key + " = " +
+                     trained + " and fixes it (its " +
+                     (is_layout_key(key) ? "observation layout" : "action set") + "); " + asker +
+                     " asks for " + asked->second +
+                     ". Leave the key out, or use a policy trained with that value");
+  }
+}
+
 LoadedMixture load_players(const Mixture& mixture, Role role, const ScenarioConfig& scenario,
                            const std::function<uint64_t(size_t)>& member_seed) {
   for (const MixtureEntry& member : mixture.entries)
-    for (const auto& [key, trained] : member.absent()
-                                          ? std::vector<std::pair<std::string, std::string>>{}
-                                          : checkpoint_fixed_keys(member.policy, role)) {
-      const auto asked = asked_keys().find(key);
-      if (asked == asked_keys().end()) continue;
-      // Compare as the registry formats values (the sidecar may be older than the format).
-      ScenarioConfig as_trained = scenario;
-      if (scenario_keys().set(as_trained, key, trained)) continue;
-      const std::string trained_value = scenario_keys().find(key)->get(as_trained);
-      if (trained_value != asked->second)
-        throw UsageError("config key '" + key + "': " + member.policy + " was trained with " + key +
-                         " = " + trained_value + " and fixes it (its " +
-                         (key.rfind("obs.", 0) == 0 ? "observation layout" : "action set") +
-                         "); this command asks for " + asked->second +
-                         ". Leave the key out, or use a policy trained with that value");
-    }
+    if (!member.absent()) refuse_asked_conflicts(member.policy, role);
   try {
     return load_mixture(mixture, role, scenario, member_seed);
   } catch (const std::invalid_argument& e) {  // a "none" member of a collector mixture

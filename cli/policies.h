@@ -25,6 +25,12 @@ Mixture mixture_option(const std::string& option, const std::string& text);
 // itself calls this.
 void record_asked_keys(const po::variables_map& vm, const ScenarioConfig& preset);
 
+// Refuses (UsageError naming the key, the checkpoint and both values) a checkpoint that fixes
+// a key the last scenario_from() was asked to change to another value; `asker` names who asked
+// in the message ("this command", "the environment's config").
+void refuse_asked_conflicts(const std::string& policy, Role role,
+                            const std::string& asker = "this command");
+
 // Every member of `mixture` loaded (as load_mixture), after refusing a checkpoint that fixes a
 // key this command was asked to change to another value (UsageError naming the key, the
 // checkpoint and both values; players/policy_factory.h, checkpoint_fixed_keys).

@@ -16,7 +16,7 @@ namespace uavarena::cli {
 class Progress {
  public:
   explicit Progress(double interval_s = 10.0)
-      : enabled_(parallel::world().is_root()),
+      : enabled_(parallel::world().is_root() && globally_enabled()),
         tty_(isatty(STDERR_FILENO)),
         interval_s_(tty_ ? 0.2 : interval_s),
         start_(Clock::now()) {}
@@ -26,6 +26,8 @@ class Progress {
   // Shows `line` if enough time passed since the last one (or `force`).
   void update(const std::string& line, bool force = false) {
     if (!enabled_) return;
+    latest_ = line;
+    latest_shown_ = false;
     double now = elapsed_s();
     if (!force && now - last_ < interval_s_) return;
     last_ = now;
@@ -36,13 +38,19 @@ class Progress {
     }
     std::fflush(stderr);
     shown_ = true;
+    latest_shown_ = true;
   }
 
-  // Ends the in-place line.
+  // Shows the latest line if the interval held it back (so a finished run ends on its final
+  // count, "eval: 200/200 episodes", not on its first), and ends the in-place line.
   void done() {
+    if (enabled_ && !latest_.empty() && !latest_shown_) update(latest_, true);
     if (tty_ && shown_) std::fprintf(stderr, "\n");
     shown_ = false;
   }
+
+  // Off for the whole process (Python's in-process commands, unless asked for progress).
+  static void set_enabled(bool on) { globally_enabled() = on; }
 
   // "1m23s" style duration.
   static std::string duration(double s) {
@@ -58,12 +66,18 @@ class Progress {
 
  private:
   using Clock = std::chrono::steady_clock;
+  static bool& globally_enabled() {
+    static bool on = true;
+    return on;
+  }
   bool enabled_;
   bool tty_;
   double interval_s_;
   Clock::time_point start_;
   double last_ = -1e9;
   bool shown_ = false;
+  std::string latest_;         // the last line given to update()
+  bool latest_shown_ = false;  // whether it was printed
 };
 
 }  // namespace uavarena::cli

@@ -4,6 +4,7 @@
 // Parsing is strict: the whole value must parse, numbers must be finite.
 #pragma once
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -97,6 +98,25 @@ class KeyRegistry {
     std::vector<std::pair<std::string, std::string>> out;
     for (const Key& k : keys_) out.emplace_back(k.name, k.get(config));
     return out;
+  }
+
+  // A validator's message with the values of the keys it names, so that a rule between keys
+  // says what both are: "config key 'train.eval_every': must be a positive multiple of
+  // train.checkpoint_every (train.eval_every = 500, train.checkpoint_every = 300)". A message
+  // that already gives the value ("(got ...") is left as it is.
+  std::string with_values(const std::string& message, const Config& config) const {
+    if (message.find("(got ") != std::string::npos) return message;
+    std::string values;
+    for (const Key& k : keys_) {
+      const size_t at = message.find(k.name);
+      if (at == std::string::npos) continue;
+      const size_t after = at + k.name.size();  // a whole name, not the head of a longer one
+      if (after < message.size() &&
+          (std::isalnum(static_cast<unsigned char>(message[after])) || message[after] == '_'))
+        continue;
+      values += (values.empty() ? "" : ", ") + k.name + " = " + k.get(config);
+    }
+    return values.empty() ? message : message + " (" + values + ")";
   }
 
   // All keys as "key = value" lines under their [section]: a valid INI file (core/ini.h).

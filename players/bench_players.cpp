@@ -10,6 +10,7 @@
 
 #include "players/blas_info.h"
 #include "players/d3qn.h"
+#include "players/rollout_planner.h"
 #include "players/trainer.h"
 
 namespace uavarena {
@@ -96,6 +97,46 @@ nlohmann::json bench_training(int threads, int repeats, long long steps) {
   return {{"median", median(rates)},  {"unit", "learner steps/s"}, {"repeats", rates},
           {"threads", threads},       {"update_shards", threads},  {"steps", steps},
           {"phase_share", share_json}};
+}
+
+nlohmann::json bench_rollout_planner(int repeats, bool quick) {
+  ScenarioConfig scenario = *scenario_preset("jammer");
+  scenario.obs_action_mask = "traffic";
+  RolloutPlannerConfig config = rollout_planner_settings().collector;
+  config.every = 1;
+  config.threads = 1;
+  RolloutPlanner planner(Role::kCollector, config, scenario, 1);
+  // A state some steps into an episode of the base against the first opponent model.
+  World world(scenario);
+  world.reset(3);
+  ObservationLayout layout(Role::kCollector, collector_spec(scenario));
+  std::vector<float> obs(layout.size());
+  for (int s = 0; s < 10 && !world.episode_over(); ++s) {
+    world.write_collector_observation(0, layout, obs.data());
+    const int32_t a = planner.base_action(obs.data());
+    world.step(&a, 0);
+  }
+  world.write_collector_observation(0, layout, obs.data());
+  const int calls = quick ? 1 : 5;
+  long long steps_before = planner.rollout_steps();
+  int decisions = 0;
+  nlohmann::json per_decision = time_us(repeats, calls, [&] {
+    planner.decide(obs.data(), {&world, 0, 7});
+    ++decisions;
+  });
+  const double steps_per_decision =
+      static_cast<double>(planner.rollout_steps() - steps_before) / decisions;
+  const double us = per_decision["median"].get<double>();
+  return {{"config",
+           {{"base", config.base},
+            {"opponents", config.opponents},
+            {"samples", config.samples},
+            {"candidates", config.candidates},
+            {"horizon_s", config.horizon_s}}},
+          {"decision_us", per_decision},
+          {"decisions_per_s_per_core", 1e6 / us},
+          {"rollout_env_steps_per_decision", steps_per_decision},
+          {"rollout_env_steps_per_s_per_core", steps_per_decision * 1e6 / us}};
 }
 
 }  // namespace uavarena

@@ -16,4 +16,10 @@ nlohmann::json bench_players(int repeats, bool quick, int obs_dim = 390, int num
 // temporary directory, and the median share of each phase of the wall time.
 nlohmann::json bench_training(int threads, int repeats, long long steps);
 
+// The rollout planner's cost (players/rollout_planner.h) with the collector's
+// [collector_rollout] settings, one decision at a time on one core: decisions/s, and the
+// rollouts' env steps/s (world steps with the base and opponent models acting), to set against
+// the arena's own step rate.
+nlohmann::json bench_rollout_planner(int repeats, bool quick);
+
 }  // namespace uavarena

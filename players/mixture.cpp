@@ -23,6 +23,18 @@ std::string Mixture::text() const {
   return out;
 }
 
+std::string Mixture::normalised_text() const {
+  if (entries.size() < 2) return text();
+  Mixture normalised = *this;
+  const std::vector<double> w = normalised_weights("mixture");
+  for (size_t k = 0; k < w.size(); ++k) {
+    char rounded[32];
+    std::snprintf(rounded, sizeof rounded, "%.4g", w[k]);
+    normalised.entries[k].weight = std::strtod(rounded, nullptr);
+  }
+  return normalised.text();
+}
+
 std::vector<double> Mixture::normalised_weights(const std::string& what) const {
   if (entries.empty()) throw std::invalid_argument(what + ": the mixture has no members");
   double sum = 0;

@@ -36,6 +36,9 @@ struct Mixture {
   bool empty() const { return entries.empty(); }
   // "A:0.25,B:0.75" with the weights as given (one entry: its policy alone), or "none".
   std::string text() const;
+  // text() with the weights normalised to sum 1, to 4 significant digits ("chase:1,guard:2"
+  // -> "chase:0.3333,guard:0.6667"): what an episode draws from.
+  std::string normalised_text() const;
   // The weights normalised to sum 1. Throws std::invalid_argument (message starts with
   // `what`) for an empty mixture, an empty name, or weights that are negative, not finite or
   // sum to zero.

@@ -1,12 +1,15 @@
 #include "players/policy_factory.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <sstream>
 
 #include "arena/kinematics.h"
 #include "core/atomic_file.h"
 #include "core/ini.h"
+#include "core/text.h"
 #include "players/d3qn.h"
+#include "players/rollout_planner.h"
 #include "players/scripted.h"
 
 namespace uavarena {
@@ -28,6 +31,17 @@ nlohmann::json spec_json(const ObservationSpec& s) {
   // Written only when used, so that the sidecars of layouts without it stay as they were.
   if (s.max_buildings > 0) j["max_buildings"] = s.max_buildings;
   return j;
+}
+
+// A bare word that names no file is a misspelt scripted name more likely than a run directory:
+// say so, with the nearest name, rather than "chsae/policy.json: cannot open".
+void refuse_misspelt_name(const std::string& name) {
+  if (name.find_first_of("/.") != std::string::npos || std::filesystem::exists(name)) return;
+  std::vector<std::string> names{kRolloutPlannerName};
+  for (const ScriptedPolicyEntry& e : scripted_policies()) names.push_back(e.name);
+  throw FileError("policy '" + name + "': neither a scripted policy" + did_you_mean(name, names) +
+                  " nor a checkpoint (no run directory '" + name + "'); collectors: " +
+                  scripted_names(Role::kCollector) + "; jammers: " + scripted_names(Role::kJammer));
 }
 
 }  // namespace
@@ -55,19 +69,7 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
           {"scenario_ini", scenario_keys().to_ini(scenario)}};
 }
 
-std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
-    const std::string& checkpoint, Role role) {
-  if (is_scripted_name(checkpoint)) return {};
-  const std::string sidecar_path = checkpoint_files(checkpoint).sidecar;
-  nlohmann::json sidecar;
-  try {
-    sidecar = nlohmann::json::parse(read_file(sidecar_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  if (!sidecar.is_object() || !sidecar.contains("scenario_ini") ||
-      !sidecar["scenario_ini"].is_string())
-    return {};
+std::vector<std::string> fixed_key_names(Role role) {
   const std::string airframe = role == Role::kCollector ? "collector." : "jammer.";
   std::vector<std::string> fixed = {"world.step_s",
                                     airframe + "airframe",
@@ -90,6 +92,15 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
                           "obs.jammer_action_mask_horizon_s", "obs.jammer_record"})
       fixed.push_back(k);
   }
+  return fixed;
+}
+
+std::vector<std::pair<std::string, std::string>> sidecar_fixed_keys(
+    const nlohmann::json& sidecar, Role role, const std::string& sidecar_path) {
+  if (!sidecar.is_object() || !sidecar.contains("scenario_ini") ||
+      !sidecar["scenario_ini"].is_string())
+    return {};
+  const std::vector<std::string> fixed = fixed_key_names(role);
   std::vector<std::pair<std::string, std::string>> out;
   for (const IniEntry& e :
        parse_ini(sidecar["scenario_ini"].get<std::string>(), sidecar_path + " (scenario_ini)"))
@@ -115,11 +126,38 @@ std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
     out.emplace_back(horizon_key, format_config_number(number("mask_horizon_s")));
   if (role == Role::kCollector && spec.is_object() && !has_key("obs.max_buildings"))
     out.emplace_back("obs.max_buildings", format_config_number(number("max_buildings")));
+  // Values as the registry formats them, so that they compare with a scenario's.
+  for (auto& [key, value] : out) {
+    ScenarioConfig as_trained;
+    if (!scenario_keys().set(as_trained, key, value))
+      value = scenario_keys().find(key)->get(as_trained);
+  }
   return out;
+}
+
+std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
+    const std::string& checkpoint, Role role) {
+  if (is_scripted_name(checkpoint) || checkpoint == kRolloutPlannerName) return {};
+  refuse_misspelt_name(checkpoint);
+  const std::string sidecar_path = checkpoint_files(checkpoint).sidecar;
+  nlohmann::json sidecar;
+  try {
+    sidecar = nlohmann::json::parse(read_file(sidecar_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(sidecar_path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  return sidecar_fixed_keys(sidecar, role, sidecar_path);
+}
+
+bool is_layout_key(const std::string& key) {
+  return key.rfind("obs.", 0) == 0;
 }
 
 std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed) {
+  if (name == kRolloutPlannerName)
+    return std::make_unique<RolloutPlanner>(role, rollout_planner_settings().of(role), scenario,
+                                            seed);
   if (is_scripted_name(name)) {
     ObservationLayout layout(
         role, role == Role::kCollector ? collector_spec(scenario) : jammer_spec(scenario));
@@ -130,8 +168,21 @@ std::unique_ptr<Policy> load_policy(const std::string& name, Role role,
                       "; jammers: " + scripted_names(Role::kJammer) + ")");
     return p;
   }
+  refuse_misspelt_name(name);
   auto net = std::make_unique<D3QNPolicy>(name);
   check_sidecar_plays(net->sidecar(), net->obs_dim(), net->num_actions(), role, scenario, name);
+  // The layout keys need no check: the world writes this policy's rows in the sidecar's
+  // observation_spec. Its moves, though, are indices into the scenario's velocity set, and an
+  // action set of the same size at other speeds or another step would fly them silently wrong.
+  for (const auto& [key, trained] :
+       sidecar_fixed_keys(net->sidecar(), role, checkpoint_files(name).sidecar)) {
+    if (is_layout_key(key)) continue;
+    const std::string here = scenario_keys().find(key)->get(scenario);
+    if (here != trained)
+      throw FileError(name + ": trained with " + key + " = " + trained +
+                      " and fixes it (its action set); this scenario has " + key + " = " + here +
+                      ". Set " + key + "=" + trained + ", or use a policy trained with that value");
+  }
   return net;  // D3QNPolicy reports the sidecar's observation_spec to rollouts
 }
 

@@ -31,7 +31,22 @@ nlohmann::json checkpoint_sidecar(Role role, const ObservationSpec& spec,
 std::vector<std::pair<std::string, std::string>> checkpoint_fixed_keys(
     const std::string& checkpoint, Role role);
 
-// Loads a scripted policy or a checkpoint for `role` in `scenario`.
+// The scenario keys a checkpoint of `role` may fix (checkpoint_fixed_keys gives those its
+// sidecar records): its action set's, then its observation layout's (the `obs.` keys).
+std::vector<std::string> fixed_key_names(Role role);
+bool is_layout_key(const std::string& key);
+
+// checkpoint_fixed_keys of a sidecar already read (`sidecar_path` names it in messages).
+std::vector<std::pair<std::string, std::string>> sidecar_fixed_keys(
+    const nlohmann::json& sidecar, Role role, const std::string& sidecar_path);
+
+// The rollout planner's name as a policy (players/rollout_planner.h): `--collector rollout`.
+inline constexpr const char* kRolloutPlannerName = "rollout";
+
+// Loads a scripted policy, the rollout planner or a checkpoint for `role` in `scenario`. A
+// checkpoint whose action set (a fixed key that is not a layout key) differs from the scenario's is
+// a FileError naming the key and both values; its layout keys are its own (the world writes its
+// rows in them).
 std::unique_ptr<Policy> load_policy(const std::string& name_or_path, Role role,
                                     const ScenarioConfig& scenario, uint64_t seed);
 

@@ -72,6 +72,7 @@ Rollout::Rollout(VecWorld& env, Side collector, Side jammer)
                   std::max(env_.collector_layout().size(), env_.jammer_layout().size()));
   gather_actions_.reserve(static_cast<size_t>(M) * K);
   gather_rows_.reserve(static_cast<size_t>(M) * K);
+  world_rows_.reserve(static_cast<size_t>(M) * K);
 }
 
 void Rollout::reset(uint64_t base_seed, int64_t episode_limit, int64_t first_episode) {
@@ -139,7 +140,19 @@ void Rollout::act_side(const Side& side, Role role, const std::vector<Observatio
       batch = gather_.data();
     }
     gather_actions_.resize(n);
-    side.members[m]->act(batch, n, dim, gather_actions_.data());
+    Policy& policy = *side.members[m];
+    if (policy.plans_in_worlds()) {
+      world_rows_.resize(n);
+      for (int r = 0; r < n; ++r) {
+        const int w = gather_rows_[r] / rows_per_world;
+        world_rows_[r] = {&env_.world(w),
+                          role == Role::kCollector ? gather_rows_[r] % rows_per_world : -1,
+                          env_.seed_of(w)};
+      }
+      policy.act_in_worlds(batch, n, dim, world_rows_.data(), gather_actions_.data());
+    } else {
+      policy.act(batch, n, dim, gather_actions_.data());
+    }
     for (int r = 0; r < n; ++r) out[gather_rows_[r]] = gather_actions_[r];
   }
 }

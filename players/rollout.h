@@ -78,6 +78,7 @@ class Rollout {
   std::vector<float> gather_;
   std::vector<int32_t> gather_actions_;
   std::vector<int> gather_rows_;
+  std::vector<WorldRow> world_rows_;  // for a member that plans in copies of its worlds
   RolloutTimes times_;
   bool keep_transitions_ = false;
 };

@@ -197,10 +197,11 @@ std::optional<std::string> validate(const TrainConfig& c) {
   const bool checkpoint =
       c.demo_policy.size() > 3 && c.demo_policy.compare(c.demo_policy.size() - 3, 3, ".pt") == 0;
   if (!c.demo_policy.empty() && c.demo_policy != "auto" && !is_scripted_name(c.demo_policy) &&
-      !checkpoint)
+      c.demo_policy != "rollout" && !checkpoint)
     return config_key_error("train.demo_policy",
                             "must be auto, a scripted policy (" + scripted_names(Role::kCollector) +
-                                "; " + scripted_names(Role::kJammer) + ") or a checkpoint (.pt)");
+                                "; " + scripted_names(Role::kJammer) +
+                                "), rollout (the planner) or a checkpoint (.pt)");
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
     return config_key_error("d3qn.expert_weight", "needs an expert: set train.demo_policy");
   if (c.lookahead_every < 0) return config_key_error("train.lookahead_every", "must be >= 0");

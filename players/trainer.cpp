@@ -1,13 +1,16 @@
 #include "players/trainer.h"
 
 #include <chrono>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <limits>
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/text.h"
 #include "players/policy_factory.h"
+#include "players/rollout_planner.h"
 #include "players/stop_signal.h"
 
 namespace uavarena {
@@ -16,7 +19,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr const char* kTrainCsvHeader =
     "episode,steps,return,success,dr,collision,length,epsilon,loss\n";
-constexpr const char* kEvalCsvHeader = "steps,wall_s,sr,dr,cr,apl,score\n";
+// The held-out evaluations, one row each; the last four columns are the 95% intervals of SR
+// (Wilson) and of the score (bootstrap). Undefined values (DR, APL without a success) are empty.
+constexpr const char* kEvalCsvHeader =
+    "steps,wall_s,sr,dr,cr,apl,score,sr_lo,sr_hi,score_lo,score_hi\n";
 double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -134,6 +140,14 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
                         "learner's (train.demo_policy): " + *why);
       demonstrator_ = std::make_unique<ProjectedPolicy>(std::move(demonstrator_), column);
     }
+    if (demonstrator_->plans_in_worlds() &&
+        (config_.demo_steps > 0 || config_.lookahead_every > 0 ||
+         config_.expert_labels != "collected"))
+      throw std::invalid_argument(
+          "config key 'train.demo_policy': " + name +
+          " plans in copies of the world, so it "
+          "labels the states the learner visits when they are collected: set "
+          "train.expert_labels=collected, train.demo_steps=0 and train.lookahead_every=0");
     if (config_.demo_steps > 0)
       policy_->set_demonstrator(demonstrator_.get(), config_.demo_steps, config_.demo_noise);
     if (config_.lookahead_every > 0) {
@@ -152,6 +166,7 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
     } else if (imitate && config_.expert_labels == "collected") {
       learner_->use_stored_labels();
       label_when_collected_ = true;
+      planner_teacher_ = dynamic_cast<RolloutPlanner*>(demonstrator_.get());
     } else if (imitate) {
       const int dim = layout_.size();
       learner_->set_expert(
@@ -163,6 +178,28 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
 }
 
 Trainer::~Trainer() = default;
+
+void Trainer::label_planner_rows(const VecWorld& env, const float* obs,
+                                 const std::vector<int>& rows, std::vector<int32_t>& labels) {
+  // The planner labels its decision steps only (the rows between them would teach its base).
+  const int D = layout_.size();
+  planner_obs_.resize(rows.size() * static_cast<size_t>(D));
+  planner_rows_.resize(rows.size());
+  planner_actions_.resize(rows.size());
+  const int K = env.collectors_per_world();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    std::copy_n(obs + static_cast<size_t>(rows[i]) * D, D, planner_obs_.data() + i * D);
+    const int w = role_ == Role::kCollector ? rows[i] / K : rows[i];
+    planner_rows_[i] = {&env.world(w), role_ == Role::kCollector ? rows[i] % K : -1,
+                        env.seed_of(w)};
+  }
+  if (rows.empty()) return;
+  planner_teacher_->act_in_worlds(planner_obs_.data(), static_cast<int>(rows.size()), D,
+                                  planner_rows_.data(), planner_actions_.data());
+  const std::vector<PlannerDecision>& decided = planner_teacher_->last_decisions();
+  for (size_t i = 0; i < rows.size(); ++i)
+    labels[rows[i]] = decided[i].candidates.empty() ? -1 : planner_actions_[i];
+}
 
 void Trainer::diverged(const std::string& what) const {
   throw std::runtime_error(
@@ -206,18 +243,47 @@ void Trainer::evaluate_now() {
   times_.eval_s += since(t);
   std::ostringstream line;
   line.precision(6);
-  // An undefined metric (null: DR and APL without a successful mission) is written as nan.
+  // An undefined metric (null in JSON, n/a in text: DR and APL without a successful mission) is
+  // an empty field, CSV's missing value.
   auto number = [&](const char* key) {
     const auto it = last_eval_.find(key);
-    return it != last_eval_.end() && it->is_number() ? it->get<double>()
-                                                     : std::numeric_limits<double>::quiet_NaN();
+    std::ostringstream field;
+    field.precision(6);
+    if (it != last_eval_.end() && it->is_number()) field << it->get<double>();
+    return field.str();
+  };
+  auto bound = [&](const char* key, int side) {
+    const auto it = last_eval_.find(key);
+    std::ostringstream field;
+    field.precision(6);
+    if (it != last_eval_.end() && it->is_array() && it->size() == 2 && (*it)[side].is_number())
+      field << (*it)[side].get<double>();
+    return field.str();
   };
   line << learner_->env_steps() << "," << previous_wall_s_ + times_.total_s << "," << number("sr")
        << "," << number("dr") << "," << number("cr") << "," << number("apl") << ","
-       << number("score");
+       << number("score") << "," << bound("sr_ci", 0) << "," << bound("sr_ci", 1) << ","
+       << bound("score_ci", 0) << "," << bound("score_ci", 1);
   append_line_durable(out_dir_ + "/eval.csv", line.str());
   ++eval_csv_lines_;
 }
+
+namespace {
+
+// A run started before eval.csv had its interval columns: its rows get them empty (unknown), so
+// that it resumes and reads as a newer one.
+void upgrade_eval_csv(const std::string& path) {
+  constexpr const char* kOldHeader = "steps,wall_s,sr,dr,cr,apl,score\n";
+  if (!std::filesystem::exists(path)) return;
+  const std::string text = read_file(path);
+  if (text.compare(0, std::strlen(kOldHeader), kOldHeader) != 0) return;
+  std::string upgraded = kEvalCsvHeader;
+  for (const std::string& row : split_lines(text.substr(std::strlen(kOldHeader))))
+    upgraded += row + ",,,,\n";
+  write_file_atomic(path, upgraded);
+}
+
+}  // namespace
 
 void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& progress) {
   // The warm start comes before anything is written, so a bad parent leaves nothing behind.
@@ -271,6 +337,7 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       if (end != text.size()) write_file_atomic(path, text.substr(0, end));
     };
     keep_lines(train_csv, train_csv_lines_, kTrainCsvHeader);
+    upgrade_eval_csv(eval_csv);
     keep_lines(eval_csv, eval_csv_lines_, kEvalCsvHeader);
   } else {
     if (std::filesystem::exists(resume_file))
@@ -387,9 +454,13 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
           labels[w] = -1;
           if (live[w]) fill_rows.push_back(w);
         }
-        label_fill_rows(learner_rows.obs.data(), [&](const float* obs, int n, int32_t* out) {
-          demonstrator_->act(obs, n, D, out);
-        });
+        if (planner_teacher_) {
+          label_planner_rows(env, learner_rows.obs.data(), fill_rows, labels);
+        } else {
+          label_fill_rows(learner_rows.obs.data(), [&](const float* obs, int n, int32_t* out) {
+            demonstrator_->act(obs, n, D, out);
+          });
+        }
         times_.expert_labels_s += since(t);
       }
       try {

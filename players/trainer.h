@@ -24,6 +24,8 @@
 
 namespace uavarena {
 
+class RolloutPlanner;
+
 struct TrainProgress {
   long long steps, total_steps, episodes;
   double steps_per_s, recent_sr, recent_dr, epsilon, eta_s, last_loss;
@@ -54,6 +56,8 @@ class Trainer {
   void run(bool resume, const std::function<void(const TrainProgress&)>& progress);
 
   const TrainTimes& times() const { return times_; }
+  // The last held-out evaluation (summary.json's final_eval; null before the first).
+  const nlohmann::json& last_eval() const { return last_eval_; }
   D3QNLearner& learner() { return *learner_; }
   const ObservationLayout& layout() const { return layout_; }
 
@@ -64,6 +68,10 @@ class Trainer {
   [[noreturn]] void diverged(const std::string& what) const;
   void evaluate_now();
   void start_segment();
+  // train.demo_policy=rollout: the planner labels `rows` (of `obs`, the learner's rows of `env`)
+  // where it decides, and -1 between its decisions.
+  void label_planner_rows(const VecWorld& env, const float* obs, const std::vector<int>& rows,
+                          std::vector<int32_t>& labels);
 
   ScenarioConfig scenario_;
   TrainConfig config_;
@@ -81,6 +89,10 @@ class Trainer {
   std::unique_ptr<GreedyLearner> greedy_learner_;  // train.lookahead_base = learner
   std::unique_ptr<LookaheadTeacher> lookahead_;    // train.lookahead_every > 0
   bool label_when_collected_ = false;              // train.expert_labels = collected
+  RolloutPlanner* planner_teacher_ = nullptr;      // demonstrator_, when it is the planner
+  std::vector<float> planner_obs_;
+  std::vector<WorldRow> planner_rows_;
+  std::vector<int32_t> planner_actions_;
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
   // The checkpoint was written by a stop request inside segment_ (not at its end): the

@@ -17,6 +17,8 @@
 #include "arena/world.h"
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "cli/policies.h"
+#include "cli/progress.h"
 #include "core/atomic_file.h"
 #include "players/compute_threads.h"
 #include "players/d3qn.h"
@@ -104,8 +106,12 @@ class PyPolicy {
  public:
   PyPolicy(const std::string& name, const std::string& role, const std::vector<std::string>& args,
            uint64_t seed)
-      : role_(parse_role(role)), scenario_(scenario_from_args(args)) {
-    policy_ = checked([&] { return load_policy(name, role_, scenario_, seed); });
+      : source_(name), role_(parse_role(role)), scenario_(scenario_from_args(args)) {
+    policy_ = checked([&] {
+      cli::refuse_asked_conflicts(name, role_, "the policy's config");
+      fixed_keys_ = checkpoint_fixed_keys(name, role_);
+      return load_policy(name, role_, scenario_, seed);
+    });
     std::optional<ObservationSpec> spec = policy_->observation_spec();
     layout_ = std::make_unique<ObservationLayout>(
         role_,
@@ -114,10 +120,13 @@ class PyPolicy {
   }
 
   std::string name() const { return policy_->name(); }
+  const std::string& source() const { return source_; }  // the name or path it was loaded from
   std::string role() const { return role_name(role_); }
   int obs_dim() const { return layout_->size(); }
   const ObservationLayout& layout() const { return *layout_; }
   bool has_fixed_layout() const { return policy_->observation_spec().has_value(); }
+  // The scenario keys this checkpoint fixes, as the registry formats them (none if scripted).
+  const std::vector<std::pair<std::string, std::string>>& fixed_keys() const { return fixed_keys_; }
 
   py::array_t<int32_t> act(py::array_t<float, py::array::c_style | py::array::forcecast> obs) {
     const auto [rows, dim] = batch_shape(obs);
@@ -177,7 +186,8 @@ class PyPolicy {
                        std::to_string(layout_->size()) + " floats (a [rows, " +
                        std::to_string(layout_->size()) + "] array), got shape " + shape_text(obs) +
                        (has_fixed_layout() ? "; build the environment with this policy's layout "
-                                             "(VecEnv(..., layouts={agent: policy}))"
+                                             "(VecEnv(..., layouts={'" +
+                                                 role() + "': policy}))"
                                            : ""));
     return {static_cast<int>(obs.shape(0)), static_cast<int>(obs.shape(1))};
   }
@@ -194,8 +204,10 @@ class PyPolicy {
     return *net;
   }
 
+  std::string source_;
   Role role_;
   ScenarioConfig scenario_;
+  std::vector<std::pair<std::string, std::string>> fixed_keys_;
   std::unique_ptr<Policy> policy_;
   std::unique_ptr<ObservationLayout> layout_;
 };
@@ -216,6 +228,21 @@ class PyVecWorld {
     env_ = std::make_unique<VecWorld>(config_, num_worlds, threads, cspec, jspec);
   }
 
+  // The fixed keys (players/policy_factory.h, fixed_key_names) of `role` as this environment
+  // writes that role's rows and flies its moves: a layout policy's own layout keys, else the
+  // config's. Policy.act compares them with a checkpoint's, so that rows written in another
+  // layout are refused rather than read silently.
+  std::vector<std::pair<std::string, std::string>> written_keys(const std::string& role) const {
+    const Role r = role == "jammer" ? Role::kJammer : Role::kCollector;
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const std::string& key : fixed_key_names(r))
+      out.emplace_back(key, scenario_keys().find(key)->get(config_));
+    for (const auto& [key, value] : adopted_[r == Role::kJammer])
+      for (auto& [k, v] : out)
+        if (k == key) v = value;
+    return out;
+  }
+
   int num_worlds() const { return env_->num_worlds(); }
   int collectors_per_world() const { return env_->collectors_per_world(); }
   bool has_jammer() const { return config_.has_jammer(); }
@@ -227,7 +254,17 @@ class PyVecWorld {
   const ObservationLayout& layout(const std::string& role) const {
     return role == "jammer" ? env_->jammer_layout() : env_->collector_layout();
   }
-  std::string config_ini() const { return scenario_keys().to_ini(config_); }
+  // The scenario the worlds run, then, as comments, the layout keys a layout policy brought.
+  std::string config_ini() const {
+    std::string ini = scenario_keys().to_ini(config_);
+    for (int r = 0; r < 2; ++r) {
+      if (adopted_[r].empty()) continue;
+      ini += std::string("# the ") + (r ? "jammer" : "collector") + "'s rows are written in " +
+             adopted_name_[r] + "'s own layout:\n";
+      for (const auto& [key, value] : adopted_[r]) ini += "#   " + key + " = " + value + "\n";
+    }
+    return ini;
+  }
 
   void reset(uint64_t seed) {
     py::gil_scoped_release release;
@@ -305,11 +342,28 @@ class PyVecWorld {
   }
 
  private:
-  ObservationSpec layout_for(const PyPolicy* policy, Role role) const {
+  // The spec of `role`'s rows: the layout policy's own, or the config's. A checkpoint's fixed
+  // keys that the config asked to change are refused as the CLI refuses them; its action set
+  // must be the config's (its moves index the scenario's velocity set).
+  ObservationSpec layout_for(const PyPolicy* policy, Role role) {
     if (!policy) return role == Role::kCollector ? collector_spec(config_) : jammer_spec(config_);
     if (policy->layout().role() != role)
       throw InputError("layouts: " + policy->name() + " plays the " + policy->role() +
                        ", not the " + role_name(role));
+    checked(
+        [&] { cli::refuse_asked_conflicts(policy->source(), role, "the environment's config"); });
+    const int r = role == Role::kJammer;
+    for (const auto& [key, trained] : policy->fixed_keys()) {
+      const std::string here = scenario_keys().find(key)->get(config_);
+      if (is_layout_key(key)) {
+        adopted_[r].emplace_back(key, trained);
+      } else if (here != trained) {
+        throw InputError("layouts: " + policy->name() + " was trained with " + key + " = " +
+                         trained + " and fixes it (its action set); the environment's config has " +
+                         key + " = " + here + ". Set " + key + "=" + trained + " in it");
+      }
+    }
+    adopted_name_[r] = policy->name();
     return policy->layout().spec();
   }
 
@@ -330,12 +384,16 @@ class PyVecWorld {
   }
 
   ScenarioConfig config_;
+  // Per role (0 collector, 1 jammer): the layout keys a layout policy brought, and its name.
+  std::vector<std::pair<std::string, std::string>> adopted_[2];
+  std::string adopted_name_[2];
   std::unique_ptr<VecWorld> env_;
 };
 
 // Runs an evaluating command in-process (eval, h2h, impact, simulate, exploit) and returns what
 // it printed on stdout. Bad input raises ValueError with the command's own message.
-std::string run_command(const std::string& name, const std::vector<std::string>& args) {
+std::string run_command(const std::string& name, const std::vector<std::string>& args,
+                        bool progress) {
   using Command = int (*)(int, char**);
   static const std::vector<std::pair<std::string, Command>> kCommands = {
       {"eval", cli::cmd_eval},
@@ -351,6 +409,7 @@ std::string run_command(const std::string& name, const std::vector<std::string>&
   full.insert(full.end(), args.begin(), args.end());
   std::ostringstream captured;
   int code = 0;
+  cli::Progress::set_enabled(progress);  // the CLI's progress line on stderr, if asked for
   {
     py::gil_scoped_release release;
     std::streambuf* previous = std::cout.rdbuf(captured.rdbuf());
@@ -393,7 +452,7 @@ PYBIND11_MODULE(_uavarena, m) {
   m.def("scenario_ini", [](const std::vector<std::string>& args) {
     return scenario_keys().to_ini(scenario_from_args(args));
   });
-  m.def("run_command", &run_command, py::arg("name"), py::arg("args"));
+  m.def("run_command", &run_command, py::arg("name"), py::arg("args"), py::arg("progress") = false);
 
   py::class_<PyPolicy>(m, "Policy")
       .def(py::init<const std::string&, const std::string&, const std::vector<std::string>&,
@@ -403,6 +462,7 @@ PYBIND11_MODULE(_uavarena, m) {
       .def_property_readonly("role", &PyPolicy::role)
       .def_property_readonly("obs_dim", &PyPolicy::obs_dim)
       .def_property_readonly("has_fixed_layout", &PyPolicy::has_fixed_layout)
+      .def_property_readonly("fixed_keys", &PyPolicy::fixed_keys)
       .def_property_readonly("blocks", [](const PyPolicy& p) { return blocks_of(p.layout()); })
       .def_property_readonly("legal_actions_offset", &PyPolicy::legal_actions_offset)
       .def("act", &PyPolicy::act, py::arg("obs"))
@@ -420,6 +480,7 @@ PYBIND11_MODULE(_uavarena, m) {
       .def_property_readonly("has_jammer", &PyVecWorld::has_jammer)
       .def_property_readonly("config_ini", &PyVecWorld::config_ini)
       .def("num_actions", &PyVecWorld::num_actions, py::arg("role"))
+      .def("written_keys", &PyVecWorld::written_keys, py::arg("role"))
       .def("obs_dim",
            [](const PyVecWorld& e, const std::string& role) { return e.layout(role).size(); })
       .def("blocks",

@@ -28,6 +28,7 @@ __all__ = [
     "Box",
     "Discrete",
     "Policy",
+    "Observations",
     "load_policy",
     "evaluate",
     "h2h",
@@ -116,11 +117,41 @@ class Discrete:
         return f"Discrete(n={self.n}, shape={self.shape})"
 
 
+class Observations(np.ndarray):
+    """A float32 array of observations that knows how it was written: `written_keys` maps each
+    key a checkpoint may fix (its layout's and its action set's) to the value the environment
+    used. Policy.act compares them with the checkpoint's, so that rows of another layout of
+    the same width (other flags, another horizon) are refused instead of read silently.
+    Slices, copies and arithmetic keep them; a plain array is checked by its width only."""
+
+    def __new__(cls, array, written_keys):
+        obs = np.asarray(array).view(cls)
+        obs.written_keys = written_keys
+        return obs
+
+    def __array_finalize__(self, obj):
+        self.written_keys = getattr(obj, "written_keys", None)
+
+
 class Policy:
     """A scripted policy or a D3QN checkpoint, acting on batches of one role's observations."""
 
     def __init__(self, core):
         self._core = core
+        self.fixed_keys = dict(core.fixed_keys)
+
+    def _check_written(self, obs):
+        written = getattr(obs, "written_keys", None)
+        if not written:
+            return
+        for key, trained in self.fixed_keys.items():
+            if key in written and written[key] != trained:
+                what = "observation layout" if key.startswith("obs.") else "action set"
+                raise ValueError(
+                    f"observations: {self.name} was trained with {key} = {trained} and fixes it "
+                    f"(its {what}); these rows were written with {key} = {written[key]}. Build "
+                    f"the environment with layouts={{'{self.role}': policy}}, or with "
+                    f"{key}={trained} in its config")
 
     name = property(lambda self: self._core.name)
     role = property(lambda self: self._core.role)
@@ -128,12 +159,15 @@ class Policy:
     blocks = property(lambda self: self._core.blocks)
 
     def act(self, obs):
-        """Greedy actions, int32 (rows,), for observations (rows, obs_dim) in this policy's layout."""
-        return self._core.act(obs)
+        """Greedy actions, int32 (rows,), for observations (rows, obs_dim) in this policy's layout.
+        Rows from a VecEnv written in another layout or action set raise ValueError."""
+        self._check_written(obs)
+        return self._core.act(np.asarray(obs))
 
     def q_values(self, obs):
         """A network's Q-values (rows, num_actions), illegal actions at -1e9 (ValueError if scripted)."""
-        return self._core.q_values(obs)
+        self._check_written(obs)
+        return self._core.q_values(np.asarray(obs))
 
     def weights(self):
         """A network's parameters by name: trunk0.weight, trunk0.bias, ..., value.*, advantage.*."""
@@ -176,29 +210,52 @@ class VecEnv:
     ["_final_observation"]) holds the last one, with the finished episode's metrics in
     infos[agent]["episode"] (where infos[agent]["_episode"]).
 
-    layouts: {"collector": policy or checkpoint path, "jammer": ...} writes that role's
-    observations in the policy's layout (a checkpoint's own), so that policy.act(obs[agent])
-    works; by default each role reads the layout of `config`.
+    layouts: {"collector": policy or checkpoint path, "jammer": ...} (keys are roles, not agent
+    names) writes that role's observations in the policy's layout (a checkpoint's own), so that
+    policy.act(obs[agent]) works; by default each role reads the layout of `config`. The
+    observations are Observations arrays that carry the keys they were written with: a
+    checkpoint asked to act on rows of another layout (say 0 s jammer flags for a jammer trained
+    with 3 s ones) raises ValueError naming the key, as the CLI refuses such a mismatch.
 
     copy=True returns arrays of their own; copy=False returns read-only views of the C++
     buffers (no copy at all), valid until the next step() or reset().
+
+    opponents: {"jammer": policy, scripted name or checkpoint path} lets the environment fly
+    the jammer itself: "jammer" leaves env.agents, and step() takes the collectors' actions
+    alone (as `evaluate` plays its default chase). Without it, the jammer is an agent.
     """
 
-    def __init__(self, config=None, num_worlds=16, threads=1, layouts=None, copy=True):
+    def __init__(self, config=None, num_worlds=16, threads=1, layouts=None, copy=True, opponents=None):
         layouts = dict(layouts or {})
         for key in layouts:
             if key not in ("collector", "jammer"):
-                raise ValueError(f"layouts: keys are 'collector' and 'jammer' (got {key!r})")
+                raise ValueError(f"layouts: keys are the roles 'collector' and 'jammer', not agent "
+                                 f"names (got {key!r})")
+        opponents = dict(opponents or {})
+        for key in opponents:
+            if key != "jammer":
+                raise ValueError(f"opponents: the environment can play the 'jammer' only (got {key!r})")
+        if "jammer" in opponents:
+            # The opponent writes and reads its own layout, as a layout policy does.
+            opponent = opponents["jammer"]
+            if not isinstance(opponent, Policy):
+                opponent = load_policy(opponent, role="jammer", config=config)
+            layouts.setdefault("jammer", opponent)
+            opponents["jammer"] = opponent
         collector = _layout_policy("collector", layouts["collector"], config) if "collector" in layouts else None
         jammer = _layout_policy("jammer", layouts["jammer"], config) if "jammer" in layouts else None
         self._core = _core.VecWorld(_config_args(config), int(num_worlds), int(threads), collector, jammer)
         self._copy = bool(copy)
         self.num_worlds = self._core.num_worlds
         k = self._core.collectors_per_world
-        self.agents = [f"collector_{i}" for i in range(k)] + (["jammer"] if self._core.has_jammer else [])
+        if opponents and not self._core.has_jammer:
+            raise ValueError("opponents: the scenario has no jammer (use scenario.name=jammer)")
+        self._opponents = opponents
+        all_agents = [f"collector_{i}" for i in range(k)] + (["jammer"] if self._core.has_jammer else [])
+        self.agents = [a for a in all_agents if a not in opponents]
         self.possible_agents = list(self.agents)
-        self._index = {name: (i if name != "jammer" else -1) for i, name in enumerate(self.agents)}
-        self._views = {name: self._core.views(self._index[name]) for name in self.agents}
+        self._index = {name: (i if name != "jammer" else -1) for i, name in enumerate(all_agents)}
+        self._views = {name: self._core.views(self._index[name]) for name in all_agents}
         self._spaces = {}
         for name in self.agents:
             role = self._role(name)
@@ -207,13 +264,14 @@ class VecEnv:
                 Discrete(self.num_worlds, self._core.num_actions(role)),
             )
         self._collector_actions = np.zeros((self.num_worlds, k), dtype=np.int32)
+        self._written = {role: dict(self._core.written_keys(role)) for role in ("collector", "jammer")}
 
     @staticmethod
     def _role(name):
         return "jammer" if name == "jammer" else "collector"
 
     def _agent(self, name):
-        if name not in self._index:
+        if name not in self.agents:
             raise ValueError(f"agent '{name}': this environment's agents are {self.agents}")
         return name
 
@@ -236,6 +294,9 @@ class VecEnv:
     def _out(self, array):
         return np.array(array) if self._copy else array
 
+    def _obs(self, name, key="obs"):
+        return Observations(self._out(self._views[name][key]), self._written[self._role(name)])
+
     def reset(self, seed=None):
         """Starts episodes 0..num_worlds-1 of `seed` (None: a random one). Returns the observations."""
         if seed is None:
@@ -243,7 +304,7 @@ class VecEnv:
         if not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
             raise ValueError(f"seed: an unsigned 64-bit integer (got {seed!r})")
         self._core.reset(int(seed))
-        return {name: self._out(self._views[name]["obs"]) for name in self.agents}
+        return {name: self._obs(name) for name in self.agents}
 
     def step(self, actions):
         """actions: agent name -> int array (num_worlds,). Returns obs, rewards, terminated,
@@ -257,19 +318,23 @@ class VecEnv:
         for name in self.agents:
             if name != "jammer":
                 self._collector_actions[:, self._index[name]] = actions[name]
-        finished = self._core.step(self._collector_actions, actions.get("jammer"))
+        jammer_actions = actions.get("jammer")
+        if "jammer" in self._opponents:  # the environment's own jammer acts on its current rows
+            jammer_actions = self._opponents["jammer"].act(
+                Observations(self._views["jammer"]["obs"], self._written["jammer"]))
+        finished = self._core.step(self._collector_actions, jammer_actions)
         obs, rewards, terminated, truncated, infos = {}, {}, {}, {}, {}
         episodes = self._finished_episodes() if finished else None
         for name in self.agents:
             v = self._views[name]
-            obs[name] = self._out(v["obs"])
+            obs[name] = self._obs(name)
             rewards[name] = self._out(v["reward"])
             terminated[name] = self._out(v["terminated"])
             truncated[name] = self._out(v["truncated"])
             info = {"live": self._out(v["live"]), "reward_terms": self._out(v["reward_terms"])}
             if episodes is not None:
                 mask, metrics = episodes
-                info["final_observation"] = self._out(v["final_obs"])
+                info["final_observation"] = self._obs(name, "final_obs")
                 info["_final_observation"] = mask
                 info["episode"] = metrics
                 info["_episode"] = mask
@@ -294,8 +359,8 @@ class VecEnv:
         return mask, metrics
 
 
-def _run_json(command, args):
-    return json.loads(_core.run_command(command, args + ["--json"]))
+def _run_json(command, args, progress=False):
+    return json.loads(_core.run_command(command, args + ["--json"], progress))
 
 
 def _players_arg(value):
@@ -304,22 +369,26 @@ def _players_arg(value):
     return os.fspath(value)
 
 
-def evaluate(collector, jammer=None, episodes=1000, seed=1, config=None, worlds=16, threads=1):
+def evaluate(collector, jammer=None, episodes=1000, seed=1, config=None, worlds=16, threads=1,
+             progress=False):
     """`uavarena eval --json` in-process: the same figures, as a dict. jammer None: the
-    scenario's default (chase in the jammer scenario, else none)."""
+    scenario's default (chase in the jammer scenario, else none). progress=True shows the
+    CLI's progress line on stderr (off by default: a library call prints nothing)."""
     args = ["--collector", _players_arg(collector), "--episodes", str(episodes), "--seed", str(seed),
             "--worlds", str(worlds), "--threads", str(threads)]
     if jammer is not None:
         args += ["--jammer", _players_arg(jammer)]
-    return _run_json("eval", args + _config_args(config))
+    return _run_json("eval", args + _config_args(config), progress)
 
 
-def h2h(collectors, jammers, episodes=1000, seed=1, config=None, metric="score", worlds=16, threads=1):
-    """`uavarena h2h --json` in-process: every collector against every jammer, as a dict."""
+def h2h(collectors, jammers, episodes=1000, seed=1, config=None, metric="score", worlds=16, threads=1,
+        progress=False):
+    """`uavarena h2h --json` in-process: every collector against every jammer, as a dict
+    (progress as in evaluate)."""
     args = ["--collectors", _players_arg(collectors), "--jammers", _players_arg(jammers),
             "--episodes", str(episodes), "--seed", str(seed), "--metric", metric,
             "--worlds", str(worlds), "--threads", str(threads)]
-    return _run_json("h2h", args + _config_args(config))
+    return _run_json("h2h", args + _config_args(config), progress)
 
 
 def export_weights(checkpoint, path, role="collector"):
