@@ -40,6 +40,8 @@ World::World(std::shared_ptr<const Scenario> scenario) : scenario_(std::move(sce
   step_bits_.assign(k, 0.0);
   collector_sinr_db_.assign(k, -kInf);
   collector_snr_no_jam_db_.assign(k, -kInf);
+  link_device_.assign(k, -1);
+  link_sinr_db_.assign(k, -kInf);
   collector_steps_.assign(k, AgentStep());
   collector_terms_.assign(k, {});
   was_flying_.assign(k, 0);
@@ -114,7 +116,8 @@ void World::reset(uint64_t seed, bool jammer_present) {
   for (int i = 0; i < collector_count(); ++i) {
     collector_steps_[i] = AgentStep();
     collector_terms_[i].fill(0.0);
-    collector_sinr_db_[i] = collector_snr_no_jam_db_[i] = -kInf;
+    collector_sinr_db_[i] = collector_snr_no_jam_db_[i] = link_sinr_db_[i] = -kInf;
+    link_device_[i] = -1;
     step_bits_[i] = 0;
   }
   jammer_step_ = AgentStep();
@@ -177,7 +180,8 @@ void World::collect_data() {
   for (Device& d : devices_) d.associated = false;
   for (int i = 0; i < collector_count(); ++i) {
     step_bits_[i] = 0;
-    collector_sinr_db_[i] = collector_snr_no_jam_db_[i] = -kInf;
+    collector_sinr_db_[i] = collector_snr_no_jam_db_[i] = link_sinr_db_[i] = -kInf;
+    link_device_[i] = -1;
     const UavState& u = collectors_[i];
     bool can_receive = was_flying_[i] && (u.flying() || u.status == UavStatus::kArrived ||
                                           u.status == UavStatus::kTimedOut);
@@ -202,6 +206,8 @@ void World::collect_data() {
       interference_mw = ch.jammer_rx_mw((jammer_.position - u.position).norm());
     double sinr = best_mw / (ch.noise_mw + interference_mw);
     collector_snr_no_jam_db_[i] = mw_to_dbm(best_mw / ch.noise_mw);
+    link_device_[i] = best;
+    link_sinr_db_[i] = mw_to_dbm(sinr);
     double rate = ch.rate_bps(sinr);
     if (rate <= 0) continue;
     Device& d = devices_[best];

@@ -179,6 +179,12 @@ class World {
   int step_count() const { return step_count_; }
   // SINR (dB) at collector i for its association during the last step, or -inf.
   double collector_sinr_db(int i) const { return collector_sinr_db_[i]; }
+  // The device collector i tried to serve during the last step (-1: none), the link's SINR
+  // (dB), also when it fell below the threshold and no data flowed, and its SNR (dB: the SINR
+  // without the jammer), which tells a jammed link from one too weak anyway.
+  int collector_link_device(int i) const { return link_device_[i]; }
+  double collector_link_sinr_db(int i) const { return link_sinr_db_[i]; }
+  double collector_link_snr_db(int i) const { return collector_snr_no_jam_db_[i]; }
 
   // Test hook: applies a rigid motion (rotation about the origin, then translation) to every
   // position, velocity, goal and heading. Obstacles and the area boundary are not moved, so
@@ -232,6 +238,8 @@ class World {
   std::vector<double> step_bits_;  // per collector, this step
   std::vector<double> collector_sinr_db_;
   std::vector<double> collector_snr_no_jam_db_;
+  std::vector<int> link_device_;      // per collector: see collector_link_device
+  std::vector<double> link_sinr_db_;  // per collector: see collector_link_sinr_db
   std::vector<AgentStep> collector_steps_;
   std::vector<std::array<double, kCollectorTermCount>> collector_terms_;
   AgentStep jammer_step_;
