@@ -2,19 +2,53 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "core/atomic_file.h"
 
 namespace uavarena {
+
+namespace {
+
+// Appends world w's state (after its last step) to t.
+void record_frame(const World& w, Trajectory& t) {
+  for (int i = 0; i < w.collector_count(); ++i)
+    t.collectors[i].push_back(w.collectors()[i].position);
+  if (w.has_jammer()) t.jammer.push_back(w.jammer().position);
+  for (int i = 0; i < w.traffic().count(); ++i) t.traffic[i].push_back(w.traffic().position(i));
+  TrajectoryFrame f;
+  f.time_s = w.time_s();
+  f.jammer_flying = w.jammer_active();
+  for (const Device& d : w.devices()) {
+    f.remaining_bits.push_back(d.remaining_bits);
+    f.bits_collected += d.initial_bits - d.remaining_bits;  // as the world sums its metric
+  }
+  for (int i = 0; i < w.collector_count(); ++i) {
+    f.collector_status.push_back(w.collectors()[i].status);
+    f.links.push_back(
+        {w.collector_link_device(i), w.collector_link_sinr_db(i), w.collector_link_snr_db(i)});
+    f.collector_terms.push_back(w.collector_terms(i));
+    f.collector_rewards.push_back(w.collector_step(i).reward);
+  }
+  f.jammer_terms = w.jammer_terms();
+  f.jammer_reward = w.jammer_step().reward;
+  t.frames.push_back(std::move(f));
+}
+
+}  // namespace
 
 Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector,
                              const Side& jammer, uint64_t seed, int64_t episode) {
   Trajectory t;
   t.config = config;
+  t.seed = seed;
+  t.episode = episode;
   // One world playing exactly `episode`: a VecWorld of episode+1 worlds would, but a single
   // world with the episode's seed is the same episode (seeds depend only on the number).
   VecWorld env(config, 1, 1, collector_spec(config), jammer_spec(config));
@@ -22,28 +56,155 @@ Trajectory record_trajectory(const ScenarioConfig& config, const Side& collector
   rollout.reset(seed, -1);
   // Skip to the requested episode number: world 0 of 1 plays 0, 1, 2, ...
   while (env.episode_of(0) < episode) rollout.step();
-  const World& w = env.world(0);
+  // A copy of the world, stepped with the rollout's actions, is the same episode; unlike the
+  // VecWorld's world, which resets when the episode ends, it keeps the final state.
+  World w = env.world(0);
   t.devices = w.devices();
   t.polygons = w.polygons();
   t.circles = w.circles();
   t.collectors.assign(w.collector_count(), {});
   t.traffic.assign(w.traffic().count(), {});
-  auto record = [&] {
-    for (int i = 0; i < w.collector_count(); ++i)
-      t.collectors[i].push_back(w.collectors()[i].position);
-    if (w.has_jammer()) t.jammer.push_back(w.jammer().position);
-    for (int i = 0; i < w.traffic().count(); ++i) t.traffic[i].push_back(w.traffic().position(i));
-  };
-  record();
+  record_frame(w, t);
   for (;;) {
     rollout.step();
+    w.step(rollout.collector_actions().data(), rollout.jammer_actions()[0]);
+    record_frame(w, t);
     if (!env.finished().empty()) {
       t.metrics = env.finished().front().metrics;
       break;
     }
-    record();
   }
   return t;
+}
+
+const char* status_name(UavStatus s) {
+  switch (s) {
+    case UavStatus::kFlying:
+      return "flying";
+    case UavStatus::kArrived:
+      return "arrived";
+    case UavStatus::kCollided:
+      return "collided";
+    case UavStatus::kHitObstacle:
+      return "obstacle";
+    case UavStatus::kOutOfBounds:
+      return "out_of_bounds";
+    case UavStatus::kTimedOut:
+      return "timed_out";
+  }
+  return "?";
+}
+
+namespace {
+
+// v rounded to 1 / per_unit: dividing by the integer gives the double nearest the decimal,
+// which JSON then prints short.
+double rounded(double v, double per_unit) {
+  return std::round(v * per_unit) / per_unit;
+}
+
+nlohmann::json point(const Vec2& p) {
+  return nlohmann::json::array({rounded(p.x(), 100), rounded(p.y(), 100)});
+}
+
+template <size_t N>
+nlohmann::json terms_json(const std::array<double, N>& terms) {
+  nlohmann::json out = nlohmann::json::array();
+  for (double v : terms) out.push_back(rounded(v, 1e6));
+  return out;
+}
+
+nlohmann::json frame_json(const Trajectory& t, size_t k) {
+  const TrajectoryFrame& f = t.frames[k];
+  nlohmann::json j;
+  j["t"] = f.time_s;
+  j["collectors"] = nlohmann::json::array();
+  for (const auto& path : t.collectors) j["collectors"].push_back(point(path[k]));
+  j["status"] = nlohmann::json::array();
+  for (UavStatus s : f.collector_status) j["status"].push_back(status_name(s));
+  j["jammer"] = t.jammer.empty() ? nlohmann::json(nullptr) : point(t.jammer[k]);
+  j["jammer_flying"] = f.jammer_flying;
+  j["traffic"] = nlohmann::json::array();
+  for (const auto& path : t.traffic) j["traffic"].push_back(point(path[k]));
+  j["remaining"] = nlohmann::json::array();
+  for (double b : f.remaining_bits) j["remaining"].push_back(rounded(b, 1));
+  j["links"] = nlohmann::json::array();
+  for (const TrajectoryLink& l : f.links)
+    j["links"].push_back(l.device < 0 ? nlohmann::json(nullptr)
+                                      : nlohmann::json{{"device", l.device},
+                                                       {"sinr_db", rounded(l.sinr_db, 100)},
+                                                       {"snr_db", rounded(l.snr_db, 100)}});
+  j["collector_terms"] = nlohmann::json::array();
+  for (const auto& terms : f.collector_terms) j["collector_terms"].push_back(terms_json(terms));
+  j["collector_rewards"] = nlohmann::json::array();
+  for (double r : f.collector_rewards) j["collector_rewards"].push_back(rounded(r, 1e6));
+  j["jammer_terms"] = terms_json(f.jammer_terms);
+  j["jammer_reward"] = rounded(f.jammer_reward, 1e6);
+  j["collected"] = rounded(f.bits_collected, 1);
+  return j;
+}
+
+nlohmann::json scenario_json(const ScenarioConfig& c) {
+  return {{"name", c.name},
+          {"size_m", c.size_m},
+          {"departure_size_m", c.departure_size_m},
+          {"landing_size_m", c.landing_size_m},
+          {"step_s", c.step_s},
+          {"deadline_s", c.deadline_s},
+          {"sinr_threshold_db", c.sinr_threshold_db},
+          {"jammer_range_m", c.reward.jammer_range_m},
+          {"collector_radius_m", c.collector.radius_m},
+          {"traffic_radius_m", c.traffic_radius_m},
+          {"traffic_max_speed_mps", c.traffic_max_speed_mps},
+          {"has_jammer", c.has_jammer()}};
+}
+
+}  // namespace
+
+std::string trajectory_json(const Trajectory& t) {
+  nlohmann::json j;
+  j["format"] = "uavarena-episode/1";
+  j["collector"] = t.collector_label;
+  j["jammer"] = t.jammer_label;
+  j["seed"] = t.seed;
+  j["episode"] = t.episode;
+  j["scenario"] = scenario_json(t.config);
+  j["devices"] = nlohmann::json::array();
+  for (const Device& d : t.devices)
+    j["devices"].push_back({{"x", rounded(d.position.x(), 100)},
+                            {"y", rounded(d.position.y(), 100)},
+                            {"group", d.group},
+                            {"bits", rounded(d.initial_bits, 1)}});
+  j["buildings"] = nlohmann::json::array();
+  for (const Polygon& p : t.polygons) {
+    nlohmann::json poly = nlohmann::json::array();
+    for (const Vec2& v : p.vertices) poly.push_back(point(v));
+    j["buildings"].push_back(poly);
+  }
+  j["nofly"] = nlohmann::json::array();
+  for (const Circle& z : t.circles)
+    j["nofly"].push_back({rounded(z.center.x(), 100), rounded(z.center.y(), 100), z.radius_m});
+  j["collector_terms"] = nlohmann::json::array();
+  for (int k = 0; k < kCollectorTermCount; ++k)
+    j["collector_terms"].push_back(collector_term_name(k));
+  j["jammer_terms"] = nlohmann::json::array();
+  for (int k = 0; k < kJammerTermCount; ++k) j["jammer_terms"].push_back(jammer_term_name(k));
+  j["frames"] = nlohmann::json::array();
+  for (size_t k = 0; k < t.frames.size(); ++k) j["frames"].push_back(frame_json(t, k));
+  const EpisodeMetrics& m = t.metrics;
+  j["outcome"] = {{"success", m.success},
+                  {"collision", m.collision},
+                  {"obstacle", m.obstacle},
+                  {"timed_out", m.timed_out},
+                  {"data_rate", m.data_rate()},
+                  {"mission_score", m.mission_score()},
+                  {"bits_collected", m.bits_collected},
+                  {"bits_available", m.bits_available},
+                  {"path_length_m", m.path_length_m},
+                  {"steps", m.steps},
+                  {"return_collector", m.return_collector},
+                  {"return_jammer", m.return_jammer}};
+  return j.dump();
 }
 
 namespace {

@@ -3,45 +3,49 @@
 
 #include "analysis/trajectory.h"
 #include "cli/commands.h"
+#include "cli/episode_choice.h"
 #include "cli/options.h"
-#include "cli/policies.h"
 #include "core/atomic_file.h"
 
 namespace uavarena::cli {
 
 int cmd_trajectory(int argc, char** argv) {
   po::options_description desc("trajectory options");
-  desc.add_options()("collector", po::value<std::string>()->default_value("greedy"),
-                     "collector policy (checkpoint or scripted name)")(
-      "jammer", po::value<std::string>(), "jammer policy or none (jammer scenario: default chase)")(
-      "episode", po::value<std::string>(), "episode number of the evaluation (default 0)")(
-      "title", po::value<std::string>(), "figure title")(
-      "out", po::value<std::string>(),
-      "output prefix: PREFIX.png, PREFIX.gp, PREFIX_*.dat (required)");
-  add_key_group(desc, "scenario config keys", scenario_keys());
+  desc.add_options()("title", po::value<std::string>(), "figure title")(
+      "out", po::value<std::string>(), "output prefix: PREFIX.png, PREFIX.gp, PREFIX_*.dat")(
+      "json", po::value<std::string>(),
+      "write the episode's data (every step; analysis/trajectory.h) to this JSON file");
+  add_episode_choice_options(desc,
+                             "collector policy (checkpoint or scripted name; default greedy)");
   po::variables_map vm;
-  if (!parse_command_line(argc, argv, "trajectory", "--out PREFIX [options]", desc, vm)) return 0;
-  if (!vm.count("out")) throw UsageError("missing --out PREFIX");
-  const std::string out = vm["out"].as<std::string>();
-  if (std::filesystem::is_directory(out))
+  if (!parse_command_line(argc, argv, "trajectory", "(--out PREFIX | --json FILE) [options]", desc,
+                          vm))
+    return 0;
+  if (!vm.count("out") && !vm.count("json"))
+    throw UsageError("missing --out PREFIX (or --json FILE)");
+  const std::string out = vm.count("out") ? vm["out"].as<std::string>() : "";
+  const std::string json = vm.count("json") ? vm["json"].as<std::string>() : "";
+  if (!out.empty() && std::filesystem::is_directory(out))
     throw UsageError("--out '" + out + "' is a directory; give a file prefix (DIR/name)");
-  ScenarioConfig config =
-      scenario_from(vm, vm.count("jammer") ? vm["jammer"].as<std::string>() : "");
-  std::string jammer_text = vm.count("jammer") ? vm["jammer"].as<std::string>()
-                                               : (config.has_jammer() ? "chase" : "none");
-  if (jammer_text == "none" && config.has_jammer()) config.name = "single";
-  uint64_t seed = seed_from(vm);
-  const std::string collector_text = vm["collector"].as<std::string>();
-  LoadedMixture collector = load_policy_option(collector_text, Role::kCollector, config, seed);
-  LoadedMixture jammer = load_policy_option(jammer_text, Role::kJammer, config, seed + 7);
-  int64_t episode = int_option(vm, "episode", 0, 0);
-  // Every input is valid: create the prefix's directory (a file in its way is an error).
-  const std::string parent = std::filesystem::path(out).parent_path().string();
-  if (!parent.empty()) ensure_writable_dir(parent);
-  Trajectory t = record_trajectory(config, collector.side, jammer.side, seed, episode);
-  std::string title = vm.count("title") ? vm["title"].as<std::string>()
-                                        : "collector " + collector_text + ", jammer " + jammer_text;
-  std::cout << "wrote " << plot_trajectory(t, out, title) << "\n";
+  if (!json.empty() && std::filesystem::is_directory(json))
+    throw UsageError("--json '" + json + "' is a directory; give a file name");
+  EpisodeChoice choice = episode_choice_from(vm, "greedy");
+  // Every input is valid: create the outputs' directories (a file in their way is an error).
+  for (const std::string& path : {out, json}) {
+    const std::string parent = std::filesystem::path(path).parent_path().string();
+    if (!path.empty() && !parent.empty()) ensure_writable_dir(parent);
+  }
+  Trajectory t = record_episode(choice);
+  if (!json.empty()) {
+    write_file_atomic(json, trajectory_json(t) + "\n");
+    std::cout << "wrote " << json << "\n";
+  }
+  if (!out.empty()) {
+    std::string title =
+        vm.count("title") ? vm["title"].as<std::string>()
+                          : "collector " + choice.collector_text + ", jammer " + choice.jammer_text;
+    std::cout << "wrote " << plot_trajectory(t, out, title) << "\n";
+  }
   return 0;
 }
 
