@@ -151,6 +151,15 @@ if(UAVARENA_WITH_TORCH)
   file(GLOB ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/analysis/*.cpp)
   add_library(uavarena_analysis STATIC ${ANALYSIS_SOURCES})
   target_link_libraries(uavarena_analysis PUBLIC uavarena_league NLopt::nlopt)
+  # The replay page's template (analysis/replay_page.html), compiled in as a string.
+  set(REPLAY_PAGE_HEADER ${CMAKE_BINARY_DIR}/generated/replay_page_html.h)
+  add_custom_command(OUTPUT ${REPLAY_PAGE_HEADER}
+    COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/analysis/replay_page.html
+            -DOUT=${REPLAY_PAGE_HEADER} -DNAME=kReplayPageHtml
+            -P ${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake
+    DEPENDS ${CMAKE_SOURCE_DIR}/analysis/replay_page.html ${CMAKE_SOURCE_DIR}/cmake/embed_text.cmake)
+  target_sources(uavarena_analysis PRIVATE ${REPLAY_PAGE_HEADER})
+  target_include_directories(uavarena_analysis PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
   # The commands (cli/cmd_*.cpp) are a library, so that the Python module runs the same code
   # as the binary; main.cpp is the process around them (MPI session, exit codes).

@@ -13,6 +13,7 @@ int cmd_bench(int argc, char** argv);
 int cmd_train(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_trajectory(int argc, char** argv);
+int cmd_replay(int argc, char** argv);
 int cmd_tune(int argc, char** argv);
 // Whether `key` is one of tune's own config keys (tune.*).
 bool is_tune_key(const std::string& key);

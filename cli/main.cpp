@@ -35,6 +35,7 @@ const Command kCommands[] = {
     {"exploit", uavarena::cli::cmd_exploit, "exploitability of a policy, mixture or league (JSON)",
      true},
     {"trajectory", uavarena::cli::cmd_trajectory, "draw one episode's trajectories (gnuplot PNG)"},
+    {"replay", uavarena::cli::cmd_replay, "one episode as a self-contained HTML replay page"},
     {"tune", uavarena::cli::cmd_tune, "NLopt search over reward weights (train, validate, repeat)",
      true},
     {"report", uavarena::cli::cmd_report, "Markdown report + gnuplot figures of a league or run"},
