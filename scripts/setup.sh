@@ -10,7 +10,8 @@ packages=(cmake g++ make libeigen3-dev libtorch-dev libopenblas0-pthread libopen
           clang libclang-rt-14-dev  # clang + compiler-rt: the libFuzzer targets (scripts/fuzz.sh)
           libopenmpi-dev openmpi-bin  # MPI scale-out (docs/scaling.md) and its tests
           pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (docs/python.md)
-          python3-torch)  # its PyTorch example (python/examples/torch_q_network.py), tested
+          python3-torch  # its PyTorch example (python/examples/torch_q_network.py), tested
+          chromium)  # headless, for the replay page's browser test (tests/cli/replay_browser.sh)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
