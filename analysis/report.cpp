@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/exploit.h"
+#include "analysis/replay.h"
 #include "analysis/trajectory.h"
 #include "arena/rng.h"
 #include "core/atomic_file.h"
@@ -352,6 +353,9 @@ void trajectory_section(const LeagueState& s, const std::string& league_dir,
                             " (Nash-heaviest), evaluation episode " +
                             std::to_string(options.trajectory_episode);
   w.trajectory(t, "trajectory", title);
+  t.collector_label = cm.id;
+  t.jammer_label = jm.id;
+  w.write("replay.html", replay_page(t, title));
   const EpisodeMetrics& e = t.metrics;
   md << "Evaluation episode " << options.trajectory_episode << " (evaluation seed " << seed
      << ", the episode every payoff cell plays) of the Nash-heaviest collector **" << cm.id
@@ -363,7 +367,9 @@ void trajectory_section(const LeagueState& s, const std::string& league_dir,
      << " steps, path " << static_cast<int>(e.path_length_m)
      << " m. Blue square: departure area; green: landing area; triangles: IoT devices; red: "
      << "the jammer; dashed: T2 traffic.\n\n"
-     << "![trajectory](trajectory.png)\n\n";
+     << "![trajectory](trajectory.png)\n\n"
+     << "The same episode step by step: [replay.html](replay.html) (a self-contained page; open "
+     << "it in a browser, `replay.html#t=SECONDS` or `#end` at that moment).\n\n";
 }
 
 std::string member_policy(const PoolMember& m) {

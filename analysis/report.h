@@ -15,6 +15,7 @@
 //                           listed as skipped
 //   trajectory.png          one evaluation episode of the Nash-heaviest collector against the
 //                           Nash-heaviest jammer (as `uavarena trajectory` draws it)
+//   replay.html             the same episode as a replay page (analysis/replay.h)
 //   *.dat, *.gp             data and script of each figure
 //
 // Run report (write_run_report), OUTDIR/:
@@ -22,6 +23,7 @@
 //   eval_vs_wall.png        SR / DR / CR of the held-out evaluations against wall time
 //   eval_vs_steps.png       the same against learner steps
 //   return.png              episode return, moving average over 100 episodes (train.csv)
+//   replay.html             one episode of the run's policy.pt (ReportOptions::run_opponent)
 //   *.dat, *.gp
 #pragma once
 
@@ -35,6 +37,9 @@ struct ReportOptions {
   int64_t trajectory_episode = 0;  // episode number of the league's evaluation seed
   int moving_average = 100;        // episodes in the training curves' moving average
   int max_curve_points = 600;      // per curve in the .dat files (the curves are thinned)
+  // Run report: the replay's opponent of the run's policy (a policy or mixture; empty: chase
+  // in a scenario with a jammer, else none; greedy for a jammer's run).
+  std::string run_opponent;
 };
 
 struct ReportFiles {

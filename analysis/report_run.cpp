@@ -19,16 +19,72 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/exploit.h"
+#include "analysis/replay.h"
 #include "analysis/trajectory.h"
 #include "arena/rng.h"
 #include "core/atomic_file.h"
 #include "core/ini.h"
 #include "league/league.h"
+#include "players/mixture.h"
 #include "players/policy_factory.h"
 
 namespace uavarena {
 
 using namespace report_detail;
+
+namespace {
+
+// The "Replay" section: one episode of the run's policy.pt against `options.run_opponent` (by
+// default what train plays against when given none: chase in a scenario with a jammer, no
+// jammer otherwise; a jammer's run, whose collector is not recorded, meets greedy), in the
+// run's scenario with its seed, as `uavarena replay --config RUN/config.ini` plays it.
+void replay_section(const std::string& run_dir, const std::string& config_ini,
+                    const std::string& config_path, const ReportOptions& options, ReportWriter& w,
+                    std::ostringstream& md) {
+  md << "## Replay\n\n";
+  const std::string policy = (fs::path(run_dir) / "policy.pt").string();
+  if (!fs::exists(policy) || config_ini.empty()) {
+    md << "No " << (config_ini.empty() ? "`config.ini`" : "`policy.pt` yet")
+       << ": no episode to replay.\n\n";
+    w.skip(std::string("replay.html: no ") + (config_ini.empty() ? "config.ini" : "policy.pt"));
+    return;
+  }
+  LeagueSettings run = settings_from_ini(config_ini, config_path);  // its scenario and seed
+  ScenarioConfig scenario = run.scenario;
+  const bool jammer_role = run.train.role == "jammer";
+  const std::string opponent = !options.run_opponent.empty() ? options.run_opponent
+                               : jammer_role                 ? "greedy"
+                               : scenario.has_jammer()       ? "chase"
+                                                             : "none";
+  const std::string collector = jammer_role ? opponent : policy;
+  const std::string jammer = jammer_role ? policy : opponent;
+  if (jammer == "none") scenario.jammer_enabled = false;  // as eval
+  if (jammer != "none" && !scenario.has_jammer())
+    throw FileError(config_path + ": the run's scenario has no jammer to play '" + jammer + "'");
+  // The players' seeds are those the CLI gives them (cli/policies.h).
+  auto seeds = [&](uint64_t base) { return [base](size_t k) { return base + 1000 * (k + 1); }; };
+  LoadedMixture c, j;
+  try {
+    c = load_mixture(parse_mixture(collector), Role::kCollector, scenario, seeds(run.seed));
+    j = load_mixture(parse_mixture(jammer), Role::kJammer, scenario, seeds(run.seed + 7));
+  } catch (const std::invalid_argument& e) {
+    throw FileError(std::string("report --run --opponent: ") + e.what());
+  }
+  Trajectory t = record_trajectory(scenario, c.side, j.side, run.seed, options.trajectory_episode);
+  t.collector_label = jammer_role ? opponent : "policy.pt";
+  t.jammer_label = jammer_role ? "policy.pt" : opponent;
+  w.write("replay.html", replay_page(t, "run " + run_dir + ": " + replay_title(t)));
+  const EpisodeMetrics& e = t.metrics;
+  md << "Episode " << t.episode << " of the evaluation with the run's seed " << run.seed
+     << ": the run's `policy.pt` (" << (jammer_role ? "jammer" : "collector") << ") against "
+     << opponent << " in its scenario, as `uavarena replay --config " << run_dir
+     << "/config.ini --collector " << collector << " --jammer " << jammer
+     << "` plays it: " << (e.success ? "success" : "failure") << ", DR " << fmt(e.data_rate(), 3)
+     << ", " << e.steps << " steps. Step by step: [replay.html](replay.html) (open it in a "
+     << "browser; `replay.html#t=SECONDS` or `#end` opens it at that moment).\n\n";
+}
+
+}  // namespace
 
 ReportFiles write_run_report(const std::string& run_dir, const std::string& out_dir,
                              const ReportOptions& options) {
@@ -263,6 +319,8 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     md << "`train.csv` holds no finished episode yet.\n\n";
     w.skip("return.png: no episode in train.csv");
   }
+
+  replay_section(run_dir, config_ini, config_path, options, w, md);
 
   if (!config_ini.empty())
     md << "## Configuration\n\n<details><summary>config.ini of the run</summary>\n\n```ini\n"

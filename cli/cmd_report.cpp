@@ -17,10 +17,12 @@ const char* kReportUsage =
     "  with standard errors and its heatmap, Nash value and NashConv per generation, final\n"
     "  meta-strategy weights, the members' training curves (where policies/<id>.run/ still\n"
     "  exists), and one evaluation episode of the Nash-heaviest collector against the\n"
-    "  Nash-heaviest jammer (--episode, default 0) in the league's scenario.\n"
+    "  Nash-heaviest jammer (--episode, default 0) in the league's scenario, drawn and as\n"
+    "  replay.html (a self-contained replay page; see uavarena replay --help).\n"
     "--run DIR: a training run directory (uavarena train --out DIR): summary.json (final\n"
     "  evaluation, time breakdown), SR/DR/CR against wall time and steps (eval.csv), episode\n"
-    "  return as a moving average (train.csv).\n\n"
+    "  return as a moving average (train.csv), and replay.html: one episode of the run's\n"
+    "  policy.pt (against --opponent POLICY; default chase with a jammer, else none).\n\n"
     "A missing or corrupt input file, or a missing gnuplot, is an error naming it (exit 2).";
 
 }  // namespace
@@ -30,9 +32,12 @@ int cmd_report(int argc, char** argv) {
   desc.add_options()("league", po::value<std::string>(), "league directory to report on")(
       "run", po::value<std::string>(), "training run directory to report on")(
       "out", po::value<std::string>(), "output directory (required; created if needed)")(
-      "episode", po::value<std::string>(), "league: evaluation episode drawn (default 0)")(
+      "episode", po::value<std::string>(), "evaluation episode drawn and replayed (default 0)")(
       "moving-average", po::value<std::string>(),
-      "episodes in the training curves' moving average (default 100)");
+      "episodes in the training curves' moving average (default 100)")(
+      "opponent", po::value<std::string>(),
+      "run: the replay's opponent of the run's policy (default: chase with a jammer, else "
+      "none; greedy for a jammer's run)");
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "report", kReportUsage, desc, vm)) return 0;
   if (vm.count("league") == vm.count("run"))
@@ -41,6 +46,11 @@ int cmd_report(int argc, char** argv) {
   ReportOptions options;
   options.trajectory_episode = int_option(vm, "episode", 0, 0);
   options.moving_average = static_cast<int>(int_option(vm, "moving-average", 100, 1));
+  if (vm.count("opponent")) {
+    if (!vm.count("run"))
+      throw UsageError("--opponent is for --run (a league's players are its own)");
+    options.run_opponent = vm["opponent"].as<std::string>();
+  }
   const std::string out = vm["out"].as<std::string>();
   ensure_writable_dir(out);
   ReportFiles files = vm.count("league")

@@ -82,6 +82,7 @@ TEST_F(ReportTest, LeagueReportHasEveryFigureAndMember) {
         "trajectory_devices", "trajectory_collectors", "trajectory_jammer", "trajectory_traffic"})
     expect_non_empty(out + "/" + dat + ".dat");
   expect_non_empty(out + "/report.md");
+  expect_non_empty(out + "/replay.html");  // the trajectory's episode, step by step
   for (const std::string& f : files.files) expect_non_empty(f);
   expect_no_temporaries(out);
 
@@ -92,7 +93,7 @@ TEST_F(ReportTest, LeagueReportHasEveryFigureAndMember) {
       EXPECT_NE(md.find("| " + m.id + " |"), std::string::npos) << m.id;
   for (const char* fragment : {"## Pools", "## Payoff matrix", "± ", "](payoff_heatmap.png)",
                                "](meta_game.png)", "](meta_weights.png)", "](training_jammers.png)",
-                               "](trajectory.png)", "**Status:** complete"})
+                               "](trajectory.png)", "](replay.html)", "**Status:** complete"})
     EXPECT_NE(md.find(fragment), std::string::npos) << fragment;
   // The heatmap says what its colours are; the scripts name their data relative to OUTDIR.
   const std::string heatmap = read_file(out + "/payoff_heatmap.gp");
@@ -130,11 +131,12 @@ TEST_F(ReportTest, CorruptOrMissingLeagueIsFileError) {
 TEST_F(ReportTest, RunReportOfALeagueMember) {
   const std::string out = fresh_process_path("run_report");
   ReportFiles files = write_run_report(league_dir_ + "/policies/c1.run", out);
-  for (const char* f : {"report.md", "return.png", "return.gp", "return.dat"})
+  for (const char* f : {"report.md", "return.png", "return.gp", "return.dat", "replay.html"})
     expect_non_empty(out + "/" + f);
   for (const std::string& f : files.files) expect_non_empty(f);
   const std::string md = read_file(out + "/report.md");
-  for (const char* fragment : {"## Time breakdown", "gradient updates", "](return.png)"})
+  for (const char* fragment :
+       {"## Time breakdown", "gradient updates", "](return.png)", "](replay.html)"})
     EXPECT_NE(md.find(fragment), std::string::npos) << fragment;
 }
 
@@ -162,7 +164,9 @@ TEST_F(ReportTest, RunReportWithEvaluations) {
                     "[scenario]\nname = single\n\n[train]\nrole = collector\n");
   const std::string out = fresh_process_path("synthetic_run_report");
   ReportFiles files = write_run_report(run, out);
-  EXPECT_TRUE(files.skipped.empty());
+  // No policy.pt in the synthetic run: nothing to replay.
+  ASSERT_EQ(files.skipped.size(), 1u);
+  EXPECT_EQ(files.skipped[0], "replay.html: no policy.pt");
   for (const char* stem : {"eval_vs_wall", "eval_vs_steps", "return"})
     for (const char* ext : {".png", ".gp"}) expect_non_empty(out + "/" + stem + ext);
   expect_non_empty(out + "/eval.dat");
