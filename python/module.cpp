@@ -333,16 +333,14 @@ class PyVecWorld {
   std::unique_ptr<VecWorld> env_;
 };
 
-// Runs an evaluating command in-process (eval, h2h, impact, simulate, exploit) and returns what
-// it printed on stdout. Bad input raises ValueError with the command's own message.
+// Runs an evaluating command in-process (eval, h2h, impact, simulate, exploit, replay) and returns
+// what it printed on stdout. Bad input raises ValueError with the command's own message.
 std::string run_command(const std::string& name, const std::vector<std::string>& args) {
   using Command = int (*)(int, char**);
   static const std::vector<std::pair<std::string, Command>> kCommands = {
-      {"eval", cli::cmd_eval},
-      {"h2h", cli::cmd_h2h},
-      {"impact", cli::cmd_impact},
-      {"simulate", cli::cmd_simulate},
-      {"exploit", cli::cmd_exploit}};
+      {"eval", cli::cmd_eval},         {"h2h", cli::cmd_h2h},         {"impact", cli::cmd_impact},
+      {"simulate", cli::cmd_simulate}, {"exploit", cli::cmd_exploit}, {"replay", cli::cmd_replay},
+  };
   Command command = nullptr;
   for (const auto& [n, c] : kCommands)
     if (n == name) command = c;

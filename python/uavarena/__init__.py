@@ -31,6 +31,7 @@ __all__ = [
     "load_policy",
     "evaluate",
     "h2h",
+    "replay",
     "export_weights",
 ]
 
@@ -320,6 +321,22 @@ def h2h(collectors, jammers, episodes=1000, seed=1, config=None, metric="score",
             "--episodes", str(episodes), "--seed", str(seed), "--metric", metric,
             "--worlds", str(worlds), "--threads", str(threads)]
     return _run_json("h2h", args + _config_args(config))
+
+
+def replay(collector, out, jammer=None, seed=1, episode=0, config=None, title=None):
+    """`uavarena replay` in-process: writes the self-contained HTML replay page of the episode
+    `eval` plays first with the same seed, players and config (`episode`: the Nth) to `out`,
+    and returns its path. jammer None: the scenario's default (chase with a jammer, else none).
+    Open the file in a browser; `#t=SECONDS` or `#end` after its URL opens it at that moment."""
+    out = os.fspath(out)
+    args = ["--collector", _players_arg(collector), "--out", out, "--seed", str(seed),
+            "--episode", str(episode)]
+    if jammer is not None:
+        args += ["--jammer", _players_arg(jammer)]
+    if title is not None:
+        args += ["--title", str(title)]
+    _core.run_command("replay", args + _config_args(config))
+    return out
 
 
 def export_weights(checkpoint, path, role="collector"):
