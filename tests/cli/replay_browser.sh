@@ -3,9 +3,11 @@
 # without it this test fails) loads the pages from file:// with every host name unresolvable,
 # so that the page works with the network off. For a jammed episode (the jammer-aware
 # collector against models/jammer.pt) and a swarm:
-#   - the page runs without an error (none in its DOM marker, no console message at all);
+#   - the page runs without an error (none in its DOM marker, no console message at all) and
+#     requests nothing (Chromium's net log);
 #   - opened with #end it shows the last frame, whose time, DR and outcome equal the episode's
-#     and eval's (`eval --episodes 1 --json` with the same seed, players and keys);
+#     and eval's (`eval --episodes 1 --json` with the same seed, players and keys), for a
+#     failed mission (hover: DR n/a) too;
 #   - opened with #t=SECONDS it shows that moment;
 #   - the swarm's collectors each have their own colour;
 #   - a screenshot of each is written to BUILD/test-output/replay_browser/.
@@ -29,6 +31,9 @@ run jam_page replay "${JAM[@]}" --out "$T/jam.html"
 run jam_eval eval "${JAM[@]}" --episodes 1 --json
 run swarm_page replay "${SWARM[@]}" --out "$T/swarm.html" --title '</script><i>swarm'
 run swarm_eval eval "${SWARM[@]}" --episodes 1 --json
+HOVER=(--collector hover --seed 3)  # a failed mission: eval's DR is undefined (n/a)
+run hover_page replay "${HOVER[@]}" --out "$T/hover.html"
+run hover_eval eval "${HOVER[@]}" --episodes 1 --json
 
 # browse NAME URL ARGS...: one headless Chromium run with a fresh profile and no network
 # (every host resolves to nothing; no background, sync or update traffic); its stdout goes to
@@ -49,9 +54,10 @@ browse() {
   fi
 }
 
-browse jam_end "file://$T/jam.html#end" --dump-dom
+browse jam_end "file://$T/jam.html#end" --dump-dom --log-net-log="$T/jam_end.netlog.json"
 browse jam_t10 "file://$T/jam.html#t=10" --dump-dom
 browse swarm_end "file://$T/swarm.html#end" --dump-dom
+browse hover_end "file://$T/hover.html#end" --dump-dom
 browse jam_shot "file://$T/jam.html#t=60" --window-size=1180,760 --screenshot="$OUT/jammer.png"
 browse swarm_shot "file://$T/swarm.html#t=60" --window-size=1180,760 --screenshot="$OUT/swarm.png"
 
@@ -126,6 +132,13 @@ def check_end(name, page_name):
     return dom, data, ev
 
 jam, data, ev = check_end("jam_end", "jam")
+# The page asks the network for nothing: no request made on its behalf (its network isolation
+# key is the file:// page's) in Chromium's net log; Chromium's own update checks are not its.
+log = json.load(open(f"{T}/jam_end.netlog.json"))
+start_job = log["constants"]["logEventTypes"]["URL_REQUEST_START_JOB"]
+asked = [e["params"]["url"] for e in log["events"] if e["type"] == start_job
+         and "file://" in e["params"].get("network_isolation_key", "")]
+assert not asked, f"the page requested {asked}"
 t10 = load("jam_t10")
 assert t10.root["data-frame"] == "10" and t10.ids["time"]["text"].strip() == "10.0 s", \
     (t10.root.get("data-frame"), t10.ids["time"]["text"])
@@ -133,6 +146,8 @@ swarm, data, ev = check_end("swarm_end", "swarm")
 assert len(swarm.swatches) == 2 and len(set(swarm.swatches)) == 2, \
     f"the swarm's two collectors do not have a colour each: {swarm.swatches}"
 assert swarm.ids["title"]["text"] == "</script><i>swarm", swarm.ids["title"]["text"]
+hover, data, ev = check_end("hover_end", "hover")
+assert ev["sr"] == 0 and hover.ids["outcome-dr"]["text"].strip() == "n/a", ev
 for shot in ("jammer.png", "swarm.png"):
     png = open(f"{OUT}/{shot}", "rb").read()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000, f"{shot}: {len(png)} bytes"
