@@ -49,7 +49,15 @@ void replay_section(const std::string& run_dir, const std::string& config_ini,
     w.skip(std::string("replay.html: no ") + (config_ini.empty() ? "config.ini" : "policy.pt"));
     return;
   }
-  LeagueSettings run = settings_from_ini(config_ini, config_path);  // its scenario and seed
+  LeagueSettings run;  // its scenario and seed
+  try {
+    run = settings_from_ini(config_ini, config_path);
+  } catch (const FileError& e) {  // a run of an older binary, say: the rest is still reported
+    md << "`config.ini` does not give a scenario this binary can play (" << e.what()
+       << "): no episode to replay.\n\n";
+    w.skip(std::string("replay.html: ") + e.what());
+    return;
+  }
   ScenarioConfig scenario = run.scenario;
   const bool jammer_role = run.train.role == "jammer";
   const std::string opponent = !options.run_opponent.empty() ? options.run_opponent

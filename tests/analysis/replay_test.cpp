@@ -59,7 +59,9 @@ TEST(RecordTrajectory, FramesRunFromTheResetToTheFinalState) {
   for (size_t k = 1; k < t.frames.size(); ++k) {
     const double got = t.frames[k].bits_collected - t.frames[k - 1].bits_collected;
     const TrajectoryLink& l = t.frames[k].links[0];
-    if (l.device >= 0) EXPECT_LE(l.sinr_db, l.snr_db) << "frame " << k;  // jamming only hurts
+    if (l.device >= 0) {
+      EXPECT_LE(l.sinr_db, l.snr_db) << "frame " << k;  // jamming only hurts
+    }
     if (got > 0) {
       ASSERT_GE(l.device, 0) << "frame " << k;
       EXPECT_GE(l.sinr_db, config.sinr_threshold_db) << "frame " << k;
