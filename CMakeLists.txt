@@ -62,6 +62,14 @@ find_package(benchmark QUIET)
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
 add_library(uavarena_core STATIC ${CORE_SOURCES})
 target_include_directories(uavarena_core PUBLIC ${CMAKE_SOURCE_DIR})
+# The source commit, on every build, for the provenance that results and checkpoints record
+# (cli/options.cpp, core/invocation.cpp).
+add_custom_target(uavarena_source_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/source_commit.h
+          -P ${CMAKE_SOURCE_DIR}/cmake/source_commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/source_commit.h)
+add_dependencies(uavarena_core uavarena_source_commit)
+target_include_directories(uavarena_core PRIVATE ${CMAKE_BINARY_DIR})
 
 file(GLOB ARENA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/arena/*.cpp)
 add_library(uavarena_arena STATIC ${ARENA_SOURCES})
@@ -160,11 +168,6 @@ if(UAVARENA_WITH_TORCH)
   target_link_libraries(uavarena_cli PUBLIC uavarena_analysis Boost::program_options)
   add_executable(uavarena ${CMAKE_SOURCE_DIR}/cli/main.cpp)
   target_link_libraries(uavarena PRIVATE uavarena_cli)
-  # The source commit for the provenance of JSON results (cli/options.cpp), on every build.
-  add_custom_target(uavarena_source_commit
-    COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/source_commit.h
-            -P ${CMAKE_SOURCE_DIR}/cmake/source_commit.cmake
-    BYPRODUCTS ${CMAKE_BINARY_DIR}/source_commit.h)
   add_dependencies(uavarena_cli uavarena_source_commit)
   target_include_directories(uavarena_cli PRIVATE ${CMAKE_BINARY_DIR})
 
@@ -186,6 +189,18 @@ if(UAVARENA_WITH_TORCH)
   foreach(t ${CLI_TESTS})
     get_filename_component(name ${t} NAME_WE)
     add_test(NAME cli_${name} COMMAND bash ${t} $<TARGET_FILE:uavarena> ${CMAKE_SOURCE_DIR})
+  endforeach()
+  # One regression test per committed model version (ctest -R ModelRegression): a 50-episode
+  # evaluation that must print its stored JSON (tests/model_regression/check.sh).
+  file(STRINGS ${CMAKE_SOURCE_DIR}/tests/data/model_regression/cases.txt REGRESSION_CASES
+       REGEX "^[a-z]")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+               ${CMAKE_SOURCE_DIR}/tests/data/model_regression/cases.txt)
+  foreach(line ${REGRESSION_CASES})
+    string(REGEX MATCH "^[^ ]+" version "${line}")
+    add_test(NAME ModelRegression.${version}
+             COMMAND bash ${CMAKE_SOURCE_DIR}/tests/model_regression/check.sh
+                     $<TARGET_FILE:uavarena> ${CMAKE_SOURCE_DIR} ${version})
   endforeach()
   # MPI tests (tests/mpi/*.sh, same calling convention): they exit 77 = skipped when the
   # binary was built without MPI; each runs up to 3 ranks, so ctest -j counts them as 2.
