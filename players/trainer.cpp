@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "players/policy_factory.h"
+#include "players/provenance.h"
 #include "players/stop_signal.h"
 
 namespace uavarena {
@@ -124,6 +125,7 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
   if (!config_.demo_policy.empty() && (config_.demo_steps > 0 || imitate)) {
     std::string name = config_.demo_policy;
     if (name == "auto") name = role_ == Role::kCollector ? "greedy" : "chase";
+    teacher_name_ = name;
     demonstrator_ = load_policy(name, role_, scenario_, derive_seed(seed, 78));
     if (std::optional<ObservationSpec> own = demonstrator_->observation_spec();
         own && !(*own == layout_.spec())) {
@@ -183,7 +185,9 @@ void Trainer::checkpoint() {
     append_line_durable(train_csv, pending_train_lines_);
     pending_train_lines_.clear();
   }
-  learner_->save(out_dir_ + "/policy.pt", checkpoint_sidecar(role_, layout_.spec(), scenario_));
+  nlohmann::json sidecar = checkpoint_sidecar(role_, layout_.spec(), scenario_);
+  sidecar["provenance"] = provenance_;
+  learner_->save(out_dir_ + "/policy.pt", sidecar);
   nlohmann::json state = {{"segment", segment_},
                           {"stopped_mid_segment", stopped_mid_segment_},
                           {"episodes", episodes_},
@@ -272,7 +276,22 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     };
     keep_lines(train_csv, train_csv_lines_, kTrainCsvHeader);
     keep_lines(eval_csv, eval_csv_lines_, kEvalCsvHeader);
+    // The provenance of the run's start; a checkpoint written before sidecars had one gets
+    // this process's, marked so.
+    const std::string sidecar = checkpoint_files(out_dir_ + "/policy.pt").sidecar;
+    try {
+      const nlohmann::json saved = nlohmann::json::parse(read_file(sidecar));
+      if (saved.is_object() && saved.contains("provenance") && saved["provenance"].is_object())
+        provenance_ = saved["provenance"];
+    } catch (const std::exception&) {
+      // An unreadable sidecar is refused where the weights are loaded; here it has none.
+    }
+    if (provenance_.is_null()) {
+      provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_);
+      provenance_["recorded_on_resume"] = true;
+    }
   } else {
+    provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_);
     if (std::filesystem::exists(resume_file))
       throw FileError(out_dir_ +
                       ": already holds a training run (resume.bin); use --resume or another --out");

@@ -81,6 +81,11 @@ class Trainer {
   std::unique_ptr<GreedyLearner> greedy_learner_;  // train.lookahead_base = learner
   std::unique_ptr<LookaheadTeacher> lookahead_;    // train.lookahead_every > 0
   bool label_when_collected_ = false;              // train.expert_labels = collected
+  std::string teacher_name_;  // train.demo_policy as used ("auto" resolved); empty: none
+  // The sidecars' "provenance" (players/provenance.h): made when the run starts; a resumed
+  // run keeps the one its checkpoint recorded, so that it writes the files the uninterrupted
+  // run writes.
+  nlohmann::json provenance_;
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
   // The checkpoint was written by a stop request inside segment_ (not at its end): the

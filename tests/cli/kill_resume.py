@@ -91,9 +91,25 @@ def summary_without_wall(path):
     return j
 
 
+def same_file(ref, run, name):
+    """Equal bytes; for a checkpoint sidecar, equal but for its provenance's command line,
+    which names the run's own directory (and --resume when a run restarted before its first
+    checkpoint), with the other paths of the provenance read relative to the run directory."""
+    a, b = read(f"{ref}/{name}"), read(f"{run}/{name}")
+    if a == b or not name.endswith(".json") or name.endswith("manifest.json"):
+        return a == b
+    ja = json.loads(a.decode().replace(ref, run))
+    jb = json.loads(b.decode())
+    if "provenance" not in jb or not jb["provenance"].get("command_line"):
+        return False
+    for j in (ja, jb):
+        j.get("provenance", {}).pop("command_line", None)
+    return ja == jb
+
+
 def compare_train(ref, run, failures):
     for name in ("policy.pt", "policy.json", "train.csv", "config.ini"):
-        if read(f"{ref}/{name}") != read(f"{run}/{name}"):
+        if not same_file(ref, run, name):
             failures.append(f"train: {name} differs from the uninterrupted run")
     if csv_without(f"{ref}/eval.csv", {"wall_s"}) != csv_without(f"{run}/eval.csv", {"wall_s"}):
         failures.append("train: eval.csv (without wall_s) differs")
@@ -113,7 +129,7 @@ def compare_league(ref, run, failures):
     for name in names:
         if not os.path.exists(f"{run}/{name}"):
             failures.append(f"league: {name} is missing")
-        elif read(f"{ref}/{name}") != read(f"{run}/{name}"):
+        elif not same_file(ref, run, name):
             failures.append(f"league: {name} differs from the uninterrupted run")
     extra = set(os.listdir(f"{run}/meta")) - set(os.listdir(f"{ref}/meta"))
     if extra:
