@@ -10,6 +10,7 @@
 #include "cli/progress.h"
 #include "core/atomic_file.h"
 #include "parallel/comm.h"
+#include "players/provenance.h"
 
 namespace uavarena::cli {
 
@@ -71,6 +72,10 @@ int cmd_eval(int argc, char** argv) {
     nlohmann::json j = nlohmann::json::parse(to_json(summary));
     j["provenance"] = provenance("eval", config, options.seed, options.episodes,
                                  {{"collector", collector_text}, {"jammer", jammer_text}});
+    // Which files the policies were: each member's path and the sha256 of its weights.
+    j["provenance"]["policies"] = side_records(collector.side, "collector");
+    for (const nlohmann::json& r : side_records(jammer.side, "jammer"))
+      j["provenance"]["policies"].push_back(r);
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << "collector " << collector_text << ", jammer " << jammer_text << ", "

@@ -21,5 +21,6 @@ int cmd_h2h(int argc, char** argv);
 int cmd_league(int argc, char** argv);
 int cmd_exploit(int argc, char** argv);
 int cmd_report(int argc, char** argv);
+int cmd_info(int argc, char** argv);
 
 }  // namespace uavarena::cli

@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "core/atomic_file.h"
+#include "core/invocation.h"
 #include "parallel/comm.h"
 #include "players/compute_threads.h"
 #include "players/stop_signal.h"
@@ -41,6 +42,7 @@ const Command kCommands[] = {
     {"impact", uavarena::cli::cmd_impact, "SR/DR impact table of jamming: collectors x jammers",
      true},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
+    {"info", uavarena::cli::cmd_info, "a checkpoint's role, layout, checksums and provenance"},
 };
 
 void print_usage(std::ostream& out) {
@@ -102,6 +104,7 @@ namespace {
 
 int run(int argc, char** argv) {
   const uavarena::parallel::Comm& comm = uavarena::parallel::world();
+  uavarena::record_command_line(argc, argv);  // for the checkpoints' provenance
   if (argc >= 2 && std::string(argv[1]) == "--version") {
     std::cout << "uavarena (MPI: "
               << (uavarena::parallel::built_with_mpi()
