@@ -84,7 +84,7 @@ expect2 info-foreign "not a D3QN checkpoint sidecar" info "$T/bad/policy.pt"
 
 # --- 3. eval --json names its files. ---
 run eval_files eval --collector "$T/a/policy.pt,greedy" --iot.count=3 --episodes 4 --json
-python3 - "$T/eval_files.out" "$T/a/policy.pt" "$sha_a" <<'PY' || fail "eval --json provenance.policies: $(cat "$T/eval_files.out")"
+python3 - "$T/eval_files.out" "$T/a/policy.pt" "$(sha256sum "$T/a/policy.pt" | cut -d' ' -f1)" <<'PY' || fail "eval --json provenance.policies: $(cat "$T/eval_files.out")"
 import json, sys
 p = json.load(open(sys.argv[1]))["provenance"]["policies"]
 assert p[0] == {"path": sys.argv[2], "sha256": sys.argv[3], "role": "collector", "weight": 1.0}, p[0]
