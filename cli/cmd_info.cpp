@@ -33,7 +33,7 @@ std::string joined(const nlohmann::json& list, const char* separator) {
 
 // A provenance value on one line: strings as they are, a policy record as "path (sha256 X)".
 std::string value_text(const nlohmann::json& v) {
-  if (v.is_null()) return "none";
+  if (v.is_null() || (v.is_array() && v.empty())) return "none";
   if (v.is_string()) return v.get<std::string>();
   if (v.is_object() && v.contains("path") && v.contains("sha256")) {
     std::string text = v["path"].get<std::string>() + " (sha256 " +

@@ -9,7 +9,8 @@
 set -euo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
 cd "$root"
-python3 - <<'PY'
+status=0
+python3 - <<'PY' || status=1
 import glob, hashlib, json, os, re, shlex, sys
 
 pages = ["docs/results.md"] + sorted(glob.glob("results/*/README.md"))
@@ -68,4 +69,5 @@ print(f"check_commands: {checked} model files in commands checked against their 
       f" ({unchecked} command lines name a model without a JSON that records checksums)")
 sys.exit(1 if problems else 0)
 PY
-python3 scripts/model_index.py check models
+python3 scripts/model_index.py check models || status=1
+exit $status
