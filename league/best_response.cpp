@@ -20,6 +20,8 @@ TrainedResponse train_response(const ResponseJob& job, bool resume,
   // A training killed before its first checkpoint left only logs: start it again afresh.
   if (!fs::exists(job.dir + "/resume.bin")) fs::remove_all(job.dir);
   Trainer trainer(job.scenario, job.train, job.opponents, job.dir, job.seed, job.evaluator);
+  if (!job.provenance_base.empty())
+    trainer.set_provenance_base(job.provenance_base, job.provenance_base_label);
   trainer.run(out.resumed, progress);
   out.checkpoint = job.dir + "/policy.pt";
   const std::string summary = job.dir + "/summary.json";

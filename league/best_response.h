@@ -29,6 +29,9 @@ struct ResponseJob {
   std::string dir;    // the training directory (players/trainer.h)
   uint64_t seed = 1;
   TrainEvaluator evaluator;  // periodic evaluation; empty: none
+  // Policies under this directory are named relative to it in the checkpoint's provenance
+  // (Trainer::set_provenance_base), described as `provenance_base_label`; empty: as given.
+  std::string provenance_base, provenance_base_label;
 };
 
 struct TrainedResponse {

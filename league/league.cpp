@@ -248,6 +248,8 @@ PoolMember Runner::train_member(Role role, int g) {
         role, opponent_mixture, derive_seed(S.seed, 0xE7A1 + 2 * g + (collector ? 0 : 1)));
   job.opponents = opponents;
   job.dir = dir_ + "/policies/" + m.id + ".run";
+  job.provenance_base = dir_;  // the league directory, or a rank's scratch copy of it
+  job.provenance_base_label = "the league directory";
   job.seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));
   const bool resuming = fs::exists(job.dir + "/resume.bin");
   log("gen " + std::to_string(g) + ": training " + m.id + " for " + std::to_string(m.budget_steps) +

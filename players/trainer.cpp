@@ -287,11 +287,13 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       // An unreadable sidecar is refused where the weights are loaded; here it has none.
     }
     if (provenance_.is_null()) {
-      provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_);
+      provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_, provenance_base_,
+                                        provenance_base_label_);
       provenance_["recorded_on_resume"] = true;
     }
   } else {
-    provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_);
+    provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_, provenance_base_,
+                                      provenance_base_label_);
     if (std::filesystem::exists(resume_file))
       throw FileError(out_dir_ +
                       ": already holds a training run (resume.bin); use --resume or another --out");

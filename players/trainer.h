@@ -53,6 +53,12 @@ class Trainer {
   // (a checkpoint is only written after the weights are checked to be finite).
   void run(bool resume, const std::function<void(const TrainProgress&)>& progress);
 
+  // Paths of policies inside `dir` are recorded relative to it in the sidecars' provenance,
+  // which names `dir` as `label` (a league: "the league directory"). Call before run().
+  void set_provenance_base(std::string dir, std::string label) {
+    provenance_base_ = std::move(dir), provenance_base_label_ = std::move(label);
+  }
+
   const TrainTimes& times() const { return times_; }
   D3QNLearner& learner() { return *learner_; }
   const ObservationLayout& layout() const { return layout_; }
@@ -86,6 +92,7 @@ class Trainer {
   // run keeps the one its checkpoint recorded, so that it writes the files the uninterrupted
   // run writes.
   nlohmann::json provenance_;
+  std::string provenance_base_, provenance_base_label_;
   std::mt19937_64 explore_rng_;
   long long segment_ = 0;
   // The checkpoint was written by a stop request inside segment_ (not at its end): the

@@ -44,11 +44,21 @@ INI
 
 # same_league A B: the files that are a function of config and seed (not league.log, nor the
 # trainings' timing in summary.json) are byte-identical.
+# A member's sidecar also: but for its provenance's command line, which names each run's --out
+# (the paths inside the league are recorded relative to it, the same on every rank).
 same_league() {
   for f in manifest.json payoff.csv meta/gen_000.json meta/gen_001.json meta/gen_002.json \
-    policies/c2.pt policies/j2.pt policies/j2.json policies/j1.run/train.csv; do
+    policies/c2.pt policies/j2.pt policies/j1.run/train.csv; do
     same "$1/$f" "$2/$f"
   done
+  python3 - "$1/policies/j2.json" "$2/policies/j2.json" <<'PY' || fail "$1/policies/j2.json and $2/policies/j2.json differ: $(diff "$1/policies/j2.json" "$2/policies/j2.json" | head -c 1500)"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+assert a["provenance"]["command_line"] and b["provenance"]["command_line"]
+for j in (a, b):
+    j["provenance"].pop("command_line")
+assert a == b
+PY
 }
 
 run ref league --config "$T/tiny.ini" --out "$T/ref"
