@@ -11,6 +11,7 @@
 #include "cli/progress.h"
 #include "core/atomic_file.h"
 #include "parallel/comm.h"
+#include "players/provenance.h"
 #include "players/stop_signal.h"
 
 namespace uavarena::cli {
@@ -94,6 +95,10 @@ int cmd_eval(int argc, char** argv) {
     j["provenance"] = provenance("eval", config, options.seed, options.episodes,
                                  {{"collector", collector_text}, {"jammer", jammer_text}});
     if (stopped_by) j["interrupted"] = signal_name(stopped_by);
+    // Which files the policies were: each member's path and the sha256 of its weights.
+    j["provenance"]["policies"] = side_records(collector.side, "collector");
+    for (const nlohmann::json& r : side_records(jammer.side, "jammer"))
+      j["provenance"]["policies"].push_back(r);
     std::cout << j.dump(2) << "\n";
   } else {
     // Mixtures as drawn from: the weights normalised to sum 1.

@@ -11,6 +11,7 @@
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "core/atomic_file.h"
+#include "core/invocation.h"
 #include "parallel/comm.h"
 #include "players/compute_threads.h"
 #include "players/stop_signal.h"
@@ -44,6 +45,7 @@ const Command kCommands[] = {
     {"impact", uavarena::cli::cmd_impact, "SR/DR impact table of jamming: collectors x jammers",
      true},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
+    {"info", uavarena::cli::cmd_info, "a checkpoint's role, layout, checksums and provenance"},
 };
 
 void print_usage(std::ostream& out) {
@@ -126,6 +128,7 @@ void set_help_scenario_from(const std::string& command, int argc, char** argv) {
 
 int run(int argc, char** argv) {
   const uavarena::parallel::Comm& comm = uavarena::parallel::world();
+  uavarena::record_command_line(argc, argv);  // for the checkpoints' provenance
   // `uavarena help COMMAND` is `uavarena COMMAND --help`.
   std::vector<char*> help_args;
   static char help_flag[] = "--help";
