@@ -191,6 +191,43 @@ TEST_F(ReportTest, RunReportWithEvaluations) {
   EXPECT_FALSE(fs::exists(bad_out));
 }
 
+// eval.csv with its interval columns and an undefined DR (an empty field): the figures draw
+// SR and the score with their intervals, a run under two minutes in seconds, the return curve
+// over the whole run; one evaluation says how to get a curve; every row has a label.
+TEST_F(ReportTest, RunReportDrawsIntervalsAndSaysWhatIsMissing) {
+  const std::string run = fresh_process_path("interval_run");
+  fs::create_directories(run);
+  std::string train = "episode,steps,return,success,dr,collision,length,epsilon,loss\n";
+  for (int e = 0; e < 120; ++e)
+    train += std::to_string(e) + "," + std::to_string(150 * (e + 1)) + ",1,0,0.5,0,40,0.1,0.01\n";
+  write_file_atomic(run + "/train.csv", train);
+  write_file_atomic(run + "/eval.csv",
+                    "steps,wall_s,sr,dr,cr,apl,score,sr_lo,sr_hi,score_lo,score_hi\n"
+                    "20000,48,0,,0.1,,0,0,0.04,0,0\n");
+  write_file_atomic(run + "/summary.json", R"({"episodes": 120, "role": "collector",
+    "steps": 20000, "updates": 3000, "wall_s": 50,
+    "final_eval": {"sr": 0, "sr_ci": [0, 0.04], "dr": null, "dr_ci": null, "cr": 0.1,
+                   "cr_ci": [0.05, 0.2], "score": 0, "score_ci": [0, 0],
+                   "jammer_collision_rate": 0.02, "episodes": 100},
+    "time_breakdown_s": {"acting": 3, "this_session_total": 50}})");
+  const std::string out = fresh_process_path("interval_run_report");
+  write_run_report(run, out);
+  const std::string wall = read_file(out + "/eval_vs_wall.gp");
+  EXPECT_NE(wall.find("wall time (s)"), std::string::npos) << wall;
+  EXPECT_NE(wall.find("yerrorbars"), std::string::npos) << wall;
+  EXPECT_NE(wall.find("mission score"), std::string::npos) << wall;
+  EXPECT_EQ(wall.find("set format x '%.0f'"), std::string::npos) << "ticks that all read 0";
+  EXPECT_NE(read_file(out + "/eval.dat").find("20000 48 0 NaN 0.1 0 0 0.04 0 0"), std::string::npos)
+      << read_file(out + "/eval.dat");
+  EXPECT_NE(read_file(out + "/return.gp").find("set xrange [0:20000]"), std::string::npos)
+      << "the return curve's axis ends short of the run";
+  const std::string md = read_file(out + "/report.md");
+  for (const char* fragment : {"Only one evaluation", "| jammer collision rate |",
+                               "| DR (data collection rate, successful missions) | n/a |"})
+    EXPECT_NE(md.find(fragment), std::string::npos) << fragment << "\n" << md;
+  EXPECT_EQ(md.find("jammer_collision_rate"), std::string::npos) << "a raw key as a label";
+}
+
 TEST_F(ReportTest, MissingGnuplotIsFileError) {
   const char* path = std::getenv("PATH");
   const std::string saved = path ? path : "";

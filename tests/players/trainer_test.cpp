@@ -21,6 +21,7 @@
 #include "core/atomic_file.h"
 #include "players/d3qn.h"
 #include "players/policy_factory.h"
+#include "players/rollout_planner.h"
 #include "players/scripted.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/tiny_configs.h"
@@ -619,6 +620,44 @@ TEST(Trainer, SidecarNamesTheLayoutAndLoadPolicyChecksIt) {
   } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find(tmp.path + "/policy.pt"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace uavarena
+
+namespace uavarena {
+namespace {
+
+// The rollout planner as a DAgger teacher (train.demo_policy=rollout, labels taken when the
+// rows are collected): a resumed distillation equals the uninterrupted one, the labels cost
+// time, and a setting that would ask it for labels without its worlds is refused naming
+// train.demo_policy.
+TEST(Trainer, ResumeWithTheRolloutPlannerAsTeacherEqualsTheUninterruptedRun) {
+  TempDir tmp;
+  const ScenarioConfig scenario = test::tiny_jammer_scenario();
+  RolloutPlannerSettings planner;
+  planner.collector = {"greedy", "chase", 2, 10, 2, 10, 1};
+  set_rollout_planner_settings(planner);
+  auto distilling = [](long long steps, const std::string& labels) {
+    TrainConfig t = imitating_greedy(steps, labels);
+    t.demo_policy = "rollout";
+    t.d3qn.td_weight = 0;
+    return t;
+  };
+  const std::string split = tmp.sub("split"), whole = tmp.sub("whole");
+  train(scenario, distilling(1000, "collected"), split, false);
+  train(scenario, distilling(2000, "collected"), split, true);
+  train(scenario, distilling(2000, "collected"), whole, false);
+  expect_same_run(split, whole);
+  const nlohmann::json summary = nlohmann::json::parse(read_file(whole + "/summary.json"));
+  EXPECT_GT(summary.at("time_breakdown_s").at("expert_labels").get<double>(), 0.0);
+  try {
+    train(scenario, distilling(1000, "sampled"), tmp.sub("sampled"), false);
+    ADD_FAILURE() << "a planner teacher without its worlds was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("train.demo_policy"), std::string::npos) << e.what();
+  }
+  set_rollout_planner_settings(RolloutPlannerSettings{});
 }
 
 }  // namespace
