@@ -74,15 +74,6 @@ const Comm& world() {
   return the_world();
 }
 
-void Comm::barrier() const {
-#ifdef UAVARENA_WITH_MPI
-  if (!active()) return;
-  MPI_Request r;
-  MPI_Ibarrier(MPI_COMM_WORLD, &r);
-  wait(r);
-#endif
-}
-
 void Comm::broadcast(std::string& bytes, int root) const {
 #ifdef UAVARENA_WITH_MPI
   if (!active()) return;
@@ -130,18 +121,6 @@ std::vector<std::string> Comm::gather(const std::string& mine, int root) const {
 #endif
   (void)root;
   return {mine};
-}
-
-std::vector<std::string> Comm::all_gather(const std::string& mine) const {
-  std::vector<std::string> parts = gather(mine, 0);
-  if (size_ == 1) return parts;
-  std::string packed;
-  if (is_root())
-    for (const std::string& p : parts) pack(packed, p);
-  broadcast(packed, 0);
-  std::vector<std::string> out;
-  for (size_t at = 0; at < packed.size();) out.push_back(unpack(packed, at));
-  return out;
 }
 
 void Comm::send(const std::string& bytes, int to, int tag) const {

@@ -34,17 +34,11 @@ class Comm {
   int size() const { return size_; }
   bool is_root() const { return rank_ == 0; }
 
-  // Blocks until every rank has arrived.
-  void barrier() const;
-
   // `bytes` of `root` to every rank (resized on the others).
   void broadcast(std::string& bytes, int root = 0) const;
 
   // Every rank's `mine`, in rank order, on `root`; empty on the other ranks.
   std::vector<std::string> gather(const std::string& mine, int root = 0) const;
-
-  // Every rank's `mine`, in rank order, on every rank.
-  std::vector<std::string> all_gather(const std::string& mine) const;
 
   // Point to point (not collective): `bytes` to rank `to`, and its receipt at `to`.
   void send(const std::string& bytes, int to, int tag) const;

@@ -174,7 +174,6 @@ class D3QNLearner {
   nlohmann::json load_resume(const std::string& path);
 
  private:
-  void check_finite_q(const float* q, int64_t count, const char* where) const;
   // The expert's actions on the sampled batch, into batch_expert_actions_.
   void label_batch_with_expert();
   // The large-margin imitation loss of batch rows [begin, begin + rows), given their Q-values.

@@ -55,7 +55,6 @@ class Rollout {
   const std::vector<float>& last_jammer_obs() const { return last_jammer_obs_; }
   const std::vector<int32_t>& collector_actions() const { return collector_actions_; }
   const std::vector<int32_t>& jammer_actions() const { return jammer_actions_; }
-  int collector_member(int world) const { return collector_member_[world]; }
   int jammer_member(int world) const { return jammer_member_[world]; }
   const RolloutTimes& times() const { return times_; }
   // Copies the pre-step observations only when asked (training needs them, evaluation not).

@@ -73,7 +73,6 @@ class Trainer {
   void checkpoint();
   [[noreturn]] void diverged(const std::string& what) const;
   void evaluate_now();
-  void start_segment();
   // train.demo_policy=rollout: the planner labels `rows` (of `obs`, the learner's rows of `env`)
   // where it decides, and -1 between its decisions.
   void label_planner_rows(const VecWorld& env, const float* obs, const std::vector<int>& rows,
