@@ -35,7 +35,7 @@ inline std::string format_config_number(double v) {
 }
 
 // A value as config files write it now: a number in format_config_number's form (files from
-// before session 10 wrote 17 significant digits, "0.050000000000000003"), other text as it is.
+// older writers gave 17 significant digits, "0.050000000000000003"), other text as it is.
 inline std::string canonical_config_value(const std::string& value) {
   char* end = nullptr;
   const double v = std::strtod(value.c_str(), &end);

@@ -1,7 +1,7 @@
-// Policies named on the command line: a scripted name (greedy, chase, random, hover) or a
-// checkpoint path. A checkpoint is checked against the role and scenario it is asked to play
-// (role, action-set size, and that its observation layout can be built there); a mismatch is
-// a FileError naming the file and the problem.
+// Policies named on the command line: a scripted name (players/scripted.h lists them), the
+// rollout planner (`rollout`) or a checkpoint path. A checkpoint is checked against the role
+// and scenario it is asked to play (role, action set, and that its observation layout can be
+// built there); a mismatch is a FileError naming the file and the problem.
 #pragma once
 
 #include <memory>

@@ -259,7 +259,7 @@ std::optional<std::string> resume_config_mismatch(const std::string& started,
                                                   const std::string& resumed,
                                                   const std::string& defaults) {
   // The lines that count: "section.key = value" for every key but the two that may change.
-  // The seed keeps its place at the top (files from before session 8 wrote it after the last
+  // The seed keeps its place at the top (older files wrote it after the last
   // section, where it reads as "d3qn.seed").
   auto lines = [](const std::string& text) {
     std::vector<std::string> out;

@@ -109,8 +109,8 @@ uint64_t vec_world_hash(const ScenarioConfig& c, int threads, int steps = 1000) 
 // policies see other states.
 constexpr uint64_t kGoldenVecSingle = 0x780eb64c577cbd29ULL;
 constexpr uint64_t kGoldenVecSwarm = 0x42e27f93288da9feULL;
-constexpr uint64_t kGoldenVecJammer = 0xb1c07494a5b73f5dULL;  // the game settings (session 6)
-constexpr uint64_t kGoldenScripted = 0x0f2e6f7ecd987650ULL;   // the game settings (session 6)
+constexpr uint64_t kGoldenVecJammer = 0xb1c07494a5b73f5dULL;  // the jammer game settings
+constexpr uint64_t kGoldenScripted = 0x0f2e6f7ecd987650ULL;   // the jammer game settings
 constexpr uint64_t kGoldenVecSingleNearest = 0x27b765fed36b3588ULL;
 constexpr uint64_t kGoldenVecSwarmNearest = 0xaa34194254fe8d5bULL;
 constexpr uint64_t kGoldenVecJammerNearest = 0x55b6d2468c43d913ULL;

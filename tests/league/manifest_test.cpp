@@ -82,7 +82,7 @@ TEST(LeagueSettingsIni, ALeagueWrittenBeforeJammerEnabledStillHasItsJammer) {
   std::string ini = to_ini(s);
   const size_t line = ini.find("enabled = true\n");
   ASSERT_NE(line, std::string::npos);
-  ini.erase(line, 15);  // as manifests before session 13 were written
+  ini.erase(line, 15);  // as older manifests were written
   EXPECT_TRUE(settings_from_ini(ini, "old").scenario.has_jammer());
   // And the committed sample manifests, all from before it.
   const std::string path = sample("complete_v2_quick.json");

@@ -168,7 +168,7 @@ TEST(Trainer, ResumedRunWithALargerBudgetEqualsTheUninterruptedRun) {
   EXPECT_GT(line_count(split + "/train.csv") - 1, episodes_at_2000);
   EXPECT_FALSE(read_file(split + "/policy.pt") == weights_at_2000);
   expect_same_run(split, whole);
-  EXPECT_EQ(calls_split, 4);  // at 1000 and 2000 (end of session 1), then 3000 and 4000
+  EXPECT_EQ(calls_split, 4);  // at 1000 and 2000 (end of the first run), then 3000 and 4000
   EXPECT_EQ(calls_whole, 4);
 }
 
@@ -383,7 +383,7 @@ TEST(Trainer, ResumeConfigMismatchNamesTheFirstDifference) {
   EXPECT_EQ(resume_config_mismatch(a, changed, defaults).value_or(""),
             "started with '(nothing)', resumed with 'd3qn.expert_weight = 1'");
   EXPECT_TRUE(resume_config_mismatch(newer, a, defaults).has_value());
-  // The seed is compared wherever it is: config.ini puts it first since session 8, after
+  // The seed is compared wherever it is: config.ini puts it first now, after
   // the sections before.
   const std::string seed_first =
       "seed = 3\n\n[iot]\ncount = 20\n\n[train]\ntotal_steps = 100\nthreads = 1\nworlds = 4\n";
