@@ -202,6 +202,14 @@ std::optional<std::string> validate(const TrainConfig& c) {
                             "must be auto, a scripted policy (" + scripted_names(Role::kCollector) +
                                 "; " + scripted_names(Role::kJammer) +
                                 "), rollout (the planner) or a checkpoint (.pt)");
+  // The planner needs the worlds of the rows it labels: only labels taken at collection.
+  if (c.demo_policy == "rollout" &&
+      (c.expert_labels != "collected" || c.demo_steps > 0 || c.lookahead_every > 0))
+    return config_key_error("train.demo_policy",
+                            "rollout plans in copies of the world, so it labels the states the "
+                            "learner visits when they are collected: set "
+                            "train.expert_labels=collected, train.demo_steps=0 and "
+                            "train.lookahead_every=0");
   if (c.d3qn.expert_weight > 0 && c.demo_policy.empty())
     return config_key_error("d3qn.expert_weight", "needs an expert: set train.demo_policy");
   if (c.lookahead_every < 0) return config_key_error("train.lookahead_every", "must be >= 0");

@@ -116,4 +116,9 @@ cp "$SRC/models/collector_single.pt" "$T/slow.pt"
 expect_usage_error action_set "trained with collector.max_speed_mps = 15 and fixes it (its action set); this scenario has collector.max_speed_mps = 20" \
   eval --collector "$T/slow.pt" --episodes 2
 run action_set_ok eval --collector "$T/slow.pt" --collector.max_speed_mps=15 "${SMALL[@]}" --episodes 2
+# The planner as a teacher needs its labels taken when the rows are collected: a usage error.
+expect_usage_error planner_teacher "config key 'train.demo_policy': rollout plans in copies" \
+  train --out "$T/planner_teacher" --scenario.name=jammer --train.demo_policy=rollout \
+  --d3qn.expert_weight=1 --train.total_steps=100
+[ -e "$T/planner_teacher" ] && fail "a refused train left its directory"
 echo "day_one: all checks passed"
