@@ -1,5 +1,5 @@
 #!/bin/bash
-# The command conventions of README's "Commands" section, one case per point of issue 22:
+# The command conventions of README's "Conventions" section, one case per point of issue 22:
 #   1. a run's saved config.ini is accepted by --config of train (to repeat the run) and of
 #      the other commands (they skip the keys they do not take; an unknown key still fails);
 #   2. a failed start is no dead end: a league with a bad generation-0 member writes nothing;
