@@ -35,6 +35,13 @@ if(UAVARENA_PYTHON)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# Warnings in uavarena's own code as errors. Every target here is the project's own; the
+# third-party headers (LibTorch, Eigen, GoogleTest, pybind11, ...) are system includes, whose
+# warnings the compiler does not report. CI turns it on (.ci/run, through scripts/setup.sh).
+option(UAVARENA_WERROR "Treat warnings in uavarena's own code as errors (-Werror)" OFF)
+if(UAVARENA_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(UAVARENA_SANITIZE)
   # Any UBSan finding fails the run (by default UBSan prints and carries on).
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

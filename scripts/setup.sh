@@ -8,6 +8,7 @@ packages=(cmake g++ make libeigen3-dev libtorch-dev libopenblas0-pthread libopen
           libnlopt-cxx-dev libboost-program-options-dev libgtest-dev libbenchmark-dev
           nlohmann-json3-dev gnuplot-nox python3  # python3: the CLI tests read JSON with it
           clang libclang-rt-14-dev  # clang + compiler-rt: the libFuzzer targets (scripts/fuzz.sh)
+          clang-format  # the formatting check of CI (scripts/check_format.sh)
           libopenmpi-dev openmpi-bin  # MPI scale-out (docs/scaling.md) and its tests
           pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (docs/python.md)
           python3-torch  # its PyTorch example (python/examples/torch_q_network.py), tested
@@ -31,5 +32,10 @@ if [ -e "$openblas" ]; then
   [ -e "$lapack" ] && update-alternatives --set liblapack.so.3-x86_64-linux-gnu "$lapack" >/dev/null 2>&1 || true
 fi
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# UAVARENA_WERROR=ON|OFF in the environment (.ci/run sets ON) is passed to CMake; unset, the
+# build keeps its cached value (OFF on a fresh build/), so that the README's commands after a
+# CI run do not rebuild everything with other flags.
+werror=()
+[ -n "${UAVARENA_WERROR:-}" ] && werror=(-DUAVARENA_WERROR="$UAVARENA_WERROR")
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${werror[@]}" >/dev/null
 cmake --build build -j"$(nproc)"
