@@ -252,7 +252,6 @@ PY
 
 # 11. Outputs: checked before the work, parent directories created.
 mkdir -p "$T/adir"
-start=$(date +%s)
 "$BIN" h2h --collectors greedy --jammers chase --episodes 400 --out "$T/adir" >"$T/o" 2>"$T/e"
 [ $? -eq 2 ] || fail "h2h --out DIR: exit code not 2"
 grep -q "is a directory" "$T/e" || fail "h2h --out DIR: the message does not say why: $(cat "$T/e")"

@@ -1058,6 +1058,8 @@ double greedy_return(D3QNLearner& learner) {
   }
 }
 
+// The time it takes is printed, not bounded (a bound fails on a busy machine); the learner's
+// speed is measured by bench/players_d3qn.cpp (acting and one gradient update).
 TEST(D3QN, BeatsRandomOnTheChain) {
   const auto start = std::chrono::steady_clock::now();
   // Random policy's mean return.
@@ -1083,7 +1085,6 @@ TEST(D3QN, BeatsRandomOnTheChain) {
   EXPECT_LT(random_mean, 0.3);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 15.0);
   std::cout << "chain: learned " << learned << ", random " << random_mean << ", "
             << learner.updates() << " updates in " << seconds << " s\n";
 }

@@ -492,7 +492,9 @@ TEST(Trainer, NonFiniteLossStopsTrainingAndKeepsTheLastGoodCheckpoint) {
 
 // The tiny task: one device, no traffic, 300 m x 300 m, 120 s; greedy scores 1.0 here and
 // random 0 (it leaves the area). Measured on the 2-core machine under load: 30000 steps take
-// 8-12 s, and with training seeds 1..8 this test's score was 0.82..1.0 (SR the same).
+// 8-12 s, and with training seeds 1..8 this test's score was 0.82..1.0 (SR the same). The
+// training time is printed, not bounded: a bound fails on a busy machine, and the training's
+// speed is measured by `uavarena bench` (end-to-end learner steps/s, players/bench_players.h).
 TEST(Trainer, D3QNBeatsRandomOnATinyTask) {
   TempDir tmp;
   ScenarioConfig scenario = *scenario_preset("single");
@@ -513,7 +515,6 @@ TEST(Trainer, D3QNBeatsRandomOnATinyTask) {
   Trainer trainer(scenario, config, Side{}, tmp.path, 1, nullptr);
   trainer.run(false, nullptr);
   double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(train_s, 40.0) << "training budget exceeds the test's time budget";
 
   EvalOptions eval;
   eval.episodes = 50;
