@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <set>
 
@@ -26,8 +27,17 @@ const char* kLeagueUsage =
     "The scenario is the jammer scenario (scenario.name defaults to jammer here).\n"
     "train.* and d3qn.* keys set the hyperparameters shared by every training; what differs\n"
     "by role is in league.collector_* and league.jammer_* (budget, exploration, teacher and\n"
-    "imitation, warm start): each new member imitates the pool's strongest member of its\n"
-    "role against its opponents unless league.<role>_teacher says otherwise.\n\n"
+    "imitation, warm start, none_share): each new member imitates the pool's strongest member\n"
+    "of its role against its opponents unless league.<role>_teacher says otherwise.\n\n"
+    "Each role has a recipe: its own values of any train.*, d3qn.*, reward.*, jammer_reward.*\n"
+    "or obs.* key, for its trainings only, as league.collector.KEY and league.jammer.KEY (in\n"
+    "an INI file: a [league.collector] section holding d3qn.gamma = 0.999, ...). A recipe\n"
+    "starts from the role's best measured recipe (league/best_response.h); a key set in the\n"
+    "shared [train], [d3qn] or scenario sections overrides that default, and a recipe key\n"
+    "overrides both. The manifest records each role's recipe and --resume refuses a change.\n\n"
+    "league.exploiters = N adds N exploiters per generation and role, each trained only\n"
+    "against the other role's league.exploiter_target (its newest main member, or its Nash\n"
+    "support). The trainings of a generation run in parallel over MPI ranks.\n\n"
     "DIR receives manifest.json (the whole state), payoff.csv (means, then standard errors\n"
     "in columns se:<jammer>), meta/gen_NNN.json, policies/<id>.pt (+ .json) and league.log.\n"
     "--resume continues a killed league from DIR/manifest.json (config from the manifest;\n"
@@ -43,6 +53,45 @@ std::string weight_text(const std::vector<double>& w, const std::vector<PoolMemb
   return out;
 }
 
+// The hidden options league.collector.KEY and league.jammer.KEY: every train, d3qn, reward,
+// jammer_reward and obs key a recipe may set (kLeagueUsage describes them).
+po::options_description recipe_key_options() {
+  po::options_description out("role recipe keys");
+  auto add = [&](const std::string& key) {
+    for (Role role : {Role::kCollector, Role::kJammer})
+      out.add_options()((recipe_prefix(role) + key).c_str(), po::value<std::string>(), "");
+  };
+  for (const auto& key : train_keys().keys())
+    if (std::find(keys_set_per_response().begin(), keys_set_per_response().end(), key.name) ==
+        keys_set_per_response().end())
+      add(key.name);
+  for (const auto& key : scenario_keys().keys())
+    for (const char* p : {"reward.", "jammer_reward.", "obs."})
+      if (key.name.rfind(p, 0) == 0) add(key.name);
+  return out;
+}
+
+// The roles' recipes: a new league starts from each role's best measured recipe without the
+// keys the shared sections set (those apply to both roles); the recipe keys given go on top.
+void apply_recipe_keys(const po::variables_map& vm, LeagueConfig& league, bool new_league) {
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    ResponseTraining& t = role == Role::kCollector ? league.collector : league.jammer;
+    if (new_league) {
+      IniPairs kept;
+      for (const auto& entry : t.recipe)
+        if (!vm.count(entry.first)) kept.push_back(entry);
+      t.recipe = kept;
+    }
+    const std::string prefix = recipe_prefix(role);
+    for (const auto& [name, value] : vm) {
+      if (name.rfind(prefix, 0) != 0 || value.defaulted()) continue;
+      const std::string key = name.substr(prefix.size()), text = value.as<std::string>();
+      if (auto err = recipe_entry_error(prefix, key, text)) throw UsageError(*err);
+      set_recipe_entry(league, role, key, text);
+    }
+  }
+}
+
 }  // namespace
 
 int cmd_league(int argc, char** argv) {
@@ -51,15 +100,15 @@ int cmd_league(int argc, char** argv) {
                       "continue the league in --out from its manifest.json");
   add_key_group(desc, "league config keys", league_keys());
   add_training_key_groups(desc, "training config keys (every training of the league)");
+  po::options_description recipe_options = recipe_key_options();
   po::variables_map vm;
-  if (!parse_command_line(argc, argv, "league", kLeagueUsage, desc, vm)) return 0;
+  if (!parse_command_line(argc, argv, "league", kLeagueUsage, desc, vm, nullptr, &recipe_options))
+    return 0;
   const std::string out = run_dir_from(vm);
   const bool resume = vm.count("resume") > 0;
   // The training keys the league sets per role (from league.collector_* and league.jammer_*).
-  static const std::set<std::string> kSetPerRole = {
-      "train.role",         "train.total_steps",      "train.init",         "train.demo_policy",
-      "train.demo_steps",   "train.demo_noise",       "d3qn.epsilon_start", "d3qn.expert_weight",
-      "d3qn.expert_margin", "d3qn.expert_decay_steps"};
+  const std::set<std::string> kSetPerRole(keys_set_per_response().begin(),
+                                          keys_set_per_response().end());
   for (const std::string& key : kSetPerRole)
     if (vm.count(key))
       throw UsageError("config key '" + key +
@@ -86,6 +135,7 @@ int cmd_league(int argc, char** argv) {
   }
   apply_keys(vm, train_keys(), settings.train);
   apply_keys(vm, league_keys(), settings.league);
+  apply_recipe_keys(vm, settings.league, /*new_league=*/!resume);
   if (auto err = validate(settings)) throw UsageError(*err);
   if (vm.count("print-config")) {  // the manifest's form, without the keys set per role
     IniPairs printed;
@@ -105,17 +155,22 @@ int cmd_league(int argc, char** argv) {
   };
   hooks.on_train_progress = [&](const std::string& id, const TrainProgress& p) {
     char line[320];
+    const int generation = std::atoi(id.c_str() + 1);  // "c3" and "c3b": 3
+    // Under MPI the other ranks' trainings run alongside and log when done.
+    const std::string elsewhere =
+        parallel::world().size() > 1
+            ? " (on rank 0; " + std::to_string(parallel::world().size() - 1) + " more rank(s))"
+            : "";
     std::snprintf(line, sizeof line,
-                  "league gen %s/%d: train %s: %lld/%lld steps, %.0f steps/s, %s SR %.3f DR "
+                  "league gen %d/%d: train %s%s: %lld/%lld steps, %.0f steps/s, %s SR %.3f DR "
                   "%.3f (last 100), eps %.3f, ETA %s",
-                  id.substr(1).c_str(), G, id.c_str(), p.steps, p.total_steps, p.steps_per_s,
-                  id.front() == 'j' ? "collector's" : "its", p.recent_sr, p.recent_dr, p.epsilon,
-                  Progress::duration(p.eta_s).c_str());
+                  generation, G, id.c_str(), elsewhere.c_str(), p.steps, p.total_steps,
+                  p.steps_per_s, id.front() == 'j' ? "collector's" : "its", p.recent_sr,
+                  p.recent_dr, p.epsilon, Progress::duration(p.eta_s).c_str());
     progress.update(line);
   };
-  hooks.held_out_evaluator = [&](Role role, const Mixture& opponents,
-                                 uint64_t eval_seed) -> TrainEvaluator {
-    const ScenarioConfig scenario = settings.scenario;
+  hooks.held_out_evaluator = [&](Role role, const ScenarioConfig& scenario,
+                                 const Mixture& opponents, uint64_t eval_seed) -> TrainEvaluator {
     const int64_t episodes = settings.league.eval_episodes;
     return [scenario, role, opponents, eval_seed, episodes](Policy& greedy) {
       const Role other = role == Role::kCollector ? Role::kJammer : Role::kCollector;

@@ -125,6 +125,10 @@ void set_help_scenario(const std::string& preset_name) {
 }
 
 bool is_config_key_of_any_command(const std::string& key) {
+  for (Role role : {Role::kCollector, Role::kJammer})
+    if (key.rfind(recipe_prefix(role), 0) == 0)
+      return train_keys().find(key.substr(recipe_prefix(role).size())) ||
+             scenario_keys().find(key.substr(recipe_prefix(role).size()));
   return key == "seed" || scenario_keys().find(key) || train_keys().find(key) ||
          league_keys().find(key) || is_tune_key(key) || rollout_planner_keys().find(key);
 }
@@ -162,15 +166,19 @@ void store_config_file(const std::string& path, const po::options_description& d
 
 bool parse_command_line(int argc, char** argv, const std::string& command, const std::string& usage,
                         po::options_description& desc, po::variables_map& vm,
-                        po::positional_options_description* positional) {
+                        po::positional_options_description* positional,
+                        const po::options_description* hidden) {
   desc.add_options()("help,h", "show this help")(
       "config", po::value<std::vector<std::string>>()->composing(),
       "INI file of config keys ([section] key = value); several are applied in order (a later "
       "file overrides an earlier one, the command line overrides them all)")(
       "seed", po::value<std::string>(), "seed of the run (unsigned 64-bit), default 1");
+  po::options_description all;  // what is taken: desc and the hidden options
+  all.add(desc);
+  if (hidden) all.add(*hidden);
   try {
     po::command_line_parser parser(argc, argv);
-    parser.options(desc);
+    parser.options(all);
     if (positional) parser.positional(*positional);
     po::parsed_options parsed = parser.run();
     // Without a positional argument, a bare word is a mistake (`simulate episodes 10` would
@@ -195,13 +203,13 @@ bool parse_command_line(int argc, char** argv, const std::string& command, const
       const std::string& path = *file;
       if (!std::filesystem::is_regular_file(path))
         throw UsageError("config file '" + path + "' does not exist or is not a file");
-      store_config_file(path, desc, vm);
+      store_config_file(path, all, vm);
     }
     po::notify(vm);
   } catch (const po::unknown_option& e) {
     std::string name = e.get_option_name();
     if (name.rfind("--", 0) == 0) name = name.substr(2);
-    const std::string hint = did_you_mean(name, option_names(desc));
+    const std::string hint = did_you_mean(name, option_names(all));
     throw UsageError("unknown option or config key '" + e.get_option_name() + "'" +
                      (hint.empty() ? " (see --help)" : hint));
   } catch (const po::error& e) {

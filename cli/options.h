@@ -96,9 +96,12 @@ void apply_keys(const po::variables_map& vm, const KeyRegistry<Config>& registry
 
 // Parses argv (after the subcommand) and the --config file into vm. `desc` must already hold
 // the command's own options and key options. Returns false if --help was printed.
+// `hidden` options are taken like the others but --help leaves them out (it describes them in
+// the usage text).
 bool parse_command_line(int argc, char** argv, const std::string& command, const std::string& usage,
                         po::options_description& desc, po::variables_map& vm,
-                        po::positional_options_description* positional = nullptr);
+                        po::positional_options_description* positional = nullptr,
+                        const po::options_description* hidden = nullptr);
 
 // Stores the keys of an INI file into vm where vm has none yet (so flags and files stored
 // earlier win). Keys that another command takes are skipped; unknown keys throw UsageError

@@ -86,4 +86,18 @@ int strongest(const std::vector<double>& values, const std::vector<bool>& eligib
   return best;
 }
 
+Side with_none_share(const Side& target, double none_share) {
+  if (!(none_share > 0)) return target;
+  double total = 0;
+  for (double w : target.weights) total += w;
+  Side out;
+  for (size_t k = 0; k < target.members.size(); ++k) {
+    out.members.push_back(target.members[k]);
+    out.weights.push_back(target.weights[k] / total * (1 - none_share));
+  }
+  out.members.push_back(nullptr);
+  out.weights.push_back(none_share);
+  return out;
+}
+
 }  // namespace uavarena

@@ -58,6 +58,10 @@ bool warm_start_fits(const std::string& checkpoint, Role role, const ScenarioCon
 // layout, players/trainer.cpp).
 bool teacher_fits(const std::string& checkpoint, Role role, const ScenarioConfig& scenario);
 
+// `target` with a share `none_share` of episodes without an opponent (a null member) and
+// the rest at the target's weights, scaled; `target` itself when the share is 0.
+Side with_none_share(const Side& target, double none_share);
+
 // The index of the largest of `values` among those with eligible[i] (all when `eligible` is
 // empty); ties go to the later index (in a pool: the newest member). -1 when none is eligible.
 int strongest(const std::vector<double>& values, const std::vector<bool>& eligible = {});

@@ -43,6 +43,12 @@ std::string fmt(double v, int precision = 4) {
   return buf;
 }
 
+std::string join_ids(const std::vector<std::string>& ids) {
+  std::string out;
+  for (const std::string& id : ids) out += (out.empty() ? "" : ",") + id;
+  return out;
+}
+
 // ---- running ---------------------------------------------------------------------------------
 
 // Every rank of parallel::world() runs a Runner (SPMD, docs/scaling.md). The root's works in
@@ -89,7 +95,9 @@ class Runner {
                             (s_.progress ? s_.progress->members(role).size() : 0));
   }
   PoolMember initial_member(Role role, int k, const std::string& source);
-  PoolMember train_member(Role role, int generation);
+  // Trains member `slot` of a role in generation g: 0 the main best response, 1.. the
+  // exploiters (league.exploiters).
+  PoolMember train_member(Role role, int generation, int slot);
   // Trains the missing members of generation g, the k-th missing one on rank k % P, at the
   // same time; the root stores each as it is ready (its own first, then those it receives).
   void train_missing(int g);
@@ -163,98 +171,136 @@ PoolMember Runner::initial_member(Role role, int k, const std::string& source) {
   return m;
 }
 
-PoolMember Runner::train_member(Role role, int g) {
+PoolMember Runner::train_member(Role role, int g, int slot) {
   const LeagueSettings& S = s_.settings;
   const GenerationRecord& meta = s_.generations.at(g - 1);
   const bool collector = role == Role::kCollector;
   const Role other = collector ? Role::kJammer : Role::kCollector;
-  const std::vector<double>& opp_w = collector ? meta.jammers : meta.collectors;
   const ResponseTraining& rt = S.league.training(role);
 
   PoolMember m;
-  m.id = member_id(role, g);
+  m.id = member_id(role, g, slot);
   m.role = role;
   m.generation = g;
   m.budget_steps = rt.steps;
 
-  // Opponents: the other pool's meta-strategy, members with positive weight.
+  // The target: the main member's is the other pool's meta-strategy; an exploiter's is the
+  // other role's newest main member, or its Nash support at the Nash weights.
+  const std::vector<PoolMember>& other_pool = s_.pool(other);
+  std::vector<double> target_w = collector ? meta.jammers : meta.collectors;
+  if (slot > 0) {
+    // The newest main member; in generation 1 none is newer than another, so the exploiter
+    // takes generation 0's Nash support, as with league.exploiter_target = nash.
+    int newest = -1;
+    for (int i = static_cast<int>(other_pool.size()); i-- > 0 && newest < 0;)
+      if (!other_pool[i].exploiter() && other_pool[i].generation > 0) newest = i;
+    if (S.league.exploiter_target == "nash" || newest < 0) {
+      target_w = collector ? meta.nash.col : meta.nash.row;
+    } else {
+      target_w.assign(other_pool.size(), 0.0);
+      target_w[newest] = 1.0;
+    }
+  }
+
+  // Opponents: the target's members with positive weight, and a share of episodes without
+  // one (league.<role>_none_share).
   std::vector<std::unique_ptr<Policy>> owned;
   Side opponents;
   Mixture opponent_mixture;  // the same, as names (for the held-out evaluation's fresh copies)
   std::string against;
-  for (size_t i = 0; i < opp_w.size(); ++i) {
-    if (!(opp_w[i] > 0)) continue;
+  const double played = 1.0 - rt.none_share;
+  for (size_t i = 0; i < target_w.size(); ++i) {
+    if (!(target_w[i] > 0)) continue;
     const PoolMember& o = member(other, static_cast<int>(i));
     owned.push_back(load(o));
     opponents.members.push_back(owned.back().get());
-    opponents.weights.push_back(opp_w[i]);
+    opponents.weights.push_back(target_w[i]);
     opponent_mixture.entries.push_back(
-        {o.scripted.empty() ? dir_ + "/" + o.checkpoint : o.scripted, opp_w[i], o.id});
-    against += (against.empty() ? "" : " ") + o.id + ":" + fmt(opp_w[i], 3);
+        {o.scripted.empty() ? dir_ + "/" + o.checkpoint : o.scripted, target_w[i] * played, o.id});
+    against += (against.empty() ? "" : " ") + o.id + ":" + fmt(target_w[i] * played, 3);
+    if (slot > 0) m.exploits.push_back(o.id);
+  }
+  if (rt.none_share > 0) {
+    opponent_mixture.entries.push_back({"none", rt.none_share, "none"});
+    against += " none:" + fmt(rt.none_share, 3);
   }
 
-  // The strongest known members of the role against those opponents, by the payoff matrix:
+  // The role's recipe over the shared keys: its training scenario (reward and observation
+  // keys) and hyperparameters.
+  ScenarioConfig role_scenario = scenario();
+  TrainConfig shared = S.train;
+  apply_recipe(rt.recipe, shared, role_scenario);
+
+  // The strongest known members of the role against the target, by the payoff matrix:
   // the teacher (any member, league.<role>_teacher = auto) and the parent (the strongest
   // checkpoint whose weights fit, league.<role>_warm_start = parent). Ties go to the newest.
-  const std::vector<double> value = payoff_against(role, opp_w);
+  const std::vector<double> value = payoff_against(role, target_w);
   const std::vector<PoolMember>& pool = s_.pool(role);
   std::string teacher, teacher_note = "no teacher";
   if (rt.teacher == "auto") {
     std::vector<bool> can_teach(pool.size(), true);
     for (size_t i = 0; i < pool.size(); ++i)
       if (pool[i].scripted.empty())
-        can_teach[i] = teacher_fits(dir_ + "/" + pool[i].checkpoint, role, scenario());
+        can_teach[i] = teacher_fits(dir_ + "/" + pool[i].checkpoint, role, role_scenario);
     const int best = strongest(value, can_teach);
     if (best >= 0) {
       const PoolMember& t = pool[best];
       teacher = t.scripted.empty() ? dir_ + "/" + t.checkpoint : t.scripted;
       m.teacher = t.id;
-      teacher_note = "imitating " + t.id + " (payoff " + fmt(value[best], 3) +
-                     " against the opponents' meta-strategy)";
+      teacher_note =
+          "imitating " + t.id + " (payoff " + fmt(value[best], 3) + " against the target)";
     }
   } else if (rt.teacher != "none") {
     teacher = rt.teacher;
     m.teacher = rt.teacher;
     teacher_note = "imitating " + rt.teacher;
   }
-  const TrainConfig base = response_train_config(S.train, role, rt, teacher, "");
+  const TrainConfig base = response_train_config(shared, role, rt, teacher, "");
   std::string init, warm_note = "from scratch";
   if (rt.warm_start == "parent") {
     std::vector<bool> fits(pool.size(), false);
     for (size_t i = 0; i < pool.size(); ++i)
       fits[i] = !pool[i].checkpoint.empty() &&
-                warm_start_fits(dir_ + "/" + pool[i].checkpoint, role, scenario(), base);
+                warm_start_fits(dir_ + "/" + pool[i].checkpoint, role, role_scenario, base);
     const int best = strongest(value, fits);
     if (best >= 0) {
       m.parent = pool[best].id;
       m.warm_started = true;
       init = dir_ + "/" + pool[best].checkpoint;
       warm_note = "warm start from " + m.parent + " (payoff " + fmt(value[best], 3) +
-                  " against the opponents' meta-strategy)";
+                  " against the target)";
     } else {
       warm_note = "from scratch (no checkpoint of this architecture to start from)";
     }
   }
 
   ResponseJob job;
-  job.scenario = scenario();
-  job.train = response_train_config(S.train, role, rt, teacher, init);
+  job.scenario = role_scenario;
+  job.train = response_train_config(shared, role, rt, teacher, init);
   // One evaluation, at the end (a multiple of checkpoint_every beyond the budget): the
   // payoff cells are the league's own evaluation, this one is for the member's report.
   job.train.eval_every =
       job.train.checkpoint_every * (job.train.total_steps / job.train.checkpoint_every + 1);
+  // The main members' seeds are those of a league without exploiters; an exploiter's derive
+  // from its main member's.
+  const uint64_t stream = 2 * g + (collector ? 0 : 1);
+  auto member_stream = [&](uint64_t base) {
+    const uint64_t seed = derive_seed(S.seed, base + stream);
+    return slot == 0 ? seed : derive_seed(seed, static_cast<uint64_t>(slot));
+  };
   if (hooks_.held_out_evaluator)
-    job.evaluator = hooks_.held_out_evaluator(
-        role, opponent_mixture, derive_seed(S.seed, 0xE7A1 + 2 * g + (collector ? 0 : 1)));
-  job.opponents = opponents;
+    job.evaluator =
+        hooks_.held_out_evaluator(role, role_scenario, opponent_mixture, member_stream(0xE7A1));
+  job.opponents = with_none_share(opponents, rt.none_share);
   job.dir = dir_ + "/policies/" + m.id + ".run";
   job.provenance_base = dir_;  // the league directory, or a rank's scratch copy of it
   job.provenance_base_label = "the league directory";
-  job.seed = derive_seed(S.seed, 0x7000 + 2 * g + (collector ? 0 : 1));
+  job.seed = member_stream(0x7000);
   const bool resuming = fs::exists(job.dir + "/resume.bin");
-  log("gen " + std::to_string(g) + ": training " + m.id + " for " + std::to_string(m.budget_steps) +
-      " steps, " + warm_note + ", " + teacher_note + ", against " + against +
-      (resuming ? " (resuming " + m.id + ".run)" : ""));
+  log("gen " + std::to_string(g) + ": training " + m.id +
+      (slot > 0 ? " (exploiter of " + join_ids(m.exploits) + ")" : "") + " for " +
+      std::to_string(m.budget_steps) + " steps, " + warm_note + ", " + teacher_note + ", against " +
+      against + (resuming ? " (resuming " + m.id + ".run)" : ""));
   auto start = Clock::now();
   const TrainedResponse trained = train_response(job, /*resume=*/true, [&](const TrainProgress& p) {
     if (hooks_.on_train_progress) hooks_.on_train_progress(m.id, p);
@@ -387,7 +433,15 @@ void Runner::commit(int g) {
 }
 
 void Runner::member_ready(int g, Role role, const PoolMember& m) {
-  s_.progress->members(role).push_back(m);
+  // In the order of their ids ("c3" before "c3b"), whichever rank finished first: the pool's
+  // order, and so the payoff matrix, is that of a run on one process.
+  std::vector<PoolMember>& ready = s_.progress->members(role);
+  ready.insert(std::upper_bound(ready.begin(), ready.end(), m,
+                                [](const PoolMember& a, const PoolMember& b) {
+                                  return a.id.size() != b.id.size() ? a.id.size() < b.id.size()
+                                                                    : a.id < b.id;
+                                }),
+               m);
   save();
   LeagueEvent e;
   e.kind = LeagueEvent::Kind::kMemberReady;
@@ -397,17 +451,28 @@ void Runner::member_ready(int g, Role role, const PoolMember& m) {
 }
 
 void Runner::train_missing(int g) {
-  std::vector<Role> missing;
-  for (Role role : {Role::kCollector, Role::kJammer})
-    if (s_.progress->members(role).empty()) missing.push_back(role);
+  // The members not yet ready: the main ones first, then the exploiters, so that with two
+  // ranks the two main trainings run side by side.
+  struct Slot {
+    Role role;
+    int slot;
+  };
+  std::vector<Slot> missing;
+  for (int slot = 0; slot <= s_.settings.league.exploiters; ++slot)
+    for (Role role : {Role::kCollector, Role::kJammer}) {
+      bool ready = false;
+      for (const PoolMember& m : s_.progress->members(role))
+        ready |= m.id == member_id(role, g, slot);
+      if (!ready) missing.push_back({role, slot});
+    }
   const int P = comm_.size();
   for (size_t k = 0; k < missing.size(); ++k) {
     if (static_cast<int>(k) % P != comm_.rank()) continue;
     parallel::test_exit_point("league-train");
     worker_log_.clear();
-    PoolMember m = train_member(missing[k], g);
+    PoolMember m = train_member(missing[k].role, g, missing[k].slot);
     if (root()) {
-      member_ready(g, missing[k], m);
+      member_ready(g, missing[k].role, m);
       continue;
     }
     // To the root: the member, its log lines and its training directory (without resume.bin,
@@ -445,8 +510,8 @@ void Runner::train_missing(int g) {
       write_file_atomic(run_dir + "/" + name, parallel::unpack(blob, at));
     }
     copy_checkpoint(run_dir + "/policy.pt", dir_ + "/" + mj.at("checkpoint").get<std::string>());
-    const PoolMember m = parse_member(mj, missing[k], where, dir_);
-    member_ready(g, missing[k], m);
+    const PoolMember m = parse_member(mj, missing[k].role, where, dir_);
+    member_ready(g, missing[k].role, m);
   }
 }
 
@@ -596,12 +661,21 @@ LeagueState run_league(const LeagueSettings& settings, const std::string& dir, b
     merged.league.generations = settings.league.generations;
     merged.train.threads = settings.train.threads;
     merged.league.eval_threads = settings.league.eval_threads;
-    const IniPairs have = ini_entries(merged), want = ini_entries(settings);
-    for (size_t i = 0; i < have.size(); ++i) {
-      if (have[i] == want.at(i)) continue;  // the same keys in the same order: one binary
-      throw FileError(manifest_path(dir) + ": the league was made with '" + have[i].first + " = " +
-                      have[i].second + "' but '" + want[i].second +
-                      "' was given (only league.generations, train.threads and "
+    const IniPairs have_entries = ini_entries(merged), want_entries = ini_entries(settings);
+    const std::map<std::string, std::string> have(have_entries.begin(), have_entries.end()),
+        want(want_entries.begin(), want_entries.end());
+    auto value = [](const std::map<std::string, std::string>& m, const std::string& key) {
+      auto at = m.find(key);
+      return at == m.end() ? std::string("(not set)") : "'" + at->second + "'";
+    };
+    std::set<std::string> keys;
+    for (const auto& [key, v] : have) keys.insert(key);
+    for (const auto& [key, v] : want) keys.insert(key);
+    for (const std::string& key : keys) {
+      if (value(have, key) == value(want, key)) continue;
+      throw FileError(manifest_path(dir) + ": the league was made with " + key + " = " +
+                      value(have, key) + " but " + value(want, key) +
+                      " was given (only league.generations, train.threads and "
                       "league.eval_threads may change on resume)");
     }
     state.settings = merged;

@@ -8,14 +8,17 @@
 //   1. meta-strategies of both pools from the empirical payoff matrix after generation g-1
 //      (rows collectors, columns jammers, entry = mean mission score over E episodes);
 //   2. a new collector trains against the jammer meta-strategy (a mixture sampled per
-//      episode) and a new jammer against the collector meta-strategy -- both from the same
-//      matrix, so the two trainings are independent of each other -- through the
-//      best-response oracle (league/best_response.h) with the role's settings
-//      (league.collector_* / league.jammer_*): it imitates the teacher, the pool's strongest
-//      member of its role against those opponents by the matrix (league.<role>_teacher =
-//      auto), and starts from the parent, the strongest of the role's checkpoints whose
-//      weights fit (same widths and action set, this layout or a narrower one that maps:
-//      D3QNLearner::load_mapped); ties go to the newest; no such checkpoint (or
+//      episode, with league.collector_none_share of episodes without a jammer) and a new
+//      jammer against the collector meta-strategy -- both from the same matrix, so the two
+//      trainings are independent of each other -- through the best-response oracle
+//      (league/best_response.h) with the role's settings (league.collector_* /
+//      league.jammer_*) and recipe (league.collector.KEY / league.jammer.KEY: its own train,
+//      d3qn, reward and obs keys); league.exploiters more per role ("c3b", ...) train only
+//      against the other role's newest main member or Nash support; each imitates the teacher, the
+//      pool's strongest member of its role against those opponents by the matrix
+//      (league.<role>_teacher = auto), and starts from the parent, the strongest of the role's
+//      checkpoints whose weights fit (same widths and action set, this layout or a narrower one
+//      that maps: D3QNLearner::load_mapped); ties go to the newest; no such checkpoint (or
 //      league.<role>_warm_start = scratch): from scratch;
 //   3. only the new row and the new column are evaluated: E episodes per cell with the same
 //      evaluation seed in every cell (common random numbers); mean and standard error kept;
@@ -42,7 +45,8 @@
 //                        "cells": [{"row", "col", "mean", "se"}...]}}
 //   MEMBER = {"id": "c3", "role": "collector", "generation": 3, "parent": "c1"|null,
 //             "warm_started": bool, "budget_steps": N, "checkpoint": "policies/c3.pt"|null,
-//             "scripted": "greedy"|null, "source": "..."|null, "teacher": "c0b"|null}
+//             "scripted": "greedy"|null, "source": "..."|null, "teacher": "c0b"|null,
+//             "exploits": ["j2"] (exploiters only)}
 //   GEN = {"generation": g, "meta_solver": "nash", "collectors": [w...], "jammers": [w...],
 //          "collector_ids": [..], "jammer_ids": [..], "nash_value": v,
 //          "nash": {"collectors": [..], "jammers": [..]}, "nash_conv": x}
@@ -102,10 +106,13 @@ struct LeagueHooks {
   std::function<void(const std::string& line)> on_log;
   // A held-out evaluation of each trained member against the opponents it trained against
   // (its summary.json's final_eval, which report --run shows), on `eval_seed`, a stream
-  // neither the trainings nor the payoff cells use. Returns the Trainer's evaluator; empty:
-  // none (the payoff cells are the league's own evaluation). It runs once, at the end of the
-  // member's training, with fresh opponents, so it leaves the training and payoffs as they are.
-  std::function<TrainEvaluator(Role role, const Mixture& opponents, uint64_t eval_seed)>
+  // neither the trainings nor the payoff cells use, in the member's training scenario (the
+  // league's with the role's recipe: its observation layout). Returns the Trainer's
+  // evaluator; empty: none (the payoff cells are the league's own evaluation). It runs once,
+  // at the end of the member's training, with fresh opponents, so it leaves the training and
+  // payoffs as they are.
+  std::function<TrainEvaluator(Role role, const ScenarioConfig& scenario, const Mixture& opponents,
+                               uint64_t eval_seed)>
       held_out_evaluator;
 };
 

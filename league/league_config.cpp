@@ -46,7 +46,9 @@ KeyRegistry<LeagueConfig> make_league_keys() {
                       "share of the budget over which the imitation weight falls to 0");        \
   UAVARENA_CONFIG_KEY(reg, "league." #role "_warm_start", role.warm_start, "",                  \
                       "parent (the pool's strongest " #role                                     \
-                      " checkpoint that fits, by the payoff matrix) | scratch")
+                      " checkpoint that fits, by the payoff matrix) | scratch");                \
+  UAVARENA_CONFIG_KEY(reg, "league." #role "_none_share", role.none_share, "",                  \
+                      "share of each new " #role "'s training episodes without an opponent")
   UAVARENA_LEAGUE_ROLE_KEYS(r, collector);
   UAVARENA_LEAGUE_ROLE_KEYS(r, jammer);
 #undef UAVARENA_LEAGUE_ROLE_KEYS
@@ -54,6 +56,12 @@ KeyRegistry<LeagueConfig> make_league_keys() {
                       "generation-0 collectors: scripted names or checkpoints, comma-separated");
   UAVARENA_CONFIG_KEY(r, "league.initial_jammer", initial_jammer, "",
                       "generation-0 jammers: scripted names or checkpoints, comma-separated");
+  UAVARENA_CONFIG_KEY(r, "league.exploiters", exploiters, "",
+                      "exploiters per generation and role, each trained only against the other "
+                      "role's league.exploiter_target");
+  UAVARENA_CONFIG_KEY(r, "league.exploiter_target", exploiter_target, "",
+                      "newest (the other role's newest main member) | nash (its Nash support, "
+                      "at the Nash weights)");
   return r;
 }
 
@@ -83,6 +91,13 @@ std::optional<std::string> validate(const LeagueConfig& c) {
     return config_key_error("league.eval_threads", "must be in 1..256");
   if (auto err = validate(c.collector, "league.collector_")) return err;
   if (auto err = validate(c.jammer, "league.jammer_")) return err;
+  if (c.jammer.none_share != 0)
+    return config_key_error("league.jammer_none_share",
+                            "must be 0 (a jammer's episodes always have collectors)");
+  if (c.exploiters < 0 || c.exploiters > 8)
+    return config_key_error("league.exploiters", "must be in 0..8");
+  if (c.exploiter_target != "newest" && c.exploiter_target != "nash")
+    return config_key_error("league.exploiter_target", "must be newest or nash");
   for (Role role : {Role::kCollector, Role::kJammer}) {
     const std::string key = std::string("league.initial_") + role_name(role);
     const std::vector<std::string> names = initial_members(c, role);
@@ -120,9 +135,29 @@ uint64_t effective_eval_seed(const LeagueSettings& s) {
   return s.league.eval_seed != 0 ? s.league.eval_seed : derive_seed(s.seed, 0xE7A1);
 }
 
+std::string recipe_prefix(Role role) {
+  return std::string("league.") + role_name(role) + ".";
+}
+
 IniPairs ini_entries(const LeagueSettings& s) {
+  IniPairs recipes;
+  for (Role role : {Role::kCollector, Role::kJammer})
+    for (const auto& [key, value] : s.league.training(role).recipe)
+      recipes.emplace_back(recipe_prefix(role) + key, value);
   return with_seed(s.seed, {scenario_keys().entries(s.scenario), train_keys().entries(s.train),
-                            league_keys().entries(s.league)});
+                            league_keys().entries(s.league), recipes});
+}
+
+void set_recipe_entry(LeagueConfig& league, Role role, const std::string& key,
+                      const std::string& value) {
+  IniPairs& recipe = (role == Role::kCollector ? league.collector : league.jammer).recipe;
+  auto at =
+      std::lower_bound(recipe.begin(), recipe.end(), key,
+                       [](const auto& entry, const std::string& k) { return entry.first < k; });
+  if (at != recipe.end() && at->first == key)
+    at->second = value;
+  else
+    recipe.insert(at, {key, value});
 }
 
 std::string to_ini(const LeagueSettings& s) {
@@ -139,6 +174,13 @@ LeagueSettings settings_from_ini(const std::string& text, const std::string& sou
   if (!preset)
     throw FileError(source + ": config key 'scenario.name': unknown scenario '" + name + "'");
   s.scenario = *preset;
+  // A manifest holds every recipe entry and both none shares; one without
+  // league.collector_none_share predates them, and its trainings had neither.
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    ResponseTraining& t = role == Role::kCollector ? s.league.collector : s.league.jammer;
+    t.recipe.clear();
+    t.none_share = 0;
+  }
   for (const IniEntry& e : entries) {
     const std::string& k = e.key;
     const std::string& v = e.value;
@@ -156,6 +198,13 @@ LeagueSettings settings_from_ini(const std::string& text, const std::string& sou
       err = train_keys().set(s.train, k, v);
     } else if (league_keys().find(k)) {
       err = league_keys().set(s.league, k, v);
+    } else if (k.rfind(recipe_prefix(Role::kCollector), 0) == 0 ||
+               k.rfind(recipe_prefix(Role::kJammer), 0) == 0) {
+      const Role role =
+          k.rfind(recipe_prefix(Role::kCollector), 0) == 0 ? Role::kCollector : Role::kJammer;
+      const std::string key = k.substr(recipe_prefix(role).size());
+      err = recipe_entry_error(recipe_prefix(role), key, v);
+      if (!err) set_recipe_entry(s.league, role, key, v);
     } else if (k == "league.warm_start") {
       // Version-1 manifests: one warm-start rule for both roles.
       err = league_keys().set(s.league, "league.collector_warm_start", v);

@@ -43,21 +43,29 @@ constexpr const char* kManifestFormat = "uavarena-league";
 
 // ---- JSON (de)serialisation -----------------------------------------------------------------
 
+// The slot of a member id within its generation: "c3" 0, "c3b" 1, "c3c" 2 (member_id).
+size_t id_slot(const std::string& id) {
+  const char last = id.empty() ? '0' : id.back();
+  return last >= 'a' && last <= 'z' && id.size() > 1 ? static_cast<size_t>(last - 'a') : 0;
+}
+
 json optional_string(const std::string& s) {
   return s.empty() ? json(nullptr) : json(s);
 }
 
 json member_json(const PoolMember& m) {
-  return {{"id", m.id},
-          {"role", role_name(m.role)},
-          {"generation", m.generation},
-          {"parent", optional_string(m.parent)},
-          {"warm_started", m.warm_started},
-          {"budget_steps", m.budget_steps},
-          {"checkpoint", optional_string(m.checkpoint)},
-          {"scripted", optional_string(m.scripted)},
-          {"source", optional_string(m.source)},
-          {"teacher", optional_string(m.teacher)}};
+  json j = {{"id", m.id},
+            {"role", role_name(m.role)},
+            {"generation", m.generation},
+            {"parent", optional_string(m.parent)},
+            {"warm_started", m.warm_started},
+            {"budget_steps", m.budget_steps},
+            {"checkpoint", optional_string(m.checkpoint)},
+            {"scripted", optional_string(m.scripted)},
+            {"source", optional_string(m.source)},
+            {"teacher", optional_string(m.teacher)}};
+  if (m.exploiter()) j["exploits"] = m.exploits;  // absent for main members, as before
+  return j;
 }
 
 json cell_json(const CellResult& c) {
@@ -200,6 +208,16 @@ PoolMember read_member(const Reader& r, const json& j, const std::string& where,
   m.scripted = r.nullable_string(j, "scripted", where);
   m.source = r.nullable_string(j, "source", where);
   if (j.is_object() && j.contains("teacher")) m.teacher = r.nullable_string(j, "teacher", where);
+  if (j.is_object() && j.contains("exploits")) {
+    const json& e = j.at("exploits");
+    if (!e.is_array() || e.empty())
+      r.fail("field '" + where + ".exploits' must be a non-empty array of member ids");
+    for (const json& id : e) {
+      if (!id.is_string() || id.get<std::string>().empty())
+        r.fail("field '" + where + ".exploits' must hold member ids");
+      m.exploits.push_back(id.get<std::string>());
+    }
+  }
   if (m.checkpoint.empty() == m.scripted.empty())
     r.fail("member " + m.id + " must have exactly one of 'checkpoint' and 'scripted'");
   if (!m.scripted.empty() && !is_scripted_name(m.scripted))
@@ -322,9 +340,15 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
   std::set<std::string> ids;
   const size_t initial_c = initial_members(s.settings.league, Role::kCollector).size(),
                initial_j = initial_members(s.settings.league, Role::kJammer).size();
-  auto expected_id = [](Role role, int generation, size_t position) {
-    return generation == 0 ? member_id(role, 0, static_cast<int>(position))
-                           : member_id(role, generation);
+  // Generation 0 holds the initial members; every later one a main member and
+  // league.exploiters exploiters per role ("c3", "c3b", ...).
+  const size_t per_generation = 1 + static_cast<size_t>(s.settings.league.exploiters);
+  auto check_exploiter = [&](const PoolMember& m, size_t slot) {
+    const bool exploiter = m.generation > 0 && slot > 0;
+    if (m.exploiter() != exploiter)
+      r.fail("member " + m.id +
+             (exploiter ? " is an exploiter but has no 'exploits'"
+                        : " is not an exploiter but has 'exploits'"));
   };
   auto check_parent = [&](const PoolMember& m, const std::vector<PoolMember>& pool) {
     if (m.parent.empty()) return;
@@ -345,26 +369,36 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
     for (size_t i = 0; i < a.size(); ++i) {
       PoolMember m =
           read_member(r, a[i], where + "[" + std::to_string(i) + "]", role, dir, file_exists);
-      const int generation = i < initial ? 0 : static_cast<int>(i - initial + 1);
+      const int generation = i < initial ? 0 : static_cast<int>((i - initial) / per_generation + 1);
+      const size_t slot = i < initial ? i : (i - initial) % per_generation;
       if (m.generation != generation)
         r.fail("member " + m.id + " is at position " + std::to_string(i) + " of " + where +
                " but has generation " + std::to_string(m.generation) + " (expected " +
                std::to_string(generation) + ")");
-      const std::string id = expected_id(role, generation, i);
+      const std::string id = member_id(role, generation, static_cast<int>(slot));
       if (m.id != id)
         r.fail("member " + m.id + " at position " + std::to_string(i) + " of " + where +
                " should be called " + id);
+      check_exploiter(m, slot);
       check_parent(m, pool);
       if (!ids.insert(m.id).second) r.fail("member " + m.id + " appears twice");
       pool.push_back(std::move(m));
     }
   }
   // Generations done: every pool holds generations 0..n-1.
-  const size_t n = s.collectors.empty() ? 0 : s.collectors.size() - initial_c + 1;
-  const size_t n_jammers = s.jammers.empty() ? 0 : s.jammers.size() - initial_j + 1;
+  for (const std::vector<PoolMember>* pool : {&s.collectors, &s.jammers})
+    if (!pool->empty() &&
+        (pool->size() - (pool == &s.collectors ? initial_c : initial_j)) % per_generation != 0)
+      r.fail("the " + std::string(pool == &s.collectors ? "collector" : "jammer") +
+             " pool ends inside a generation (each adds " + std::to_string(per_generation) +
+             " members of each role)");
+  const size_t n =
+      s.collectors.empty() ? 0 : (s.collectors.size() - initial_c) / per_generation + 1;
+  const size_t n_jammers =
+      s.jammers.empty() ? 0 : (s.jammers.size() - initial_j) / per_generation + 1;
   if (n != n_jammers)
     r.fail("the pools hold " + std::to_string(n) + " generations of collectors but " +
-           std::to_string(n_jammers) + " of jammers (each generation adds one of each)");
+           std::to_string(n_jammers) + " of jammers (each generation adds as many of each)");
   const size_t rows = s.collectors.size(), cols = s.jammers.size();
 
   const json& payoff = r.at(j, "payoff", "");
@@ -418,7 +452,7 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
     } catch (const std::invalid_argument& e) {
       r.fail("field '" + where + ".meta_solver': " + e.what());
     }
-    const size_t rows_g = initial_c + g, cols_g = initial_j + g;
+    const size_t rows_g = initial_c + g * per_generation, cols_g = initial_j + g * per_generation;
     out.collectors = r.probabilities(rec, "collectors", where, rows_g);
     out.jammers = r.probabilities(rec, "jammers", where, cols_g);
     out.nash.value = r.number(rec, "nash_value", where);
@@ -440,7 +474,7 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
     // The ready members: version 1 had one field per role ("collector", "jammer").
     for (Role role : {Role::kCollector, Role::kJammer}) {
       const size_t initial = role == Role::kCollector ? initial_c : initial_j;
-      const size_t wanted = g == 0 ? initial : 1;
+      const size_t wanted = g == 0 ? initial : per_generation;
       std::vector<json> listed;
       if (version == 1) {
         const json& m = r.at(progress, role_name(role), "progress");
@@ -460,17 +494,32 @@ LeagueState parse_manifest(const std::string& text, const std::string& path, con
                         role, dir, file_exists);
         if (member.generation != p.generation)
           r.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
-        const std::string id = expected_id(role, p.generation, k);
-        if (member.id != id) r.fail("progress member " + member.id + " should be called " + id);
+        // Generation 0's members are ready in order; later ones in the order of their slots,
+        // with gaps (the trainings of several ranks finish in any order).
+        size_t slot = k;
+        if (p.generation > 0) {
+          slot = per_generation;
+          for (size_t q = 0; q < per_generation; ++q)
+            if (member.id == member_id(role, p.generation, static_cast<int>(q))) slot = q;
+          if (slot == per_generation)
+            r.fail("progress member " + member.id + " is not a member of generation " +
+                   std::to_string(g));
+          if (!out.empty() && !(id_slot(out.back().id) < slot))
+            r.fail("progress member " + member.id + " is out of order");
+        } else if (member.id != member_id(role, 0, static_cast<int>(k))) {
+          r.fail("progress member " + member.id + " should be called " +
+                 member_id(role, 0, static_cast<int>(k)));
+        }
+        check_exploiter(member, slot);
         check_parent(member, s.pool(role));
         if (!ids.insert(member.id).second) r.fail("member " + member.id + " appears twice");
         out.push_back(std::move(member));
       }
     }
-    const bool ready = p.collectors.size() == (g == 0 ? initial_c : 1) &&
-                       p.jammers.size() == (g == 0 ? initial_j : 1);
-    const long long all_rows = static_cast<long long>(rows + (g == 0 ? initial_c : 1)),
-                    all_cols = static_cast<long long>(cols + (g == 0 ? initial_j : 1));
+    const bool ready = p.collectors.size() == (g == 0 ? initial_c : per_generation) &&
+                       p.jammers.size() == (g == 0 ? initial_j : per_generation);
+    const long long all_rows = static_cast<long long>(rows + (g == 0 ? initial_c : per_generation)),
+                    all_cols = static_cast<long long>(cols + (g == 0 ? initial_j : per_generation));
     const json& cells = r.array(progress, "cells", "progress");
     std::set<std::pair<long long, long long>> seen;
     for (size_t c = 0; c < cells.size(); ++c) {

@@ -37,6 +37,13 @@ struct LeagueConfig {
   // checkpoints (for example "models/collector_single.pt,evade").
   std::string initial_collector = "greedy";
   std::string initial_jammer = "chase";
+  // Exploiters (after AlphaStar's league): per generation and role, this many more members,
+  // each trained only against the other role's `exploiter_target`: "newest" (its newest main
+  // member; in generation 1, generation 0's Nash support) or "nash" (its Nash support at the
+  // previous generation, at the Nash weights).
+  // They enter the pool as the main members do.
+  int exploiters = 0;
+  std::string exploiter_target = "newest";
 
   const ResponseTraining& training(Role role) const {
     return role == Role::kCollector ? collector : jammer;
@@ -66,8 +73,15 @@ std::optional<std::string> validate(const LeagueSettings& settings);
 // The evaluation seed actually used (league.eval_seed, or one derived from the seed).
 uint64_t effective_eval_seed(const LeagueSettings& settings);
 
-// Every key with its value ("seed", then the scenario, training and league keys).
+// Every key with its value ("seed", then the scenario, training and league keys, then the
+// roles' recipes as league.collector.<key> and league.jammer.<key>).
 IniPairs ini_entries(const LeagueSettings& settings);
+
+// "league.collector." / "league.jammer.": the prefix of a role's recipe keys.
+std::string recipe_prefix(Role role);
+// Sets `key` (a train, d3qn, reward, jammer_reward or obs key) in the role's recipe.
+void set_recipe_entry(LeagueConfig& league, Role role, const std::string& key,
+                      const std::string& value);
 // The same as an INI file (a valid --config file for `uavarena league`).
 std::string to_ini(const LeagueSettings& settings);
 
@@ -85,6 +99,10 @@ struct PoolMember {
   std::string scripted;        // scripted policy name; empty for checkpoints
   std::string source;          // initial members: the name or path the config gave
   std::string teacher;         // trained members: the member id (or policy) it imitated
+  // An exploiter (league.exploiters): the ids of the other role's members it trained
+  // against; empty for a main member.
+  std::vector<std::string> exploits;
+  bool exploiter() const { return !exploits.empty(); }
 };
 
 struct PayoffCell {

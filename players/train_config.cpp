@@ -118,8 +118,67 @@ void apply_jammer_imitation_defaults(TrainConfig& c,
 
 ResponseTraining default_response_training(Role role) {
   ResponseTraining r;
-  r.epsilon_start = role == Role::kCollector ? 0.1 : 0.3;
+  if (role == Role::kCollector) {
+    r.epsilon_start = 0.1;
+    r.none_share = 0.2;
+    r.recipe = {{"d3qn.conservative_weight", "0.1"},
+                {"d3qn.epsilon_end", "0.02"},
+                {"d3qn.gamma", "0.999"},
+                {"d3qn.learning_rate", "0.0001"},
+                {"reward.data_on_success", "true"},
+                {"reward.shaping_gamma", "0.999"}};
+  } else {
+    r.epsilon_start = 0.3;
+    r.expert_decay = 2.0;
+    r.recipe = {{"d3qn.epsilon_end", "0.02"}, {"obs.jammer_action_mask_horizon_s", "3"}};
+  }
   return r;
+}
+
+const std::vector<std::string>& keys_set_per_response() {
+  static const std::vector<std::string> keys = {
+      "train.role",         "train.total_steps",      "train.init",         "train.demo_policy",
+      "train.demo_steps",   "train.demo_noise",       "d3qn.epsilon_start", "d3qn.expert_weight",
+      "d3qn.expert_margin", "d3qn.expert_decay_steps"};
+  return keys;
+}
+
+std::optional<std::string> recipe_entry_error(const std::string& prefix, const std::string& key,
+                                              const std::string& value) {
+  const std::string name = prefix + key;
+  for (const std::string& k : keys_set_per_response())
+    if (k == key)
+      return config_key_error(name,
+                              "is set for each response by the role's own keys (steps, "
+                              "epsilon_start, teacher, demo_steps, demo_noise, "
+                              "expert_weight, expert_margin, expert_decay, warm_start)");
+  auto starts = [&](const char* p) { return key.rfind(p, 0) == 0; };
+  std::optional<std::string> err;
+  if (train_keys().find(key)) {
+    TrainConfig t;
+    err = train_keys().set(t, key, value);
+  } else if (scenario_keys().find(key) &&
+             (starts("reward.") || starts("jammer_reward.") || starts("obs."))) {
+    ScenarioConfig s;
+    err = scenario_keys().set(s, key, value);
+  } else {
+    return config_key_error(name,
+                            "a role's recipe holds train.*, d3qn.*, reward.*, "
+                            "jammer_reward.* and obs.* keys only");
+  }
+  if (!err) return std::nullopt;
+  const std::string own = "config key '" + key + "': ";  // the registry's prefix, renamed
+  return config_key_error(name, err->rfind(own, 0) == 0 ? err->substr(own.size()) : *err);
+}
+
+void apply_recipe(const IniPairs& recipe, TrainConfig& train, ScenarioConfig& scenario) {
+  for (const auto& [key, value] : recipe) {
+    if (auto err = recipe_entry_error("", key, value)) throw std::invalid_argument(*err);
+    std::optional<std::string> err = train_keys().find(key)
+                                         ? train_keys().set(train, key, value)
+                                         : scenario_keys().set(scenario, key, value);
+    if (err) throw std::invalid_argument(*err);
+  }
 }
 
 std::optional<std::string> validate(const ResponseTraining& r, const std::string& prefix) {
@@ -137,8 +196,12 @@ std::optional<std::string> validate(const ResponseTraining& r, const std::string
     return bad("expert_weight", "must be >= 0");
   if (!(r.expert_margin >= 0) || !std::isfinite(r.expert_margin))
     return bad("expert_margin", "must be >= 0");
-  if (!(r.expert_decay >= 0 && r.expert_decay <= 1))
-    return bad("expert_decay", "must be in [0, 1]");
+  if (!(r.expert_decay >= 0 && r.expert_decay <= 1000))
+    return bad("expert_decay", "must be in [0, 1000] (0: constant; above 1 it never reaches 0)");
+  if (!(r.none_share >= 0 && r.none_share < 1)) return bad("none_share", "must be in [0, 1)");
+  for (const auto& [key, value] : r.recipe)
+    if (auto err = recipe_entry_error(prefix.substr(0, prefix.size() - 1) + ".", key, value))
+      return err;
   if (r.warm_start != "parent" && r.warm_start != "scratch")
     return bad("warm_start", "must be parent or scratch");
   return std::nullopt;

@@ -84,11 +84,35 @@ struct ResponseTraining {
   double expert_decay = 0.6;  // share of the steps over which the imitation weight falls to 0
   // "parent": the weights of the strongest same-role checkpoint that fits; "scratch".
   std::string warm_start = "parent";
+  // Share of the training episodes without an opponent (a collector's episodes without a
+  // jammer, which keep it from forgetting the plain mission); the target mixture gets the
+  // rest. A jammer's is 0.
+  double none_share = 0.0;
+  // The role's recipe: its own values of train.*, d3qn.*, reward.*, jammer_reward.* and obs.*
+  // keys, applied over the shared ones for this role's trainings only ([league.collector] and
+  // [league.jammer] sections of a league config). Sorted by key.
+  IniPairs recipe;
 };
 
-// The defaults of a role: a collector fine-tunes (exploration from 0.1), a jammer explores
-// more (0.3); both imitate their teacher.
+// The defaults of a role: the best recipe measured for it (docs/decisions.md, "The best
+// recipe of each role"). A collector: the recipe of models/collector_jammer_aware.pt (gamma
+// and shaping gamma 0.999, the conservative term 0.1, learning rate 1e-4, data paid on
+// success, a fifth of its episodes without a jammer, exploration from 0.1). A jammer: that of
+// models/jammer.pt (3 s legal-action flags, imitation decaying over twice the budget, so it
+// never stops; exploration from 0.3). Both imitate their teacher.
 ResponseTraining default_response_training(Role role);
+
+// The keys a best response's training sets itself (role, budget, warm start, teacher and its
+// imitation, exploration), which a recipe may not set: the ResponseTraining fields say them.
+const std::vector<std::string>& keys_set_per_response();
+
+// Why `key = value` cannot be in a role's recipe (not a train, d3qn, reward, jammer_reward or
+// obs key; set per response; a bad value), naming `prefix` + key; nothing when it can.
+std::optional<std::string> recipe_entry_error(const std::string& prefix, const std::string& key,
+                                              const std::string& value);
+
+// `train` and `scenario` with `recipe` applied. Throws std::invalid_argument on a bad entry.
+void apply_recipe(const IniPairs& recipe, TrainConfig& train, ScenarioConfig& scenario);
 
 // Checks the settings; `prefix` (e.g. "league.collector_") names the keys in messages.
 std::optional<std::string> validate(const ResponseTraining& r, const std::string& prefix);

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 
 #include "core/atomic_file.h"
@@ -115,6 +117,34 @@ TEST_F(OracleTest, RestartsATrainingWithoutACheckpointAndResumesOneWithIt) {
   EXPECT_EQ(second.summary.value("steps", 0LL), 600);
   // Without resume, a directory that holds a training is refused.
   EXPECT_THROW(train_response(more, false), FileError);
+}
+
+// A share of episodes without an opponent: a null member at that weight, the others scaled
+// so that all sum to 1; no share leaves the side as it is.
+TEST(BestResponse, NoneShareAddsANullMemberAndScalesTheOthers) {
+  Side target;
+  target.members = {reinterpret_cast<Policy*>(0x10), reinterpret_cast<Policy*>(0x20)};
+  target.weights = {1.0, 3.0};
+  const Side s = with_none_share(target, 0.2);
+  ASSERT_EQ(s.members.size(), 3u);
+  EXPECT_EQ(s.members[2], nullptr);
+  EXPECT_DOUBLE_EQ(s.weights[0], 0.2);
+  EXPECT_DOUBLE_EQ(s.weights[1], 0.6);
+  EXPECT_DOUBLE_EQ(s.weights[2], 0.2);
+  EXPECT_EQ(with_none_share(target, 0.0).members.size(), 2u);
+  // The defaults are the best measured recipes: the collector's has the conservative term
+  // and gamma 0.999 and a fifth of its episodes without a jammer; the jammer's 3 s flags.
+  const ResponseTraining c = default_response_training(Role::kCollector);
+  EXPECT_DOUBLE_EQ(c.none_share, 0.2);
+  EXPECT_NE(std::find(c.recipe.begin(), c.recipe.end(),
+                      std::pair<std::string, std::string>{"d3qn.conservative_weight", "0.1"}),
+            c.recipe.end());
+  const ResponseTraining j = default_response_training(Role::kJammer);
+  EXPECT_NE(std::find(j.recipe.begin(), j.recipe.end(),
+                      std::pair<std::string, std::string>{"obs.jammer_action_mask_horizon_s", "3"}),
+            j.recipe.end());
+  EXPECT_FALSE(validate(c, "league.collector_"));
+  EXPECT_FALSE(validate(j, "league.jammer_"));
 }
 
 }  // namespace

@@ -349,6 +349,81 @@ TEST_F(LeagueTest, RoleSettingsReachEachTraining) {
   EXPECT_NE(err->find("league.initial_jammer"), std::string::npos) << *err;
 }
 
+// Each role's recipe reaches its own trainings only; exploiters train against the other
+// role's newest main member and join the pool; the manifest records the recipes and a resume
+// with another recipe is refused, naming the key.
+TEST_F(LeagueTest, RecipesAndExploitersReachTheirTrainings) {
+  LeagueSettings s = tiny_settings();
+  s.league.generations = 1;
+  s.league.exploiters = 1;
+  s.league.collector.recipe = {{"d3qn.gamma", "0.9"}, {"reward.collision", "7"}};
+  s.league.collector.none_share = 0.25;
+  s.league.jammer.recipe = {{"obs.jammer_action_mask_horizon_s", "3"}};
+  const std::string dir = fresh_process_path("recipes");
+  LeagueState state = run_league(s, dir, false);
+  ASSERT_EQ(state.collectors.size(), 3u);
+  ASSERT_EQ(state.jammers.size(), 3u);
+  EXPECT_EQ(state.collectors[1].id, "c1");
+  EXPECT_FALSE(state.collectors[1].exploiter());
+  EXPECT_EQ(state.collectors[2].id, "c1b");
+  // In generation 1 no main member is newer than another: the exploiters take generation
+  // 0's Nash support (one member per role in this league).
+  EXPECT_EQ(state.collectors[2].exploits, std::vector<std::string>{"j0"});
+  EXPECT_EQ(state.jammers[2].id, "j1b");
+  EXPECT_EQ(state.jammers[2].exploits, std::vector<std::string>{"c0"});
+  ASSERT_EQ(state.payoff.size(), 3u);
+  for (const auto& row : state.payoff) EXPECT_EQ(row.size(), 3u);
+  for (const char* id : {"c1", "c1b"}) {
+    const std::string c = read_file(dir + "/policies/" + id + ".run/config.ini");
+    EXPECT_NE(c.find("gamma = 0.9\n"), std::string::npos) << c;
+    EXPECT_NE(c.find("collision = 7\n"), std::string::npos) << c;
+    EXPECT_NE(c.find("jammer_action_mask_horizon_s = 0\n"), std::string::npos) << c;
+  }
+  for (const char* id : {"j1", "j1b"}) {
+    const std::string j = read_file(dir + "/policies/" + id + ".run/config.ini");
+    EXPECT_EQ(j.find("gamma = 0.9\n"), std::string::npos) << j;
+    EXPECT_EQ(j.find("collision = 7\n"), std::string::npos) << j;
+    EXPECT_NE(j.find("jammer_action_mask_horizon_s = 3\n"), std::string::npos) << j;
+  }
+  // The exploiter's log line names its target; the main collector's opponents hold the
+  // none share.
+  const std::string log = read_file(dir + "/league.log");
+  EXPECT_NE(log.find("training c1b (exploiter of j0)"), std::string::npos) << log;
+  EXPECT_NE(log.find("none:0.250"), std::string::npos) << log;
+  // The manifest holds the recipes, and reads back to the same settings.
+  const LeagueState loaded = load_league(dir);
+  EXPECT_EQ(loaded.settings.league.collector.recipe, s.league.collector.recipe);
+  EXPECT_EQ(loaded.settings.league.jammer.recipe, s.league.jammer.recipe);
+  EXPECT_DOUBLE_EQ(loaded.settings.league.collector.none_share, 0.25);
+  EXPECT_EQ(loaded.collectors[2].exploits, state.collectors[2].exploits);
+  EXPECT_EQ(to_ini(loaded.settings), to_ini(s));
+  // Resuming with another recipe is refused and names the key.
+  LeagueSettings changed = s;
+  changed.league.collector.recipe[0].second = "0.95";
+  try {
+    run_league(changed, dir, true);
+    ADD_FAILURE() << "a changed recipe was accepted on resume";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("league.collector.d3qn.gamma"), std::string::npos)
+        << e.what();
+  }
+  // A recipe may not set what each response sets itself, nor a world key.
+  LeagueSettings bad = tiny_settings();
+  bad.league.collector.recipe = {{"train.total_steps", "5"}};
+  auto err = validate(bad);
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->find("league.collector.train.total_steps"), std::string::npos) << *err;
+  bad.league.collector.recipe = {{"scenario.size_m", "5"}};
+  err = validate(bad);
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->find("league.collector.scenario.size_m"), std::string::npos) << *err;
+  bad = tiny_settings();
+  bad.league.jammer.none_share = 0.1;
+  err = validate(bad);
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->find("league.jammer_none_share"), std::string::npos) << *err;
+}
+
 // A version-1 manifest (one generation-0 member per role, progress "collector"/"jammer",
 // league.warm_start) still reads, for report, exploit and impact.
 TEST(LeagueManifest, ReadsVersionOne) {
@@ -359,6 +434,10 @@ TEST(LeagueManifest, ReadsVersionOne) {
   ASSERT_EQ(s.collectors.size(), 3u);
   EXPECT_EQ(s.collectors[0].id, "c0");
   EXPECT_EQ(s.settings.league.collector.warm_start, "parent");
+  // Its trainings had no recipes and no episodes without a jammer.
+  EXPECT_TRUE(s.settings.league.collector.recipe.empty());
+  EXPECT_TRUE(s.settings.league.jammer.recipe.empty());
+  EXPECT_EQ(s.settings.league.collector.none_share, 0.0);
   const std::string in_progress =
       std::string(UAVARENA_TEST_DATA) + "/fuzz/manifest/in_progress.json";
   LeagueState p = parse_manifest(read_file(in_progress), in_progress, "/nowhere",
