@@ -18,6 +18,7 @@ int cmd_tune(int argc, char** argv);
 // Whether `key` is one of tune's own config keys (tune.*).
 bool is_tune_key(const std::string& key);
 int cmd_impact(int argc, char** argv);
+int cmd_robustness(int argc, char** argv);
 int cmd_h2h(int argc, char** argv);
 int cmd_league(int argc, char** argv);
 int cmd_exploit(int argc, char** argv);

@@ -44,6 +44,8 @@ const Command kCommands[] = {
     {"report", uavarena::cli::cmd_report, "Markdown report + gnuplot figures of a league or run"},
     {"impact", uavarena::cli::cmd_impact, "SR/DR impact table of jamming: collectors x jammers",
      true},
+    {"robustness", uavarena::cli::cmd_robustness,
+     "worst case and mean over held-out opponents and fresh best responses", true},
     {"bench", uavarena::cli::cmd_bench, "built-in throughput figures (JSON)"},
     {"info", uavarena::cli::cmd_info, "a checkpoint's role, layout, checksums and provenance"},
 };
@@ -54,9 +56,9 @@ void print_usage(std::ostream& out) {
   for (const Command& c : kCommands)
     out << "  " << c.name << std::string(12 - std::strlen(c.name), ' ') << c.summary << "\n";
   out << "\n'uavarena COMMAND --help' lists a command's options and every config key.\n"
-         "Under 'mpirun -n P' the commands eval, h2h, league, exploit and tune share their work\n"
-         "between P processes with the same results (docs/scaling.md); 'uavarena --version'\n"
-         "says whether this binary was built with MPI.\n";
+         "Under 'mpirun -n P' the commands eval, h2h, league, exploit, tune, impact and\n"
+         "robustness share their work between P processes with the same results\n"
+         "(docs/scaling.md); 'uavarena --version' says whether this binary was built with MPI.\n";
 }
 
 int run(int argc, char** argv);

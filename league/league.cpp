@@ -139,20 +139,6 @@ std::vector<double> Runner::payoff_against(Role role, const std::vector<double>&
   return out;
 }
 
-void copy_checkpoint(const std::string& from, const std::string& to_weights) {
-  CheckpointFiles src = checkpoint_files(from), dst = checkpoint_files(to_weights);
-  std::string weights = read_file(src.weights);
-  json sidecar;
-  try {
-    sidecar = json::parse(read_file(src.sidecar));
-  } catch (const json::exception& e) {
-    throw FileError(src.sidecar + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  sidecar["weights_file"] = fs::path(dst.weights).filename().string();
-  write_file_atomic(dst.weights, weights);
-  write_file_atomic(dst.sidecar, sidecar.dump(2) + "\n");
-}
-
 PoolMember Runner::initial_member(Role role, int k, const std::string& source) {
   PoolMember m;
   m.id = member_id(role, 0, k);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
@@ -317,6 +318,20 @@ void check_sidecar_plays(const nlohmann::json& sidecar, int64_t obs_dim, int64_t
     throw FileError(
         name + ": checkpoint observes " + std::to_string(spec.max_devices) +
         " devices but the scenario has iot.count = " + std::to_string(scenario.iot_count));
+}
+
+void copy_checkpoint(const std::string& from, const std::string& to_weights) {
+  const CheckpointFiles src = checkpoint_files(from), dst = checkpoint_files(to_weights);
+  const std::string weights = read_file(src.weights);
+  nlohmann::json sidecar;
+  try {
+    sidecar = nlohmann::json::parse(read_file(src.sidecar));
+  } catch (const nlohmann::json::exception& e) {
+    throw FileError(src.sidecar + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  sidecar["weights_file"] = std::filesystem::path(dst.weights).filename().string();
+  write_file_atomic(dst.weights, weights);
+  write_file_atomic(dst.sidecar, sidecar.dump(2) + "\n");
 }
 
 }  // namespace uavarena

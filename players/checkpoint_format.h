@@ -94,6 +94,11 @@ struct CheckpointFiles {
 };
 CheckpointFiles checkpoint_files(const std::string& path);
 
+// Copies a checkpoint (weights and sidecar) to `to_weights`, each file written atomically, the
+// sidecar's weights_file renamed. Throws FileError naming a file that cannot be read or
+// written, or a sidecar that is not JSON.
+void copy_checkpoint(const std::string& from, const std::string& to_weights);
+
 // The sidecar format this build writes and reads.
 inline constexpr const char* kCheckpointFormat = "uavarena-d3qn";
 inline constexpr int kCheckpointVersion = 1;
