@@ -144,6 +144,94 @@ void payoff_section(const LeagueState& s, const GenerationRecord* last, ReportWr
   md << "![payoff heatmap](payoff_heatmap.png)\n\n";
 }
 
+// Each generation's Nash strategies against fresh best responses trained after the league
+// (uavarena robustness --league-generations): exploitability = what the BR takes from the
+// Nash value (the collector's: Nash value minus the BR jammer's score against it; the
+// jammer's: the BR collector's score minus the Nash value).
+void fresh_best_response_section(const LeagueState& s, const std::string& path, ReportWriter& w,
+                                 std::ostringstream& md) {
+  const json r = read_json_file(path);
+  if (!r.is_object() || r.value("format", "") != "uavarena-robustness" || !r.contains("players"))
+    throw FileError(path + ": not a uavarena robustness result.json");
+  struct Point {
+    double collector = std::nan(""), collector_lo = std::nan(""), collector_hi = std::nan("");
+    double jammer = std::nan(""), jammer_lo = std::nan(""), jammer_hi = std::nan("");
+  };
+  std::map<int, Point> by_generation;
+  for (const json& p : r.at("players")) {
+    const std::string label = p.value("label", "");
+    for (const char* role : {"collector", "jammer"}) {
+      const std::string prefix = std::string("league Nash ") + role + " g";
+      if (label.rfind(prefix, 0) != 0 || !p.contains("worst_by_kind") ||
+          !p["worst_by_kind"].contains("best_response"))
+        continue;
+      const int g = std::atoi(label.c_str() + prefix.size());
+      if (g < 0 || g >= static_cast<int>(s.generations.size())) continue;
+      const json& br = p["worst_by_kind"]["best_response"];
+      const double v = s.generations[g].nash.value, score = br.at("score").get<double>();
+      const double lo = br.at("score_ci")[0].get<double>(), hi = br.at("score_ci")[1].get<double>();
+      Point& pt = by_generation[g];
+      if (std::string(role) == "collector")
+        pt.collector = v - score, pt.collector_lo = v - hi, pt.collector_hi = v - lo;
+      else
+        pt.jammer = score - v, pt.jammer_lo = lo - v, pt.jammer_hi = hi - v;
+    }
+  }
+  md << "## Exploitability by fresh best responses\n\n"
+     << "From `" << path << "`: best responses trained after the league against each "
+     << "generation's Nash strategies (budget " << r.at("budgets").back().get<long long>()
+     << " learner steps, " << r.at("br_seeds").get<int>() << " seed(s); the strongest is "
+     << "taken), " << r.at("episodes").get<long long>() << " episodes per cell on seed "
+     << r.at("eval_seed").get<unsigned long long>() << ". Collector: the Nash value minus the "
+     << "BR jammer's mission score against the Nash collector; jammer: the BR collector's "
+     << "score against the Nash jammer minus the Nash value. The Nash value comes from the "
+     << "league's cells (another seed), so a small negative figure is noise. Intervals: the "
+     << "BR cell's 95% interval.\n\n"
+     << "| generation | Nash value | collector exploitability | jammer exploitability |\n"
+     << "|---:|---:|---|---|\n";
+  std::ostringstream dat;
+  dat << "# generation collector lo hi jammer lo hi\n";
+  for (const auto& [g, pt] : by_generation) {
+    md << "| " << g << " | " << fmt(s.generations[g].nash.value, 4) << " | " << fmt(pt.collector, 3)
+       << " [" << fmt(pt.collector_lo, 3) << ", " << fmt(pt.collector_hi, 3) << "] | "
+       << fmt(pt.jammer, 3) << " [" << fmt(pt.jammer_lo, 3) << ", " << fmt(pt.jammer_hi, 3)
+       << "] |\n";
+    dat << g << " " << num(pt.collector) << " " << num(pt.collector_lo) << " "
+        << num(pt.collector_hi) << " " << num(pt.jammer) << " " << num(pt.jammer_lo) << " "
+        << num(pt.jammer_hi) << "\n";
+  }
+  if (by_generation.size() >= 2) {
+    const Point& first = by_generation.begin()->second;
+    const Point& last = by_generation.rbegin()->second;
+    auto verdict = [](double lo_first, double hi_last) {
+      return hi_last < lo_first ? "falls (the intervals are apart)"
+                                : "does not fall beyond the noise (the intervals overlap)";
+    };
+    md << "\nFrom generation " << by_generation.begin()->first << " to "
+       << by_generation.rbegin()->first << ", the collector's exploitability "
+       << verdict(first.collector_lo, last.collector_hi) << "; the jammer's "
+       << verdict(first.jammer_lo, last.jammer_hi) << ".\n\n";
+  } else {
+    md << "\nFewer than two generations have fresh best responses: no trend.\n\n";
+  }
+  if (by_generation.empty()) {
+    w.skip("fresh_br.png: the robustness result holds no 'league Nash ... gN' players");
+    return;
+  }
+  w.write("fresh_br.dat", dat.str());
+  std::ostringstream gp;
+  gp << "set title 'Exploitability by fresh best responses'\n"
+     << "set xlabel 'generation'\nset ylabel 'exploitability (mission score)'\n"
+     << "set xtics 1\nset grid\nset key below center horizontal\n"
+     << "set offsets 0.3, 0.3, graph 0.05, graph 0.05\n"
+     << "plot 'fresh_br.dat' using 1:2:3:4 with yerrorlines lw 2 pt 7 lc rgb '#31a354' "
+        "title 'collector (fresh jammer BR)', \\\n"
+     << "     '' using 1:5:6:7 with yerrorlines lw 2 pt 11 dt 3 lc rgb '#756bb1' "
+        "title 'jammer (fresh collector BR)'\n";
+  w.figure("fresh_br", 820, 520, gp.str());
+  md << "![Exploitability by fresh best responses](fresh_br.png)\n\n";
+}
+
 void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream& md) {
   md << "## Meta-game per generation\n\n"
      << "After each generation the meta-solver (`league.meta_solver = "
@@ -463,6 +551,7 @@ ReportFiles write_league_report(const std::string& league_dir, const std::string
 
   payoff_section(s, last, w, md);
   meta_game_section(s, w, md);
+  if (!options.robustness.empty()) fresh_best_response_section(s, options.robustness, w, md);
   training_section(s, league_dir, options, w, md);
   trajectory_section(s, league_dir, options, w, md);
 

@@ -40,6 +40,10 @@ struct ReportOptions {
   // Run report: the replay's opponent of the run's policy (a policy or mixture; empty: chase
   // in a scenario with a jammer, else none; greedy for a jammer's run).
   std::string run_opponent;
+  // League report: a `uavarena robustness --league DIR --league-generations ...` result.json;
+  // its fresh best responses against each generation's Nash strategies give the section
+  // "Exploitability by fresh best responses". Empty: no such section.
+  std::string robustness;
 };
 
 struct ReportFiles {

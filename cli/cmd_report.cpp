@@ -18,7 +18,8 @@ const char* kReportUsage =
     "  meta-strategy weights, the members' training curves (where policies/<id>.run/ still\n"
     "  exists), and one evaluation episode of the Nash-heaviest collector against the\n"
     "  Nash-heaviest jammer (--episode, default 0) in the league's scenario, drawn and as\n"
-    "  replay.html (a self-contained replay page; see uavarena replay --help).\n"
+    "  replay.html (a self-contained replay page; see uavarena replay --help). With\n"
+    "  --robustness FILE, each generation's exploitability by fresh best responses.\n"
     "--run DIR: a training run directory (uavarena train --out DIR): summary.json (final\n"
     "  evaluation, time breakdown), SR/DR/CR against wall time and steps (eval.csv), episode\n"
     "  return as a moving average (train.csv), and replay.html: one episode of the run's\n"
@@ -35,6 +36,9 @@ int cmd_report(int argc, char** argv) {
       "episode", po::value<std::string>(), "evaluation episode drawn and replayed (default 0)")(
       "moving-average", po::value<std::string>(),
       "episodes in the training curves' moving average (default 100)")(
+      "robustness", po::value<std::string>(),
+      "league: a robustness result.json (uavarena robustness --league DIR --league-generations "
+      "...) whose fresh best responses give each generation's exploitability")(
       "opponent", po::value<std::string>(),
       "run: the replay's opponent of the run's policy (default: chase with a jammer, else "
       "none; greedy for a jammer's run)");
@@ -50,6 +54,10 @@ int cmd_report(int argc, char** argv) {
     if (!vm.count("run"))
       throw UsageError("--opponent is for --run (a league's players are its own)");
     options.run_opponent = vm["opponent"].as<std::string>();
+  }
+  if (vm.count("robustness")) {
+    if (!vm.count("league")) throw UsageError("--robustness is for --league");
+    options.robustness = vm["robustness"].as<std::string>();
   }
   const std::string out = vm["out"].as<std::string>();
   ensure_writable_dir(out);

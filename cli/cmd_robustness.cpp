@@ -99,6 +99,9 @@ int cmd_robustness(int argc, char** argv) {
       "jammers", po::value<std::string>(), "compared jammers, separated by ','")(
       "league", po::value<std::string>(),
       "add this league's final Nash collector and Nash jammer to the compared players")(
+      "league-generations", po::value<std::string>(),
+      "with --league: the Nash collector and jammer of each of these generations instead "
+      "(comma-separated; labels 'league Nash collector gN'), for report --robustness")(
       "held-out-collectors", po::value<std::string>()->default_value("greedy,evade", ""),
       "fixed held-out collectors (default greedy,evade)")(
       "held-out-jammers", po::value<std::string>()->default_value("chase,guard,intercept", ""),
@@ -149,10 +152,31 @@ int cmd_robustness(int argc, char** argv) {
     if (vm.count("league")) {
       const std::string dir = vm["league"].as<std::string>();
       const LeagueState state = load_league(dir);
-      s.collectors.push_back(
-          {"league Nash collector", league_mixture(state, dir, Role::kCollector, "nash")});
-      s.jammers.push_back(
-          {"league Nash jammer", league_mixture(state, dir, Role::kJammer, "nash")});
+      if (!vm.count("league-generations")) {
+        s.collectors.push_back(
+            {"league Nash collector", league_mixture(state, dir, Role::kCollector, "nash")});
+        s.jammers.push_back(
+            {"league Nash jammer", league_mixture(state, dir, Role::kJammer, "nash")});
+      } else {
+        const std::string text = vm["league-generations"].as<std::string>();
+        const std::vector<int64_t> generations = parse_int_list(text);
+        if (generations.empty())
+          throw UsageError(
+              "option 'league-generations': expected generations, comma-separated "
+              "(got '" +
+              text + "')");
+        for (int64_t g : generations) {
+          const std::string n = std::to_string(g);
+          s.collectors.push_back(
+              {"league Nash collector g" + n,
+               league_mixture(state, dir, Role::kCollector, "nash", static_cast<int>(g))});
+          s.jammers.push_back(
+              {"league Nash jammer g" + n,
+               league_mixture(state, dir, Role::kJammer, "nash", static_cast<int>(g))});
+        }
+      }
+    } else if (vm.count("league-generations")) {
+      throw UsageError("option 'league-generations' needs --league DIR");
     }
     if (vm.count("held-out-league"))
       for (const std::string& dir : vm["held-out-league"].as<std::vector<std::string>>()) {

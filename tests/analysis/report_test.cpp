@@ -3,6 +3,7 @@
 // mention every pool member; missing or corrupt inputs and a missing gnuplot are FileErrors
 // naming the culprit, with nothing written.
 #include "analysis/report.h"
+#include "analysis/report_writer.h"
 #include "tests/support/tiny_configs.h"
 
 #include <gtest/gtest.h>
@@ -114,6 +115,46 @@ TEST_F(ReportTest, DeletedRunDirIsSkipped) {
   EXPECT_NE(files.skipped[0].find("j1"), std::string::npos) << files.skipped[0];
   expect_non_empty(out + "/training_jammers.png");  // j2's curve is still there
   EXPECT_NE(read_file(out + "/report.md").find("without a training log"), std::string::npos);
+}
+
+// With a robustness result, each generation's exploitability by the fresh best responses is
+// tabled and drawn, with the verdict on whether it falls; a file of another format is refused.
+TEST_F(ReportTest, FreshBestResponsesGiveEachGenerationsExploitability) {
+  const LeagueState s = load_league(league_dir_);
+  ASSERT_GE(s.generations.size(), 2u);
+  auto player = [](const std::string& label, double score, double lo, double hi) {
+    return nlohmann::json{
+        {"label", label},
+        {"worst_by_kind", {{"best_response", {{"score", score}, {"score_ci", {lo, hi}}}}}}};
+  };
+  const double v0 = s.generations[0].nash.value, v1 = s.generations[1].nash.value;
+  // Generation 0's collector loses 0.3 to its BR, generation 1's 0.01: it falls.
+  const nlohmann::json r = {{"format", "uavarena-robustness"},
+                            {"budgets", {100}},
+                            {"br_seeds", 1},
+                            {"episodes", 10},
+                            {"eval_seed", 5},
+                            {"players",
+                             {player("league Nash collector g0", v0 - 0.3, v0 - 0.32, v0 - 0.28),
+                              player("league Nash jammer g0", v0 + 0.05, v0 + 0.0, v0 + 0.1),
+                              player("league Nash collector g1", v1 - 0.01, v1 - 0.03, v1 + 0.01),
+                              player("league Nash jammer g1", v1 + 0.06, v1 + 0.01, v1 + 0.11)}}};
+  const std::string path = fresh_process_path("robustness.json");
+  write_file_atomic(path, r.dump());
+  ReportOptions options;
+  options.robustness = path;
+  const std::string out = fresh_process_path("league_fresh_br_report");
+  write_league_report(league_dir_, out, options);
+  const std::string md = read_file(out + "/report.md");
+  EXPECT_NE(md.find("## Exploitability by fresh best responses"), std::string::npos);
+  EXPECT_NE(md.find("| 0 | " + report_detail::fmt(v0, 4) + " | 0.300 [0.280, 0.320]"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("the collector's exploitability falls"), std::string::npos) << md;
+  EXPECT_NE(md.find("the jammer's does not fall"), std::string::npos) << md;
+  expect_non_empty(out + "/fresh_br.png");
+  write_file_atomic(path, "{\"format\": \"uavarena-exploit\"}");
+  expect_file_error([&] { write_league_report(league_dir_, out, options); }, "robustness");
 }
 
 TEST_F(ReportTest, CorruptOrMissingLeagueIsFileError) {
