@@ -427,11 +427,8 @@ void trajectory_section(const LeagueState& s, const std::string& league_dir,
   const size_t ci = &cm - s.collectors.data(), ji = &jm - s.jammers.data();
   // The seeds the league's Runner gives its members (matters only for scripted "random").
   auto load = [&](const PoolMember& m) {
-    const uint64_t seed =
-        derive_seed(s.settings.seed, 0x5000 + 2 * m.generation + (m.role == Role::kJammer));
-    return load_policy(
-        m.scripted.empty() ? (fs::path(league_dir) / m.checkpoint).string() : m.scripted, m.role,
-        s.settings.scenario, seed);
+    return load_policy(member_policy(league_dir, m), m.role, s.settings.scenario,
+                       member_seed(s.settings.seed, m));
   };
   std::unique_ptr<Policy> c = load(cm), j = load(jm);
   const uint64_t seed = effective_eval_seed(s.settings);
@@ -460,7 +457,7 @@ void trajectory_section(const LeagueState& s, const std::string& league_dir,
      << "it in a browser, `replay.html#t=SECONDS` or `#end` at that moment).\n\n";
 }
 
-std::string member_policy(const PoolMember& m) {
+std::string member_policy_text(const PoolMember& m) {
   if (!m.scripted.empty()) return "scripted " + m.scripted;
   return "`" + m.checkpoint + "`" + (m.source.empty() ? "" : " (from `" + m.source + "`)");
 }
@@ -543,8 +540,8 @@ ReportFiles write_league_report(const std::string& league_dir, const std::string
       }
       md << "| " << m.id << " | " << role_name(role) << " | " << m.generation << " | "
          << (m.parent.empty() ? "—" : m.parent) << " | " << m.budget_steps << " | "
-         << (m.warm_started ? "yes" : "no") << " | " << member_policy(m) << " | " << fmt(meta, 3)
-         << " | " << fmt(nash, 3) << " | " << fmt(wall, 1) << " |\n";
+         << (m.warm_started ? "yes" : "no") << " | " << member_policy_text(m) << " | "
+         << fmt(meta, 3) << " | " << fmt(nash, 3) << " | " << fmt(wall, 1) << " |\n";
     }
   }
   md << "\n";

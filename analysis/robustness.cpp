@@ -11,6 +11,7 @@
 #include "analysis/evaluate.h"
 #include "arena/rng.h"
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
@@ -23,10 +24,11 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-// Seed streams: BR k's training seed for seed s is derive_seed(derive_seed(seed, kBrTrain + k),
-// s); the players of a cell are loaded with seeds from kCellPlayers (scripted members' own
+// BR k's training seed for seed s is derive_seed(derive_seed(seed, kBrTrain + k), s); the
+// players of a cell are loaded with seeds from kCellPlayers (scripted members' own
 // randomness), the same in every cell.
-constexpr uint64_t kBrTrain = 0xB200, kCellPlayers = 0xB300;
+constexpr uint64_t kBrTrain = seed_stream::kRobustnessTraining,
+                   kCellPlayers = seed_stream::kRobustnessPlayers;
 
 struct BrJob {
   std::string name;  // "jammer-vs-collector2-seed1"

@@ -44,9 +44,11 @@ inline bool point_in_convex_polygon(const Polygon& poly, const Vec2& p) {
 inline bool swept_hits_polygon(const Polygon& poly, const Vec2& p0, const Vec2& p1, double radius) {
   if (point_in_convex_polygon(poly, p0) || point_in_convex_polygon(poly, p1)) return true;
   size_t n = poly.vertices.size();
-  for (size_t i = 0; i < n; ++i)
-    if (segment_distance_sq(p0, p1, poly.vertices[i], poly.vertices[(i + 1) % n]) < radius * radius)
-      return true;
+  for (size_t i = 0; i < n; ++i) {
+    // A proper crossing gives exactly 0, which must count for a point-sized body too.
+    const double d = segment_distance_sq(p0, p1, poly.vertices[i], poly.vertices[(i + 1) % n]);
+    if (d < radius * radius || d == 0.0) return true;
+  }
   return false;
 }
 

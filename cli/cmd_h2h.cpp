@@ -12,6 +12,7 @@
 #include "cli/policies.h"
 #include "cli/progress.h"
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "league/league.h"
 #include "parallel/comm.h"
 #include "players/d3qn.h"
@@ -132,7 +133,8 @@ int cmd_h2h(int argc, char** argv) {
   }
   EvalOptions options = eval_options_from(vm, 1000);
   auto policy_seed = [&](Role role, size_t index) {
-    return derive_seed(options.seed, 0x4000 + 2 * index + (role == Role::kJammer));
+    return derive_seed(options.seed,
+                       seed_stream::kHeadToHeadPlayers + 2 * index + (role == Role::kJammer));
   };
   // Fresh policies per cell (a scripted random policy then plays every cell alike); the
   // members' seeds follow the row or column and the member's place in its mixture.

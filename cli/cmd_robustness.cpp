@@ -13,6 +13,7 @@
 #include "cli/policies.h"
 #include "cli/progress.h"
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "league/league.h"
 #include "parallel/comm.h"
 #include "players/provenance.h"
@@ -223,7 +224,7 @@ int cmd_robustness(int argc, char** argv) {
   s.episodes = eval.episodes;
   s.eval_worlds = eval.worlds;
   s.eval_seed = vm.count("eval-seed") ? static_cast<uint64_t>(int_option(vm, "eval-seed", 0, 1))
-                                      : derive_seed(s.seed, 0xB0B0);
+                                      : derive_seed(s.seed, seed_stream::kRobustnessEval);
   // Each compared and held-out player loads here, so that bad input fails before --out exists.
   for (const auto* list : {&s.collectors, &s.held_out_collectors})
     for (const RobustnessPlayer& p : *list)

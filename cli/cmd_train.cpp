@@ -7,6 +7,7 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "core/seed_streams.h"
 #include "players/trainer.h"
 
 namespace uavarena::cli {
@@ -73,7 +74,7 @@ int cmd_train(int argc, char** argv) {
   // Held-out evaluation episodes: a seed stream training never uses.
   EvalOptions eval;
   eval.episodes = train.eval_episodes;
-  eval.seed = derive_seed(seed, 0xE7A1);
+  eval.seed = derive_seed(seed, seed_stream::kHeldOutEval);
   eval.worlds = 16;
   TrainEvaluator evaluator = [&](Policy& greedy) {
     return held_out_evaluation(config, jammer_role ? Role::kJammer : Role::kCollector, greedy,

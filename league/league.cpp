@@ -15,6 +15,7 @@
 #include "arena/rng.h"
 #include "arena/vec_world.h"
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
@@ -80,12 +81,9 @@ class Runner {
  private:
   using Clock = std::chrono::steady_clock;
   const ScenarioConfig& scenario() const { return s_.settings.scenario; }
-  uint64_t member_seed(const PoolMember& m) const {
-    return derive_seed(s_.settings.seed, 0x5000 + 2 * m.generation + (m.role == Role::kJammer));
-  }
   std::unique_ptr<Policy> load(const PoolMember& m) const {
-    return load_policy(m.scripted.empty() ? dir_ + "/" + m.checkpoint : m.scripted, m.role,
-                       scenario(), member_seed(m));
+    return load_policy(member_policy(dir_, m), m.role, scenario(),
+                       member_seed(s_.settings.seed, m));
   }
   bool root() const { return comm_.is_root(); }
   const PoolMember& member(Role role, int index) const;
@@ -149,7 +147,7 @@ PoolMember Runner::initial_member(Role role, int k, const std::string& source) {
     m.scripted = m.source;
     load(m);  // checks that it can play the role
   } else {
-    load_policy(m.source, role, scenario(), member_seed(m));  // validates the checkpoint
+    load_policy(m.source, role, scenario(), member_seed(s_.settings.seed, m));  // validates it
     m.checkpoint = "policies/" + m.id + ".pt";
     copy_checkpoint(m.source, dir_ + "/" + m.checkpoint);
   }
@@ -201,8 +199,7 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
     owned.push_back(load(o));
     opponents.members.push_back(owned.back().get());
     opponents.weights.push_back(target_w[i]);
-    opponent_mixture.entries.push_back(
-        {o.scripted.empty() ? dir_ + "/" + o.checkpoint : o.scripted, target_w[i] * played, o.id});
+    opponent_mixture.entries.push_back({member_policy(dir_, o), target_w[i] * played, o.id});
     against += (against.empty() ? "" : " ") + o.id + ":" + fmt(target_w[i] * played, 3);
     if (slot > 0) m.exploits.push_back(o.id);
   }
@@ -231,7 +228,7 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
     const int best = strongest(value, can_teach);
     if (best >= 0) {
       const PoolMember& t = pool[best];
-      teacher = t.scripted.empty() ? dir_ + "/" + t.checkpoint : t.scripted;
+      teacher = member_policy(dir_, t);
       m.teacher = t.id;
       teacher_note =
           "imitating " + t.id + " (payoff " + fmt(value[best], 3) + " against the target)";
@@ -275,13 +272,13 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
     return slot == 0 ? seed : derive_seed(seed, static_cast<uint64_t>(slot));
   };
   if (hooks_.held_out_evaluator)
-    job.evaluator =
-        hooks_.held_out_evaluator(role, role_scenario, opponent_mixture, member_stream(0xE7A1));
+    job.evaluator = hooks_.held_out_evaluator(role, role_scenario, opponent_mixture,
+                                              member_stream(seed_stream::kHeldOutEval));
   job.opponents = with_none_share(opponents, rt.none_share);
   job.dir = dir_ + "/policies/" + m.id + ".run";
   job.provenance_base = dir_;  // the league directory, or a rank's scratch copy of it
   job.provenance_base_label = "the league directory";
-  job.seed = member_stream(0x7000);
+  job.seed = member_stream(seed_stream::kLeagueTraining);
   const bool resuming = fs::exists(job.dir + "/resume.bin");
   log("gen " + std::to_string(g) + ": training " + m.id +
       (slot > 0 ? " (exploiter of " + join_ids(m.exploits) + ")" : "") + " for " +

@@ -5,6 +5,7 @@
 
 #include "arena/rng.h"
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "league/manifest.h"
 #include "players/train_config.h"
 
@@ -132,7 +133,8 @@ std::optional<std::string> validate(const LeagueSettings& s) {
 }
 
 uint64_t effective_eval_seed(const LeagueSettings& s) {
-  return s.league.eval_seed != 0 ? s.league.eval_seed : derive_seed(s.seed, 0xE7A1);
+  return s.league.eval_seed != 0 ? s.league.eval_seed
+                                 : derive_seed(s.seed, seed_stream::kHeldOutEval);
 }
 
 std::string recipe_prefix(Role role) {

@@ -10,6 +10,7 @@
 
 #include "arena/rng.h"
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "core/text.h"
 #include "players/checkpoint_format.h"
 #include "players/policy_factory.h"
@@ -20,6 +21,17 @@ std::string member_id(Role role, int generation, int k) {
   std::string id = (role == Role::kCollector ? "c" : "j") + std::to_string(generation);
   if (k > 0) id += static_cast<char>('a' + k);
   return id;
+}
+
+std::string member_policy(const std::string& dir, const PoolMember& m) {
+  if (!m.scripted.empty()) return m.scripted;
+  return dir.empty() ? m.checkpoint : (std::filesystem::path(dir) / m.checkpoint).string();
+}
+
+uint64_t member_seed(uint64_t league_seed, const PoolMember& m) {
+  return derive_seed(league_seed, seed_stream::kLeagueMember +
+                                      2 * static_cast<uint64_t>(m.generation) +
+                                      (m.role == Role::kJammer ? 1 : 0));
 }
 
 std::vector<std::string> initial_members(const LeagueConfig& config, Role role) {

@@ -105,6 +105,13 @@ struct PoolMember {
   bool exploiter() const { return !exploits.empty(); }
 };
 
+// The policy a pool member plays: its scripted name, or its checkpoint under the league
+// directory `dir` (as stored when `dir` is empty).
+std::string member_policy(const std::string& dir, const PoolMember& member);
+// The seed the league loads a member with (it matters only for a scripted "random"):
+// seed_stream::kLeagueMember + 2 g + role, derived from the league's seed.
+uint64_t member_seed(uint64_t league_seed, const PoolMember& member);
+
 struct PayoffCell {
   double mean = 0, se = 0;
   int generation = 0;  // generation in which the cell was evaluated

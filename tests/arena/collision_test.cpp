@@ -82,11 +82,10 @@ TEST(SweptHitsPolygon, FastPassThroughThinWall) {
   EXPECT_TRUE(swept_hits_polygon(wall, {60, -30}, {140, 30}, 0.01));
 }
 
-// Known bug, collision.h (swept_hits_polygon): a proper crossing makes segment_distance_sq
-// return exactly 0, and the test `0 < radius * radius` is false for radius 0, so a point-sized
-// body passes through a polygon whose interior neither sample is in. Validation keeps every
-// radius positive, so worlds are not affected; collision.h is not ours to change.
-TEST(SweptHitsPolygon, DISABLED_PointSizedCrossingHits) {
+// A proper crossing makes segment_distance_sq return exactly 0, which `0 < radius * radius`
+// missed for radius 0: a point-sized body passed through a polygon whose interior neither
+// sample is in. (Validation keeps every radius positive, so no world was affected.)
+TEST(SweptHitsPolygon, PointSizedCrossingHits) {
   EXPECT_TRUE(swept_hits_polygon(thin_wall(), {60, -30}, {140, 30}, 0.0));
 }
 
