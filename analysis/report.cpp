@@ -245,12 +245,14 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
     w.skip("meta_game.png, meta_weights.png: no generation completed");
     return;
   }
-  md << "Exploitability by a fresh best response: the next generation's member of the other "
-        "role was trained against this generation's meta-strategy; what it takes beyond the best "
-        "of the pool is the exploitability (>= 0 by construction: the best of the pool and the "
-        "new member), and its own figure (pool's best minus the new member's, < 0 when the new "
-        "member is weaker than the pool's best) is in parentheses. The last generation has no "
-        "next one (`uavarena exploit --league DIR --side meta` trains one).\n\n";
+  md << "Exploitability by the next generation: its main member of the other role was trained "
+        "against this generation's meta-strategy (and its exploiters, if any, against a member "
+        "of it); what the new members take beyond the best of the pool is the exploitability "
+        "(>= 0 by construction: the best of the pool and the new members), and the main "
+        "member's own figure (pool's best minus the new member's, < 0 when the new member is "
+        "weaker than the pool's best) is in parentheses. The last generation has no next one "
+        "(`uavarena exploit --league DIR --side meta` trains one; `uavarena robustness "
+        "--league-generations` trains fresh best responses for every generation).\n\n";
   md << "| generation | pools | Nash value | NashConv | collector exploitability (own) | jammer "
         "exploitability (own) | collector meta-strategy | jammer meta-strategy |\n"
         "|---:|---:|---:|---:|---:|---:|---|---|\n";
@@ -275,6 +277,40 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
         << (e.has_next ? num(e.jammer_exploitability) : "?") << "\n";
   }
   md << "\n";
+  // Does it fall? The figures are differences of payoff cells, so their noise is that of a
+  // cell: about twice the typical standard error.
+  {
+    double se_sum = 0;
+    int cells = 0;
+    for (const auto& row : s.payoff)
+      for (const PayoffCell& c : row) se_sum += c.se, ++cells;
+    const GenerationExploitability* first = nullptr;
+    const GenerationExploitability* last = nullptr;
+    for (const GenerationExploitability& e : ex.generations)
+      if (e.has_next) {
+        if (!first) first = &e;
+        last = &e;
+      }
+    if (first && last && first != last && cells > 0) {
+      const double noise = 2 * se_sum / cells;
+      auto verdict = [&](double a, double b) {
+        return std::string(b < a - noise   ? "falls"
+                           : b > a + noise ? "rises"
+                                           : "does not move") +
+               " beyond the noise";
+      };
+      md << "From generation " << first->generation << " to " << last->generation
+         << ", the collector's exploitability by the next generation goes from "
+         << fmt(first->collector_exploitability, 4) << " to "
+         << fmt(last->collector_exploitability, 4) << " ("
+         << verdict(first->collector_exploitability, last->collector_exploitability)
+         << ") and the jammer's from " << fmt(first->jammer_exploitability, 4) << " to "
+         << fmt(last->jammer_exploitability, 4) << " ("
+         << verdict(first->jammer_exploitability, last->jammer_exploitability)
+         << "); the noise is about twice a cell's mean standard error, " << fmt(noise, 4)
+         << ".\n\n";
+    }
+  }
   w.write("meta_game.dat", dat.str());
   const int last_gen = s.generations.back().generation;
   std::ostringstream gp;
