@@ -100,6 +100,8 @@ int cmd_robustness(int argc, char** argv) {
       "jammers", po::value<std::string>(), "compared jammers, separated by ','")(
       "league", po::value<std::string>(),
       "add this league's final Nash collector and Nash jammer to the compared players")(
+      "league-role", po::value<std::string>()->default_value("both", ""),
+      "with --league: add its Nash collector, its Nash jammer, or both (default)")(
       "league-generations", po::value<std::string>(),
       "with --league: the Nash collector and jammer of each of these generations instead "
       "(comma-separated; labels 'league Nash collector gN'), for report --robustness")(
@@ -153,11 +155,18 @@ int cmd_robustness(int argc, char** argv) {
     if (vm.count("league")) {
       const std::string dir = vm["league"].as<std::string>();
       const LeagueState state = load_league(dir);
+      const std::string which = vm["league-role"].as<std::string>();
+      if (which != "both" && which != "collector" && which != "jammer")
+        throw UsageError("option 'league-role': must be collector, jammer or both (got '" + which +
+                         "')");
+      const bool collector = which != "jammer", jammer = which != "collector";
       if (!vm.count("league-generations")) {
-        s.collectors.push_back(
-            {"league Nash collector", league_mixture(state, dir, Role::kCollector, "nash")});
-        s.jammers.push_back(
-            {"league Nash jammer", league_mixture(state, dir, Role::kJammer, "nash")});
+        if (collector)
+          s.collectors.push_back(
+              {"league Nash collector", league_mixture(state, dir, Role::kCollector, "nash")});
+        if (jammer)
+          s.jammers.push_back(
+              {"league Nash jammer", league_mixture(state, dir, Role::kJammer, "nash")});
       } else {
         const std::string text = vm["league-generations"].as<std::string>();
         const std::vector<int64_t> generations = parse_int_list(text);
@@ -168,12 +177,14 @@ int cmd_robustness(int argc, char** argv) {
               text + "')");
         for (int64_t g : generations) {
           const std::string n = std::to_string(g);
-          s.collectors.push_back(
-              {"league Nash collector g" + n,
-               league_mixture(state, dir, Role::kCollector, "nash", static_cast<int>(g))});
-          s.jammers.push_back(
-              {"league Nash jammer g" + n,
-               league_mixture(state, dir, Role::kJammer, "nash", static_cast<int>(g))});
+          if (collector)
+            s.collectors.push_back(
+                {"league Nash collector g" + n,
+                 league_mixture(state, dir, Role::kCollector, "nash", static_cast<int>(g))});
+          if (jammer)
+            s.jammers.push_back(
+                {"league Nash jammer g" + n,
+                 league_mixture(state, dir, Role::kJammer, "nash", static_cast<int>(g))});
         }
       }
     } else if (vm.count("league-generations")) {
