@@ -197,6 +197,8 @@ int cmd_robustness(int argc, char** argv) {
         for (Role role : {Role::kCollector, Role::kJammer})
           for (const PoolMember& m : state.pool(role)) {
             if (m.generation == 0) continue;  // the initial members are named policies
+            // Only opponents of a compared player (nothing else to load or play).
+            if ((role == Role::kCollector ? s.jammers : s.collectors).empty()) continue;
             Mixture mix;
             mix.entries.push_back({dir + "/" + m.checkpoint, 1.0, m.id});
             (role == Role::kCollector ? s.held_out_collectors : s.held_out_jammers)

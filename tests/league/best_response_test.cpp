@@ -40,7 +40,7 @@ TEST(ResponseTrainConfig, AppliesTheRoleSettings) {
   EXPECT_EQ(t.demo_policy, "guard");
   EXPECT_EQ(t.demo_steps, 25000);  // at most a quarter of the budget
   EXPECT_DOUBLE_EQ(t.d3qn.expert_weight, 1.0);
-  EXPECT_EQ(t.d3qn.expert_decay_steps, 60000);
+  EXPECT_EQ(t.d3qn.expert_decay_steps, 200000);  // twice the budget: it never stops
   EXPECT_DOUBLE_EQ(t.d3qn.epsilon_start, 0.3);
   // No teacher: no demonstrations and no imitation loss.
   TrainConfig none = response_train_config(base, Role::kCollector, r, "", "");
@@ -48,7 +48,7 @@ TEST(ResponseTrainConfig, AppliesTheRoleSettings) {
   EXPECT_EQ(none.demo_steps, 0);
   EXPECT_DOUBLE_EQ(none.d3qn.expert_weight, 0.0);
   EXPECT_FALSE(validate(none));
-  r.expert_decay = 1.5;
+  r.expert_decay = 1500;
   auto err = validate(r, "league.jammer_");
   ASSERT_TRUE(err);
   EXPECT_NE(err->find("league.jammer_expert_decay"), std::string::npos) << *err;

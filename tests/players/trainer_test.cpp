@@ -131,7 +131,9 @@ TEST(TrainConfig, JammerTrainingImitatesGuardUnlessTheUserSaysOtherwise) {
   EXPECT_EQ(c.demo_policy, "guard");
   EXPECT_EQ(c.demo_steps, 50000);
   EXPECT_EQ(c.d3qn.expert_weight, 1.0);
-  EXPECT_EQ(c.d3qn.expert_decay_steps, 600000);
+  // The jammer's best recipe (models/jammer.pt): the weight falls over twice the budget, so
+  // imitation never stops.
+  EXPECT_EQ(c.d3qn.expert_decay_steps, 2000000);
   EXPECT_FALSE(validate(c).has_value());
   // Keys the user set are kept, even when they switch imitation off.
   TrainConfig mine;
