@@ -155,7 +155,7 @@ if(UAVARENA_WITH_TORCH)
 
   file(GLOB PLAYERS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/players/*.cpp)
   add_library(uavarena_players STATIC ${PLAYERS_SOURCES})
-  target_link_libraries(uavarena_players PUBLIC uavarena_arena ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
+  target_link_libraries(uavarena_players PUBLIC uavarena_arena uavarena_parallel ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
   # LibTorch's headers are not ours to warn about.
   target_include_directories(uavarena_players SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "analysis/stats.h"
 #include "arena/world.h"
+#include "core/stats.h"
 
 namespace uavarena {
 

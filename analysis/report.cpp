@@ -37,7 +37,7 @@ std::string weights_text(const std::vector<double>& w, const std::vector<PoolMem
   bool any = false;
   for (size_t i = 0; i < w.size() && i < pool.size(); ++i) {
     if (w[i] < 0.005) continue;
-    s << (any ? " " : "") << pool[i].id << ":" << fmt(w[i], 2);
+    s << (any ? " " : "") << pool[i].id << ":" << fixed_text(w[i], 2);
     any = true;
   }
   return any ? s.str() : "—";
@@ -53,10 +53,10 @@ size_t heaviest(const std::vector<double>& w) {
 
 std::string training_label(const ResponseTraining& r) {
   std::string out = std::to_string(r.steps) + " steps, exploration from " +
-                    fmt(r.epsilon_start, 2) + ", teacher " + r.teacher;
+                    fixed_text(r.epsilon_start, 2) + ", teacher " + r.teacher;
   if (r.teacher != "none")
-    out += " (imitation weight " + fmt(r.expert_weight, 2) + " over " +
-           fmt(100 * r.expert_decay, 0) + "% of the steps)";
+    out += " (imitation weight " + fixed_text(r.expert_weight, 2) + " over " +
+           fixed_text(100 * r.expert_decay, 0) + "% of the steps)";
   return out + ", warm start " + r.warm_start;
 }
 
@@ -91,13 +91,14 @@ void payoff_section(const LeagueState& s, const GenerationRecord* last, ReportWr
   for (size_t i = 0; i < nc; ++i) {
     md << "| **" << s.collectors[i].id << "** |";
     for (size_t j = 0; j < nj; ++j)
-      md << " " << fmt(s.payoff[i][j].mean, 3) << " ± " << fmt(s.payoff[i][j].se, 3) << " |";
-    md << " " << (last ? fmt(weight_at(last->nash.row, i), 2) : "—") << " |\n";
+      md << " " << fixed_text(s.payoff[i][j].mean, 3) << " ± " << fixed_text(s.payoff[i][j].se, 3)
+         << " |";
+    md << " " << (last ? fixed_text(weight_at(last->nash.row, i), 2) : "—") << " |\n";
   }
   md << "| **Nash** |";
   for (size_t j = 0; j < nj; ++j)
-    md << " " << (last ? fmt(weight_at(last->nash.col, j), 2) : "—") << " |";
-  md << " " << (last ? "value " + fmt(last->nash.value, 3) : "") << " |\n\n";
+    md << " " << (last ? fixed_text(weight_at(last->nash.col, j), 2) : "—") << " |";
+  md << " " << (last ? "value " + fixed_text(last->nash.value, 3) : "") << " |\n\n";
 
   // Heatmap: x = jammer index, y = collector index (c0 on top), one grid row per collector.
   double lo = 0, hi = 1;
@@ -192,10 +193,10 @@ void fresh_best_response_section(const LeagueState& s, const std::string& path, 
   std::ostringstream dat;
   dat << "# generation collector lo hi jammer lo hi\n";
   for (const auto& [g, pt] : by_generation) {
-    md << "| " << g << " | " << fmt(s.generations[g].nash.value, 4) << " | " << fmt(pt.collector, 3)
-       << " [" << fmt(pt.collector_lo, 3) << ", " << fmt(pt.collector_hi, 3) << "] | "
-       << fmt(pt.jammer, 3) << " [" << fmt(pt.jammer_lo, 3) << ", " << fmt(pt.jammer_hi, 3)
-       << "] |\n";
+    md << "| " << g << " | " << fixed_text(s.generations[g].nash.value, 4) << " | "
+       << fixed_text(pt.collector, 3) << " [" << fixed_text(pt.collector_lo, 3) << ", "
+       << fixed_text(pt.collector_hi, 3) << "] | " << fixed_text(pt.jammer, 3) << " ["
+       << fixed_text(pt.jammer_lo, 3) << ", " << fixed_text(pt.jammer_hi, 3) << "] |\n";
     dat << g << " " << num(pt.collector) << " " << num(pt.collector_lo) << " "
         << num(pt.collector_hi) << " " << num(pt.jammer) << " " << num(pt.jammer_lo) << " "
         << num(pt.jammer_hi) << "\n";
@@ -264,10 +265,11 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
     const GenerationRecord& g = s.generations[k];
     const GenerationExploitability& e = ex.generations.at(k);
     auto gain = [&](double x, double own, const std::string& by) {
-      return e.has_next ? fmt(x, 4) + " (" + fmt(own, 4) + ", " + by + ")" : std::string("—");
+      return e.has_next ? fixed_text(x, 4) + " (" + fixed_text(own, 4) + ", " + by + ")"
+                        : std::string("—");
     };
     md << "| " << g.generation << " | " << g.collectors.size() << " x " << g.jammers.size() << " | "
-       << fmt(g.nash.value, 4) << " | " << fmt(g.nash_conv, 4) << " | "
+       << fixed_text(g.nash.value, 4) << " | " << fixed_text(g.nash_conv, 4) << " | "
        << gain(e.collector_exploitability, e.collector_br_own, e.next_jammer) << " | "
        << gain(e.jammer_exploitability, e.jammer_br_own, e.next_collector) << " | "
        << weights_text(g.collectors, s.collectors) << " | " << weights_text(g.jammers, s.jammers)
@@ -301,13 +303,13 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
       };
       md << "From generation " << first->generation << " to " << last->generation
          << ", the collector's exploitability by the next generation goes from "
-         << fmt(first->collector_exploitability, 4) << " to "
-         << fmt(last->collector_exploitability, 4) << " ("
+         << fixed_text(first->collector_exploitability, 4) << " to "
+         << fixed_text(last->collector_exploitability, 4) << " ("
          << verdict(first->collector_exploitability, last->collector_exploitability)
-         << ") and the jammer's from " << fmt(first->jammer_exploitability, 4) << " to "
-         << fmt(last->jammer_exploitability, 4) << " ("
+         << ") and the jammer's from " << fixed_text(first->jammer_exploitability, 4) << " to "
+         << fixed_text(last->jammer_exploitability, 4) << " ("
          << verdict(first->jammer_exploitability, last->jammer_exploitability)
-         << "); the noise is about twice a cell's mean standard error, " << fmt(noise, 4)
+         << "); the noise is about twice a cell's mean standard error, " << fixed_text(noise, 4)
          << ".\n\n";
     }
   }
@@ -480,12 +482,13 @@ void trajectory_section(const LeagueState& s, const std::string& league_dir,
   const EpisodeMetrics& e = t.metrics;
   md << "Evaluation episode " << options.trajectory_episode << " (evaluation seed " << seed
      << ", the episode every payoff cell plays) of the Nash-heaviest collector **" << cm.id
-     << "** (Nash weight " << fmt(weight_at(g.nash.row, ci), 2) << ") against the Nash-heaviest "
-     << "jammer **" << jm.id << "** (" << fmt(weight_at(g.nash.col, ji), 2) << "), in the "
+     << "** (Nash weight " << fixed_text(weight_at(g.nash.row, ci), 2)
+     << ") against the Nash-heaviest "
+     << "jammer **" << jm.id << "** (" << fixed_text(weight_at(g.nash.col, ji), 2) << "), in the "
      << "league's scenario: " << (e.success ? "success" : "failure")
      << (e.collision ? " (collision)" : "") << (e.obstacle ? " (obstacle / left the area)" : "")
-     << (e.timed_out ? " (deadline)" : "") << ", DR " << fmt(e.data_rate(), 3) << ", " << e.steps
-     << " steps, path " << static_cast<int>(e.path_length_m)
+     << (e.timed_out ? " (deadline)" : "") << ", DR " << fixed_text(e.data_rate(), 3) << ", "
+     << e.steps << " steps, path " << static_cast<int>(e.path_length_m)
      << " m. Blue square: departure area; green: landing area; triangles: IoT devices; red: "
      << "the jammer; dashed: T2 traffic.\n\n"
      << "![trajectory](trajectory.png)\n\n"
@@ -539,10 +542,10 @@ ReportFiles write_league_report(const std::string& league_dir, const std::string
        << " of its cells evaluated). Only completed generations are reported.\n\n";
   }
   md << "| setting | value |\n|---|---|\n"
-     << "| scenario | " << sc.name << ": " << fmt(sc.size_m, 0) << " m x " << fmt(sc.size_m, 0)
-     << " m, deadline " << fmt(sc.deadline_s, 0) << " s, " << sc.collector_count
-     << " collector(s), " << sc.traffic_count << " T2 UAVs, " << sc.iot_count
-     << " IoT devices, jammer " << fmt(sc.jammer_tx_power_dbm, 1) << " dBm |\n"
+     << "| scenario | " << sc.name << ": " << fixed_text(sc.size_m, 0) << " m x "
+     << fixed_text(sc.size_m, 0) << " m, deadline " << fixed_text(sc.deadline_s, 0) << " s, "
+     << sc.collector_count << " collector(s), " << sc.traffic_count << " T2 UAVs, " << sc.iot_count
+     << " IoT devices, jammer " << fixed_text(sc.jammer_tx_power_dbm, 1) << " dBm |\n"
      << "| meta-solver | " << S.league.meta_solver << " |\n"
      << "| payoff | " << payoff_label(S) << ", " << S.league.eval_episodes
      << " episodes per cell, evaluation seed " << effective_eval_seed(S) << " |\n"
@@ -577,7 +580,8 @@ ReportFiles write_league_report(const std::string& league_dir, const std::string
       md << "| " << m.id << " | " << role_name(role) << " | " << m.generation << " | "
          << (m.parent.empty() ? "—" : m.parent) << " | " << m.budget_steps << " | "
          << (m.warm_started ? "yes" : "no") << " | " << member_policy_text(m) << " | "
-         << fmt(meta, 3) << " | " << fmt(nash, 3) << " | " << fmt(wall, 1) << " |\n";
+         << fixed_text(meta, 3) << " | " << fixed_text(nash, 3) << " | " << fixed_text(wall, 1)
+         << " |\n";
     }
   }
   md << "\n";

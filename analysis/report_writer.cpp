@@ -27,13 +27,6 @@
 
 namespace uavarena::report_detail {
 
-std::string fmt(double v, int precision) {
-  if (!std::isfinite(v)) return "—";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(precision) << v;
-  return s.str();
-}
-
 std::string num(double v) {
   if (!std::isfinite(v)) return "NaN";
   char buf[32];

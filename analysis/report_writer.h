@@ -1,6 +1,6 @@
 // What both reports (report.cpp: a league's; report_run.cpp: a training run's) are made of:
-// number formats, reading the runs' CSV and JSON logs, running gnuplot, and ReportWriter, which
-// writes a report's files atomically and renders its figures. Internal to analysis/report*.
+// the .dat number format, reading the runs' CSV and JSON logs, running gnuplot, and ReportWriter,
+// which writes a report's files atomically and renders its figures. Internal to analysis/report*.
 #pragma once
 
 #include <unistd.h>
@@ -17,13 +17,12 @@
 #include "analysis/report.h"
 #include "analysis/trajectory.h"
 #include "core/atomic_file.h"
+#include "core/text.h"
 
 namespace uavarena::report_detail {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-
-std::string fmt(double v, int precision);
 
 // Numbers in .dat files: short, and gnuplot reads them.
 std::string num(double v);

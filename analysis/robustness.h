@@ -44,8 +44,8 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/metrics.h"
-#include "analysis/stats.h"
 #include "arena/scenario_config.h"
+#include "core/stats.h"
 #include "players/mixture.h"
 #include "players/train_config.h"
 #include "players/trainer.h"

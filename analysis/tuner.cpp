@@ -15,6 +15,7 @@
 
 #include "core/atomic_file.h"
 #include "core/ini.h"
+#include "core/text.h"
 #include "players/stop_signal.h"
 
 namespace uavarena {
@@ -44,31 +45,12 @@ std::string algorithm_list() {
   return out;
 }
 
-// Shortest text that reads back as the same double (locale-independent).
-std::string format_double(double v) {
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, res.ptr);
-}
-
 bool parse_double(const std::string& s, double& out) {
   if (s.empty()) return false;
   const char* first = s.data();
   if (*first == '+') ++first;  // from_chars does not accept a leading '+'
   auto res = std::from_chars(first, s.data() + s.size(), out);
   return res.ec == std::errc() && res.ptr == s.data() + s.size();
-}
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> fields;
-  size_t start = 0;
-  while (true) {
-    size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return fields;
 }
 
 std::string csv_header(const std::vector<TuneParameter>& params) {
@@ -79,9 +61,10 @@ std::string csv_header(const std::vector<TuneParameter>& params) {
 
 std::string csv_line(const EvalRecord& r) {
   std::string s = std::to_string(r.id);
-  for (double v : r.x) s += "," + format_double(v);
-  s += "," + format_double(r.score) + "," + format_double(r.ci.lo) + "," + format_double(r.ci.hi);
-  return s + "," + format_double(r.wall_s);
+  for (double v : r.x) s += "," + round_trip_text(v);
+  s += "," + round_trip_text(r.score) + "," + round_trip_text(r.ci.lo) + "," +
+       round_trip_text(r.ci.hi);
+  return s + "," + round_trip_text(r.wall_s);
 }
 
 std::vector<EvalRecord> read_log(const std::string& path,
@@ -105,7 +88,7 @@ std::vector<EvalRecord> read_log(const std::string& path,
                         csv_header(params) + "'");
       continue;
     }
-    const std::vector<std::string> f = split_csv(line);
+    const std::vector<std::string> f = split_csv_line(line);
     const std::string where = path + ": line " + std::to_string(line_no) + ": ";
     if (f.size() != fields_expected)
       throw FileError(where + "expected " + std::to_string(fields_expected) + " fields, found " +
@@ -271,8 +254,8 @@ class Search {
       for (size_t k = 0; k < record.x.size(); ++k) {
         if (std::abs(logged.x[k] - record.x[k]) > 1e-12 * std::max(1.0, std::abs(record.x[k])))
           throw FileError(log_path_ + ": evaluation " + std::to_string(id) + " was logged at " +
-                          config_.params[k].name + " = " + format_double(logged.x[k]) +
-                          " but the search now asks for " + format_double(record.x[k]) +
+                          config_.params[k].name + " = " + round_trip_text(logged.x[k]) +
+                          " but the search now asks for " + round_trip_text(record.x[k]) +
                           "; the log was written with another configuration (algorithm, "
                           "seed, bounds, initial values, budgets or polish split)");
       }
@@ -298,7 +281,7 @@ class Search {
       if (!std::isfinite(value.score)) {
         stopped_by_objective_ = true;
         stop("objective returned " +
-             (std::isnan(value.score) ? std::string("NaN") : format_double(value.score)) +
+             (std::isnan(value.score) ? std::string("NaN") : round_trip_text(value.score)) +
              " at evaluation " + std::to_string(id));
       }
       record.score = value.score;
@@ -321,8 +304,8 @@ class Search {
   void write_best(const std::string& status) {
     std::vector<std::string> comment = {
         "uavarena tune: best of " + std::to_string(next_id_) + " evaluations: evaluation " +
-            std::to_string(best_.id) + ", score " + format_double(best_.score) + " [" +
-            format_double(best_.ci.lo) + ", " + format_double(best_.ci.hi) + "]",
+            std::to_string(best_.id) + ", score " + round_trip_text(best_.score) + " [" +
+            round_trip_text(best_.ci.lo) + ", " + round_trip_text(best_.ci.hi) + "]",
         "algorithm " + config_.algorithm +
             (config_.local_algorithm.empty() ? "" : " + " + config_.local_algorithm) + ", seed " +
             std::to_string(config_.seed) + "; " + status};
@@ -398,8 +381,8 @@ void validate_tune_config(const TuneConfig& c) {
     if (!std::isfinite(p.lower) || !std::isfinite(p.upper) || !(p.lower < p.upper))
       fail("parameter '" + p.name + "': need finite bounds with lower < upper");
     if (!(p.initial >= p.lower && p.initial <= p.upper))
-      fail("parameter '" + p.name + "': initial value " + format_double(p.initial) +
-           " is outside [" + format_double(p.lower) + ", " + format_double(p.upper) + "]");
+      fail("parameter '" + p.name + "': initial value " + round_trip_text(p.initial) +
+           " is outside [" + round_trip_text(p.lower) + ", " + round_trip_text(p.upper) + "]");
   }
 }
 
@@ -412,7 +395,7 @@ std::string format_best_ini(const std::vector<TuneParameter>& params, const std:
   for (const auto& line : comment) out += "# " + line + "\n";
   IniPairs entries;
   for (size_t k = 0; k < params.size(); ++k)
-    entries.emplace_back(params[k].name, format_double(x[k]));
+    entries.emplace_back(params[k].name, round_trip_text(x[k]));
   return out + format_ini(entries);
 }
 

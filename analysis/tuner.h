@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/stats.h"
+#include "core/stats.h"
 
 namespace uavarena {
 

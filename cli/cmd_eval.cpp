@@ -3,7 +3,6 @@
 #include <optional>
 #include <sstream>
 
-#include "analysis/evaluate.h"
 #include "analysis/metrics.h"
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -11,6 +10,7 @@
 #include "cli/progress.h"
 #include "core/atomic_file.h"
 #include "parallel/comm.h"
+#include "players/evaluate.h"
 #include "players/provenance.h"
 #include "players/stop_signal.h"
 
@@ -78,15 +78,9 @@ int cmd_eval(int argc, char** argv) {
   }
   if (vm.count("episodes-csv") && !stopped_by) {
     std::ostringstream csv;
-    csv << "episode,seed,success,collision,obstacle,timed_out,bits_collected,bits_available,"
-           "path_length_m,steps,mean_sinr_db\n";
-    for (const FinishedEpisode& e : episodes) {
-      const EpisodeMetrics& m = e.metrics;
-      csv << e.episode << "," << e.seed << "," << m.success << "," << m.collision << ","
-          << m.obstacle << "," << m.timed_out << "," << m.bits_collected << "," << m.bits_available
-          << "," << m.path_length_m << "," << m.steps << ","
-          << (m.associated_steps ? m.sinr_db_sum / m.associated_steps : 0.0) << "\n";
-    }
+    csv << "episode,seed," << episode_csv_columns() << "\n";
+    for (const FinishedEpisode& e : episodes)
+      csv << e.episode << "," << e.seed << "," << episode_csv_values(e.metrics) << "\n";
     write_file_atomic(vm["episodes-csv"].as<std::string>(), csv.str());
   }
   MetricSummary summary = summarize(metrics_of(episodes), options.seed);

@@ -5,17 +5,17 @@
 #include <iostream>
 #include <sstream>
 
-#include "analysis/evaluate.h"
-#include "analysis/stats.h"
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
 #include "core/atomic_file.h"
 #include "core/seed_streams.h"
+#include "core/stats.h"
 #include "league/league.h"
 #include "parallel/comm.h"
 #include "players/d3qn.h"
+#include "players/evaluate.h"
 #include "players/mixture.h"
 #include "players/policy_factory.h"
 #include "players/scripted.h"
@@ -178,10 +178,9 @@ int cmd_h2h(int argc, char** argv) {
   for (size_t cell = 0; cell < cells.size(); ++cell) {
     const size_t i = cell / C, j = cell % C;
     std::vector<double> v;
-    for (const FinishedEpisode& e : cells[cell])
-      v.push_back(metric == "sr" ? (e.metrics.success ? 1.0 : 0.0) : e.metrics.mission_score());
+    for (const FinishedEpisode& e : cells[cell]) v.push_back(cell_value(e.metrics, metric));
     mean[i][j] = sample_mean(v);
-    se[i][j] = v.size() > 1 ? standard_error(v) : 0.0;
+    se[i][j] = standard_error(v);
     // eval's intervals: Wilson for a rate, the percentile bootstrap of the mean for the score.
     int64_t successes = 0;
     for (double x : v) successes += x > 0.5;

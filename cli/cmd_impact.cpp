@@ -5,7 +5,6 @@
 #include <iostream>
 #include <sstream>
 
-#include "analysis/evaluate.h"
 #include "analysis/exploit.h"
 #include "analysis/metrics.h"
 #include "cli/commands.h"
@@ -13,6 +12,7 @@
 #include "cli/policies.h"
 #include "cli/progress.h"
 #include "league/league.h"
+#include "players/evaluate.h"
 
 namespace uavarena::cli {
 namespace {

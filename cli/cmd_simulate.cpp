@@ -1,11 +1,11 @@
 #include <iostream>
 #include <memory>
 
-#include "analysis/evaluate.h"
 #include "analysis/metrics.h"
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "cli/progress.h"
+#include "players/evaluate.h"
 #include "players/scripted.h"
 
 namespace uavarena::cli {

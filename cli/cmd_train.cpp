@@ -1,13 +1,13 @@
 #include <filesystem>
 #include <iostream>
 
-#include "analysis/evaluate.h"
 #include "analysis/metrics.h"
 #include "cli/commands.h"
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
 #include "core/seed_streams.h"
+#include "players/evaluate.h"
 #include "players/trainer.h"
 
 namespace uavarena::cli {

@@ -15,7 +15,6 @@
 #include <set>
 #include <sstream>
 
-#include "analysis/evaluate.h"
 #include "analysis/metrics.h"
 #include "analysis/tuner.h"
 #include "cli/commands.h"
@@ -27,6 +26,7 @@
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
+#include "players/evaluate.h"
 #include "players/mixture.h"
 #include "players/policy_factory.h"
 #include "players/trainer.h"

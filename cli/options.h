@@ -10,9 +10,9 @@
 #include <string>
 #include <type_traits>
 
-#include "analysis/evaluate.h"
 #include "arena/scenario_config.h"
 #include "core/config_keys.h"
+#include "players/evaluate.h"
 
 namespace uavarena::cli {
 

@@ -5,9 +5,9 @@
 #include <functional>
 #include <string>
 
-#include "analysis/evaluate.h"
 #include "arena/scenario_config.h"
 #include "cli/options.h"
+#include "players/evaluate.h"
 #include "players/mixture.h"
 
 namespace uavarena::cli {

@@ -16,31 +16,17 @@
 #include <vector>
 
 #include "core/ini.h"
+#include "core/text.h"
 
 namespace uavarena {
 
-// How config files write a double: the shortest text that reads back as the same double
-// ("0.05", not "0.050000000000000003"), and whole numbers in full ("20000000", not "2e+07").
-inline std::string format_config_number(double v) {
-  char text[40];
-  if (v == std::floor(v) && std::abs(v) < 1e15) {
-    std::snprintf(text, sizeof text, "%.0f", v);
-    return text;
-  }
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::snprintf(text, sizeof text, "%.*g", digits, v);
-    if (std::strtod(text, nullptr) == v) break;
-  }
-  return text;
-}
-
-// A value as config files write it now: a number in format_config_number's form (files from
+// A value as config files write it now: a number in round_trip_text's form (files from
 // older writers gave 17 significant digits, "0.050000000000000003"), other text as it is.
 inline std::string canonical_config_value(const std::string& value) {
   char* end = nullptr;
   const double v = std::strtod(value.c_str(), &end);
   if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v)) return value;
-  return format_config_number(v);
+  return round_trip_text(v);
 }
 
 // How a validator names a bad value: "config key 'KEY': WHAT".
@@ -123,7 +109,7 @@ class KeyRegistry {
   std::string to_ini(const Config& config) const { return format_ini(entries(config)); }
 
  private:
-  static std::string format(double v) { return format_config_number(v); }
+  static std::string format(double v) { return round_trip_text(v); }
   static std::string format(int v) { return std::to_string(v); }
   static std::string format(long long v) { return std::to_string(v); }
   static std::string format(long v) { return std::to_string(v); }

@@ -1,7 +1,11 @@
 #include "core/text.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
+#include <stdexcept>
 
 namespace uavarena {
 
@@ -27,6 +31,59 @@ std::vector<std::string> split_list(const std::string& text) {
   std::string item;
   while (std::getline(in, item, ',')) out.push_back(trim(item));
   return out;
+}
+
+std::string fixed_text(double v, int precision) {
+  if (!std::isfinite(v)) return "—";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", precision, v);
+  return text;
+}
+
+std::string round_trip_text(double v) {
+  char text[40];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(text, sizeof text, "%.0f", v);
+    return text;
+  }
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, v);
+    if (std::strtod(text, nullptr) == v) break;
+  }
+  return text;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string quoted = "\"";
+  for (char ch : s) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return quoted + "\"";
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quoted) {
+      if (ch != '"') {
+        fields.back() += ch;
+      } else if (i + 1 < line.size() && line[i + 1] == '"') {
+        fields.back() += '"';
+        ++i;
+      } else {
+        quoted = false;
+      }
+    } else if (ch == '"') {
+      quoted = true;
+    } else if (ch == ',') {
+      fields.emplace_back();
+    } else {
+      fields.back() += ch;
+    }
+  }
+  if (quoted) throw std::invalid_argument("unterminated quote in CSV line: " + line);
+  return fields;
 }
 
 namespace {

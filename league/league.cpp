@@ -11,15 +11,19 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "arena/rng.h"
 #include "arena/vec_world.h"
 #include "core/atomic_file.h"
 #include "core/seed_streams.h"
+#include "core/stats.h"
+#include "core/text.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
 #include "players/checkpoint_format.h"
+#include "players/evaluate.h"
 #include "players/policy_factory.h"
 #include "players/rollout.h"
 
@@ -35,12 +39,6 @@ std::string now_utc() {
   gmtime_r(&t, &tm);
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-std::string fmt(double v, int precision = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
   return buf;
 }
 
@@ -200,12 +198,12 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
     opponents.members.push_back(owned.back().get());
     opponents.weights.push_back(target_w[i]);
     opponent_mixture.entries.push_back({member_policy(dir_, o), target_w[i] * played, o.id});
-    against += (against.empty() ? "" : " ") + o.id + ":" + fmt(target_w[i] * played, 3);
+    against += (against.empty() ? "" : " ") + o.id + ":" + fixed_text(target_w[i] * played, 3);
     if (slot > 0) m.exploits.push_back(o.id);
   }
   if (rt.none_share > 0) {
     opponent_mixture.entries.push_back({"none", rt.none_share, "none"});
-    against += " none:" + fmt(rt.none_share, 3);
+    against += " none:" + fixed_text(rt.none_share, 3);
   }
 
   // The role's recipe over the shared keys: its training scenario (reward and observation
@@ -231,7 +229,7 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
       teacher = member_policy(dir_, t);
       m.teacher = t.id;
       teacher_note =
-          "imitating " + t.id + " (payoff " + fmt(value[best], 3) + " against the target)";
+          "imitating " + t.id + " (payoff " + fixed_text(value[best], 3) + " against the target)";
     }
   } else if (rt.teacher != "none") {
     teacher = rt.teacher;
@@ -250,7 +248,7 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
       m.parent = pool[best].id;
       m.warm_started = true;
       init = dir_ + "/" + pool[best].checkpoint;
-      warm_note = "warm start from " + m.parent + " (payoff " + fmt(value[best], 3) +
+      warm_note = "warm start from " + m.parent + " (payoff " + fixed_text(value[best], 3) +
                   " against the target)";
     } else {
       warm_note = "from scratch (no checkpoint of this architecture to start from)";
@@ -291,64 +289,42 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
   m.checkpoint = "policies/" + m.id + ".pt";
   copy_checkpoint(trained.checkpoint, dir_ + "/" + m.checkpoint);
   log("gen " + std::to_string(g) + ": trained " + m.id + " in " +
-      fmt(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s");
+      fixed_text(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s");
   return m;
 }
 
 CellResult Runner::evaluate_cell(int row, int col) {
   const LeagueSettings& S = s_.settings;
-  const PoolMember& cm = member(Role::kCollector, row);
-  const PoolMember& jm = member(Role::kJammer, col);
-  std::unique_ptr<Policy> c = load(cm), j = load(jm);
+  std::unique_ptr<Policy> c = load(member(Role::kCollector, row)),
+                          j = load(member(Role::kJammer, col));
   const int64_t E = S.league.eval_episodes;
-  // Rank r of P plays the episodes [E r / P, E (r + 1) / P) of the cell (the same numbering and
-  // seeds as one process); the root gathers every episode's value.
-  const int P = comm_.size(), me = comm_.rank();
-  const int64_t first = E / P * me + E % P * me / P, end = E / P * (me + 1) + E % P * (me + 1) / P;
-  struct Value {
-    int64_t episode;
-    double value;
-  };
-  std::vector<Value> mine;
-  if (end > first) {
-    const int worlds = static_cast<int>(std::min<int64_t>(S.league.eval_worlds, end - first));
-    VecWorld env(scenario(), worlds, S.league.eval_threads, collector_spec(scenario()),
-                 jammer_spec(scenario()));
-    Rollout rollout(env, Side::single(c.get()), Side::single(j.get()));
-    rollout.reset(effective_eval_seed(S), end, first);
-    while (!env.all_idle()) {
-      rollout.step();
-      for (const FinishedEpisode& f : env.finished())
-        mine.push_back({f.episode, S.league.payoff == "sr" ? (f.metrics.success ? 1.0 : 0.0)
-                                                           : f.metrics.mission_score()});
-      if (!env.finished().empty() && root() && hooks_.on_eval_progress) {
-        const int64_t n = static_cast<int64_t>(mine.size()), share = end - first;
-        hooks_.on_eval_progress(row, col, n == share ? E : n * E / share, E);
-      }
-    }
-  }
+  // Rank r of P plays its episode_slice of the cell (the same numbering and seeds as one
+  // process); the root gathers every episode.
+  EvalOptions eval;
+  eval.episodes = E;
+  eval.seed = effective_eval_seed(S);
+  eval.worlds = S.league.eval_worlds;
+  eval.threads = S.league.eval_threads;
+  std::tie(eval.first_episode, eval.end_episode) = episode_slice(E, comm_.rank(), comm_.size());
+  const int64_t share = eval.end_episode - eval.first_episode;
+  if (root() && hooks_.on_eval_progress)
+    eval.progress = [&](int64_t done, int64_t) {
+      hooks_.on_eval_progress(row, col, done == share ? E : done * E / share, E);
+    };
+  std::vector<FinishedEpisode> mine =
+      evaluate(scenario(), Side::single(c.get()), Side::single(j.get()), eval);
   parallel::test_exit_point("league-cell");
-  std::vector<Value> all = comm_.gather_records(mine);
+  std::vector<FinishedEpisode> all = comm_.gather_records(mine);
   if (!root()) return CellResult{row, col, 0.0, 0.0};
-  std::vector<double> value(E, 0.0);
-  int64_t done = 0;
-  for (const Value& v : all) {
-    value.at(v.episode) = v.value;
-    ++done;
-  }
-  if (done != E)
-    throw std::logic_error("league: evaluation finished " + std::to_string(done) + " of " +
+  std::sort(all.begin(), all.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
+    return a.episode < b.episode;
+  });
+  if (static_cast<int64_t>(all.size()) != E)
+    throw std::logic_error("league: evaluation finished " + std::to_string(all.size()) + " of " +
                            std::to_string(E) + " episodes");
-  double sum = 0;
-  for (double v : value) sum += v;  // in episode order: independent of worlds and threads
-  CellResult r;
-  r.row = row;
-  r.col = col;
-  r.mean = sum / E;
-  double ss = 0;
-  for (double v : value) ss += (v - r.mean) * (v - r.mean);
-  r.se = E > 1 ? std::sqrt(ss / (E - 1) / E) : 0.0;
-  return r;
+  std::vector<double> value;  // in episode order: independent of worlds, threads and ranks
+  for (const FinishedEpisode& e : all) value.push_back(cell_value(e.metrics, S.league.payoff));
+  return CellResult{row, col, sample_mean(value), standard_error(value)};
 }
 
 GenerationRecord make_record(const LeagueState& s, int generation) {
@@ -405,10 +381,11 @@ void Runner::commit(int g) {
   const GenerationRecord& r = s_.generations.back();
   std::string weights;
   for (size_t i = 0; i < rows; ++i)
-    weights += " " + s_.collectors[i].id + ":" + fmt(r.collectors[i], 3);
-  for (size_t j = 0; j < cols; ++j) weights += " " + s_.jammers[j].id + ":" + fmt(r.jammers[j], 3);
+    weights += " " + s_.collectors[i].id + ":" + fixed_text(r.collectors[i], 3);
+  for (size_t j = 0; j < cols; ++j)
+    weights += " " + s_.jammers[j].id + ":" + fixed_text(r.jammers[j], 3);
   log("gen " + std::to_string(g) + ": done; " + r.meta_solver + " meta-strategies" + weights +
-      "; Nash value " + fmt(r.nash.value) + ", NashConv " + fmt(r.nash_conv));
+      "; Nash value " + fixed_text(r.nash.value, 4) + ", NashConv " + fixed_text(r.nash_conv, 4));
   LeagueEvent e;
   e.kind = LeagueEvent::Kind::kGenerationDone;
   e.generation = g;
@@ -583,9 +560,10 @@ void Runner::run() {
       s_.progress->cells.push_back(c);
       save();
       log("gen " + std::to_string(g) + ": " + member(Role::kCollector, row).id + " vs " +
-          member(Role::kJammer, col).id + ": " + fmt(c.mean) + " +- " + fmt(c.se) + " (" +
-          std::to_string(s_.settings.league.eval_episodes) + " episodes, " +
-          fmt(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s)");
+          member(Role::kJammer, col).id + ": " + fixed_text(c.mean, 4) + " +- " +
+          fixed_text(c.se, 4) + " (" + std::to_string(s_.settings.league.eval_episodes) +
+          " episodes, " +
+          fixed_text(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s)");
       LeagueEvent e;
       e.kind = LeagueEvent::Kind::kCellDone;
       e.generation = g;
@@ -605,21 +583,15 @@ void Runner::run() {
 std::string payoff_csv(const std::vector<std::string>& rows, const std::vector<std::string>& cols,
                        const std::vector<std::vector<double>>& mean,
                        const std::vector<std::vector<double>>& se) {
-  auto field = [](const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-    return q + "\"";
-  };
   std::ostringstream o;
   o << "collector";
-  for (const std::string& c : cols) o << "," << field(c);
-  for (const std::string& c : cols) o << "," << field("se:" + c);
+  for (const std::string& c : cols) o << "," << csv_field(c);
+  for (const std::string& c : cols) o << "," << csv_field("se:" + c);
   o << "\n";
   for (size_t i = 0; i < rows.size(); ++i) {
-    o << field(rows[i]);
-    for (size_t j = 0; j < cols.size(); ++j) o << "," << fmt(mean[i][j], 6);
-    for (size_t j = 0; j < cols.size(); ++j) o << "," << fmt(se[i][j], 6);
+    o << csv_field(rows[i]);
+    for (size_t j = 0; j < cols.size(); ++j) o << "," << fixed_text(mean[i][j], 6);
+    for (size_t j = 0; j < cols.size(); ++j) o << "," << fixed_text(se[i][j], 6);
     o << "\n";
   }
   return o.str();

@@ -123,9 +123,9 @@ std::vector<std::pair<std::string, std::string>> sidecar_fixed_keys(
   const auto mask = spec.is_object() ? spec.find("action_mask") : spec.end();
   const bool flags = mask != spec.end() && mask->is_string() && mask->get<std::string>() != "none";
   if (flags && !has_key(horizon_key))
-    out.emplace_back(horizon_key, format_config_number(number("mask_horizon_s")));
+    out.emplace_back(horizon_key, round_trip_text(number("mask_horizon_s")));
   if (role == Role::kCollector && spec.is_object() && !has_key("obs.max_buildings"))
-    out.emplace_back("obs.max_buildings", format_config_number(number("max_buildings")));
+    out.emplace_back("obs.max_buildings", round_trip_text(number("max_buildings")));
   // Values as the registry formats them, so that they compare with a scenario's.
   for (auto& [key, value] : out) {
     ScenarioConfig as_trained;

@@ -287,9 +287,73 @@ void upgrade_eval_csv(const std::string& path) {
   write_file_atomic(path, upgraded);
 }
 
+// Drops the log records written after the checkpoint (a kill between the two writes): `path`
+// keeps its header and its first `records` records.
+void keep_log_records(const std::string& path, long long records, const char* header) {
+  std::string text = std::filesystem::exists(path) ? read_file(path) : "";
+  if (text.compare(0, std::string(header).size(), header) != 0)
+    throw FileError(path + ": does not start with the header '" +
+                    std::string(header, std::string(header).size() - 1) +
+                    "' (not this run's log, or edited)");
+  size_t end = 0;
+  for (long long line = 0; line <= records; ++line) {  // the header, then the records
+    size_t nl = text.find('\n', end);
+    if (nl == std::string::npos) throw FileError(path + ": has fewer records than resume.bin says");
+    end = nl + 1;
+  }
+  if (end != text.size()) write_file_atomic(path, text.substr(0, end));
+}
+
 }  // namespace
 
+// What one run() keeps between its steps: the worlds and their rollout, the teacher's labels
+// and their buffers, the recent episodes behind the progress line, and the clocks.
+struct Trainer::Loop {
+  std::unique_ptr<VecWorld> env;
+  std::unique_ptr<Rollout> rollout;
+  bool collector = true;
+  int rows = 0;  // the learner's rows: every collector of every world, or every jammer
+  const AgentRows* learner_rows = nullptr;
+  int D = 0;  // the learner's observation width
+  // The teacher's label of each row for this step (-1: none), and the rows a batch labels.
+  std::vector<int32_t> labels;
+  std::vector<int> fill_rows;
+  std::vector<float> fill_obs;
+  std::vector<int32_t> fill_actions;
+  std::vector<ObservationLayout> opponent_layouts;  // the lookahead teacher's opponent models
+  std::deque<std::pair<bool, double>> recent;       // (success, DR) of the last 100 episodes
+  Clock::time_point start = Clock::now();
+  long long start_steps = 0;
+  double updates_s = 0, replay_s = 0;
+};
+
 void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& progress) {
+  open_run(resume);
+  Loop loop = make_loop();
+  // The update's batch shards run on the worlds' threads (they never run at the same time).
+  learner_->set_thread_pool(&loop.env->pool());
+  struct Unset {
+    D3QNLearner& learner;
+    ~Unset() { learner.set_thread_pool(nullptr); }
+  } unset_pool{*learner_};
+  const StopSignalScope stop_on_signal;
+  while (learner_->env_steps() < config_.total_steps) {
+    const long long segment_end =
+        std::min<long long>((segment_ + 1) * config_.checkpoint_every, config_.total_steps);
+    const uint64_t segment_seed = derive_seed(seed_, static_cast<uint64_t>(segment_));
+    loop.rollout->reset(stopped_mid_segment_ ? derive_seed(segment_seed, static_cast<uint64_t>(
+                                                                             learner_->env_steps()))
+                                             : segment_seed);
+    stopped_mid_segment_ = false;
+    while (step(loop, segment_end, progress)) {
+    }
+    finish_segment(loop, segment_end);
+  }
+  times_.total_s = since(loop.start);
+  write_summary();
+}
+
+void Trainer::open_run(bool resume) {
   // The warm start comes before anything is written, so a bad parent leaves nothing behind.
   if (!resume && !config_.init.empty()) learner_->load_mapped(config_.init, layout_);
   ensure_writable_dir(out_dir_);
@@ -309,55 +373,11 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
       throw FileError(config_ini +
                       ": --resume with other settings than the run was started with (" + *why +
                       "); only train.total_steps and train.threads may change");
-    nlohmann::json state = learner_->load_resume(resume_file);
-    try {
-      segment_ = state.at("segment").get<long long>();
-      stopped_mid_segment_ = state.value("stopped_mid_segment", false);
-      episodes_ = state.at("episodes").get<long long>();
-      train_csv_lines_ = state.at("train_csv_lines").get<long long>();
-      eval_csv_lines_ = state.at("eval_csv_lines").get<long long>();
-      previous_wall_s_ = state.at("wall_s").get<double>();
-      last_loss_ = state.at("last_loss").get<double>();
-      last_eval_ = state.at("last_eval");
-      std::istringstream in(state.at("explore_rng").get<std::string>());
-      in >> explore_rng_;
-    } catch (const std::exception& e) {
-      throw FileError(resume_file + ": loop state is incomplete (" + e.what() + ")");
-    }
-    // Drop log records written after the checkpoint (a kill between the two writes).
-    auto keep_lines = [](const std::string& path, long long records, const char* header) {
-      std::string text = std::filesystem::exists(path) ? read_file(path) : "";
-      if (text.compare(0, std::string(header).size(), header) != 0)
-        throw FileError(path + ": does not start with the header '" +
-                        std::string(header, std::string(header).size() - 1) +
-                        "' (not this run's log, or edited)");
-      size_t end = 0;
-      for (long long line = 0; line <= records; ++line) {  // the header, then the records
-        size_t nl = text.find('\n', end);
-        if (nl == std::string::npos)
-          throw FileError(path + ": has fewer records than resume.bin says");
-        end = nl + 1;
-      }
-      if (end != text.size()) write_file_atomic(path, text.substr(0, end));
-    };
-    keep_lines(train_csv, train_csv_lines_, kTrainCsvHeader);
+    restore_loop_state(resume_file);
+    keep_log_records(train_csv, train_csv_lines_, kTrainCsvHeader);
     upgrade_eval_csv(eval_csv);
-    keep_lines(eval_csv, eval_csv_lines_, kEvalCsvHeader);
-    // The provenance of the run's start; a checkpoint written before sidecars had one gets
-    // this process's, marked so.
-    const std::string sidecar = checkpoint_files(out_dir_ + "/policy.pt").sidecar;
-    try {
-      const nlohmann::json saved = nlohmann::json::parse(read_file(sidecar));
-      if (saved.is_object() && saved.contains("provenance") && saved["provenance"].is_object())
-        provenance_ = saved["provenance"];
-    } catch (const std::exception&) {
-      // An unreadable sidecar is refused where the weights are loaded; here it has none.
-    }
-    if (provenance_.is_null()) {
-      provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_, provenance_base_,
-                                        provenance_base_label_);
-      provenance_["recorded_on_resume"] = true;
-    }
+    keep_log_records(eval_csv, eval_csv_lines_, kEvalCsvHeader);
+    restore_provenance();
   } else {
     provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_, provenance_base_,
                                       provenance_base_label_);
@@ -374,7 +394,46 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
     write_file_atomic(eval_csv, kEvalCsvHeader);
   }
   write_file_atomic(config_ini, run_config_text);
+}
 
+void Trainer::restore_loop_state(const std::string& resume_file) {
+  nlohmann::json state = learner_->load_resume(resume_file);
+  try {
+    segment_ = state.at("segment").get<long long>();
+    stopped_mid_segment_ = state.value("stopped_mid_segment", false);
+    episodes_ = state.at("episodes").get<long long>();
+    train_csv_lines_ = state.at("train_csv_lines").get<long long>();
+    eval_csv_lines_ = state.at("eval_csv_lines").get<long long>();
+    previous_wall_s_ = state.at("wall_s").get<double>();
+    last_loss_ = state.at("last_loss").get<double>();
+    last_eval_ = state.at("last_eval");
+    std::istringstream in(state.at("explore_rng").get<std::string>());
+    in >> explore_rng_;
+  } catch (const std::exception& e) {
+    throw FileError(resume_file + ": loop state is incomplete (" + e.what() + ")");
+  }
+}
+
+void Trainer::restore_provenance() {
+  // The provenance of the run's start; a checkpoint written before sidecars had one gets this
+  // process's, marked so.
+  const std::string sidecar = checkpoint_files(out_dir_ + "/policy.pt").sidecar;
+  try {
+    const nlohmann::json saved = nlohmann::json::parse(read_file(sidecar));
+    if (saved.is_object() && saved.contains("provenance") && saved["provenance"].is_object())
+      provenance_ = saved["provenance"];
+  } catch (const std::exception&) {
+    // An unreadable sidecar is refused where the weights are loaded; here it has none.
+  }
+  if (provenance_.is_null()) {
+    provenance_ = training_provenance(config_, seed_, opponents_, teacher_name_, provenance_base_,
+                                      provenance_base_label_);
+    provenance_["recorded_on_resume"] = true;
+  }
+}
+
+Trainer::Loop Trainer::make_loop() {
+  Loop loop;
   // Worlds cycle through the device counts asked for; one compiled scenario per count.
   const std::vector<int64_t> counts = parse_int_list(config_.iot_counts);
   std::vector<std::shared_ptr<const Scenario>> per_count;
@@ -386,180 +445,179 @@ void Trainer::run(bool resume, const std::function<void(const TrainProgress&)>& 
   if (per_count.empty()) per_count.push_back(compile_scenario(scenario_));
   std::vector<std::shared_ptr<const Scenario>> scenarios;
   for (int w = 0; w < config_.worlds; ++w) scenarios.push_back(per_count[w % per_count.size()]);
-  VecWorld env(scenarios, config_.threads, collector_spec(scenario_), jammer_spec(scenario_));
-  // The update's batch shards run on the worlds' threads (they never run at the same time).
-  learner_->set_thread_pool(&env.pool());
-  struct Unset {
-    D3QNLearner& learner;
-    ~Unset() { learner.set_thread_pool(nullptr); }
-  } unset_pool{*learner_};
+  loop.env = std::make_unique<VecWorld>(scenarios, config_.threads, collector_spec(scenario_),
+                                        jammer_spec(scenario_));
+  const VecWorld& env = *loop.env;
   Side mine = Side::single(policy_.get());
-  Rollout rollout(env, role_ == Role::kCollector ? mine : opponents_,
-                  role_ == Role::kJammer ? mine : opponents_);
-  rollout.keep_transitions(true);
-
-  const bool collector = role_ == Role::kCollector;
-  const int rows = collector ? env.num_worlds() * env.collectors_per_world() : env.num_worlds();
-  const AgentRows& learner_rows = collector ? env.collector_rows() : env.jammer_rows();
-  const int D = layout_.size();
-  std::vector<uint8_t> ended(rows);
-  const StopSignalScope stop_on_signal;
-  std::deque<std::pair<bool, double>> recent;  // (success, DR) of the last 100 episodes
-  auto start = Clock::now();
-  const long long start_steps = learner_->env_steps();
-  double updates_s = 0, replay_s = 0;
-  // The lookahead teacher labels each live row before the step (it plays from the state the
-  // row's observation shows), with the opponent the world drew for this episode.
-  std::vector<int32_t> labels(rows, -1);
-  std::vector<int> fill_rows;  // train.lookahead_fill = learner
-  std::vector<float> fill_obs;
-  std::vector<int32_t> fill_actions;
-  std::vector<ObservationLayout> opponent_layouts;
+  loop.rollout = std::make_unique<Rollout>(*loop.env, role_ == Role::kCollector ? mine : opponents_,
+                                           role_ == Role::kJammer ? mine : opponents_);
+  loop.rollout->keep_transitions(true);
+  loop.collector = role_ == Role::kCollector;
+  loop.rows = loop.collector ? env.num_worlds() * env.collectors_per_world() : env.num_worlds();
+  loop.learner_rows = loop.collector ? &env.collector_rows() : &env.jammer_rows();
+  loop.D = layout_.size();
+  loop.labels.assign(loop.rows, -1);
   for (Policy* p : opponents_.members)  // null: "none", an episode without a jammer
-    opponent_layouts.emplace_back(Role::kJammer,
-                                  p ? p->observation_spec().value_or(env.jammer_layout().spec())
-                                    : env.jammer_layout().spec());
+    loop.opponent_layouts.emplace_back(
+        Role::kJammer, p ? p->observation_spec().value_or(env.jammer_layout().spec())
+                         : env.jammer_layout().spec());
+  loop.start_steps = learner_->env_steps();
+  loop.start = Clock::now();
+  return loop;
+}
 
-  // labels[r] for each row r of fill_rows: `act` on those rows of `obs`, gathered in one batch.
-  auto label_fill_rows = [&](const float* obs,
-                             const std::function<void(const float*, int, int32_t*)>& act) {
-    fill_obs.resize(fill_rows.size() * static_cast<size_t>(D));
-    for (size_t i = 0; i < fill_rows.size(); ++i)
-      std::copy_n(obs + static_cast<size_t>(fill_rows[i]) * D, D, fill_obs.data() + i * D);
-    fill_actions.resize(fill_rows.size());
-    if (!fill_rows.empty())
-      act(fill_obs.data(), static_cast<int>(fill_rows.size()), fill_actions.data());
-    for (size_t i = 0; i < fill_rows.size(); ++i) labels[fill_rows[i]] = fill_actions[i];
-  };
+void Trainer::label_fill_rows(Loop& loop, const float* obs,
+                              const std::function<void(const float*, int, int32_t*)>& act) {
+  const int D = loop.D;
+  loop.fill_obs.resize(loop.fill_rows.size() * static_cast<size_t>(D));
+  for (size_t i = 0; i < loop.fill_rows.size(); ++i)
+    std::copy_n(obs + static_cast<size_t>(loop.fill_rows[i]) * D, D, loop.fill_obs.data() + i * D);
+  loop.fill_actions.resize(loop.fill_rows.size());
+  if (!loop.fill_rows.empty())
+    act(loop.fill_obs.data(), static_cast<int>(loop.fill_rows.size()), loop.fill_actions.data());
+  for (size_t i = 0; i < loop.fill_rows.size(); ++i)
+    loop.labels[loop.fill_rows[i]] = loop.fill_actions[i];
+}
 
-  while (learner_->env_steps() < config_.total_steps) {
-    const long long segment_end =
-        std::min<long long>((segment_ + 1) * config_.checkpoint_every, config_.total_steps);
-    const uint64_t segment_seed = derive_seed(seed_, static_cast<uint64_t>(segment_));
-    rollout.reset(stopped_mid_segment_
-                      ? derive_seed(segment_seed, static_cast<uint64_t>(learner_->env_steps()))
-                      : segment_seed);
-    stopped_mid_segment_ = false;
-    for (;;) {
-      const std::vector<uint8_t>& live = learner_rows.live;
-      long long live_rows = 0;
-      for (uint8_t l : live) live_rows += l;
-      test_signal_point(learner_->env_steps());
-      // A stop request (SIGTERM, SIGINT) ends the segment here, as its last step would.
-      const bool cut = learner_->env_steps() + live_rows >= segment_end || stop_signal() != 0;
-      if (lookahead_) {
-        auto t = Clock::now();
-        for (int w = 0; w < rows; ++w) {
-          if (!live[w]) continue;
-          const World& world = env.world(w);
-          const bool jammer = world.has_jammer() && !opponents_.members.empty();
-          const int m = jammer ? rollout.jammer_member(w) : 0;
-          labels[w] = lookahead_->label(world, jammer ? opponents_.members[m] : nullptr,
-                                        jammer ? opponent_layouts[m] : env.jammer_layout());
-        }
-        if (config_.lookahead_fill == "learner") {
-          // The rows without an improvement take the learner's own greedy move.
-          fill_rows.clear();
-          for (int w = 0; w < rows; ++w)
-            if (live[w] && labels[w] < 0) fill_rows.push_back(w);
-          label_fill_rows(
-              env.collector_rows().obs.data(),
-              [&](const float* obs, int n, int32_t* out) { learner_->act_greedy(obs, n, out); });
-        }
-        times_.teacher_s += since(t);
-      } else if (label_when_collected_) {
-        // The expert labels the live rows from the observations they act on now.
-        auto t = Clock::now();
-        fill_rows.clear();
-        for (int w = 0; w < rows; ++w) {
-          labels[w] = -1;
-          if (live[w]) fill_rows.push_back(w);
-        }
-        if (planner_teacher_) {
-          label_planner_rows(env, learner_rows.obs.data(), fill_rows, labels);
-        } else {
-          label_fill_rows(learner_rows.obs.data(), [&](const float* obs, int n, int32_t* out) {
-            demonstrator_->act(obs, n, D, out);
-          });
-        }
-        times_.expert_labels_s += since(t);
-      }
-      try {
-        rollout.step();
-      } catch (const FileError&) {
-        throw;
-      } catch (const std::runtime_error& e) {
-        diverged(e.what());  // a non-finite Q-value while acting
-      }
-      auto t = Clock::now();
-      const float* obs =
-          collector ? rollout.last_collector_obs().data() : rollout.last_jammer_obs().data();
-      const std::vector<int32_t>& actions =
-          collector ? rollout.collector_actions() : rollout.jammer_actions();
-      for (int r = 0; r < rows; ++r) {
-        if (!learner_rows.acted[r]) continue;
-        const bool episode_ended = learner_rows.terminated[r] || learner_rows.truncated[r] || cut;
-        learner_->add(r, obs + static_cast<size_t>(r) * D, actions[r], learner_rows.rewards[r],
-                      learner_rows.next_obs.data() + static_cast<size_t>(r) * D,
-                      learner_rows.terminated[r], episode_ended, labels[r]);
-      }
-      replay_s += since(t);
-      t = Clock::now();
-      try {
-        while (learner_->updates_due() > 0) last_loss_ = learner_->update();
-      } catch (const std::runtime_error& e) {
-        diverged(e.what());  // a non-finite loss or gradient
-      }
-      updates_s += since(t);
-      for (const FinishedEpisode& f : env.finished()) {
-        const EpisodeMetrics& m = f.metrics;
-        double dr = m.data_rate();
-        recent.emplace_back(m.success, dr);
-        if (recent.size() > 100) recent.pop_front();
-        std::ostringstream line;
-        line.precision(6);
-        line << episodes_++ << "," << learner_->env_steps() << ","
-             << (collector ? m.return_collector : m.return_jammer) << "," << m.success << "," << dr
-             << "," << m.collision << "," << m.steps << "," << learner_->epsilon() << ","
-             << last_loss_ << "\n";
-        pending_train_lines_ += line.str();
-        ++train_csv_lines_;
-      }
-      times_.total_s = since(start);
-      if (progress) {
-        double sr = 0, drs = 0;
-        int succ = 0;
-        for (auto& [s, d] : recent) {
-          sr += s;
-          if (s) drs += d, ++succ;
-        }
-        long long done = learner_->env_steps() - start_steps;
-        double rate = done / std::max(1e-9, times_.total_s);
-        progress(
-            {learner_->env_steps(), config_.total_steps, episodes_, rate,
-             recent.empty() ? 0 : sr / recent.size(), succ ? drs / succ : 0, learner_->epsilon(),
-             (config_.total_steps - learner_->env_steps()) / std::max(rate, 1e-9), last_loss_});
-      }
-      if (cut) break;
+void Trainer::label_rows(Loop& loop) {
+  const VecWorld& env = *loop.env;
+  const std::vector<uint8_t>& live = loop.learner_rows->live;
+  if (lookahead_) {
+    // The lookahead teacher labels each live row before the step (it plays from the state the
+    // row's observation shows), with the opponent the world drew for this episode.
+    auto t = Clock::now();
+    for (int w = 0; w < loop.rows; ++w) {
+      if (!live[w]) continue;
+      const World& world = env.world(w);
+      const bool jammer = world.has_jammer() && !opponents_.members.empty();
+      const int m = jammer ? loop.rollout->jammer_member(w) : 0;
+      loop.labels[w] = lookahead_->label(world, jammer ? opponents_.members[m] : nullptr,
+                                         jammer ? loop.opponent_layouts[m] : env.jammer_layout());
     }
-    stopped_mid_segment_ = learner_->env_steps() < segment_end;  // only a stop request does that
-    if (!stopped_mid_segment_) ++segment_;
-    times_.arena_s = rollout.times().arena_s;
-    times_.acting_s = rollout.times().acting_s;
-    times_.replay_s = replay_s;
-    times_.update_s = updates_s;
-    if (!stopped_mid_segment_ && (segment_ % (config_.eval_every / config_.checkpoint_every) == 0 ||
-                                  learner_->env_steps() >= config_.total_steps))
-      evaluate_now();
-    times_.total_s = since(start);
-    checkpoint();
-    if (stop_signal() != 0 && learner_->env_steps() < config_.total_steps)
-      throw Interrupted(stop_signal(), "stopped by " + signal_name(stop_signal()) +
-                                           " at learner step " +
-                                           std::to_string(learner_->env_steps()) + "; " + out_dir_ +
-                                           " holds its checkpoint: continue with --resume");
+    if (config_.lookahead_fill == "learner") {
+      // The rows without an improvement take the learner's own greedy move.
+      loop.fill_rows.clear();
+      for (int w = 0; w < loop.rows; ++w)
+        if (live[w] && loop.labels[w] < 0) loop.fill_rows.push_back(w);
+      label_fill_rows(
+          loop, env.collector_rows().obs.data(),
+          [&](const float* obs, int n, int32_t* out) { learner_->act_greedy(obs, n, out); });
+    }
+    times_.teacher_s += since(t);
+  } else if (label_when_collected_) {
+    // The expert labels the live rows from the observations they act on now.
+    auto t = Clock::now();
+    loop.fill_rows.clear();
+    for (int w = 0; w < loop.rows; ++w) {
+      loop.labels[w] = -1;
+      if (live[w]) loop.fill_rows.push_back(w);
+    }
+    if (planner_teacher_) {
+      label_planner_rows(env, loop.learner_rows->obs.data(), loop.fill_rows, loop.labels);
+    } else {
+      label_fill_rows(
+          loop, loop.learner_rows->obs.data(),
+          [&](const float* obs, int n, int32_t* out) { demonstrator_->act(obs, n, loop.D, out); });
+    }
+    times_.expert_labels_s += since(t);
   }
-  times_.total_s = since(start);
+}
+
+bool Trainer::step(Loop& loop, long long segment_end,
+                   const std::function<void(const TrainProgress&)>& progress) {
+  const AgentRows& rows = *loop.learner_rows;
+  long long live_rows = 0;
+  for (uint8_t l : rows.live) live_rows += l;
+  test_signal_point(learner_->env_steps());
+  // A stop request (SIGTERM, SIGINT) ends the segment here, as its last step would.
+  const bool cut = learner_->env_steps() + live_rows >= segment_end || stop_signal() != 0;
+  label_rows(loop);
+  try {
+    loop.rollout->step();
+  } catch (const FileError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    diverged(e.what());  // a non-finite Q-value while acting
+  }
+  auto t = Clock::now();
+  const float* obs = loop.collector ? loop.rollout->last_collector_obs().data()
+                                    : loop.rollout->last_jammer_obs().data();
+  const std::vector<int32_t>& actions =
+      loop.collector ? loop.rollout->collector_actions() : loop.rollout->jammer_actions();
+  const size_t D = static_cast<size_t>(loop.D);
+  for (int r = 0; r < loop.rows; ++r) {
+    if (!rows.acted[r]) continue;
+    const bool episode_ended = rows.terminated[r] || rows.truncated[r] || cut;
+    learner_->add(r, obs + r * D, actions[r], rows.rewards[r], rows.next_obs.data() + r * D,
+                  rows.terminated[r], episode_ended, loop.labels[r]);
+  }
+  loop.replay_s += since(t);
+  t = Clock::now();
+  try {
+    while (learner_->updates_due() > 0) last_loss_ = learner_->update();
+  } catch (const std::runtime_error& e) {
+    diverged(e.what());  // a non-finite loss or gradient
+  }
+  loop.updates_s += since(t);
+  log_finished_episodes(loop);
+  times_.total_s = since(loop.start);
+  if (progress) report_progress(loop, progress);
+  return !cut;
+}
+
+void Trainer::log_finished_episodes(Loop& loop) {
+  for (const FinishedEpisode& f : loop.env->finished()) {
+    const EpisodeMetrics& m = f.metrics;
+    double dr = m.data_rate();
+    loop.recent.emplace_back(m.success, dr);
+    if (loop.recent.size() > 100) loop.recent.pop_front();
+    std::ostringstream line;
+    line.precision(6);
+    line << episodes_++ << "," << learner_->env_steps() << ","
+         << (loop.collector ? m.return_collector : m.return_jammer) << "," << m.success << "," << dr
+         << "," << m.collision << "," << m.steps << "," << learner_->epsilon() << "," << last_loss_
+         << "\n";
+    pending_train_lines_ += line.str();
+    ++train_csv_lines_;
+  }
+}
+
+void Trainer::report_progress(const Loop& loop,
+                              const std::function<void(const TrainProgress&)>& progress) const {
+  double sr = 0, drs = 0;
+  int succ = 0;
+  for (auto& [s, d] : loop.recent) {
+    sr += s;
+    if (s) drs += d, ++succ;
+  }
+  long long done = learner_->env_steps() - loop.start_steps;
+  double rate = done / std::max(1e-9, times_.total_s);
+  progress({learner_->env_steps(), config_.total_steps, episodes_, rate,
+            loop.recent.empty() ? 0 : sr / loop.recent.size(), succ ? drs / succ : 0,
+            learner_->epsilon(),
+            (config_.total_steps - learner_->env_steps()) / std::max(rate, 1e-9), last_loss_});
+}
+
+void Trainer::finish_segment(Loop& loop, long long segment_end) {
+  stopped_mid_segment_ = learner_->env_steps() < segment_end;  // only a stop request does that
+  if (!stopped_mid_segment_) ++segment_;
+  times_.arena_s = loop.rollout->times().arena_s;
+  times_.acting_s = loop.rollout->times().acting_s;
+  times_.replay_s = loop.replay_s;
+  times_.update_s = loop.updates_s;
+  if (!stopped_mid_segment_ && (segment_ % (config_.eval_every / config_.checkpoint_every) == 0 ||
+                                learner_->env_steps() >= config_.total_steps))
+    evaluate_now();
+  times_.total_s = since(loop.start);
+  checkpoint();
+  if (stop_signal() != 0 && learner_->env_steps() < config_.total_steps)
+    throw Interrupted(stop_signal(), "stopped by " + signal_name(stop_signal()) +
+                                         " at learner step " +
+                                         std::to_string(learner_->env_steps()) + "; " + out_dir_ +
+                                         " holds its checkpoint: continue with --resume");
+}
+
+void Trainer::write_summary() const {
   nlohmann::json summary = {{"role", config_.role},
                             {"steps", learner_->env_steps()},
                             {"updates", learner_->updates()},

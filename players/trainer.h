@@ -70,6 +70,24 @@ class Trainer {
  private:
   class LearnerPolicy;
   class GreedyLearner;
+  struct Loop;  // the worlds, labels and clocks of one run() (trainer.cpp)
+  // run()'s steps: the run directory (a new run's, or a killed one's state restored), the
+  // worlds, then segments of steps, each ending in a checkpoint, then summary.json.
+  void open_run(bool resume);
+  void restore_loop_state(const std::string& resume_file);
+  void restore_provenance();
+  Loop make_loop();
+  // One step of every world; false after the segment's last (or a stop request's).
+  bool step(Loop& loop, long long segment_end,
+            const std::function<void(const TrainProgress&)>& progress);
+  void label_rows(Loop& loop);  // the teacher's labels of this step's live rows
+  void label_fill_rows(Loop& loop, const float* obs,
+                       const std::function<void(const float*, int, int32_t*)>& act);
+  void log_finished_episodes(Loop& loop);
+  void report_progress(const Loop& loop,
+                       const std::function<void(const TrainProgress&)>& progress) const;
+  void finish_segment(Loop& loop, long long segment_end);
+  void write_summary() const;
   void checkpoint();
   [[noreturn]] void diverged(const std::string& what) const;
   void evaluate_now();

@@ -5,9 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "analysis/evaluate.h"
 #include "analysis/replay.h"
 #include "analysis/trajectory.h"
+#include "players/evaluate.h"
 #include "players/policy_factory.h"
 #include "tests/support/tiny_configs.h"
 

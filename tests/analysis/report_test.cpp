@@ -147,8 +147,7 @@ TEST_F(ReportTest, FreshBestResponsesGiveEachGenerationsExploitability) {
   write_league_report(league_dir_, out, options);
   const std::string md = read_file(out + "/report.md");
   EXPECT_NE(md.find("## Exploitability by fresh best responses"), std::string::npos);
-  EXPECT_NE(md.find("| 0 | " + report_detail::fmt(v0, 4) + " | 0.300 [0.280, 0.320]"),
-            std::string::npos)
+  EXPECT_NE(md.find("| 0 | " + fixed_text(v0, 4) + " | 0.300 [0.280, 0.320]"), std::string::npos)
       << md;
   EXPECT_NE(md.find("the collector's exploitability falls"), std::string::npos) << md;
   EXPECT_NE(md.find("the jammer's does not fall"), std::string::npos) << md;

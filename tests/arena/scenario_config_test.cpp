@@ -48,17 +48,17 @@ TEST(ScenarioConfig, PresetsAreValid) {
 // Config files write each double as the shortest text that reads back as it (0.05, not
 // 0.050000000000000003), whole numbers in full; every value round-trips exactly.
 TEST(ScenarioConfig, NumbersAreWrittenShortAndReadBackExactly) {
-  EXPECT_EQ(format_config_number(0.05), "0.05");
-  EXPECT_EQ(format_config_number(0.2), "0.2");
-  EXPECT_EQ(format_config_number(20000000.0), "20000000");
-  EXPECT_EQ(format_config_number(-3.0), "-3");
-  EXPECT_EQ(format_config_number(1e-8), "1e-08");
-  EXPECT_EQ(format_config_number(1.0 / 3.0), "0.3333333333333333");
+  EXPECT_EQ(round_trip_text(0.05), "0.05");
+  EXPECT_EQ(round_trip_text(0.2), "0.2");
+  EXPECT_EQ(round_trip_text(20000000.0), "20000000");
+  EXPECT_EQ(round_trip_text(-3.0), "-3");
+  EXPECT_EQ(round_trip_text(1e-8), "1e-08");
+  EXPECT_EQ(round_trip_text(1.0 / 3.0), "0.3333333333333333");
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(-8, 8);
   for (int i = 0; i < 2000; ++i) {
     const double v = std::ldexp(u(rng), static_cast<int>(u(rng) * 4));
-    EXPECT_EQ(std::strtod(format_config_number(v).c_str(), nullptr), v) << v;
+    EXPECT_EQ(std::strtod(round_trip_text(v).c_str(), nullptr), v) << v;
   }
   ScenarioConfig c = *scenario_preset("jammer");
   c.reward.proximity = 0.05;

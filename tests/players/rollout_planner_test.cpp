@@ -8,7 +8,7 @@
 
 #include <set>
 
-#include "analysis/evaluate.h"
+#include "players/evaluate.h"
 #include "players/mixture.h"
 #include "players/policy_factory.h"
 #include "players/rollout.h"

@@ -16,10 +16,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "analysis/evaluate.h"
 #include "analysis/metrics.h"
 #include "core/atomic_file.h"
 #include "players/d3qn.h"
+#include "players/evaluate.h"
 #include "players/policy_factory.h"
 #include "players/rollout_planner.h"
 #include "players/scripted.h"

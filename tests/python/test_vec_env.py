@@ -75,14 +75,22 @@ def test_the_same_seed_gives_the_same_episodes_as_the_cli(cli, tmp_path):
         "jammer": uavarena.load_policy("chase", role="jammer", config=JAMMER, seed=seed + 7 + 1000),
     }
     done = run_until(env, seed, policies, episodes)
-    g = lambda x: "%g" % x  # C++ ostream's default format
+    def g(x):  # core/text.h's round_trip_text
+        if x == int(x) and abs(x) < 1e15:
+            return "%.0f" % x
+        for digits in range(1, 18):
+            text = "%.*g" % (digits, x)
+            if float(text) == x:
+                break
+        return text
+
     rows = []
     for e in range(episodes):
         m = done[e]
         rows.append(",".join([str(e), str(int(m["seed"]))] +
                              [str(int(m[k])) for k in ("success", "collision", "obstacle", "timed_out")] +
-                             [g(m["bits_collected"]), g(m["bits_available"]), g(m["path_length_m"]),
-                              str(int(m["steps"])), g(m["mean_sinr_db"])]))
+                             [g(m["bits_collected"]), g(m["bits_available"]), g(m["mission_score"]),
+                              g(m["path_length_m"]), str(int(m["steps"])), g(m["mean_sinr_db"])]))
     python_hash = hashlib.sha256("\n".join(rows).encode()).hexdigest()
     csv = tmp_path / "episodes.csv"
     cli("eval", "--scenario.name=jammer", "--iot.count=20", "--collector", "greedy", "--jammer", "chase",

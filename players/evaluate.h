@@ -1,9 +1,12 @@
 // Evaluation of a pairing: E episodes (numbered 0..E-1, seeds derived from one evaluation
 // seed, so every pairing evaluated with the same seed meets the same episodes: common random
-// numbers) of a collector side against a jammer side, through players' rollouts.
+// numbers) of a collector side against a jammer side, through players' rollouts. The one
+// evaluation path: eval, h2h, the league's payoff cells, exploit, robustness, tune and impact
+// all play their episodes through it (here, below league/, so that the league may use it).
 #pragma once
 
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -64,5 +67,19 @@ std::vector<std::vector<FinishedEpisode>> evaluate_cells_shared(int64_t cells, i
                                                                 const CellPlayer& play);
 
 std::vector<EpisodeMetrics> metrics_of(const std::vector<FinishedEpisode>& episodes);
+
+// An episode's value in a payoff cell: 1 or 0 for success with metric "sr", else the mission
+// score (success x DR). The one rule of h2h's cells and the league's (league.payoff).
+inline double cell_value(const EpisodeMetrics& m, const std::string& metric) {
+  return metric == "sr" ? (m.success ? 1.0 : 0.0) : m.mission_score();
+}
+
+// The per-episode CSV of `eval --episodes-csv` and of exploit's episodes.csv, one column set:
+// success, collision, obstacle, timed_out, bits_collected, bits_available, score (the mission
+// score), path_length_m, steps, mean_sinr_db, each name after `prefix` (exploit sets several
+// players' outcomes side by side). Numbers in round-trip form (core/text.h).
+std::string episode_csv_columns(const std::string& prefix = "");
+// One episode's values in those columns, comma-separated.
+std::string episode_csv_values(const EpisodeMetrics& m);
 
 }  // namespace uavarena

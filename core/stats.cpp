@@ -1,4 +1,4 @@
-#include "analysis/stats.h"
+#include "core/stats.h"
 
 #include <algorithm>
 #include <cmath>

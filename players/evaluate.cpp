@@ -1,9 +1,10 @@
-#include "analysis/evaluate.h"
+#include "players/evaluate.h"
 
 #include <algorithm>
 #include <stdexcept>
 #include <string>
 
+#include "core/text.h"
 #include "parallel/comm.h"
 
 namespace uavarena {
@@ -104,6 +105,24 @@ std::vector<EpisodeMetrics> metrics_of(const std::vector<FinishedEpisode>& episo
   out.reserve(episodes.size());
   for (const FinishedEpisode& e : episodes) out.push_back(e.metrics);
   return out;
+}
+
+std::string episode_csv_columns(const std::string& prefix) {
+  std::string out;
+  for (const char* column : {"success", "collision", "obstacle", "timed_out", "bits_collected",
+                             "bits_available", "score", "path_length_m", "steps", "mean_sinr_db"})
+    out += (out.empty() ? "" : ",") + prefix + column;
+  return out;
+}
+
+std::string episode_csv_values(const EpisodeMetrics& m) {
+  const double mean_sinr_db = m.associated_steps ? m.sinr_db_sum / m.associated_steps : 0.0;
+  std::string out;
+  for (int flag : {m.success, m.collision, m.obstacle, m.timed_out})
+    out += std::to_string(flag) + ",";
+  for (double v : {m.bits_collected, m.bits_available, m.mission_score(), m.path_length_m})
+    out += round_trip_text(v) + ",";
+  return out + std::to_string(m.steps) + "," + round_trip_text(mean_sinr_db);
 }
 
 }  // namespace uavarena

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <vector>
 
-#include "analysis/evaluate.h"
 #include "parallel/comm.h"
+#include "players/evaluate.h"
 #include "players/policy_factory.h"
 #include "tests/support/tiny_configs.h"
 

@@ -1,14 +1,11 @@
-#include "analysis/stats.h"
+#include "core/stats.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
 #include <vector>
-
-#include "analysis/metrics.h"
 
 namespace uavarena {
 namespace {
@@ -137,32 +134,6 @@ TEST(StatsBootstrap, DegenerateSamples) {
   EXPECT_THROW(bootstrap_mean_interval({}, 1), std::invalid_argument);
   EXPECT_THROW(bootstrap_mean_interval({1.0, 2.0}, 1, 0), std::invalid_argument);
   EXPECT_THROW(bootstrap_mean_interval({1.0, 2.0}, 1, 100, 1.0), std::invalid_argument);
-}
-
-}  // namespace
-}  // namespace uavarena
-
-namespace uavarena {
-namespace {
-
-// The metric summary counts the episodes in which the jammer collided, with a Wilson interval,
-// and prints them in JSON and text.
-TEST(MetricSummary, CountsJammerCollisions) {
-  std::vector<EpisodeMetrics> episodes(4);
-  episodes[1].jammer_collided = true;
-  episodes[3].jammer_collided = true;
-  episodes[3].success = true;
-  episodes[3].bits_available = 2, episodes[3].bits_collected = 1;
-  const MetricSummary s = summarize(episodes);
-  EXPECT_DOUBLE_EQ(s.jammer_collision_rate, 0.5);
-  const Interval expected = wilson_interval(2, 4);
-  EXPECT_DOUBLE_EQ(s.jammer_collision_ci.lo, expected.lo);
-  EXPECT_DOUBLE_EQ(s.jammer_collision_ci.hi, expected.hi);
-  const nlohmann::json j = nlohmann::json::parse(to_json(s));
-  EXPECT_DOUBLE_EQ(j.at("jammer_collision_rate").get<double>(), 0.5);
-  EXPECT_EQ(j.at("jammer_collision_ci").size(), 2u);
-  EXPECT_NE(to_text(s).find("jammer collided 0.5"), std::string::npos) << to_text(s);
-  EXPECT_DOUBLE_EQ(summarize(std::vector<EpisodeMetrics>(3)).jammer_collision_rate, 0.0);
 }
 
 }  // namespace
