@@ -88,15 +88,25 @@ void replay_section(const std::string& run_dir, const std::string& config_ini,
      << ": the run's `policy.pt` (" << (jammer_role ? "jammer" : "collector") << ") against "
      << opponent << " in its scenario, as `uavarena replay --config " << run_dir
      << "/config.ini --collector " << collector << " --jammer " << jammer
-     << "` plays it: " << (e.success ? "success" : "failure") << ", DR " << fmt(e.data_rate(), 3)
-     << ", " << e.steps << " steps. Step by step: [replay.html](replay.html) (open it in a "
+     << "` plays it: " << (e.success ? "success" : "failure") << ", DR "
+     << fixed_text(e.data_rate(), 3) << ", " << e.steps
+     << " steps. Step by step: [replay.html](replay.html) (open it in a "
      << "browser; `replay.html#t=SECONDS` or `#end` opens it at that moment).\n\n";
 }
 
-}  // namespace
+// A training run's logs, as the report reads them: train.csv (required), eval.csv,
+// summary.json and config.ini when present, and the run's role.
+struct RunLogs {
+  NumericCsv train, eval;
+  bool have_eval = false, have_summary = false;
+  json summary;
+  std::string config_ini;
+  std::map<std::string, std::string> config;  // section.key -> value (for the heading)
+  std::string role;
+};
 
-ReportFiles write_run_report(const std::string& run_dir, const std::string& out_dir,
-                             const ReportOptions& options) {
+RunLogs read_run_logs(const std::string& run_dir) {
+  RunLogs logs;
   if (!fs::is_directory(run_dir))
     throw FileError(run_dir + ": not a directory (expected a training run directory)");
   const std::string train_path = (fs::path(run_dir) / "train.csv").string();
@@ -105,13 +115,13 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
   const std::string config_path = (fs::path(run_dir) / "config.ini").string();
   if (!fs::exists(train_path))
     throw FileError(train_path + ": missing (is " + run_dir + " a training run directory?)");
-  NumericCsv train = read_numeric_csv(train_path, {"steps", "return", "success", "dr"});
-  NumericCsv eval;
-  const bool have_eval = fs::exists(eval_path);
-  if (have_eval) eval = read_numeric_csv(eval_path, {"steps", "wall_s", "sr", "dr", "cr"});
-  json summary;
-  const bool have_summary = fs::exists(summary_path);
-  if (have_summary) {
+  logs.train = read_numeric_csv(train_path, {"steps", "return", "success", "dr"});
+  logs.have_eval = fs::exists(eval_path);
+  if (logs.have_eval)
+    logs.eval = read_numeric_csv(eval_path, {"steps", "wall_s", "sr", "dr", "cr"});
+  logs.have_summary = fs::exists(summary_path);
+  if (logs.have_summary) {
+    json& summary = logs.summary;
     summary = read_json_file(summary_path);
     if (!summary.is_object()) throw FileError(summary_path + ": not a JSON object");
     for (const char* key : {"steps", "episodes", "wall_s"})
@@ -124,53 +134,60 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
         !summary["final_eval"].is_object())
       throw FileError(summary_path + ": field 'final_eval' is neither an object nor null");
   }
-  std::string config_ini;
-  std::map<std::string, std::string> config;  // section.key -> value (for the heading)
   if (fs::exists(config_path)) {
-    config_ini = read_file(config_path);
-    for (const IniEntry& e : parse_ini(config_ini, config_path)) config[e.key] = e.value;
+    logs.config_ini = read_file(config_path);
+    for (const IniEntry& e : parse_ini(logs.config_ini, config_path)) logs.config[e.key] = e.value;
   }
-  check_gnuplot();
-  ReportWriter w(out_dir);
+  logs.role = logs.have_summary && logs.summary.contains("role") && logs.summary["role"].is_string()
+                  ? logs.summary["role"].get<std::string>()
+                  : (logs.config.count("train.role") ? logs.config.at("train.role") : "?");
+  return logs;
+}
 
-  std::string role = have_summary && summary.contains("role") && summary["role"].is_string()
-                         ? summary["role"].get<std::string>()
-                         : (config.count("train.role") ? config["train.role"] : "?");
-  std::ostringstream md;
+// The title and the table of what the run is and how far it got.
+void heading_section(const RunLogs& logs, const std::string& run_dir, std::ostringstream& md) {
   md << "# Training run report\n\n"
      << "Run `" << run_dir << "`, written by `uavarena report --run`.\n\n"
      << "| | |\n|---|---|\n"
-     << "| role | " << role << " |\n"
-     << "| scenario | " << (config.count("scenario.name") ? config["scenario.name"] : "?")
-     << (config.count("iot.count") ? ", " + config["iot.count"] + " IoT devices" : "")
-     << (config.count("traffic.count") ? ", " + config["traffic.count"] + " T2 UAVs" : "")
+     << "| role | " << logs.role << " |\n"
+     << "| scenario | "
+     << (logs.config.count("scenario.name") ? logs.config.at("scenario.name") : "?")
+     << (logs.config.count("iot.count") ? ", " + logs.config.at("iot.count") + " IoT devices" : "")
+     << (logs.config.count("traffic.count") ? ", " + logs.config.at("traffic.count") + " T2 UAVs"
+                                            : "")
      << " |\n";
-  if (have_summary) {
+  if (logs.have_summary) {
     md << "| status | finished (`summary.json`) |\n"
-       << "| learner steps | " << fmt(summary["steps"].get<double>(), 0) << " |\n"
-       << "| episodes | " << fmt(summary["episodes"].get<double>(), 0) << " |\n";
-    if (summary.contains("updates") && summary["updates"].is_number())
-      md << "| gradient updates | " << fmt(summary["updates"].get<double>(), 0) << " |\n";
-    md << "| wall time | " << fmt(summary["wall_s"].get<double>(), 1) << " s ("
-       << fmt(summary["wall_s"].get<double>() / 60, 1) << " min) |\n\n";
+       << "| learner steps | " << fixed_text(logs.summary["steps"].get<double>(), 0) << " |\n"
+       << "| episodes | " << fixed_text(logs.summary["episodes"].get<double>(), 0) << " |\n";
+    if (logs.summary.contains("updates") && logs.summary["updates"].is_number())
+      md << "| gradient updates | " << fixed_text(logs.summary["updates"].get<double>(), 0)
+         << " |\n";
+    md << "| wall time | " << fixed_text(logs.summary["wall_s"].get<double>(), 1) << " s ("
+       << fixed_text(logs.summary["wall_s"].get<double>() / 60, 1) << " min) |\n\n";
   } else {
     md << "| status | unfinished: no `summary.json` (still training, or killed: `uavarena train "
           "--resume` continues it) |\n"
        << "| learner steps | "
-       << fmt(train.rows.empty() ? 0 : train.rows.back()[train.column("steps")], 0)
+       << fixed_text(
+              logs.train.rows.empty() ? 0 : logs.train.rows.back()[logs.train.column("steps")], 0)
        << " (last finished episode) |\n"
-       << "| episodes | " << train.rows.size() << " |\n\n";
+       << "| episodes | " << logs.train.rows.size() << " |\n\n";
   }
+}
 
+// summary.json's final evaluation, each figure with its interval.
+void final_evaluation_section(const RunLogs& logs, std::ostringstream& md) {
   md << "## Final evaluation\n\n";
-  if (have_summary && summary.contains("final_eval") && summary["final_eval"].is_object()) {
-    const json& e = summary["final_eval"];
+  if (logs.have_summary && logs.summary.contains("final_eval") &&
+      logs.summary["final_eval"].is_object()) {
+    const json& e = logs.summary["final_eval"];
     md << "Held-out episodes of the greedy policy after training";
     if (e.contains("episodes") && e["episodes"].is_number())
-      md << " (" << fmt(e["episodes"].get<double>(), 0) << " episodes)";
+      md << " (" << fixed_text(e["episodes"].get<double>(), 0) << " episodes)";
     md << ", from `summary.json`; 95% intervals (Wilson for rates, bootstrap for DR, APL and the "
           "score).";
-    if (role == "jammer")
+    if (logs.role == "jammer")
       md << " For a jammer, `score` is its own view: 1 − the collector's mission score.";
     md << "\n\n| metric | value | 95% interval |\n|---|---:|---|\n";
     const std::vector<std::pair<std::string, std::string>> named = {
@@ -178,8 +195,8 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
         {"dr", "DR (data collection rate, successful missions)"},
         {"cr", "CR (collision rate)"},
         {"apl", "APL (average path length, m)"},
-        {"score", role == "jammer" ? "score (jammer's view: 1 − mission score)"
-                                   : "mission score (success x DR)"},
+        {"score", logs.role == "jammer" ? "score (jammer's view: 1 − mission score)"
+                                        : "mission score (success x DR)"},
         {"obstacle_rate", "obstacle / out-of-area rate"},
         {"timeout_rate", "timeout rate"},
         {"mean_sinr_db", "mean SINR while associated (dB)"},
@@ -194,7 +211,8 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
         return;
       }
       if (!e.contains(key) || !e[key].is_number()) return;
-      md << "| " << label << " | " << fmt(e[key].get<double>(), key == "apl" ? 1 : 3) << " | ";
+      md << "| " << label << " | " << fixed_text(e[key].get<double>(), key == "apl" ? 1 : 3)
+         << " | ";
       const std::string ci = key + "_ci";
       if (e.contains(ci) && e[ci].is_array() && e[ci].size() == 2 && e[ci][0].is_number() &&
           e[ci][1].is_number()) {
@@ -202,10 +220,10 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
         double lo = e[ci][0].get<double>(), hi = e[ci][1].get<double>();
         // A jammer's summary.json may hold the collector's score interval next to its own
         // flipped score; show the interval of the value in the row.
-        const bool flipped = role == "jammer" && key == "score" && !(lo <= v && v <= hi) &&
+        const bool flipped = logs.role == "jammer" && key == "score" && !(lo <= v && v <= hi) &&
                              1 - hi <= v && v <= 1 - lo;
         if (flipped) std::tie(lo, hi) = std::make_pair(1 - hi, 1 - lo);
-        md << fmt(lo, key == "apl" ? 1 : 3) << " – " << fmt(hi, key == "apl" ? 1 : 3)
+        md << fixed_text(lo, key == "apl" ? 1 : 3) << " – " << fixed_text(hi, key == "apl" ? 1 : 3)
            << (flipped ? " (1 − the stored `score_ci`)" : "");
       }
       md << " |\n";
@@ -222,16 +240,20 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
       }
     md << "\n";
   } else {
-    md << (have_summary ? "`summary.json` holds no final evaluation (`final_eval` is null).\n\n"
-                        : "No `summary.json` yet.\n\n");
+    md << (logs.have_summary
+               ? "`summary.json` holds no final evaluation (`final_eval` is null).\n\n"
+               : "No `summary.json` yet.\n\n");
   }
+}
 
+// Where this session's wall time went.
+void time_breakdown_section(const RunLogs& logs, std::ostringstream& md) {
   md << "## Time breakdown\n\n";
-  if (have_summary) {
-    const json& t = summary["time_breakdown_s"];
+  if (logs.have_summary) {
+    const json& t = logs.summary["time_breakdown_s"];
     double total = t.contains("this_session_total") && t["this_session_total"].is_number()
                        ? t["this_session_total"].get<double>()
-                       : summary["wall_s"].get<double>();
+                       : logs.summary["wall_s"].get<double>();
     md << "Wall time of this session (a resumed run reports its last session), from "
           "`summary.json`.\n\n| phase | time (s) | share |\n|---|---:|---:|\n";
     double sum = 0;
@@ -241,24 +263,28 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
       sum += v;
       std::string label = key;
       std::replace(label.begin(), label.end(), '_', ' ');
-      md << "| " << label << " | " << fmt(v, 1) << " | "
-         << (total > 0 ? fmt(100 * v / total, 1) + " %" : "—") << " |\n";
+      md << "| " << label << " | " << fixed_text(v, 1) << " | "
+         << (total > 0 ? fixed_text(100 * v / total, 1) + " %" : "—") << " |\n";
     }
     if (total - sum > 0.05)
-      md << "| other (loop, logging) | " << fmt(total - sum, 1) << " | "
-         << fmt(100 * (total - sum) / total, 1) << " % |\n";
-    md << "| **total** | **" << fmt(total, 1) << "** | 100 % |\n\n";
+      md << "| other (loop, logging) | " << fixed_text(total - sum, 1) << " | "
+         << fixed_text(100 * (total - sum) / total, 1) << " % |\n";
+    md << "| **total** | **" << fixed_text(total, 1) << "** | 100 % |\n\n";
   } else {
     md << "No `summary.json` yet.\n\n";
   }
+}
 
+// eval.csv's periodic evaluations: a table and two figures.
+void evaluations_section(const RunLogs& logs, ReportWriter& w, std::ostringstream& md) {
   md << "## Held-out evaluations during training\n\n";
-  if (have_eval && !eval.rows.empty()) {
-    const int steps = eval.column("steps"), wall = eval.column("wall_s"), sr = eval.column("sr"),
-              dr = eval.column("dr"), cr = eval.column("cr");
+  if (logs.have_eval && !logs.eval.rows.empty()) {
+    const int steps = logs.eval.column("steps"), wall = logs.eval.column("wall_s"),
+              sr = logs.eval.column("sr"), dr = logs.eval.column("dr"), cr = logs.eval.column("cr");
     auto optional_column = [&](const char* name) {
-      return std::find(eval.header.begin(), eval.header.end(), name) != eval.header.end()
-                 ? eval.column(name)
+      return std::find(logs.eval.header.begin(), logs.eval.header.end(), name) !=
+                     logs.eval.header.end()
+                 ? logs.eval.column(name)
                  : -1;
     };
     const int apl = optional_column("apl"), score = optional_column("score");
@@ -269,7 +295,7 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
       return c >= 0 ? r[c] : std::numeric_limits<double>::quiet_NaN();
     };
     // Wall time in seconds for a short run (minutes would all read 0), else in minutes.
-    const double last_wall = eval.rows.back()[wall];
+    const double last_wall = logs.eval.rows.back()[wall];
     const bool in_minutes = last_wall >= 120;
     const double wall_unit = in_minutes ? 60 : 1;
     std::ostringstream dat;
@@ -281,18 +307,18 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
        << (apl >= 0 ? " APL (m) |" : "") << (score >= 0 ? " score |" : "") << "\n"
        << "|---:|---:|---:|---:|---:|" << (apl >= 0 ? "---:|" : "") << (score >= 0 ? "---:|" : "")
        << "\n";
-    for (const auto& r : eval.rows) {
+    for (const auto& r : logs.eval.rows) {
       dat << num(r[steps]) << " " << num(r[wall] / wall_unit) << " " << num(r[sr]) << " "
           << num(r[dr]) << " " << num(r[cr]) << " " << num(at(r, score)) << " " << num(at(r, sr_lo))
           << " " << num(at(r, sr_hi)) << " " << num(at(r, score_lo)) << " " << num(at(r, score_hi))
           << "\n";
-      md << "| " << fmt(r[steps], 0) << " | " << fmt(r[wall] / wall_unit, 1) << " | "
-         << fmt(r[sr], 3) << " | " << fmt(r[dr], 3) << " | " << fmt(r[cr], 3) << " |"
-         << (apl >= 0 ? " " + fmt(r[apl], 0) + " |" : "")
-         << (score >= 0 ? " " + fmt(r[score], 3) + " |" : "") << "\n";
+      md << "| " << fixed_text(r[steps], 0) << " | " << fixed_text(r[wall] / wall_unit, 1) << " | "
+         << fixed_text(r[sr], 3) << " | " << fixed_text(r[dr], 3) << " | " << fixed_text(r[cr], 3)
+         << " |" << (apl >= 0 ? " " + fixed_text(r[apl], 0) + " |" : "")
+         << (score >= 0 ? " " + fixed_text(r[score], 3) + " |" : "") << "\n";
     }
     md << "\n";
-    if (eval.rows.size() == 1)
+    if (logs.eval.rows.size() == 1)
       md << "Only one evaluation, at the end: a lower `train.eval_every` (a multiple of "
             "`train.checkpoint_every`) draws a curve.\n\n";
     w.write("eval.dat", dat.str());
@@ -301,7 +327,7 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
       const std::string stem = by_steps ? "eval_vs_steps" : "eval_vs_wall";
       const std::string x = by_steps ? "1" : "2";
       std::ostringstream gp;
-      gp << "set title 'Held-out evaluation of the " << role << " during training'\n"
+      gp << "set title 'Held-out evaluation of the " << logs.role << " during training'\n"
          << "set xlabel '"
          << (by_steps     ? "learner steps"
              : in_minutes ? "wall time (min)"
@@ -326,16 +352,20 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     md << "![SR, DR, CR against wall time](eval_vs_wall.png)\n\n"
        << "![SR, DR, CR against learner steps](eval_vs_steps.png)\n\n";
   } else {
-    md << (have_eval ? "`eval.csv` holds no evaluation (none was due: `train.eval_every`).\n\n"
-                     : "No `eval.csv`.\n\n");
+    md << (logs.have_eval ? "`eval.csv` holds no evaluation (none was due: `train.eval_every`).\n\n"
+                          : "No `eval.csv`.\n\n");
     w.skip("eval_vs_wall.png, eval_vs_steps.png: no evaluation in eval.csv");
   }
+}
 
+// train.csv's episodes: the moving average of the return, SR and DR.
+void return_section(const RunLogs& logs, const ReportOptions& options, ReportWriter& w,
+                    std::ostringstream& md) {
   md << "## Episode return\n\n";
-  if (!train.rows.empty()) {
+  if (!logs.train.rows.empty()) {
     const int window = options.moving_average;
-    std::vector<double> steps = train.values("steps"), ret = train.values("return"),
-                        success = train.values("success"), dr = train.values("dr");
+    std::vector<double> steps = logs.train.values("steps"), ret = logs.train.values("return"),
+                        success = logs.train.values("success"), dr = logs.train.values("dr");
     auto ma_ret = moving_average(ret, window, options.max_curve_points);
     auto ma_sr = moving_average(success, window, options.max_curve_points);
     auto ma_dr = moving_average(dr, window, options.max_curve_points);
@@ -343,8 +373,8 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
     // waves, and the step of each window's last episode would draw the waves as stairs.
     auto ma_steps = moving_average(steps, window, options.max_curve_points);
     const double run_steps =
-        have_summary && summary.contains("steps") && summary["steps"].is_number()
-            ? summary["steps"].get<double>()
+        logs.have_summary && logs.summary.contains("steps") && logs.summary["steps"].is_number()
+            ? logs.summary["steps"].get<double>()
             : 0.0;
     const double last_step = std::max(run_steps, steps.empty() ? 0.0 : steps.back());
     std::ostringstream dat;
@@ -355,8 +385,8 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
           << " " << num(ma_dr[k].second) << "\n";
     w.write("return.dat", dat.str());
     std::ostringstream gp;
-    gp << "set title 'Training episodes of the " << role << ": return, moving average of " << window
-       << " episodes'\n"
+    gp << "set title 'Training episodes of the " << logs.role << ": return, moving average of "
+       << window << " episodes'\n"
        << "set xlabel 'learner steps'\nset ylabel 'episode return (shaped reward)'\nset grid\n"
        << "set format x '%.0f'\n"
        // The curve's x is each window's mean step, so it ends short of the run's last step;
@@ -364,21 +394,39 @@ ReportFiles write_run_report(const std::string& run_dir, const std::string& out_
        << "set xrange [0:" << num(last_step) << "]\n"
        << "plot 'return.dat' using 1:2 with lines lw 2 lc rgb '#3182bd' notitle\n";
     w.figure("return", 860, 500, gp.str());
-    md << train.rows.size() << " training episodes in `train.csv` (exploring behaviour policy, "
-       << "shaped reward). Last " << std::min<size_t>(window, train.rows.size())
-       << " episodes: return " << fmt(ma_ret.back().second, 2) << ", success rate "
-       << fmt(ma_sr.back().second, 3) << ", DR " << fmt(ma_dr.back().second, 3) << ".\n\n"
+    md << logs.train.rows.size()
+       << " training episodes in `train.csv` (exploring behaviour policy, "
+       << "shaped reward). Last " << std::min<size_t>(window, logs.train.rows.size())
+       << " episodes: return " << fixed_text(ma_ret.back().second, 2) << ", success rate "
+       << fixed_text(ma_sr.back().second, 3) << ", DR " << fixed_text(ma_dr.back().second, 3)
+       << ".\n\n"
        << "![episode return](return.png)\n\n";
   } else {
     md << "`train.csv` holds no finished episode yet.\n\n";
     w.skip("return.png: no episode in train.csv");
   }
+}
 
-  replay_section(run_dir, config_ini, config_path, options, w, md);
+}  // namespace
 
-  if (!config_ini.empty())
+ReportFiles write_run_report(const std::string& run_dir, const std::string& out_dir,
+                             const ReportOptions& options) {
+  const RunLogs logs = read_run_logs(run_dir);
+  check_gnuplot();
+  ReportWriter w(out_dir);
+  std::ostringstream md;
+  heading_section(logs, run_dir, md);
+  final_evaluation_section(logs, md);
+  time_breakdown_section(logs, md);
+  evaluations_section(logs, w, md);
+  return_section(logs, options, w, md);
+  const std::string config_path = (fs::path(run_dir) / "config.ini").string();
+  replay_section(run_dir, logs.config_ini, config_path, options, w, md);
+
+  if (!logs.config_ini.empty())
     md << "## Configuration\n\n<details><summary>config.ini of the run</summary>\n\n```ini\n"
-       << config_ini << (config_ini.back() == '\n' ? "" : "\n") << "```\n\n</details>\n\n";
+       << logs.config_ini << (logs.config_ini.back() == '\n' ? "" : "\n")
+       << "```\n\n</details>\n\n";
   md << "Each figure's data is in NAME.dat and its gnuplot script in NAME.gp (`gnuplot NAME.gp` "
         "in this directory redraws NAME.png).\n";
   return w.finish(md.str());

@@ -8,14 +8,15 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "analysis/evaluate.h"
 #include "arena/rng.h"
 #include "core/atomic_file.h"
 #include "core/seed_streams.h"
+#include "core/text.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
 #include "parallel/scratch.h"
 #include "players/checkpoint_format.h"
+#include "players/evaluate.h"
 #include "players/policy_factory.h"
 
 namespace uavarena {
@@ -184,13 +185,6 @@ struct Cell {
   long long curve_budget = 0;
 };
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return q + "\"";
-}
-
 json figure_json(const RobustnessFigure& f) {
   json j = {{"score", f.score}, {"score_ci", {f.score_ci.lo, f.score_ci.hi}}};
   if (!f.opponent.empty()) j["opponent"] = f.opponent, j["kind"] = f.kind;
@@ -233,17 +227,10 @@ RobustnessFigure mean_over_opponents(const std::vector<OpponentCell>& cells, uin
   return f;
 }
 
-json run_robustness(const RobustnessSettings& s, const std::string& out_dir, bool resume,
-                    const RobustnessHooks& hooks) {
-  validate_settings(s);
-  const parallel::Comm& comm = parallel::world();
-  const bool root = comm.is_root();
-  const json wanted = settings_json(s);
-  auto log = [&](const std::string& line) {
-    if (root && hooks.on_log) hooks.on_log(line);
-  };
+namespace {
 
-  // Every player loads before anything is written.
+// Every player loads before anything is written, so a bad one fails first.
+void load_every_player(const RobustnessSettings& s) {
   for (const auto* list : {&s.collectors, &s.held_out_collectors})
     for (const RobustnessPlayer& p : *list)
       load_mixture(p.mixture, Role::kCollector, s.scenario, [](size_t) { return 1; });
@@ -253,40 +240,42 @@ json run_robustness(const RobustnessSettings& s, const std::string& out_dir, boo
   for (const auto& [init, role] : {std::pair{&s.collector_br_init, Role::kCollector},
                                    std::pair{&s.jammer_br_init, Role::kJammer}})
     if (!init->empty()) load_policy(*init, role, s.scenario, 1);
+}
 
-  std::string failure;  // the root's check of the directory, for every rank
-  if (root) {
-    const std::string settings_path = out_dir + "/settings.json";
-    if (!resume && fs::exists(out_dir) && !fs::is_empty(out_dir))
-      failure = out_dir + ": holds files; use --resume to continue, or another --out";
-    else if (resume && fs::exists(settings_path)) {
-      json have;
-      try {
-        have = json::parse(read_file(settings_path));
-      } catch (const json::exception&) {
-        failure = settings_path + ": not valid JSON";
-      }
-      if (failure.empty() && have != wanted) {
-        std::string key = "?";
-        for (auto it = wanted.begin(); it != wanted.end(); ++it)
-          if (!have.contains(it.key()) || have[it.key()] != it.value()) {
-            key = it.key();
-            break;
-          }
-        failure = settings_path +
-                  ": the run was made with other settings (first difference: " + key +
-                  "); use another --out";
-      }
+// The root's check of the output directory (empty when it may be used), after which it holds
+// br/ and settings.json: a new run needs an empty directory, a resumed one the same settings.
+std::string prepare_out_dir(const std::string& out_dir, bool resume, const json& wanted) {
+  std::string failure;
+  const std::string settings_path = out_dir + "/settings.json";
+  if (!resume && fs::exists(out_dir) && !fs::is_empty(out_dir))
+    failure = out_dir + ": holds files; use --resume to continue, or another --out";
+  else if (resume && fs::exists(settings_path)) {
+    json have;
+    try {
+      have = json::parse(read_file(settings_path));
+    } catch (const json::exception&) {
+      failure = settings_path + ": not valid JSON";
     }
-    if (failure.empty()) {
-      fs::create_directories(out_dir + "/br");
-      write_file_atomic(settings_path, wanted.dump(2) + "\n");
+    if (failure.empty() && have != wanted) {
+      std::string key = "?";
+      for (auto it = wanted.begin(); it != wanted.end(); ++it)
+        if (!have.contains(it.key()) || have[it.key()] != it.value()) {
+          key = it.key();
+          break;
+        }
+      failure = settings_path + ": the run was made with other settings (first difference: " + key +
+                "); use another --out";
     }
   }
-  comm.broadcast(failure);
-  if (!failure.empty()) throw FileError(failure);
+  if (failure.empty()) {
+    fs::create_directories(out_dir + "/br");
+    write_file_atomic(settings_path, wanted.dump(2) + "\n");
+  }
+  return failure;
+}
 
-  // 1. The BRs: job k on rank k % P; the root keeps every file.
+// The fresh BRs: br_seeds per compared player, against it, in a fixed order.
+std::vector<BrJob> br_jobs(const RobustnessSettings& s) {
   std::vector<BrJob> jobs;
   for (Role target_role : {Role::kCollector, Role::kJammer}) {
     const auto& targets = target_role == Role::kCollector ? s.collectors : s.jammers;
@@ -301,6 +290,17 @@ json run_robustness(const RobustnessSettings& s, const std::string& out_dir, boo
              derive_seed(derive_seed(s.seed, kBrTrain + k), static_cast<uint64_t>(seed))});
       }
   }
+  return jobs;
+}
+
+// 1. Trains the BRs, job k on rank k % P (jobs a resumed run holds whole are not trained
+// again); the root keeps every file, and every rank gets every snapshot for the evaluation.
+// Returns the directory this rank reads them from.
+std::string train_brs(const RobustnessSettings& s, const std::vector<BrJob>& jobs,
+                      const std::string& out_dir, bool resume, const RobustnessHooks& hooks,
+                      std::optional<parallel::ScratchDir>& scratch) {
+  const parallel::Comm& comm = parallel::world();
+  const bool root = comm.is_root();
   // Which jobs the root already holds whole (a resumed run): nobody trains them again.
   std::string done;
   if (root)
@@ -311,13 +311,14 @@ json run_robustness(const RobustnessSettings& s, const std::string& out_dir, boo
       done += whole ? '1' : '0';
     }
   comm.broadcast(done);
-  std::optional<parallel::ScratchDir> scratch;
   if (!root) scratch.emplace("robustness");
   const std::string base = root ? out_dir : scratch->path();
   const int P = comm.size();
   for (size_t k = 0; k < jobs.size(); ++k) {
     if (static_cast<int>(k) % P != comm.rank() || done[k] == '1') continue;
-    log("training " + jobs[k].name + " (" + std::to_string(s.budgets.back()) + " steps)");
+    if (root && hooks.on_log)
+      hooks.on_log("training " + jobs[k].name + " (" + std::to_string(s.budgets.back()) +
+                   " steps)");
     train_job(s, jobs[k], base, resume && root, hooks);
     if (!root) {
       std::string blob;
@@ -338,9 +339,14 @@ json run_robustness(const RobustnessSettings& s, const std::string& out_dir, boo
     if (!root) unpack_files(blob, base);
   }
 
-  // 2. The cells: each compared player against its held-out set (fixed opponents, then every
-  // BR of its role's opponents at the last budget), then against its own BRs at the earlier
-  // budgets (the curve).
+  return base;
+}
+
+// 2. The cells: each compared player against its held-out set (fixed opponents, then every BR
+// of its role's opponents at the last budget), then against its own BRs at the earlier budgets
+// (the curve).
+std::vector<Cell> robustness_cells(const RobustnessSettings& s, const std::vector<BrJob>& jobs,
+                                   const std::string& base) {
   auto br_player = [&](const BrJob& job, long long budget) {
     Mixture m;
     m.entries.push_back({base + "/" + snapshot_rel(job, budget), 1.0, job.name});
@@ -364,6 +370,14 @@ json run_robustness(const RobustnessSettings& s, const std::string& out_dir, boo
                              br_player(job, s.budgets[b]), job.seed, s.budgets[b]});
     }
   }
+  return cells;
+}
+
+// Every cell's episodes, shared by the ranks (on the root; nothing elsewhere).
+std::vector<std::vector<FinishedEpisode>> play_cells(const RobustnessSettings& s,
+                                                     const std::vector<Cell>& cells,
+                                                     const RobustnessHooks& hooks) {
+  const bool root = parallel::world().is_root();
   EvalOptions options;
   options.episodes = s.episodes;
   options.seed = s.eval_seed;
@@ -386,13 +400,17 @@ json run_robustness(const RobustnessSettings& s, const std::string& out_dir, boo
       hooks.on_eval_progress(k, static_cast<int64_t>(cells.size()));
     return evaluate(s.scenario, col.side, jam.side, slice);
   };
-  log("evaluating " + std::to_string(cells.size()) + " cells of " + std::to_string(s.episodes) +
-      " episodes");
-  const std::vector<std::vector<FinishedEpisode>> played =
-      evaluate_cells_shared(static_cast<int64_t>(cells.size()), s.episodes, play);
-  if (!root) return json();
+  if (root && hooks.on_log)
+    hooks.on_log("evaluating " + std::to_string(cells.size()) + " cells of " +
+                 std::to_string(s.episodes) + " episodes");
+  return evaluate_cells_shared(static_cast<int64_t>(cells.size()), s.episodes, play);
+}
 
-  // 3. The figures and files.
+// 3. The figures, and the files cells.csv and result.json (on the root).
+json write_robustness_result(const RobustnessSettings& s, const std::vector<BrJob>& jobs,
+                             const std::vector<Cell>& cells,
+                             const std::vector<std::vector<FinishedEpisode>>& played,
+                             const std::string& out_dir) {
   std::ostringstream csv;
   csv << "collector,jammer,kind,episodes,sr,sr_lo,sr_hi,score,score_lo,score_hi\n";
   json cells_json = json::array();
@@ -503,6 +521,26 @@ json run_robustness(const RobustnessSettings& s, const std::string& out_dir, boo
   write_file_atomic(out_dir + "/cells.csv", csv.str());
   write_file_atomic(out_dir + "/result.json", result.dump(2) + "\n");
   return result;
+}
+
+}  // namespace
+
+json run_robustness(const RobustnessSettings& s, const std::string& out_dir, bool resume,
+                    const RobustnessHooks& hooks) {
+  validate_settings(s);
+  const parallel::Comm& comm = parallel::world();
+  const bool root = comm.is_root();
+  load_every_player(s);
+  std::string failure = root ? prepare_out_dir(out_dir, resume, settings_json(s)) : "";
+  comm.broadcast(failure);
+  if (!failure.empty()) throw FileError(failure);
+  const std::vector<BrJob> jobs = br_jobs(s);
+  std::optional<parallel::ScratchDir> scratch;
+  const std::string base = train_brs(s, jobs, out_dir, resume, hooks, scratch);
+  const std::vector<Cell> cells = robustness_cells(s, jobs, base);
+  const std::vector<std::vector<FinishedEpisode>> played = play_cells(s, cells, hooks);
+  if (!root) return json();
+  return write_robustness_result(s, jobs, cells, played, out_dir);
 }
 
 }  // namespace uavarena
