@@ -91,9 +91,8 @@ void print_result(const nlohmann::json& r) {
   }
 }
 
-}  // namespace
-
-int cmd_robustness(int argc, char** argv) {
+// robustness's own options, besides the config keys.
+po::options_description robustness_options() {
   po::options_description desc("robustness options");
   desc.add_options()("collectors", po::value<std::string>(),
                      "compared collectors, separated by ',' (a policy or an A:w+B:w mixture)")(
@@ -132,25 +131,12 @@ int cmd_robustness(int argc, char** argv) {
       "out", po::value<std::string>(), "output directory (required)")(
       "resume", "keep the BRs already trained in --out")("json", "print result.json");
   add_training_key_groups(desc, "training config keys (the BRs)");
-  po::variables_map vm;
-  if (!parse_command_line(argc, argv, "robustness", kRobustnessUsage, desc, vm)) return 0;
-  if (!vm.count("out")) throw UsageError("missing --out DIR");
-  const std::string out = vm["out"].as<std::string>();
-  for (const char* key : {"train.role", "train.total_steps"})
-    if (vm.count(key))
-      throw UsageError(std::string("config key '") + key +
-                       "' is set by robustness (the BR's role; --br-budget)");
+  return desc;
+}
 
-  RobustnessSettings s;
-  s.scenario = with_scenario_keys(vm, preset_from(vm, "jammer"));
-  if (!s.scenario.has_jammer())
-    throw UsageError("config key 'scenario.name': robustness needs a scenario with a jammer");
-  apply_keys(vm, train_keys(), s.train);
-  s.seed = seed_from(vm);
-  s.collectors = player_list(vm, "collectors");
-  s.jammers = player_list(vm, "jammers");
-  s.held_out_collectors = player_list(vm, "held-out-collectors");
-  s.held_out_jammers = player_list(vm, "held-out-jammers");
+// --league (its Nash players join the compared ones, per generation with
+// --league-generations) and --held-out-league (its trained members join the held-out sets).
+void add_league_players(const po::variables_map& vm, RobustnessSettings& s) {
   try {
     if (vm.count("league")) {
       const std::string dir = vm["league"].as<std::string>();
@@ -208,14 +194,16 @@ int cmd_robustness(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("option 'league': ") + e.what());
   }
-  {
-    const std::string text = vm["br-budget"].as<std::string>();
-    const std::vector<int64_t> budgets = parse_int_list(text);
-    if (budgets.empty())
-      throw UsageError("option 'br-budget': expected learner steps, comma-separated (got '" + text +
-                       "')");
-    s.budgets.assign(budgets.begin(), budgets.end());
-  }
+}
+
+// The BRs: --br-budget, --br-seeds, their teachers, recipes and warm starts.
+void set_best_responses(const po::variables_map& vm, RobustnessSettings& s) {
+  const std::string text = vm["br-budget"].as<std::string>();
+  const std::vector<int64_t> budgets = parse_int_list(text);
+  if (budgets.empty())
+    throw UsageError("option 'br-budget': expected learner steps, comma-separated (got '" + text +
+                     "')");
+  s.budgets.assign(budgets.begin(), budgets.end());
   s.br_seeds = static_cast<int>(int_option(vm, "br-seeds", 2, 0));
   s.collector_response.teacher = vm["br-teacher-collector"].as<std::string>();
   s.jammer_response.teacher = vm["br-teacher-jammer"].as<std::string>();
@@ -233,6 +221,70 @@ int cmd_robustness(int argc, char** argv) {
   for (const auto& [teacher, role] : {std::pair{s.collector_response.teacher, Role::kCollector},
                                       std::pair{s.jammer_response.teacher, Role::kJammer}})
     if (teacher != "none") load_policy_option(teacher, role, s.scenario, s.seed);
+}
+
+// The progress line of the BRs' trainings and of the cells, and the log lines between them.
+RobustnessHooks progress_hooks(Progress& progress) {
+  RobustnessHooks hooks;
+  hooks.on_log = [&progress](const std::string& line) {
+    progress.done();
+    std::fprintf(stderr, "robustness: %s\n", line.c_str());
+  };
+  hooks.on_train_progress = [&progress](const std::string& job, const TrainProgress& p) {
+    char line[256];
+    std::snprintf(line, sizeof line, "robustness: train %s: %lld/%lld steps, %.0f steps/s, ETA %s",
+                  job.c_str(), p.steps, p.total_steps, p.steps_per_s,
+                  Progress::duration(p.eta_s).c_str());
+    progress.update(line);
+  };
+  hooks.on_eval_progress = [&progress](int64_t cell, int64_t cells) {
+    progress.update("robustness: evaluating cell " + std::to_string(cell + 1) + "/" +
+                    std::to_string(cells));
+  };
+  return hooks;
+}
+
+// Which files the compared and fixed held-out players were (the BRs are under --out/br).
+nlohmann::json player_records(const RobustnessSettings& s) {
+  nlohmann::json policies = nlohmann::json::array();
+  for (Role role : {Role::kCollector, Role::kJammer})
+    for (const auto* list : role == Role::kCollector
+                                ? std::vector{&s.collectors, &s.held_out_collectors}
+                                : std::vector{&s.jammers, &s.held_out_jammers})
+      for (const RobustnessPlayer& p : *list) {
+        const LoadedMixture loaded =
+            load_players(p.mixture, role, s.scenario, [](size_t) { return 1; });
+        for (const nlohmann::json& r : side_records(loaded.side, role_name(role)))
+          policies.push_back(r);
+      }
+  return policies;
+}
+
+}  // namespace
+
+int cmd_robustness(int argc, char** argv) {
+  po::options_description desc = robustness_options();
+  po::variables_map vm;
+  if (!parse_command_line(argc, argv, "robustness", kRobustnessUsage, desc, vm)) return 0;
+  if (!vm.count("out")) throw UsageError("missing --out DIR");
+  const std::string out = vm["out"].as<std::string>();
+  for (const char* key : {"train.role", "train.total_steps"})
+    if (vm.count(key))
+      throw UsageError(std::string("config key '") + key +
+                       "' is set by robustness (the BR's role; --br-budget)");
+
+  RobustnessSettings s;
+  s.scenario = with_scenario_keys(vm, preset_from(vm, "jammer"));
+  if (!s.scenario.has_jammer())
+    throw UsageError("config key 'scenario.name': robustness needs a scenario with a jammer");
+  apply_keys(vm, train_keys(), s.train);
+  s.seed = seed_from(vm);
+  s.collectors = player_list(vm, "collectors");
+  s.jammers = player_list(vm, "jammers");
+  s.held_out_collectors = player_list(vm, "held-out-collectors");
+  s.held_out_jammers = player_list(vm, "held-out-jammers");
+  add_league_players(vm, s);
+  set_best_responses(vm, s);
   const EvalOptions eval = eval_options_from(vm, 1000);
   s.episodes = eval.episodes;
   s.eval_worlds = eval.worlds;
@@ -247,22 +299,7 @@ int cmd_robustness(int argc, char** argv) {
       load_players(p.mixture, Role::kJammer, s.scenario, [](size_t) { return 1; });
 
   Progress progress;
-  RobustnessHooks hooks;
-  hooks.on_log = [&](const std::string& line) {
-    progress.done();
-    std::fprintf(stderr, "robustness: %s\n", line.c_str());
-  };
-  hooks.on_train_progress = [&](const std::string& job, const TrainProgress& p) {
-    char line[256];
-    std::snprintf(line, sizeof line, "robustness: train %s: %lld/%lld steps, %.0f steps/s, ETA %s",
-                  job.c_str(), p.steps, p.total_steps, p.steps_per_s,
-                  Progress::duration(p.eta_s).c_str());
-    progress.update(line);
-  };
-  hooks.on_eval_progress = [&](int64_t cell, int64_t cells) {
-    progress.update("robustness: evaluating cell " + std::to_string(cell + 1) + "/" +
-                    std::to_string(cells));
-  };
+  const RobustnessHooks hooks = progress_hooks(progress);
   nlohmann::json result;
   try {
     result = run_robustness(s, out, vm.count("resume") > 0, hooks);
@@ -272,19 +309,7 @@ int cmd_robustness(int argc, char** argv) {
   progress.done();
   if (!parallel::world().is_root()) return 0;
   result["provenance"] = provenance("robustness", s.scenario, s.eval_seed, s.episodes, {});
-  // Which files the compared and fixed held-out players were (the BRs are under --out/br).
-  nlohmann::json policies = nlohmann::json::array();
-  for (Role role : {Role::kCollector, Role::kJammer})
-    for (const auto* list : role == Role::kCollector
-                                ? std::vector{&s.collectors, &s.held_out_collectors}
-                                : std::vector{&s.jammers, &s.held_out_jammers})
-      for (const RobustnessPlayer& p : *list) {
-        const LoadedMixture loaded =
-            load_players(p.mixture, role, s.scenario, [](size_t) { return 1; });
-        for (const nlohmann::json& r : side_records(loaded.side, role_name(role)))
-          policies.push_back(r);
-      }
-  result["provenance"]["policies"] = policies;
+  result["provenance"]["policies"] = player_records(s);
   write_file_atomic(out + "/result.json", result.dump(2) + "\n");
   if (vm.count("json")) {
     std::cout << result.dump(2) << "\n";

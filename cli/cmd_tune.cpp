@@ -14,6 +14,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "analysis/metrics.h"
 #include "analysis/tuner.h"
@@ -142,6 +143,153 @@ static std::optional<std::string> first_changed_key(const std::string& a, const 
   return std::nullopt;
 }
 
+// One search's evaluations: each point's trainings (seed s on rank s % P), their scores
+// gathered on the root, and the other ranks following the root's points.
+struct TuneSearch {
+  TuneSearch(const TuneSettings& settings, const ScenarioConfig& base, const TrainConfig& train,
+             const Mixture& opponents, Role role, std::string out)
+      : settings(settings),
+        base(base),
+        train(train),
+        opponents(opponents),
+        role(role),
+        other(role == Role::kJammer ? Role::kCollector : Role::kJammer),
+        out(std::move(out)) {}
+
+  const TuneSettings& settings;
+  const ScenarioConfig& base;
+  const TrainConfig& train;
+  const Mixture& opponents;
+  Role role, other;
+  std::string out;
+  const parallel::Comm& comm = parallel::world();
+  std::optional<parallel::ScratchDir> scratch;  // another rank trains in its own directory
+  Progress progress;
+
+  // The score of training seed s at the point `config` (evaluation `id`); the root keeps the
+  // policy (not the replay), for held-out checks of any point.
+  double train_seed(const ScenarioConfig& config, int id, int s) {
+    std::string dir = (scratch ? scratch->path() : out) + "/eval_" + std::to_string(id) + "_seed" +
+                      std::to_string(s);
+    std::filesystem::remove_all(dir);  // a training of an evaluation that never finished
+    EvalOptions eval;
+    eval.episodes = settings.eval_episodes;
+    eval.seed = static_cast<uint64_t>(settings.eval_seed);
+    double score = 0;
+    // Fresh opponents for the evaluation and for the training (scripted ones keep state).
+    auto member_seed = [&](size_t k) { return derive_seed(settings.tuner.seed, 7000 + k); };
+    TrainEvaluator evaluator = [&](Policy& greedy) {
+      LoadedMixture against = load_mixture(opponents, other, config, member_seed);
+      const Side mine = Side::single(&greedy);
+      MetricSummary m =
+          summarize(metrics_of(evaluate(config, role == Role::kCollector ? mine : against.side,
+                                        role == Role::kJammer ? mine : against.side, eval)));
+      const double collector = settings.objective == "sr"   ? m.sr
+                               : settings.objective == "dr" ? m.dr
+                                                            : m.score;
+      score = role == Role::kJammer ? 1.0 - collector : collector;
+      return nlohmann::json::parse(to_json(m));
+    };
+    LoadedMixture training_opponents = load_mixture(opponents, other, config, member_seed);
+    ResponseJob job;
+    job.scenario = config;
+    job.train = train;
+    job.opponents = training_opponents.side;
+    job.dir = dir;
+    job.seed = derive_seed(settings.tuner.seed, 1000 + s);
+    job.evaluator = evaluator;
+    train_response(job, /*resume=*/false, [&](const TrainProgress& p) {
+      progress.update("tune: evaluation " + std::to_string(id) + ", training seed " +
+                      std::to_string(s + 1) + "/" + std::to_string(settings.train_seeds) + ": " +
+                      std::to_string(p.steps) + "/" + std::to_string(p.total_steps) + " steps");
+    });
+    if (comm.is_root()) {
+      const std::string kept =
+          out + "/policies/eval_" + std::to_string(id) + "_seed" + std::to_string(s);
+      std::filesystem::create_directories(out + "/policies");
+      write_file_atomic(kept + ".json", read_file(dir + "/policy.json"));
+      write_file_atomic(kept + ".pt", read_file(dir + "/policy.pt"));
+    }
+    std::filesystem::remove_all(dir);  // keep the tuning directory small
+    return score;
+  }
+
+  // This rank's trainings of point x as "s score" lines, or what a training threw.
+  std::string train_share(const std::vector<double>& x, int id) {
+    ScenarioConfig config = base;
+    for (size_t k = 0; k < x.size(); ++k)
+      if (auto err =
+              scenario_keys().set(config, settings.tuner.params[k].name, round_trip_text(x[k])))
+        throw std::runtime_error(*err);
+    if (auto err = validate(config)) throw std::runtime_error(*err);
+    std::ostringstream scores;
+    for (int s = comm.rank(); s < settings.train_seeds; s += comm.size())
+      scores << s << " " << double_bits(train_seed(config, id, s)) << "\n";
+    return scores.str();
+  }
+
+  // Every rank computes its share; the root gathers the scores (in seed order) or the first
+  // failure (which then ends the search as a failed objective, as in one process).
+  std::vector<double> gather_scores(const std::vector<double>& x, int id) {
+    std::string mine;
+    try {
+      parallel::test_exit_point("tune-eval");
+      mine = "ok\n" + train_share(x, id);
+    } catch (const std::exception& e) {
+      if (comm.size() == 1) throw;
+      mine = std::string("failed\n") + "rank " + std::to_string(comm.rank()) + ": " + e.what();
+    }
+    std::vector<double> scores(settings.train_seeds, std::nan(""));
+    for (const std::string& part : comm.gather(mine)) {
+      std::istringstream in(part);
+      std::string status;
+      std::getline(in, status);
+      if (status != "ok") throw std::runtime_error(part.substr(part.find('\n') + 1));
+      int s = 0;
+      uint64_t bits = 0;
+      while (in >> s >> bits) scores.at(s) = bits_double(bits);
+    }
+    return scores;
+  }
+
+  // Under MPI the root runs NLopt; the other ranks follow its evaluations (a broadcast of the
+  // point, or of "stop" when the search is over).
+  void follow_the_root() {
+    while (true) {
+      std::string command;
+      comm.broadcast(command);
+      if (command == "stop") return;
+      std::istringstream in(command);
+      int id = 0;
+      in >> id;
+      std::vector<double> x(settings.tuner.params.size());
+      for (double& v : x) {
+        uint64_t bits = 0;
+        in >> bits;
+        v = bits_double(bits);
+      }
+      gather_scores(x, id);
+    }
+  }
+
+  // The root's objective: the point to the followers, then the mean score over the seeds.
+  ObjectiveResult objective(const std::vector<double>& x, int id) {
+    if (comm.size() > 1) {
+      std::ostringstream command;
+      command << id;
+      for (double v : x) command << " " << double_bits(v);
+      std::string text = command.str();
+      comm.broadcast(text);
+    }
+    std::vector<double> scores = gather_scores(x, id);
+    double mean = sample_mean(scores), se = standard_error(scores);
+    ObjectiveResult r;
+    r.score = mean;
+    r.ci = {mean - kZ95 * se, mean + kZ95 * se};
+    return r;
+  }
+};
+
 bool is_tune_key(const std::string& key) {
   return tune_keys().find(key) != nullptr;
 }
@@ -224,145 +372,32 @@ int cmd_tune(int argc, char** argv) {
     ensure_writable_dir(out);
     write_file_atomic(saved_ini, given_ini);  // what --resume and --config read back
   }
-  // Another rank trains in its own scratch directory.
-  std::optional<parallel::ScratchDir> scratch;
-  if (!comm.is_root()) scratch.emplace("tune");
-
-  Progress progress;
-  // One evaluation's trainings: seed s runs on rank s % P (all of them with one process).
-  // Returns this rank's scores as "s score" lines, or throws what a training threw.
-  auto train_share = [&](const std::vector<double>& x, int id) {
-    ScenarioConfig config = base;
-    for (size_t k = 0; k < x.size(); ++k) {
-      std::ostringstream v;
-      v.precision(17);
-      v << x[k];
-      if (auto err = scenario_keys().set(config, settings.tuner.params[k].name, v.str()))
-        throw std::runtime_error(*err);
-    }
-    if (auto err = validate(config)) throw std::runtime_error(*err);
-    std::ostringstream scores;
-    for (int s = comm.rank(); s < settings.train_seeds; s += comm.size()) {
-      std::string dir = (scratch ? scratch->path() : out) + "/eval_" + std::to_string(id) +
-                        "_seed" + std::to_string(s);
-      std::filesystem::remove_all(dir);  // a training of an evaluation that never finished
-      EvalOptions eval;
-      eval.episodes = settings.eval_episodes;
-      eval.seed = static_cast<uint64_t>(settings.eval_seed);
-      double score = 0;
-      // Fresh opponents for the evaluation and for the training (scripted ones keep state).
-      auto member_seed = [&](size_t k) { return derive_seed(settings.tuner.seed, 7000 + k); };
-      TrainEvaluator evaluator = [&](Policy& greedy) {
-        LoadedMixture against = load_mixture(opponents, other, config, member_seed);
-        const Side mine = Side::single(&greedy);
-        MetricSummary m =
-            summarize(metrics_of(evaluate(config, role == Role::kCollector ? mine : against.side,
-                                          role == Role::kJammer ? mine : against.side, eval)));
-        const double collector = settings.objective == "sr"   ? m.sr
-                                 : settings.objective == "dr" ? m.dr
-                                                              : m.score;
-        score = role == Role::kJammer ? 1.0 - collector : collector;
-        return nlohmann::json::parse(to_json(m));
-      };
-      LoadedMixture training_opponents = load_mixture(opponents, other, config, member_seed);
-      ResponseJob job;
-      job.scenario = config;
-      job.train = train;
-      job.opponents = training_opponents.side;
-      job.dir = dir;
-      job.seed = derive_seed(settings.tuner.seed, 1000 + s);
-      job.evaluator = evaluator;
-      train_response(job, /*resume=*/false, [&](const TrainProgress& p) {
-        progress.update("tune: evaluation " + std::to_string(id) + ", training seed " +
-                        std::to_string(s + 1) + "/" + std::to_string(settings.train_seeds) + ": " +
-                        std::to_string(p.steps) + "/" + std::to_string(p.total_steps) + " steps");
-      });
-      scores << s << " " << double_bits(score) << "\n";
-      if (comm.is_root()) {  // the policy (not the replay), for held-out checks of any point
-        const std::string kept =
-            out + "/policies/eval_" + std::to_string(id) + "_seed" + std::to_string(s);
-        std::filesystem::create_directories(out + "/policies");
-        write_file_atomic(kept + ".json", read_file(dir + "/policy.json"));
-        write_file_atomic(kept + ".pt", read_file(dir + "/policy.pt"));
-      }
-      std::filesystem::remove_all(dir);  // keep the tuning directory small
-    }
-    return scores.str();
-  };
-  // Every rank computes its share; the root gathers the scores (in seed order) or the first
-  // failure (which then ends the search as a failed objective, as in one process).
-  auto gather_scores = [&](const std::vector<double>& x, int id) {
-    std::string mine;
-    try {
-      parallel::test_exit_point("tune-eval");
-      mine = "ok\n" + train_share(x, id);
-    } catch (const std::exception& e) {
-      if (comm.size() == 1) throw;
-      mine = std::string("failed\n") + "rank " + std::to_string(comm.rank()) + ": " + e.what();
-    }
-    std::vector<double> scores(settings.train_seeds, std::nan(""));
-    for (const std::string& part : comm.gather(mine)) {
-      std::istringstream in(part);
-      std::string status;
-      std::getline(in, status);
-      if (status != "ok") throw std::runtime_error(part.substr(part.find('\n') + 1));
-      int s = 0;
-      uint64_t bits = 0;
-      while (in >> s >> bits) scores.at(s) = bits_double(bits);
-    }
-    return scores;
-  };
-  // Under MPI the root runs NLopt; the other ranks follow its evaluations (a broadcast of
-  // the point, or of "stop" when the search is over).
-  auto broadcast_point = [&](std::string& command) { comm.broadcast(command); };
+  TuneSearch search(settings, base, train, opponents, role, out);
   if (!comm.is_root()) {
-    while (true) {
-      std::string command;
-      broadcast_point(command);
-      if (command == "stop") return 0;
-      std::istringstream in(command);
-      int id = 0;
-      in >> id;
-      std::vector<double> x(settings.tuner.params.size());
-      for (double& v : x) {
-        uint64_t bits = 0;
-        in >> bits;
-        v = bits_double(bits);
-      }
-      gather_scores(x, id);
-    }
+    search.scratch.emplace("tune");
+    search.follow_the_root();
+    return 0;
   }
   Objective objective = [&](const std::vector<double>& x, int id) {
-    if (comm.size() > 1) {
-      std::ostringstream command;
-      command << id;
-      for (double v : x) command << " " << double_bits(v);
-      std::string text = command.str();
-      broadcast_point(text);
-    }
-    std::vector<double> scores = gather_scores(x, id);
-    double mean = sample_mean(scores), se = standard_error(scores);
-    ObjectiveResult r;
-    r.score = mean;
-    r.ci = {mean - kZ95 * se, mean + kZ95 * se};
-    return r;
+    return search.objective(x, id);
   };
   struct StopFollowers {
     std::function<void()> stop;
     ~StopFollowers() { stop(); }
   } stop_followers{[&] {
     std::string stop = "stop";
-    if (comm.size() > 1) broadcast_point(stop);
+    if (comm.size() > 1) comm.broadcast(stop);
   }};
-  TuneResult result = run_tuner(
-      settings.tuner, objective, out, resume,
-      [&](const EvalRecord& latest, const EvalRecord& best) {
-        progress.update("tune: evaluation " + std::to_string(latest.id) + " score " +
-                            std::to_string(latest.score) + ", best " + std::to_string(best.score) +
-                            " (evaluation " + std::to_string(best.id) + ")",
-                        true);
-      });
-  progress.done();
+  TuneResult result =
+      run_tuner(settings.tuner, objective, out, resume,
+                [&](const EvalRecord& latest, const EvalRecord& best) {
+                  search.progress.update("tune: evaluation " + std::to_string(latest.id) +
+                                             " score " + std::to_string(latest.score) + ", best " +
+                                             std::to_string(best.score) + " (evaluation " +
+                                             std::to_string(best.id) + ")",
+                                         true);
+                });
+  search.progress.done();
   std::cout << "stopped: " << result.stop_reason << "\n";
   if (result.found) {
     std::cout << "best score " << result.best.score << " [" << result.best.ci.lo << ", "

@@ -323,241 +323,289 @@ json to_json(const LeagueState& s) {
           {"progress", progress}};
 }
 
-LeagueState parse_manifest(const std::string& text, const std::string& path, const std::string& dir,
-                           const std::function<bool(const std::string&)>& file_exists) {
-  Reader r(path);
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
-    r.fail("not valid JSON (truncated or edited?): " + std::string(e.what()));
+namespace {
+
+// parse_manifest's reader: the header and settings, then the pools, the payoff matrix, the
+// generations' records and the progress of the unfinished generation, each checked against
+// what came before it.
+class ManifestParser {
+ public:
+  ManifestParser(const std::string& path, const std::string& dir,
+                 const std::function<bool(const std::string&)>& file_exists)
+      : r_(path), path_(path), dir_(dir), file_exists_(file_exists) {}
+
+  LeagueState parse(const std::string& text) {
+    read_header(text);
+    read_pools(r_.at(j_, "pools", ""));
+    read_payoff(r_.at(j_, "payoff", ""));
+    read_generations(r_.array(j_, "generations", ""));
+    read_progress(r_.at(j_, "progress", ""));
+    return std::move(s_);
   }
-  if (!j.is_object()) r.fail("not a JSON object");
-  if (r.string(j, "format", "") != kManifestFormat)
-    r.fail("field 'format' is not '" + std::string(kManifestFormat) + "'");
-  long long version = r.integer(j, "version", "");
-  if (version != kManifestVersion && version != 1)
-    r.fail("version " + std::to_string(version) + " is not supported (this build reads " +
-           std::to_string(kManifestVersion) + ")");
 
-  LeagueState s;
-  s.settings = settings_from_ini(r.string(j, "config_ini", ""), path + " (config_ini)");
-  if (auto err = validate(s.settings)) r.fail("config_ini: " + *err);
-  if (r.unsigned_integer(j, "seed", "") != s.settings.seed)
-    r.fail("field 'seed' differs from the seed in config_ini");
+ private:
+  // The format, version, settings (config_ini) and seed.
+  void read_header(const std::string& text) {
+    try {
+      j_ = json::parse(text);
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
+      r_.fail("not valid JSON (truncated or edited?): " + std::string(e.what()));
+    }
+    if (!j_.is_object()) r_.fail("not a JSON object");
+    if (r_.string(j_, "format", "") != kManifestFormat)
+      r_.fail("field 'format' is not '" + std::string(kManifestFormat) + "'");
+    version_ = r_.integer(j_, "version", "");
+    if (version_ != kManifestVersion && version_ != 1)
+      r_.fail("version " + std::to_string(version_) + " is not supported (this build reads " +
+              std::to_string(kManifestVersion) + ")");
 
-  // Pools: the generation-0 members (as many as the config names), then one member per
-  // generation, in order; ids from member_id.
-  const json& pools = r.at(j, "pools", "");
-  std::set<std::string> ids;
-  const size_t initial_c = initial_members(s.settings.league, Role::kCollector).size(),
-               initial_j = initial_members(s.settings.league, Role::kJammer).size();
-  // Generation 0 holds the initial members; every later one a main member and
-  // league.exploiters exploiters per role ("c3", "c3b", ...).
-  const size_t per_generation = 1 + static_cast<size_t>(s.settings.league.exploiters);
-  auto check_exploiter = [&](const PoolMember& m, size_t slot) {
+    s_.settings = settings_from_ini(r_.string(j_, "config_ini", ""), path_ + " (config_ini)");
+    if (auto err = validate(s_.settings)) r_.fail("config_ini: " + *err);
+    if (r_.unsigned_integer(j_, "seed", "") != s_.settings.seed)
+      r_.fail("field 'seed' differs from the seed in config_ini");
+  }
+
+  // Pools: the generation-0 members (as many as the config names), then 1 + league.exploiters
+  // members per generation and role, in order; ids from member_id.
+  void read_pools(const json& pools) {
+    initial_c_ = initial_members(s_.settings.league, Role::kCollector).size();
+    initial_j_ = initial_members(s_.settings.league, Role::kJammer).size();
+    // Generation 0 holds the initial members; every later one a main member and
+    // league.exploiters exploiters per role ("c3", "c3b", ...).
+    per_generation_ = 1 + static_cast<size_t>(s_.settings.league.exploiters);
+    for (Role role : {Role::kCollector, Role::kJammer}) {
+      const std::string where = std::string("pools.") + role_name(role);
+      const json& a = r_.array(pools, role_name(role), "pools");
+      std::vector<PoolMember>& pool = role == Role::kCollector ? s_.collectors : s_.jammers;
+      const size_t initial = role == Role::kCollector ? initial_c_ : initial_j_;
+      if (!a.empty() && a.size() < initial)
+        r_.fail(where + " has " + std::to_string(a.size()) + " members but generation 0 has " +
+                std::to_string(initial));
+      for (size_t i = 0; i < a.size(); ++i) {
+        PoolMember m =
+            read_member(r_, a[i], where + "[" + std::to_string(i) + "]", role, dir_, file_exists_);
+        const int generation =
+            i < initial ? 0 : static_cast<int>((i - initial) / per_generation_ + 1);
+        const size_t slot = i < initial ? i : (i - initial) % per_generation_;
+        if (m.generation != generation)
+          r_.fail("member " + m.id + " is at position " + std::to_string(i) + " of " + where +
+                  " but has generation " + std::to_string(m.generation) + " (expected " +
+                  std::to_string(generation) + ")");
+        const std::string id = member_id(role, generation, static_cast<int>(slot));
+        if (m.id != id)
+          r_.fail("member " + m.id + " at position " + std::to_string(i) + " of " + where +
+                  " should be called " + id);
+        check_exploiter(m, slot);
+        check_parent(m, pool);
+        if (!ids_.insert(m.id).second) r_.fail("member " + m.id + " appears twice");
+        pool.push_back(std::move(m));
+      }
+    }
+    // Generations done: every pool holds generations 0..n-1.
+    for (const std::vector<PoolMember>* pool : {&s_.collectors, &s_.jammers})
+      if (!pool->empty() &&
+          (pool->size() - (pool == &s_.collectors ? initial_c_ : initial_j_)) % per_generation_ !=
+              0)
+        r_.fail("the " + std::string(pool == &s_.collectors ? "collector" : "jammer") +
+                " pool ends inside a generation (each adds " + std::to_string(per_generation_) +
+                " members of each role)");
+    n_ = s_.collectors.empty() ? 0 : (s_.collectors.size() - initial_c_) / per_generation_ + 1;
+    const size_t n_jammers =
+        s_.jammers.empty() ? 0 : (s_.jammers.size() - initial_j_) / per_generation_ + 1;
+    if (n_ != n_jammers)
+      r_.fail("the pools hold " + std::to_string(n_) + " generations of collectors but " +
+              std::to_string(n_jammers) + " of jammers (each generation adds as many of each)");
+    rows_ = s_.collectors.size();
+    cols_ = s_.jammers.size();
+  }
+
+  void read_payoff(const json& payoff) {
+    if (r_.string(payoff, "metric", "payoff") != s_.settings.league.payoff)
+      r_.fail("field 'payoff.metric' differs from league.payoff in config_ini");
+    if (r_.integer(payoff, "episodes", "payoff") != s_.settings.league.eval_episodes)
+      r_.fail("field 'payoff.episodes' differs from league.eval_episodes in config_ini");
+    if (r_.unsigned_integer(payoff, "eval_seed", "payoff") != effective_eval_seed(s_.settings))
+      r_.fail("field 'payoff.eval_seed' differs from the config's evaluation seed");
+    for (const char* key : {"rows", "cols"}) {
+      const json& ids_json = r_.array(payoff, key, "payoff");
+      const std::vector<PoolMember>& pool = std::string(key) == "rows" ? s_.collectors : s_.jammers;
+      if (ids_json.size() != pool.size())
+        r_.fail("payoff matrix has " + std::to_string(ids_json.size()) + " " + key +
+                " but the pool has " + std::to_string(pool.size()) + " members");
+      for (size_t i = 0; i < pool.size(); ++i)
+        if (ids_json[i] != pool[i].id)
+          r_.fail(std::string("payoff.") + key + "[" + std::to_string(i) + "] is not " +
+                  pool[i].id);
+    }
+    auto mean = r_.matrix(payoff, "mean", "payoff", rows_, cols_);
+    auto se = r_.matrix(payoff, "se", "payoff", rows_, cols_);
+    auto gen = r_.matrix(payoff, "generation", "payoff", rows_, cols_);
+    s_.payoff.assign(rows_, std::vector<PayoffCell>(cols_));
+    for (size_t i = 0; i < rows_; ++i)
+      for (size_t k = 0; k < cols_; ++k) {
+        if (se[i][k] < 0)
+          r_.fail("payoff.se[" + std::to_string(i) + "][" + std::to_string(k) + "] is negative");
+        const int g = std::max(s_.collectors[i].generation, s_.jammers[k].generation);
+        if (gen[i][k] != static_cast<double>(g))
+          r_.fail("payoff.generation[" + std::to_string(i) + "][" + std::to_string(k) +
+                  "] should be " + std::to_string(g));
+        s_.payoff[i][k] = PayoffCell{mean[i][k], se[i][k], g};
+      }
+  }
+
+  void read_generations(const json& gens) {
+    if (gens.size() != n_)
+      r_.fail("field 'generations' has " + std::to_string(gens.size()) +
+              " records but the pools hold " + std::to_string(n_) + " generations");
+    for (size_t g = 0; g < n_; ++g) {
+      const std::string where = "generations[" + std::to_string(g) + "]";
+      const json& rec = gens[g];
+      GenerationRecord out;
+      long long gg = r_.integer(rec, "generation", where);
+      if (gg != static_cast<long long>(g))
+        r_.fail("field '" + where + ".generation' is " + std::to_string(gg) + ", expected " +
+                std::to_string(g));
+      out.generation = static_cast<int>(g);
+      out.meta_solver = r_.string(rec, "meta_solver", where);
+      try {
+        parse_meta_solver(out.meta_solver);
+      } catch (const std::invalid_argument& e) {
+        r_.fail("field '" + where + ".meta_solver': " + e.what());
+      }
+      const size_t rows_g = initial_c_ + g * per_generation_,
+                   cols_g = initial_j_ + g * per_generation_;
+      out.collectors = r_.probabilities(rec, "collectors", where, rows_g);
+      out.jammers = r_.probabilities(rec, "jammers", where, cols_g);
+      out.nash.value = r_.number(rec, "nash_value", where);
+      const json& nash = r_.at(rec, "nash", where);
+      out.nash.row = r_.probabilities(nash, "collectors", where + ".nash", rows_g);
+      out.nash.col = r_.probabilities(nash, "jammers", where + ".nash", cols_g);
+      out.nash_conv = r_.number(rec, "nash_conv", where);
+      s_.generations.push_back(std::move(out));
+    }
+  }
+
+  // The unfinished generation: its ready members (in slot order, with gaps) and its cells.
+  void read_progress(const json& progress) {
+    if (!progress.is_null()) {
+      LeagueProgress p;
+      long long g = r_.integer(progress, "generation", "progress");
+      if (g != static_cast<long long>(n_))
+        r_.fail("field 'progress.generation' is " + std::to_string(g) + " but the pools hold " +
+                std::to_string(n_) + " generations (expected " + std::to_string(n_) + ")");
+      p.generation = static_cast<int>(g);
+      // The ready members: version 1 had one field per role ("collector", "jammer").
+      for (Role role : {Role::kCollector, Role::kJammer}) {
+        const size_t initial = role == Role::kCollector ? initial_c_ : initial_j_;
+        const size_t wanted = g == 0 ? initial : per_generation_;
+        std::vector<json> listed;
+        if (version_ == 1) {
+          const json& m = r_.at(progress, role_name(role), "progress");
+          if (!m.is_null()) listed.push_back(m);
+        } else {
+          const json& a = r_.array(progress, std::string(role_name(role)) + "s", "progress");
+          listed.assign(a.begin(), a.end());
+        }
+        if (listed.size() > wanted)
+          r_.fail("progress lists " + std::to_string(listed.size()) + " new " + role_name(role) +
+                  "s but generation " + std::to_string(g) + " has " + std::to_string(wanted));
+        std::vector<PoolMember>& out = p.members(role);
+        for (size_t k = 0; k < listed.size(); ++k) {
+          PoolMember member = read_member(
+              r_, listed[k],
+              std::string("progress.") + role_name(role) + "s[" + std::to_string(k) + "]", role,
+              dir_, file_exists_);
+          if (member.generation != p.generation)
+            r_.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
+          // Generation 0's members are ready in order; later ones in the order of their slots,
+          // with gaps (the trainings of several ranks finish in any order).
+          size_t slot = k;
+          if (p.generation > 0) {
+            slot = per_generation_;
+            for (size_t q = 0; q < per_generation_; ++q)
+              if (member.id == member_id(role, p.generation, static_cast<int>(q))) slot = q;
+            if (slot == per_generation_)
+              r_.fail("progress member " + member.id + " is not a member of generation " +
+                      std::to_string(g));
+            if (!out.empty() && !(id_slot(out.back().id) < slot))
+              r_.fail("progress member " + member.id + " is out of order");
+          } else if (member.id != member_id(role, 0, static_cast<int>(k))) {
+            r_.fail("progress member " + member.id + " should be called " +
+                    member_id(role, 0, static_cast<int>(k)));
+          }
+          check_exploiter(member, slot);
+          check_parent(member, s_.pool(role));
+          if (!ids_.insert(member.id).second) r_.fail("member " + member.id + " appears twice");
+          out.push_back(std::move(member));
+        }
+      }
+      const bool ready = p.collectors.size() == (g == 0 ? initial_c_ : per_generation_) &&
+                         p.jammers.size() == (g == 0 ? initial_j_ : per_generation_);
+      const long long all_rows =
+                          static_cast<long long>(rows_ + (g == 0 ? initial_c_ : per_generation_)),
+                      all_cols =
+                          static_cast<long long>(cols_ + (g == 0 ? initial_j_ : per_generation_));
+      const json& cells = r_.array(progress, "cells", "progress");
+      std::set<std::pair<long long, long long>> seen;
+      for (size_t c = 0; c < cells.size(); ++c) {
+        const std::string where = "progress.cells[" + std::to_string(c) + "]";
+        CellResult cell;
+        long long row = r_.integer(cells[c], "row", where),
+                  col = r_.integer(cells[c], "col", where);
+        if (row < 0 || col < 0 || row >= all_rows || col >= all_cols ||
+            (row < static_cast<long long>(rows_) && col < static_cast<long long>(cols_)))
+          r_.fail(where + " (" + std::to_string(row) + ", " + std::to_string(col) +
+                  ") is not a cell of generation " + std::to_string(g) + "'s new members");
+        if (!ready)
+          r_.fail(where + " is evaluated but generation " + std::to_string(g) +
+                  "'s members are not ready");
+        if (!seen.insert({row, col}).second) r_.fail(where + " evaluates a cell twice");
+        cell.row = static_cast<int>(row);
+        cell.col = static_cast<int>(col);
+        cell.mean = r_.number(cells[c], "mean", where);
+        cell.se = r_.number(cells[c], "se", where);
+        if (cell.se < 0) r_.fail("field '" + where + ".se' is negative");
+        p.cells.push_back(cell);
+      }
+      s_.progress = std::move(p);
+    } else if (n_ == 0) {
+      r_.fail("field 'progress' is null but the pools are empty");
+    }
+  }
+
+  void check_exploiter(const PoolMember& m, size_t slot) {
     const bool exploiter = m.generation > 0 && slot > 0;
     if (m.exploiter() != exploiter)
-      r.fail("member " + m.id +
-             (exploiter ? " is an exploiter but has no 'exploits'"
-                        : " is not an exploiter but has 'exploits'"));
-  };
-  auto check_parent = [&](const PoolMember& m, const std::vector<PoolMember>& pool) {
+      r_.fail("member " + m.id +
+              (exploiter ? " is an exploiter but has no 'exploits'"
+                         : " is not an exploiter but has 'exploits'"));
+  }
+  void check_parent(const PoolMember& m, const std::vector<PoolMember>& pool) {
     if (m.parent.empty()) return;
     bool earlier = false;
     for (const PoolMember& p : pool) earlier |= p.id == m.parent;
     if (!earlier)
-      r.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
-             role_name(m.role) + " in the pool");
-  };
-  for (Role role : {Role::kCollector, Role::kJammer}) {
-    const std::string where = std::string("pools.") + role_name(role);
-    const json& a = r.array(pools, role_name(role), "pools");
-    std::vector<PoolMember>& pool = role == Role::kCollector ? s.collectors : s.jammers;
-    const size_t initial = role == Role::kCollector ? initial_c : initial_j;
-    if (!a.empty() && a.size() < initial)
-      r.fail(where + " has " + std::to_string(a.size()) + " members but generation 0 has " +
-             std::to_string(initial));
-    for (size_t i = 0; i < a.size(); ++i) {
-      PoolMember m =
-          read_member(r, a[i], where + "[" + std::to_string(i) + "]", role, dir, file_exists);
-      const int generation = i < initial ? 0 : static_cast<int>((i - initial) / per_generation + 1);
-      const size_t slot = i < initial ? i : (i - initial) % per_generation;
-      if (m.generation != generation)
-        r.fail("member " + m.id + " is at position " + std::to_string(i) + " of " + where +
-               " but has generation " + std::to_string(m.generation) + " (expected " +
-               std::to_string(generation) + ")");
-      const std::string id = member_id(role, generation, static_cast<int>(slot));
-      if (m.id != id)
-        r.fail("member " + m.id + " at position " + std::to_string(i) + " of " + where +
-               " should be called " + id);
-      check_exploiter(m, slot);
-      check_parent(m, pool);
-      if (!ids.insert(m.id).second) r.fail("member " + m.id + " appears twice");
-      pool.push_back(std::move(m));
-    }
-  }
-  // Generations done: every pool holds generations 0..n-1.
-  for (const std::vector<PoolMember>* pool : {&s.collectors, &s.jammers})
-    if (!pool->empty() &&
-        (pool->size() - (pool == &s.collectors ? initial_c : initial_j)) % per_generation != 0)
-      r.fail("the " + std::string(pool == &s.collectors ? "collector" : "jammer") +
-             " pool ends inside a generation (each adds " + std::to_string(per_generation) +
-             " members of each role)");
-  const size_t n =
-      s.collectors.empty() ? 0 : (s.collectors.size() - initial_c) / per_generation + 1;
-  const size_t n_jammers =
-      s.jammers.empty() ? 0 : (s.jammers.size() - initial_j) / per_generation + 1;
-  if (n != n_jammers)
-    r.fail("the pools hold " + std::to_string(n) + " generations of collectors but " +
-           std::to_string(n_jammers) + " of jammers (each generation adds as many of each)");
-  const size_t rows = s.collectors.size(), cols = s.jammers.size();
-
-  const json& payoff = r.at(j, "payoff", "");
-  if (r.string(payoff, "metric", "payoff") != s.settings.league.payoff)
-    r.fail("field 'payoff.metric' differs from league.payoff in config_ini");
-  if (r.integer(payoff, "episodes", "payoff") != s.settings.league.eval_episodes)
-    r.fail("field 'payoff.episodes' differs from league.eval_episodes in config_ini");
-  if (r.unsigned_integer(payoff, "eval_seed", "payoff") != effective_eval_seed(s.settings))
-    r.fail("field 'payoff.eval_seed' differs from the config's evaluation seed");
-  for (const char* key : {"rows", "cols"}) {
-    const json& ids_json = r.array(payoff, key, "payoff");
-    const std::vector<PoolMember>& pool = std::string(key) == "rows" ? s.collectors : s.jammers;
-    if (ids_json.size() != pool.size())
-      r.fail("payoff matrix has " + std::to_string(ids_json.size()) + " " + key +
-             " but the pool has " + std::to_string(pool.size()) + " members");
-    for (size_t i = 0; i < pool.size(); ++i)
-      if (ids_json[i] != pool[i].id)
-        r.fail(std::string("payoff.") + key + "[" + std::to_string(i) + "] is not " + pool[i].id);
-  }
-  auto mean = r.matrix(payoff, "mean", "payoff", rows, cols);
-  auto se = r.matrix(payoff, "se", "payoff", rows, cols);
-  auto gen = r.matrix(payoff, "generation", "payoff", rows, cols);
-  s.payoff.assign(rows, std::vector<PayoffCell>(cols));
-  for (size_t i = 0; i < rows; ++i)
-    for (size_t k = 0; k < cols; ++k) {
-      if (se[i][k] < 0)
-        r.fail("payoff.se[" + std::to_string(i) + "][" + std::to_string(k) + "] is negative");
-      const int g = std::max(s.collectors[i].generation, s.jammers[k].generation);
-      if (gen[i][k] != static_cast<double>(g))
-        r.fail("payoff.generation[" + std::to_string(i) + "][" + std::to_string(k) +
-               "] should be " + std::to_string(g));
-      s.payoff[i][k] = PayoffCell{mean[i][k], se[i][k], g};
-    }
-
-  const json& gens = r.array(j, "generations", "");
-  if (gens.size() != n)
-    r.fail("field 'generations' has " + std::to_string(gens.size()) +
-           " records but the pools hold " + std::to_string(n) + " generations");
-  for (size_t g = 0; g < n; ++g) {
-    const std::string where = "generations[" + std::to_string(g) + "]";
-    const json& rec = gens[g];
-    GenerationRecord out;
-    long long gg = r.integer(rec, "generation", where);
-    if (gg != static_cast<long long>(g))
-      r.fail("field '" + where + ".generation' is " + std::to_string(gg) + ", expected " +
-             std::to_string(g));
-    out.generation = static_cast<int>(g);
-    out.meta_solver = r.string(rec, "meta_solver", where);
-    try {
-      parse_meta_solver(out.meta_solver);
-    } catch (const std::invalid_argument& e) {
-      r.fail("field '" + where + ".meta_solver': " + e.what());
-    }
-    const size_t rows_g = initial_c + g * per_generation, cols_g = initial_j + g * per_generation;
-    out.collectors = r.probabilities(rec, "collectors", where, rows_g);
-    out.jammers = r.probabilities(rec, "jammers", where, cols_g);
-    out.nash.value = r.number(rec, "nash_value", where);
-    const json& nash = r.at(rec, "nash", where);
-    out.nash.row = r.probabilities(nash, "collectors", where + ".nash", rows_g);
-    out.nash.col = r.probabilities(nash, "jammers", where + ".nash", cols_g);
-    out.nash_conv = r.number(rec, "nash_conv", where);
-    s.generations.push_back(std::move(out));
+      r_.fail("member " + m.id + "'s parent '" + m.parent + "' is not an earlier " +
+              role_name(m.role) + " in the pool");
   }
 
-  const json& progress = r.at(j, "progress", "");
-  if (!progress.is_null()) {
-    LeagueProgress p;
-    long long g = r.integer(progress, "generation", "progress");
-    if (g != static_cast<long long>(n))
-      r.fail("field 'progress.generation' is " + std::to_string(g) + " but the pools hold " +
-             std::to_string(n) + " generations (expected " + std::to_string(n) + ")");
-    p.generation = static_cast<int>(g);
-    // The ready members: version 1 had one field per role ("collector", "jammer").
-    for (Role role : {Role::kCollector, Role::kJammer}) {
-      const size_t initial = role == Role::kCollector ? initial_c : initial_j;
-      const size_t wanted = g == 0 ? initial : per_generation;
-      std::vector<json> listed;
-      if (version == 1) {
-        const json& m = r.at(progress, role_name(role), "progress");
-        if (!m.is_null()) listed.push_back(m);
-      } else {
-        const json& a = r.array(progress, std::string(role_name(role)) + "s", "progress");
-        listed.assign(a.begin(), a.end());
-      }
-      if (listed.size() > wanted)
-        r.fail("progress lists " + std::to_string(listed.size()) + " new " + role_name(role) +
-               "s but generation " + std::to_string(g) + " has " + std::to_string(wanted));
-      std::vector<PoolMember>& out = p.members(role);
-      for (size_t k = 0; k < listed.size(); ++k) {
-        PoolMember member =
-            read_member(r, listed[k],
-                        std::string("progress.") + role_name(role) + "s[" + std::to_string(k) + "]",
-                        role, dir, file_exists);
-        if (member.generation != p.generation)
-          r.fail("progress member " + member.id + " is not of generation " + std::to_string(g));
-        // Generation 0's members are ready in order; later ones in the order of their slots,
-        // with gaps (the trainings of several ranks finish in any order).
-        size_t slot = k;
-        if (p.generation > 0) {
-          slot = per_generation;
-          for (size_t q = 0; q < per_generation; ++q)
-            if (member.id == member_id(role, p.generation, static_cast<int>(q))) slot = q;
-          if (slot == per_generation)
-            r.fail("progress member " + member.id + " is not a member of generation " +
-                   std::to_string(g));
-          if (!out.empty() && !(id_slot(out.back().id) < slot))
-            r.fail("progress member " + member.id + " is out of order");
-        } else if (member.id != member_id(role, 0, static_cast<int>(k))) {
-          r.fail("progress member " + member.id + " should be called " +
-                 member_id(role, 0, static_cast<int>(k)));
-        }
-        check_exploiter(member, slot);
-        check_parent(member, s.pool(role));
-        if (!ids.insert(member.id).second) r.fail("member " + member.id + " appears twice");
-        out.push_back(std::move(member));
-      }
-    }
-    const bool ready = p.collectors.size() == (g == 0 ? initial_c : per_generation) &&
-                       p.jammers.size() == (g == 0 ? initial_j : per_generation);
-    const long long all_rows = static_cast<long long>(rows + (g == 0 ? initial_c : per_generation)),
-                    all_cols = static_cast<long long>(cols + (g == 0 ? initial_j : per_generation));
-    const json& cells = r.array(progress, "cells", "progress");
-    std::set<std::pair<long long, long long>> seen;
-    for (size_t c = 0; c < cells.size(); ++c) {
-      const std::string where = "progress.cells[" + std::to_string(c) + "]";
-      CellResult cell;
-      long long row = r.integer(cells[c], "row", where), col = r.integer(cells[c], "col", where);
-      if (row < 0 || col < 0 || row >= all_rows || col >= all_cols ||
-          (row < static_cast<long long>(rows) && col < static_cast<long long>(cols)))
-        r.fail(where + " (" + std::to_string(row) + ", " + std::to_string(col) +
-               ") is not a cell of generation " + std::to_string(g) + "'s new members");
-      if (!ready)
-        r.fail(where + " is evaluated but generation " + std::to_string(g) +
-               "'s members are not ready");
-      if (!seen.insert({row, col}).second) r.fail(where + " evaluates a cell twice");
-      cell.row = static_cast<int>(row);
-      cell.col = static_cast<int>(col);
-      cell.mean = r.number(cells[c], "mean", where);
-      cell.se = r.number(cells[c], "se", where);
-      if (cell.se < 0) r.fail("field '" + where + ".se' is negative");
-      p.cells.push_back(cell);
-    }
-    s.progress = std::move(p);
-  } else if (n == 0) {
-    r.fail("field 'progress' is null but the pools are empty");
-  }
-  return s;
+  Reader r_;
+  const std::string path_, dir_;
+  const std::function<bool(const std::string&)>& file_exists_;
+  json j_;
+  LeagueState s_;
+  long long version_ = 0;
+  std::set<std::string> ids_;
+  size_t initial_c_ = 0, initial_j_ = 0, per_generation_ = 1;
+  size_t n_ = 0;  // generations done
+  size_t rows_ = 0, cols_ = 0;
+};
+
+}  // namespace
+
+LeagueState parse_manifest(const std::string& text, const std::string& path, const std::string& dir,
+                           const std::function<bool(const std::string&)>& file_exists) {
+  return ManifestParser(path, dir, file_exists).parse(text);
 }
 
 LeagueState load_league(const std::string& dir) {
