@@ -233,6 +233,114 @@ void fresh_best_response_section(const LeagueState& s, const std::string& path, 
   md << "![Exploitability by fresh best responses](fresh_br.png)\n\n";
 }
 
+// Does the exploitability by the next generation fall? The figures are differences of payoff
+// cells, so their noise is that of a cell: about twice the typical standard error.
+void exploitability_verdict(const LeagueState& s, const LeagueExploitability& ex,
+                            std::ostringstream& md) {
+  double se_sum = 0;
+  int cells = 0;
+  for (const auto& row : s.payoff)
+    for (const PayoffCell& c : row) se_sum += c.se, ++cells;
+  const GenerationExploitability* first = nullptr;
+  const GenerationExploitability* last = nullptr;
+  for (const GenerationExploitability& e : ex.generations)
+    if (e.has_next) {
+      if (!first) first = &e;
+      last = &e;
+    }
+  if (first && last && first != last && cells > 0) {
+    const double noise = 2 * se_sum / cells;
+    auto verdict = [&](double a, double b) {
+      return std::string(b < a - noise   ? "falls"
+                         : b > a + noise ? "rises"
+                                         : "does not move") +
+             " beyond the noise";
+    };
+    md << "From generation " << first->generation << " to " << last->generation
+       << ", the collector's exploitability by the next generation goes from "
+       << fixed_text(first->collector_exploitability, 4) << " to "
+       << fixed_text(last->collector_exploitability, 4) << " ("
+       << verdict(first->collector_exploitability, last->collector_exploitability)
+       << ") and the jammer's from " << fixed_text(first->jammer_exploitability, 4) << " to "
+       << fixed_text(last->jammer_exploitability, 4) << " ("
+       << verdict(first->jammer_exploitability, last->jammer_exploitability)
+       << "); the noise is about twice a cell's mean standard error, " << fixed_text(noise, 4)
+       << ".\n\n";
+  }
+}
+
+// The Nash value, NashConv and both exploitabilities per generation (meta_game.png).
+void meta_game_figure(const LeagueState& s, const std::string& dat, ReportWriter& w,
+                      std::ostringstream& md) {
+  w.write("meta_game.dat", dat);
+  const int last_gen = s.generations.back().generation;
+  std::ostringstream gp;
+  gp << "set title 'Meta-game per generation (meta-solver " << s.settings.league.meta_solver
+     << ")'\n"
+     << "set xlabel 'generation'\nset ylabel " << gp_string(payoff_label(s.settings)) << "\n"
+     << "set xrange [-0.3:" << last_gen + 0.3 << "]\nset xtics 1\nset grid\n"
+     << "set offsets 0, 0, graph 0.05, graph 0.05\n"
+     << "set datafile missing '?'\n"
+     << "set key below center horizontal maxcols 2\n"
+     << "plot 'meta_game.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
+        "title 'Nash value', \\\n"
+     // Under the Nash solver the meta-strategies are the matrix's equilibrium, so their
+     // NashConv is 0 by construction: only the best responses' exploitability says anything.
+     << (s.settings.league.meta_solver == "nash"
+             ? ""
+             : "     '' using 1:3 with linespoints lw 2 pt 5 dt 2 lc rgb '#de2d26' "
+               "title 'NashConv of the meta-strategies', \\\n")
+     << "     '' using 1:4 with linespoints lw 2 pt 9 lc rgb '#31a354' "
+        "title 'collector exploitability (fresh jammer)', \\\n"
+     << "     '' using 1:5 with linespoints lw 2 pt 11 dt 3 lc rgb '#756bb1' "
+        "title 'jammer exploitability (fresh collector)'\n";
+  w.figure("meta_game", 820, 520, gp.str());
+  md << "![Nash value and NashConv per generation](meta_game.png)\n\n";
+}
+
+// The last generation's meta-strategies as bars: collectors, a gap, jammers (meta_weights.png).
+void final_meta_strategies(const LeagueState& s, ReportWriter& w, std::ostringstream& md) {
+  const GenerationRecord& g = s.generations.back();
+  const bool show_nash = s.settings.league.meta_solver != "nash";
+  std::ostringstream wd, xt;
+  wd << "# x member meta_weight nash_weight role(0 collector, 1 jammer)\n";
+  int x = 0;
+  for (int role = 0; role < 2; ++role) {
+    const std::vector<PoolMember>& pool = role == 0 ? s.collectors : s.jammers;
+    const std::vector<double>& meta = role == 0 ? g.collectors : g.jammers;
+    const std::vector<double>& nash = role == 0 ? g.nash.row : g.nash.col;
+    for (size_t i = 0; i < meta.size() && i < pool.size(); ++i, ++x) {
+      wd << x << " " << pool[i].id << " " << num(meta[i]) << " " << num(weight_at(nash, i)) << " "
+         << role << "\n";
+      xt << (x ? ", " : "") << gp_string(pool[i].id) << " " << x;
+    }
+    if (role == 0) ++x;  // gap between the pools
+  }
+  w.write("meta_weights.dat", wd.str());
+  std::ostringstream bp;
+  bp << "set title 'Meta-strategies after generation " << g.generation << " ("
+     << s.settings.league.meta_solver << "): opponent sampling weights'\n"
+     << "set xlabel 'pool member'\nset ylabel 'probability'\n"
+     << "set xrange [-0.7:" << x - 0.3 << "]\nset yrange [0:1.12]\n"
+     << "set xtics (" << xt.str() << ")" << (x > 14 ? " rotate by -45" : "") << "\n"
+     << "set grid ytics\nset style fill solid 0.85 border -1\nset boxwidth 0.7\n"
+     << "set key outside below center horizontal\n"  // the weight labels reach the top
+     << "plot 'meta_weights.dat' using 1:($5 == 0 ? $3 : 1/0) with boxes lc rgb '#3182bd' "
+        "title 'collectors', \\\n"
+     << "     '' using 1:($5 == 1 ? $3 : 1/0) with boxes lc rgb '#de2d26' title 'jammers', \\\n"
+     << "     '' using 1:($3 >= 0.005 ? $3 : 1/0):(sprintf('%.2f', $3)) with labels offset 0,0.7 "
+        "font 'sans,9' notitle"
+     << (show_nash ? ", \\\n     '' using 1:4 with points pt 7 ps 1.3 lc rgb 'black' title "
+                     "'Nash equilibrium'\n"
+                   : "\n");
+  w.figure("meta_weights", 820, 500, bp.str());
+  md << "## Final meta-strategies\n\n"
+     << "Weights of the " << s.settings.league.meta_solver << " meta-strategies after generation "
+     << g.generation << (s.complete() ? " (the last)" : "")
+     << (show_nash ? "; dots: the Nash equilibrium of the same matrix" : "") << ".\n\n"
+     << "![meta-strategy weights](meta_weights.png)\n\n";
+}
+
 void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream& md) {
   md << "## Meta-game per generation\n\n"
      << "After each generation the meta-solver (`league.meta_solver = "
@@ -279,105 +387,9 @@ void meta_game_section(const LeagueState& s, ReportWriter& w, std::ostringstream
         << (e.has_next ? num(e.jammer_exploitability) : "?") << "\n";
   }
   md << "\n";
-  // Does it fall? The figures are differences of payoff cells, so their noise is that of a
-  // cell: about twice the typical standard error.
-  {
-    double se_sum = 0;
-    int cells = 0;
-    for (const auto& row : s.payoff)
-      for (const PayoffCell& c : row) se_sum += c.se, ++cells;
-    const GenerationExploitability* first = nullptr;
-    const GenerationExploitability* last = nullptr;
-    for (const GenerationExploitability& e : ex.generations)
-      if (e.has_next) {
-        if (!first) first = &e;
-        last = &e;
-      }
-    if (first && last && first != last && cells > 0) {
-      const double noise = 2 * se_sum / cells;
-      auto verdict = [&](double a, double b) {
-        return std::string(b < a - noise   ? "falls"
-                           : b > a + noise ? "rises"
-                                           : "does not move") +
-               " beyond the noise";
-      };
-      md << "From generation " << first->generation << " to " << last->generation
-         << ", the collector's exploitability by the next generation goes from "
-         << fixed_text(first->collector_exploitability, 4) << " to "
-         << fixed_text(last->collector_exploitability, 4) << " ("
-         << verdict(first->collector_exploitability, last->collector_exploitability)
-         << ") and the jammer's from " << fixed_text(first->jammer_exploitability, 4) << " to "
-         << fixed_text(last->jammer_exploitability, 4) << " ("
-         << verdict(first->jammer_exploitability, last->jammer_exploitability)
-         << "); the noise is about twice a cell's mean standard error, " << fixed_text(noise, 4)
-         << ".\n\n";
-    }
-  }
-  w.write("meta_game.dat", dat.str());
-  const int last_gen = s.generations.back().generation;
-  std::ostringstream gp;
-  gp << "set title 'Meta-game per generation (meta-solver " << s.settings.league.meta_solver
-     << ")'\n"
-     << "set xlabel 'generation'\nset ylabel " << gp_string(payoff_label(s.settings)) << "\n"
-     << "set xrange [-0.3:" << last_gen + 0.3 << "]\nset xtics 1\nset grid\n"
-     << "set offsets 0, 0, graph 0.05, graph 0.05\n"
-     << "set datafile missing '?'\n"
-     << "set key below center horizontal maxcols 2\n"
-     << "plot 'meta_game.dat' using 1:2 with linespoints lw 2 pt 7 lc rgb '#3182bd' "
-        "title 'Nash value', \\\n"
-     // Under the Nash solver the meta-strategies are the matrix's equilibrium, so their
-     // NashConv is 0 by construction: only the best responses' exploitability says anything.
-     << (s.settings.league.meta_solver == "nash"
-             ? ""
-             : "     '' using 1:3 with linespoints lw 2 pt 5 dt 2 lc rgb '#de2d26' "
-               "title 'NashConv of the meta-strategies', \\\n")
-     << "     '' using 1:4 with linespoints lw 2 pt 9 lc rgb '#31a354' "
-        "title 'collector exploitability (fresh jammer)', \\\n"
-     << "     '' using 1:5 with linespoints lw 2 pt 11 dt 3 lc rgb '#756bb1' "
-        "title 'jammer exploitability (fresh collector)'\n";
-  w.figure("meta_game", 820, 520, gp.str());
-  md << "![Nash value and NashConv per generation](meta_game.png)\n\n";
-
-  // Final meta-strategies as bars: collectors, a gap, jammers.
-  const GenerationRecord& g = s.generations.back();
-  const bool show_nash = s.settings.league.meta_solver != "nash";
-  std::ostringstream wd, xt;
-  wd << "# x member meta_weight nash_weight role(0 collector, 1 jammer)\n";
-  int x = 0;
-  for (int role = 0; role < 2; ++role) {
-    const std::vector<PoolMember>& pool = role == 0 ? s.collectors : s.jammers;
-    const std::vector<double>& meta = role == 0 ? g.collectors : g.jammers;
-    const std::vector<double>& nash = role == 0 ? g.nash.row : g.nash.col;
-    for (size_t i = 0; i < meta.size() && i < pool.size(); ++i, ++x) {
-      wd << x << " " << pool[i].id << " " << num(meta[i]) << " " << num(weight_at(nash, i)) << " "
-         << role << "\n";
-      xt << (x ? ", " : "") << gp_string(pool[i].id) << " " << x;
-    }
-    if (role == 0) ++x;  // gap between the pools
-  }
-  w.write("meta_weights.dat", wd.str());
-  std::ostringstream bp;
-  bp << "set title 'Meta-strategies after generation " << g.generation << " ("
-     << s.settings.league.meta_solver << "): opponent sampling weights'\n"
-     << "set xlabel 'pool member'\nset ylabel 'probability'\n"
-     << "set xrange [-0.7:" << x - 0.3 << "]\nset yrange [0:1.12]\n"
-     << "set xtics (" << xt.str() << ")" << (x > 14 ? " rotate by -45" : "") << "\n"
-     << "set grid ytics\nset style fill solid 0.85 border -1\nset boxwidth 0.7\n"
-     << "set key outside below center horizontal\n"  // the weight labels reach the top
-     << "plot 'meta_weights.dat' using 1:($5 == 0 ? $3 : 1/0) with boxes lc rgb '#3182bd' "
-        "title 'collectors', \\\n"
-     << "     '' using 1:($5 == 1 ? $3 : 1/0) with boxes lc rgb '#de2d26' title 'jammers', \\\n"
-     << "     '' using 1:($3 >= 0.005 ? $3 : 1/0):(sprintf('%.2f', $3)) with labels offset 0,0.7 "
-        "font 'sans,9' notitle"
-     << (show_nash ? ", \\\n     '' using 1:4 with points pt 7 ps 1.3 lc rgb 'black' title "
-                     "'Nash equilibrium'\n"
-                   : "\n");
-  w.figure("meta_weights", 820, 500, bp.str());
-  md << "## Final meta-strategies\n\n"
-     << "Weights of the " << s.settings.league.meta_solver << " meta-strategies after generation "
-     << g.generation << (s.complete() ? " (the last)" : "")
-     << (show_nash ? "; dots: the Nash equilibrium of the same matrix" : "") << ".\n\n"
-     << "![meta-strategy weights](meta_weights.png)\n\n";
+  exploitability_verdict(s, ex, md);
+  meta_game_figure(s, dat.str(), w, md);
+  final_meta_strategies(s, w, md);
 }
 
 // The run directory of a trained member, "" for scripted or copied initial members.

@@ -94,6 +94,20 @@ class Runner {
   // Trains member `slot` of a role in generation g: 0 the main best response, 1.. the
   // exploiters (league.exploiters).
   PoolMember train_member(Role role, int generation, int slot);
+  // The other role's weights that member `slot` of generation g trains against: the main
+  // member's, the previous generation's meta-strategy; an exploiter's, the newest main member
+  // or the Nash support (league.exploiter_target).
+  std::vector<double> target_weights(Role role, int g, int slot) const;
+  // The strongest known members of the role against the target, by the payoff matrix
+  // (`value`): the teacher (any member that reads this world, league.<role>_teacher = auto),
+  // and the parent (the strongest checkpoint whose weights fit, league.<role>_warm_start =
+  // parent). Each records itself in m and says how in `note`.
+  std::string choose_teacher(Role role, const std::vector<double>& value,
+                             const ScenarioConfig& role_scenario, PoolMember& m,
+                             std::string& note) const;
+  std::string choose_parent(Role role, const std::vector<double>& value,
+                            const ScenarioConfig& role_scenario, const TrainConfig& base,
+                            PoolMember& m, std::string& note) const;
   // Trains the missing members of generation g, the k-th missing one on rank k % P, at the
   // same time; the root stores each as it is ready (its own first, then those it receives).
   void train_missing(int g);
@@ -153,9 +167,87 @@ PoolMember Runner::initial_member(Role role, int k, const std::string& source) {
   return m;
 }
 
+std::vector<double> Runner::target_weights(Role role, int g, int slot) const {
+  const GenerationRecord& meta = s_.generations.at(g - 1);
+  const bool collector = role == Role::kCollector;
+  const std::vector<PoolMember>& other_pool = s_.pool(collector ? Role::kJammer : Role::kCollector);
+  // The target: the main member's is the other pool's meta-strategy; an exploiter's is the
+  // other role's newest main member, or its Nash support at the Nash weights.
+  std::vector<double> target_w = collector ? meta.jammers : meta.collectors;
+  if (slot > 0) {
+    // The newest main member; in generation 1 none is newer than another, so the exploiter
+    // takes generation 0's Nash support, as with league.exploiter_target = nash.
+    int newest = -1;
+    for (int i = static_cast<int>(other_pool.size()); i-- > 0 && newest < 0;)
+      if (!other_pool[i].exploiter() && other_pool[i].generation > 0) newest = i;
+    if (s_.settings.league.exploiter_target == "nash" || newest < 0) {
+      target_w = collector ? meta.nash.col : meta.nash.row;
+    } else {
+      target_w.assign(other_pool.size(), 0.0);
+      target_w[newest] = 1.0;
+    }
+  }
+
+  return target_w;
+}
+
+std::string Runner::choose_teacher(Role role, const std::vector<double>& value,
+                                   const ScenarioConfig& role_scenario, PoolMember& m,
+                                   std::string& note) const {
+  const ResponseTraining& rt = s_.settings.league.training(role);
+  const std::vector<PoolMember>& pool = s_.pool(role);
+  std::string teacher;
+  note = "no teacher";
+  if (rt.teacher == "auto") {
+    std::vector<bool> can_teach(pool.size(), true);
+    for (size_t i = 0; i < pool.size(); ++i)
+      if (pool[i].scripted.empty())
+        can_teach[i] = teacher_fits(dir_ + "/" + pool[i].checkpoint, role, role_scenario);
+    const int best = strongest(value, can_teach);
+    if (best >= 0) {
+      const PoolMember& t = pool[best];
+      teacher = member_policy(dir_, t);
+      m.teacher = t.id;
+      note =
+          "imitating " + t.id + " (payoff " + fixed_text(value[best], 3) + " against the target)";
+    }
+  } else if (rt.teacher != "none") {
+    teacher = rt.teacher;
+    m.teacher = rt.teacher;
+    note = "imitating " + rt.teacher;
+  }
+  return teacher;
+}
+
+std::string Runner::choose_parent(Role role, const std::vector<double>& value,
+                                  const ScenarioConfig& role_scenario, const TrainConfig& base,
+                                  PoolMember& m, std::string& note) const {
+  const ResponseTraining& rt = s_.settings.league.training(role);
+  const std::vector<PoolMember>& pool = s_.pool(role);
+  std::string init;
+  note = "from scratch";
+  if (rt.warm_start == "parent") {
+    std::vector<bool> fits(pool.size(), false);
+    for (size_t i = 0; i < pool.size(); ++i)
+      fits[i] = !pool[i].checkpoint.empty() &&
+                warm_start_fits(dir_ + "/" + pool[i].checkpoint, role, role_scenario, base);
+    const int best = strongest(value, fits);
+    if (best >= 0) {
+      m.parent = pool[best].id;
+      m.warm_started = true;
+      init = dir_ + "/" + pool[best].checkpoint;
+      note = "warm start from " + m.parent + " (payoff " + fixed_text(value[best], 3) +
+             " against the target)";
+    } else {
+      note = "from scratch (no checkpoint of this architecture to start from)";
+    }
+  }
+
+  return init;
+}
+
 PoolMember Runner::train_member(Role role, int g, int slot) {
   const LeagueSettings& S = s_.settings;
-  const GenerationRecord& meta = s_.generations.at(g - 1);
   const bool collector = role == Role::kCollector;
   const Role other = collector ? Role::kJammer : Role::kCollector;
   const ResponseTraining& rt = S.league.training(role);
@@ -168,21 +260,7 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
 
   // The target: the main member's is the other pool's meta-strategy; an exploiter's is the
   // other role's newest main member, or its Nash support at the Nash weights.
-  const std::vector<PoolMember>& other_pool = s_.pool(other);
-  std::vector<double> target_w = collector ? meta.jammers : meta.collectors;
-  if (slot > 0) {
-    // The newest main member; in generation 1 none is newer than another, so the exploiter
-    // takes generation 0's Nash support, as with league.exploiter_target = nash.
-    int newest = -1;
-    for (int i = static_cast<int>(other_pool.size()); i-- > 0 && newest < 0;)
-      if (!other_pool[i].exploiter() && other_pool[i].generation > 0) newest = i;
-    if (S.league.exploiter_target == "nash" || newest < 0) {
-      target_w = collector ? meta.nash.col : meta.nash.row;
-    } else {
-      target_w.assign(other_pool.size(), 0.0);
-      target_w[newest] = 1.0;
-    }
-  }
+  const std::vector<double> target_w = target_weights(role, g, slot);
 
   // Opponents: the target's members with positive weight, and a share of episodes without
   // one (league.<role>_none_share).
@@ -216,45 +294,10 @@ PoolMember Runner::train_member(Role role, int g, int slot) {
   // the teacher (any member, league.<role>_teacher = auto) and the parent (the strongest
   // checkpoint whose weights fit, league.<role>_warm_start = parent). Ties go to the newest.
   const std::vector<double> value = payoff_against(role, target_w);
-  const std::vector<PoolMember>& pool = s_.pool(role);
-  std::string teacher, teacher_note = "no teacher";
-  if (rt.teacher == "auto") {
-    std::vector<bool> can_teach(pool.size(), true);
-    for (size_t i = 0; i < pool.size(); ++i)
-      if (pool[i].scripted.empty())
-        can_teach[i] = teacher_fits(dir_ + "/" + pool[i].checkpoint, role, role_scenario);
-    const int best = strongest(value, can_teach);
-    if (best >= 0) {
-      const PoolMember& t = pool[best];
-      teacher = member_policy(dir_, t);
-      m.teacher = t.id;
-      teacher_note =
-          "imitating " + t.id + " (payoff " + fixed_text(value[best], 3) + " against the target)";
-    }
-  } else if (rt.teacher != "none") {
-    teacher = rt.teacher;
-    m.teacher = rt.teacher;
-    teacher_note = "imitating " + rt.teacher;
-  }
+  std::string teacher_note, warm_note;
+  const std::string teacher = choose_teacher(role, value, role_scenario, m, teacher_note);
   const TrainConfig base = response_train_config(shared, role, rt, teacher, "");
-  std::string init, warm_note = "from scratch";
-  if (rt.warm_start == "parent") {
-    std::vector<bool> fits(pool.size(), false);
-    for (size_t i = 0; i < pool.size(); ++i)
-      fits[i] = !pool[i].checkpoint.empty() &&
-                warm_start_fits(dir_ + "/" + pool[i].checkpoint, role, role_scenario, base);
-    const int best = strongest(value, fits);
-    if (best >= 0) {
-      m.parent = pool[best].id;
-      m.warm_started = true;
-      init = dir_ + "/" + pool[best].checkpoint;
-      warm_note = "warm start from " + m.parent + " (payoff " + fixed_text(value[best], 3) +
-                  " against the target)";
-    } else {
-      warm_note = "from scratch (no checkpoint of this architecture to start from)";
-    }
-  }
-
+  const std::string init = choose_parent(role, value, role_scenario, base, m, warm_note);
   ResponseJob job;
   job.scenario = role_scenario;
   job.train = response_train_config(shared, role, rt, teacher, init);

@@ -47,7 +47,9 @@ struct RolloutPlannerConfig {
 
 // Both roles' planner settings: the [collector_rollout] and [jammer_rollout] keys.
 struct RolloutPlannerSettings {
-  RolloutPlannerConfig collector{"evade", "chase,guard,intercept"};
+  // The collector's rollouts run to the end of the episode: cut at 40 s and scored by the data
+  // so far, the planner did not beat evade's score; to the end it did (docs/results.md).
+  RolloutPlannerConfig collector{"evade", "chase,guard,intercept", 6, 5, 8, 0.0};
   RolloutPlannerConfig jammer{"intercept", "greedy,evade"};
   const RolloutPlannerConfig& of(Role role) const {
     return role == Role::kCollector ? collector : jammer;
