@@ -83,9 +83,8 @@ std::string payoff_table(const std::vector<std::string>& collectors,
   return out.str();
 }
 
-}  // namespace
-
-int cmd_h2h(int argc, char** argv) {
+// h2h's own options, besides the config keys and the episode options.
+po::options_description h2h_options() {
   po::options_description desc("h2h options");
   desc.add_options()("collectors", po::value<std::string>(),
                      "comma-separated collectors (checkpoints or scripted names; required)")(
@@ -97,6 +96,54 @@ int cmd_h2h(int argc, char** argv) {
       "csv", "print the CSV (payoff.csv's format) instead of the table")(
       "json", "print one JSON object (means, standard errors, 95% intervals, provenance)");
   add_episode_options(desc, "episodes per cell (default 1000)");
+  return desc;
+}
+
+// --out names a file whose directory exists and can be written (checked on the root, whose
+// host alone writes it).
+void check_out_file(const po::variables_map& vm, bool root) {
+  if (vm.count("out") && std::filesystem::is_directory(vm["out"].as<std::string>()))
+    throw UsageError("option 'out': '" + vm["out"].as<std::string>() +
+                     "' is a directory; give a file (DIR/payoff.csv)");
+  if (vm.count("out") && root) {
+    std::filesystem::path parent = std::filesystem::path(vm["out"].as<std::string>()).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      throw UsageError("option 'out': directory '" + parent.string() + "' does not exist");
+    ensure_writable_parent(vm["out"].as<std::string>());
+  }
+}
+
+// Each cell's mean, standard error and 95% interval (eval's: Wilson for a rate, the
+// percentile bootstrap of the mean for the score), in a matrix of R rows and C columns.
+struct CellFigures {
+  std::vector<std::vector<double>> mean, se;
+  std::vector<std::vector<Interval>> ci;
+};
+
+CellFigures cell_figures(const std::vector<std::vector<FinishedEpisode>>& cells, size_t R, size_t C,
+                         const std::string& metric, uint64_t seed) {
+  CellFigures f;
+  f.mean.assign(R, std::vector<double>(C));
+  f.se = f.mean;
+  f.ci.assign(R, std::vector<Interval>(C));
+  for (size_t cell = 0; cell < cells.size(); ++cell) {
+    const size_t i = cell / C, j = cell % C;
+    std::vector<double> v;
+    for (const FinishedEpisode& e : cells[cell]) v.push_back(cell_value(e.metrics, metric));
+    f.mean[i][j] = sample_mean(v);
+    f.se[i][j] = standard_error(v);
+    int64_t successes = 0;
+    for (double x : v) successes += x > 0.5;
+    f.ci[i][j] = metric == "sr" ? wilson_interval(successes, static_cast<int64_t>(v.size()))
+                                : bootstrap_mean_interval(v, seed);
+  }
+  return f;
+}
+
+}  // namespace
+
+int cmd_h2h(int argc, char** argv) {
+  po::options_description desc = h2h_options();
   po::variables_map vm;
   if (!parse_command_line(argc, argv, "h2h", kH2hUsage, desc, vm)) return 0;
   if (!vm.count("collectors")) throw UsageError("missing --collectors A,B,...");
@@ -121,16 +168,7 @@ int cmd_h2h(int argc, char** argv) {
       throw UsageError("--jammers " + j + " needs scenario.name=jammer");
 
   const bool root = parallel::world().is_root();
-  // The output is the root's alone (only its host needs the directory).
-  if (vm.count("out") && std::filesystem::is_directory(vm["out"].as<std::string>()))
-    throw UsageError("option 'out': '" + vm["out"].as<std::string>() +
-                     "' is a directory; give a file (DIR/payoff.csv)");
-  if (vm.count("out") && root) {
-    std::filesystem::path parent = std::filesystem::path(vm["out"].as<std::string>()).parent_path();
-    if (!parent.empty() && !std::filesystem::is_directory(parent))
-      throw UsageError("option 'out': directory '" + parent.string() + "' does not exist");
-    ensure_writable_parent(vm["out"].as<std::string>());
-  }
+  check_out_file(vm, root);
   EvalOptions options = eval_options_from(vm, 1000);
   auto policy_seed = [&](Role role, size_t index) {
     return derive_seed(options.seed,
@@ -173,34 +211,21 @@ int cmd_h2h(int argc, char** argv) {
   // Under MPI every rank plays its slice of every cell; the root gets all the episodes.
   const std::vector<std::vector<FinishedEpisode>> cells =
       evaluate_cells_shared(static_cast<int64_t>(R * C), options.episodes, play);
-  std::vector<std::vector<double>> mean(R, std::vector<double>(C)), se = mean;
-  std::vector<std::vector<Interval>> ci(R, std::vector<Interval>(C));
-  for (size_t cell = 0; cell < cells.size(); ++cell) {
-    const size_t i = cell / C, j = cell % C;
-    std::vector<double> v;
-    for (const FinishedEpisode& e : cells[cell]) v.push_back(cell_value(e.metrics, metric));
-    mean[i][j] = sample_mean(v);
-    se[i][j] = standard_error(v);
-    // eval's intervals: Wilson for a rate, the percentile bootstrap of the mean for the score.
-    int64_t successes = 0;
-    for (double x : v) successes += x > 0.5;
-    ci[i][j] = metric == "sr" ? wilson_interval(successes, static_cast<int64_t>(v.size()))
-                              : bootstrap_mean_interval(v, options.seed);
-  }
+  const CellFigures f = cell_figures(cells, R, C, metric, options.seed);
   progress.done();
   if (!root) return 0;
-  const std::string csv = payoff_csv(collectors, jammers, mean, se);
+  const std::string csv = payoff_csv(collectors, jammers, f.mean, f.se);
   if (vm.count("out")) write_file_atomic(vm["out"].as<std::string>(), csv);
   std::vector<std::vector<nlohmann::json>> ci_json(R, std::vector<nlohmann::json>(C));
   for (size_t i = 0; i < R; ++i)
-    for (size_t j = 0; j < C; ++j) ci_json[i][j] = {ci[i][j].lo, ci[i][j].hi};
+    for (size_t j = 0; j < C; ++j) ci_json[i][j] = {f.ci[i][j].lo, f.ci[i][j].hi};
   if (vm.count("json")) {
     const nlohmann::json j = {
         {"metric", metric},
         {"collectors", collectors},
         {"jammers", jammers},
-        {"mean", mean},
-        {"se", se},
+        {"mean", f.mean},
+        {"se", f.se},
         {"ci", ci_json},
         {"provenance", provenance("h2h", config, options.seed, options.episodes,
                                   {{"collectors", collectors}, {"jammers", jammers}})}};
@@ -208,7 +233,7 @@ int cmd_h2h(int argc, char** argv) {
   } else if (vm.count("csv")) {
     std::cout << csv;
   } else {
-    std::cout << payoff_table(collectors, jammers, mean, ci, metric, options);
+    std::cout << payoff_table(collectors, jammers, f.mean, f.ci, metric, options);
   }
   return 0;
 }

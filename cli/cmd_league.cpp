@@ -92,6 +92,106 @@ void apply_recipe_keys(const po::variables_map& vm, LeagueConfig& league, bool n
   }
 }
 
+// The progress line of the trainings and cells, the log lines between them, and each
+// member's held-out evaluation against its training opponents.
+LeagueHooks league_hooks(Progress& progress, const LeagueSettings& settings) {
+  const int G = settings.league.generations;
+  LeagueHooks hooks;
+  hooks.on_log = [&progress](const std::string& line) {
+    progress.done();
+    std::fprintf(stderr, "league: %s\n", line.c_str());
+    std::fflush(stderr);
+  };
+  hooks.on_train_progress = [&progress, G](const std::string& id, const TrainProgress& p) {
+    char line[320];
+    const int generation = std::atoi(id.c_str() + 1);  // "c3" and "c3b": 3
+    // Under MPI the other ranks' trainings run alongside and log when done.
+    const std::string elsewhere =
+        parallel::world().size() > 1
+            ? " (on rank 0; " + std::to_string(parallel::world().size() - 1) + " more rank(s))"
+            : "";
+    std::snprintf(line, sizeof line,
+                  "league gen %d/%d: train %s%s: %lld/%lld steps, %.0f steps/s, %s SR %.3f DR "
+                  "%.3f (last 100), eps %.3f, ETA %s",
+                  generation, G, id.c_str(), elsewhere.c_str(), p.steps, p.total_steps,
+                  p.steps_per_s, id.front() == 'j' ? "collector's" : "its", p.recent_sr,
+                  p.recent_dr, p.epsilon, Progress::duration(p.eta_s).c_str());
+    progress.update(line);
+  };
+  hooks.held_out_evaluator = [episodes = settings.league.eval_episodes](
+                                 Role role, const ScenarioConfig& scenario,
+                                 const Mixture& opponents, uint64_t eval_seed) -> TrainEvaluator {
+    return [scenario, role, opponents, eval_seed, episodes](Policy& greedy) {
+      const Role other = role == Role::kCollector ? Role::kJammer : Role::kCollector;
+      // Fresh opponents: scripted members keep state, and the training's must not move.
+      const LoadedMixture against = load_mixture(
+          opponents, other, scenario, [eval_seed](size_t k) { return eval_seed + 1000 * (k + 1); });
+      EvalOptions eval;
+      eval.episodes = episodes;
+      eval.seed = eval_seed;
+      eval.worlds = 16;
+      return held_out_evaluation(scenario, role, greedy, against.side, eval);
+    };
+  };
+  hooks.on_eval_progress = [&progress](int row, int col, int64_t done, int64_t total) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "league: eval cell (collector %d, jammer %d of the pools): %lld/%lld episodes",
+                  row, col, static_cast<long long>(done), static_cast<long long>(total));
+    progress.update(line, done == total);
+  };
+
+  return hooks;
+}
+
+// The pools, the payoff matrix and the final meta-strategies as tables.
+void print_league(const LeagueState& state, const LeagueSettings& settings,
+                  const std::string& out) {
+  const int G = settings.league.generations;
+  const bool have_meta = !state.generations.empty();
+  const GenerationRecord* last = have_meta ? &state.generations.back() : nullptr;
+  std::printf("%-10s %-5s %10s %-7s %10s %5s %8s  %s\n", "pool", "id", "generation", "parent",
+              "budget", "warm", "weight", "policy");
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    const std::vector<PoolMember>& pool =
+        role == Role::kCollector ? state.collectors : state.jammers;
+    for (size_t i = 0; i < pool.size(); ++i) {
+      const PoolMember& m = pool[i];
+      double w = last ? (role == Role::kCollector ? last->collectors : last->jammers)[i] : 0.0;
+      std::string policy = m.scripted.empty() ? m.checkpoint : "scripted " + m.scripted;
+      std::printf("%-10s %-5s %10d %-7s %10lld %5s %8.4f  %s\n", role_name(role), m.id.c_str(),
+                  m.generation, m.parent.empty() ? "-" : m.parent.c_str(), m.budget_steps,
+                  m.warm_started ? "yes" : "no", w, policy.c_str());
+    }
+  }
+  if (last) {
+    std::printf(
+        "\npayoff (mean %s over %lld episodes per cell; rows collectors, columns jammers):\n",
+        settings.league.payoff.c_str(), settings.league.eval_episodes);
+    std::printf("%6s", "");
+    for (const PoolMember& j : state.jammers) std::printf(" %8s", j.id.c_str());
+    std::printf("\n");
+    for (size_t i = 0; i < state.collectors.size(); ++i) {
+      std::printf("%6s", state.collectors[i].id.c_str());
+      for (const PayoffCell& c : state.payoff[i]) std::printf(" %8.4f", c.mean);
+      std::printf("\n");
+    }
+    std::printf("\nfinal meta-strategies (%s, generation %d):\n  collectors %s\n  jammers    %s\n",
+                last->meta_solver.c_str(), last->generation,
+                weight_text(last->collectors, state.collectors).c_str(),
+                weight_text(last->jammers, state.jammers).c_str());
+    std::printf(
+        "Nash value %.4f (Nash: collectors %s; jammers %s), NashConv of the meta-strategies "
+        "%.4f\n",
+        last->nash.value, weight_text(last->nash.row, state.collectors).c_str(),
+        weight_text(last->nash.col, state.jammers).c_str(), last->nash_conv);
+  }
+  if (!state.complete())
+    std::printf("league stopped at generation %d of %d (league.generations)\n",
+                state.progress->generation, G);
+  std::printf("wrote %s/manifest.json, payoff.csv, meta/, policies/, league.log\n", out.c_str());
+}
+
 }  // namespace
 
 int cmd_league(int argc, char** argv) {
@@ -145,99 +245,13 @@ int cmd_league(int argc, char** argv) {
     return 0;
   }
 
-  const int G = settings.league.generations;
   Progress progress;
-  LeagueHooks hooks;
-  hooks.on_log = [&](const std::string& line) {
-    progress.done();
-    std::fprintf(stderr, "league: %s\n", line.c_str());
-    std::fflush(stderr);
-  };
-  hooks.on_train_progress = [&](const std::string& id, const TrainProgress& p) {
-    char line[320];
-    const int generation = std::atoi(id.c_str() + 1);  // "c3" and "c3b": 3
-    // Under MPI the other ranks' trainings run alongside and log when done.
-    const std::string elsewhere =
-        parallel::world().size() > 1
-            ? " (on rank 0; " + std::to_string(parallel::world().size() - 1) + " more rank(s))"
-            : "";
-    std::snprintf(line, sizeof line,
-                  "league gen %d/%d: train %s%s: %lld/%lld steps, %.0f steps/s, %s SR %.3f DR "
-                  "%.3f (last 100), eps %.3f, ETA %s",
-                  generation, G, id.c_str(), elsewhere.c_str(), p.steps, p.total_steps,
-                  p.steps_per_s, id.front() == 'j' ? "collector's" : "its", p.recent_sr,
-                  p.recent_dr, p.epsilon, Progress::duration(p.eta_s).c_str());
-    progress.update(line);
-  };
-  hooks.held_out_evaluator = [&](Role role, const ScenarioConfig& scenario,
-                                 const Mixture& opponents, uint64_t eval_seed) -> TrainEvaluator {
-    const int64_t episodes = settings.league.eval_episodes;
-    return [scenario, role, opponents, eval_seed, episodes](Policy& greedy) {
-      const Role other = role == Role::kCollector ? Role::kJammer : Role::kCollector;
-      // Fresh opponents: scripted members keep state, and the training's must not move.
-      const LoadedMixture against = load_mixture(
-          opponents, other, scenario, [eval_seed](size_t k) { return eval_seed + 1000 * (k + 1); });
-      EvalOptions eval;
-      eval.episodes = episodes;
-      eval.seed = eval_seed;
-      eval.worlds = 16;
-      return held_out_evaluation(scenario, role, greedy, against.side, eval);
-    };
-  };
-  hooks.on_eval_progress = [&](int row, int col, int64_t done, int64_t total) {
-    char line[200];
-    std::snprintf(line, sizeof line,
-                  "league: eval cell (collector %d, jammer %d of the pools): %lld/%lld episodes",
-                  row, col, static_cast<long long>(done), static_cast<long long>(total));
-    progress.update(line, done == total);
-  };
-
+  const LeagueHooks hooks = league_hooks(progress, settings);
   LeagueState state = run_league(settings, out, resume, hooks);
   progress.done();
   if (!parallel::world().is_root()) return 0;
 
-  const bool have_meta = !state.generations.empty();
-  const GenerationRecord* last = have_meta ? &state.generations.back() : nullptr;
-  std::printf("%-10s %-5s %10s %-7s %10s %5s %8s  %s\n", "pool", "id", "generation", "parent",
-              "budget", "warm", "weight", "policy");
-  for (Role role : {Role::kCollector, Role::kJammer}) {
-    const std::vector<PoolMember>& pool =
-        role == Role::kCollector ? state.collectors : state.jammers;
-    for (size_t i = 0; i < pool.size(); ++i) {
-      const PoolMember& m = pool[i];
-      double w = last ? (role == Role::kCollector ? last->collectors : last->jammers)[i] : 0.0;
-      std::string policy = m.scripted.empty() ? m.checkpoint : "scripted " + m.scripted;
-      std::printf("%-10s %-5s %10d %-7s %10lld %5s %8.4f  %s\n", role_name(role), m.id.c_str(),
-                  m.generation, m.parent.empty() ? "-" : m.parent.c_str(), m.budget_steps,
-                  m.warm_started ? "yes" : "no", w, policy.c_str());
-    }
-  }
-  if (last) {
-    std::printf(
-        "\npayoff (mean %s over %lld episodes per cell; rows collectors, columns jammers):\n",
-        settings.league.payoff.c_str(), settings.league.eval_episodes);
-    std::printf("%6s", "");
-    for (const PoolMember& j : state.jammers) std::printf(" %8s", j.id.c_str());
-    std::printf("\n");
-    for (size_t i = 0; i < state.collectors.size(); ++i) {
-      std::printf("%6s", state.collectors[i].id.c_str());
-      for (const PayoffCell& c : state.payoff[i]) std::printf(" %8.4f", c.mean);
-      std::printf("\n");
-    }
-    std::printf("\nfinal meta-strategies (%s, generation %d):\n  collectors %s\n  jammers    %s\n",
-                last->meta_solver.c_str(), last->generation,
-                weight_text(last->collectors, state.collectors).c_str(),
-                weight_text(last->jammers, state.jammers).c_str());
-    std::printf(
-        "Nash value %.4f (Nash: collectors %s; jammers %s), NashConv of the meta-strategies "
-        "%.4f\n",
-        last->nash.value, weight_text(last->nash.row, state.collectors).c_str(),
-        weight_text(last->nash.col, state.jammers).c_str(), last->nash_conv);
-  }
-  if (!state.complete())
-    std::printf("league stopped at generation %d of %d (league.generations)\n",
-                state.progress->generation, G);
-  std::printf("wrote %s/manifest.json, payoff.csv, meta/, policies/, league.log\n", out.c_str());
+  print_league(state, settings, out);
   return 0;
 }
 
