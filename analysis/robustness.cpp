@@ -407,6 +407,59 @@ std::vector<std::vector<FinishedEpisode>> play_cells(const RobustnessSettings& s
 }
 
 // 3. The figures, and the files cells.csv and result.json (on the root).
+// Each compared player's worst case (over all its opponents, and per kind) and mean.
+json players_json(const RobustnessSettings& s,
+                  const std::vector<std::vector<OpponentCell>> (&by_player)[2],
+                  const std::vector<json> (&player_curves)[2]) {
+  json players = json::array();
+  for (Role role : {Role::kCollector, Role::kJammer}) {
+    const int r = role == Role::kCollector ? 0 : 1;
+    const auto& list = role == Role::kCollector ? s.collectors : s.jammers;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::vector<OpponentCell>& mine = by_player[r][i];
+      json by_kind = json::object();
+      for (const char* kind : {"fixed", "best_response"}) {
+        bool any = false;
+        for (const OpponentCell& c : mine) any |= c.kind == kind;
+        if (any) by_kind[kind] = figure_json(worst_case(mine, role, kind));
+      }
+      json mean = figure_json(mean_over_opponents(mine, s.eval_seed));
+      mean["opponents"] = mine.size();
+      players.push_back({{"label", list[i].label},
+                         {"role", role_name(role)},
+                         {"policy", mixture_json(list[i].mixture)},
+                         {"worst", figure_json(worst_case(mine, role))},
+                         {"worst_by_kind", by_kind},
+                         {"mean", mean},
+                         {"curve", player_curves[r][i]}});
+    }
+  }
+  return players;
+}
+
+// What each BR was: its job, target, seeds, teacher, warm start and what it optimises.
+json best_responses_json(const RobustnessSettings& s, const std::vector<BrJob>& jobs) {
+  json brs = json::array();
+  for (const BrJob& job : jobs) {
+    const bool collector = job.role == Role::kCollector;
+    const ResponseTraining& rt = collector ? s.collector_response : s.jammer_response;
+    brs.push_back(
+        {{"job", job.name},
+         {"role", role_name(job.role)},
+         {"against", (collector ? s.jammers : s.collectors)[job.target].label},
+         {"seed", job.seed},
+         {"train_seed", job.train_seed},
+         {"budgets", s.budgets},
+         {"teacher", rt.teacher},
+         {"init", collector ? s.collector_br_init : s.jammer_br_init},
+         {"dir", "br/" + job.name},
+         {"optimises", collector ? "its shaped reward ([reward] with the collector recipe)"
+                                 : "the scenario's jammer reward (jammer_reward.mode = " +
+                                       s.scenario.jammer_reward.mode + ")"}});
+  }
+  return brs;
+}
+
 json write_robustness_result(const RobustnessSettings& s, const std::vector<BrJob>& jobs,
                              const std::vector<Cell>& cells,
                              const std::vector<std::vector<FinishedEpisode>>& played,
@@ -467,47 +520,8 @@ json write_robustness_result(const RobustnessSettings& s, const std::vector<BrJo
         return std::pair{a.at("seed").get<int>(), a.at("budget_steps").get<long long>()} <
                std::pair{b.at("seed").get<int>(), b.at("budget_steps").get<long long>()};
       });
-  json players = json::array();
-  for (Role role : {Role::kCollector, Role::kJammer}) {
-    const int r = role == Role::kCollector ? 0 : 1;
-    const auto& list = role == Role::kCollector ? s.collectors : s.jammers;
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::vector<OpponentCell>& mine = by_player[r][i];
-      json by_kind = json::object();
-      for (const char* kind : {"fixed", "best_response"}) {
-        bool any = false;
-        for (const OpponentCell& c : mine) any |= c.kind == kind;
-        if (any) by_kind[kind] = figure_json(worst_case(mine, role, kind));
-      }
-      json mean = figure_json(mean_over_opponents(mine, s.eval_seed));
-      mean["opponents"] = mine.size();
-      players.push_back({{"label", list[i].label},
-                         {"role", role_name(role)},
-                         {"policy", mixture_json(list[i].mixture)},
-                         {"worst", figure_json(worst_case(mine, role))},
-                         {"worst_by_kind", by_kind},
-                         {"mean", mean},
-                         {"curve", player_curves[r][i]}});
-    }
-  }
-  json brs = json::array();
-  for (const BrJob& job : jobs) {
-    const bool collector = job.role == Role::kCollector;
-    const ResponseTraining& rt = collector ? s.collector_response : s.jammer_response;
-    brs.push_back(
-        {{"job", job.name},
-         {"role", role_name(job.role)},
-         {"against", (collector ? s.jammers : s.collectors)[job.target].label},
-         {"seed", job.seed},
-         {"train_seed", job.train_seed},
-         {"budgets", s.budgets},
-         {"teacher", rt.teacher},
-         {"init", collector ? s.collector_br_init : s.jammer_br_init},
-         {"dir", "br/" + job.name},
-         {"optimises", collector ? "its shaped reward ([reward] with the collector recipe)"
-                                 : "the scenario's jammer reward (jammer_reward.mode = " +
-                                       s.scenario.jammer_reward.mode + ")"}});
-  }
+  const json players = players_json(s, by_player, player_curves);
+  const json brs = best_responses_json(s, jobs);
   const json result = {{"format", "uavarena-robustness"},
                        {"version", 1},
                        {"episodes", s.episodes},

@@ -12,6 +12,37 @@
 
 namespace uavarena::cli {
 
+namespace {
+
+// Where the time went and the final held-out evaluation (the figures summary.json keeps, so
+// that a run ends on what it reached).
+void print_training_summary(const Trainer& trainer, bool jammer_role) {
+  const TrainTimes& t = trainer.times();
+  double total = std::max(t.total_s, 1e-9);
+  std::printf(
+      "time: arena %.1fs (%.1f%%), acting %.1fs (%.1f%%), replay %.1fs (%.1f%%), "
+      "gradient updates %.1fs (%.1f%%), evaluation %.1fs, checkpoints %.1fs, total %.1fs\n",
+      t.arena_s, 100 * t.arena_s / total, t.acting_s, 100 * t.acting_s / total, t.replay_s,
+      100 * t.replay_s / total, t.update_s, 100 * t.update_s / total, t.eval_s, t.checkpoint_s,
+      t.total_s);
+  if (const nlohmann::json& e = trainer.last_eval(); e.is_object()) {
+    auto figure = [&](const char* key) {
+      if (!e.contains(key) || !e[key].is_number()) return std::string("n/a");
+      char text[96];
+      std::snprintf(text, sizeof text, "%.3f [%.3f, %.3f]", e[key].get<double>(),
+                    e[key + std::string("_ci")][0].get<double>(),
+                    e[key + std::string("_ci")][1].get<double>());
+      return std::string(text);
+    };
+    std::printf("final evaluation (%d held-out episodes, 95%% intervals): SR %s, DR %s, %s %s\n",
+                e.value("episodes", 0), figure("sr").c_str(), figure("dr").c_str(),
+                jammer_role ? "jammer's score (1 - mission score)" : "mission score",
+                figure("score").c_str());
+  }
+}
+
+}  // namespace
+
 int cmd_train(int argc, char** argv) {
   po::options_description desc("train options");
   add_run_dir_options(
@@ -103,29 +134,7 @@ int cmd_train(int argc, char** argv) {
     progress.update(line);
   });
   progress.done();
-  const TrainTimes& t = trainer.times();
-  double total = std::max(t.total_s, 1e-9);
-  std::printf(
-      "time: arena %.1fs (%.1f%%), acting %.1fs (%.1f%%), replay %.1fs (%.1f%%), "
-      "gradient updates %.1fs (%.1f%%), evaluation %.1fs, checkpoints %.1fs, total %.1fs\n",
-      t.arena_s, 100 * t.arena_s / total, t.acting_s, 100 * t.acting_s / total, t.replay_s,
-      100 * t.replay_s / total, t.update_s, 100 * t.update_s / total, t.eval_s, t.checkpoint_s,
-      t.total_s);
-  if (const nlohmann::json& e = trainer.last_eval(); e.is_object()) {
-    // The figures summary.json keeps, so that a run ends on what it reached.
-    auto figure = [&](const char* key) {
-      if (!e.contains(key) || !e[key].is_number()) return std::string("n/a");
-      char text[96];
-      std::snprintf(text, sizeof text, "%.3f [%.3f, %.3f]", e[key].get<double>(),
-                    e[key + std::string("_ci")][0].get<double>(),
-                    e[key + std::string("_ci")][1].get<double>());
-      return std::string(text);
-    };
-    std::printf("final evaluation (%d held-out episodes, 95%% intervals): SR %s, DR %s, %s %s\n",
-                e.value("episodes", 0), figure("sr").c_str(), figure("dr").c_str(),
-                jammer_role ? "jammer's score (1 - mission score)" : "mission score",
-                figure("score").c_str());
-  }
+  print_training_summary(trainer, jammer_role);
   std::printf("wrote %s/policy.pt, train.csv, eval.csv, summary.json\n", out.c_str());
   return 0;
 }
