@@ -11,6 +11,7 @@
 #include "cli/options.h"
 #include "cli/policies.h"
 #include "cli/progress.h"
+#include "core/text.h"
 #include "league/league.h"
 #include "players/evaluate.h"
 
@@ -21,6 +22,59 @@ std::string cell(double v, const Interval& ci) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3f [%.3f, %.3f]", v, ci.lo, ci.hi);
   return buf;
+}
+
+using PlayerList = std::vector<std::pair<std::string, Mixture>>;  // (label, mixture)
+
+// Every cell's metrics and the provenance, as one JSON object.
+void print_impact_json(const PlayerList& collectors, const PlayerList& jammers,
+                       const std::vector<std::vector<FinishedEpisode>>& cells,
+                       const ScenarioConfig& config, const EvalOptions& options) {
+  const size_t C = jammers.size();
+  nlohmann::json rows = nlohmann::json::array(), labels = {{"collectors", {}}, {"jammers", {}}};
+  for (const auto& c : collectors) labels["collectors"].push_back(c.first);
+  for (const auto& j : jammers) labels["jammers"].push_back(j.first);
+  for (size_t k = 0; k < cells.size(); ++k) {
+    nlohmann::json cell = {{"collector", collectors[k / C].first},
+                           {"jammer", jammers[k % C].first}};
+    cell.update(nlohmann::json::parse(to_json(summarize(metrics_of(cells[k]), options.seed))));
+    rows.push_back(cell);
+  }
+  const nlohmann::json j = {
+      {"cells", rows},
+      {"provenance", provenance("impact", config, options.seed, options.episodes, labels)}};
+  std::cout << j.dump(2) << "\n";
+}
+
+// One row per cell, as CSV or a Markdown table (the header was printed before the episodes).
+void print_impact_rows(const PlayerList& collectors, const PlayerList& jammers,
+                       const std::vector<std::vector<FinishedEpisode>>& cells, bool csv,
+                       uint64_t seed) {
+  const size_t C = jammers.size();
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const std::string& clabel = collectors[k / C].first;
+    const std::string& jlabel = jammers[k % C].first;
+    MetricSummary s = summarize(metrics_of(cells[k]), seed);
+    if (csv) {
+      std::printf(
+          "%s,%s,%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.1f,%.6f,%.6f,%.6f,%."
+          "3f\n",
+          csv_field(clabel).c_str(), csv_field(jlabel).c_str(), s.episodes, s.sr, s.sr_ci.lo,
+          s.sr_ci.hi, s.dr, s.dr_ci.lo, s.dr_ci.hi, s.cr, s.cr_ci.lo, s.cr_ci.hi, s.apl, s.score,
+          s.score_ci.lo, s.score_ci.hi, s.mean_sinr_db);
+    } else {
+      // DR and APL are over successful missions, the SINR over associated steps: n/a without.
+      const bool any = s.successes > 0;
+      char apl[32], sinr[32];
+      std::snprintf(apl, sizeof apl, "%.0f", s.apl);
+      std::snprintf(sinr, sizeof sinr, "%.2f", s.mean_sinr_db);
+      std::printf("| %s | %s | %s | %s | %s | %s | %s | %s |\n", clabel.c_str(), jlabel.c_str(),
+                  cell(s.sr, s.sr_ci).c_str(), any ? cell(s.dr, s.dr_ci).c_str() : "n/a",
+                  cell(s.cr, s.cr_ci).c_str(), any ? apl : "n/a", cell(s.score, s.score_ci).c_str(),
+                  std::isnan(s.mean_sinr_db) ? "n/a" : sinr);
+    }
+    std::fflush(stdout);
+  }
 }
 
 }  // namespace
@@ -43,7 +97,7 @@ int cmd_impact(int argc, char** argv) {
     return 0;
   ScenarioConfig config = scenario_from(vm, "jammers");  // the table is about jamming
   if (!config.has_jammer()) throw UsageError("impact needs scenario.name=jammer");
-  std::vector<std::pair<std::string, Mixture>> collectors, jammers;  // (label, mixture)
+  PlayerList collectors, jammers;
   for (auto [list, option] : {std::pair{&collectors, "collectors"}, {&jammers, "jammers"}}) {
     try {
       *list = parse_player_list(vm[option].as<std::string>());
@@ -96,45 +150,10 @@ int cmd_impact(int argc, char** argv) {
       evaluate_cells_shared(static_cast<int64_t>(collectors.size() * C), options.episodes, play);
   progress.done();
   if (vm.count("json")) {
-    nlohmann::json rows = nlohmann::json::array(), labels = {{"collectors", {}}, {"jammers", {}}};
-    for (const auto& c : collectors) labels["collectors"].push_back(c.first);
-    for (const auto& j : jammers) labels["jammers"].push_back(j.first);
-    for (size_t k = 0; k < cells.size(); ++k) {
-      nlohmann::json cell = {{"collector", collectors[k / C].first},
-                             {"jammer", jammers[k % C].first}};
-      cell.update(nlohmann::json::parse(to_json(summarize(metrics_of(cells[k]), options.seed))));
-      rows.push_back(cell);
-    }
-    const nlohmann::json j = {
-        {"cells", rows},
-        {"provenance", provenance("impact", config, options.seed, options.episodes, labels)}};
-    std::cout << j.dump(2) << "\n";
+    print_impact_json(collectors, jammers, cells, config, options);
     return 0;
   }
-  for (size_t k = 0; k < cells.size(); ++k) {
-    const std::string& clabel = collectors[k / C].first;
-    const std::string& jlabel = jammers[k % C].first;
-    MetricSummary s = summarize(metrics_of(cells[k]), options.seed);
-    if (csv) {
-      std::printf(
-          "\"%s\",\"%s\",%d,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.1f,%.6f,%.6f,%.6f,%."
-          "3f\n",
-          clabel.c_str(), jlabel.c_str(), s.episodes, s.sr, s.sr_ci.lo, s.sr_ci.hi, s.dr,
-          s.dr_ci.lo, s.dr_ci.hi, s.cr, s.cr_ci.lo, s.cr_ci.hi, s.apl, s.score, s.score_ci.lo,
-          s.score_ci.hi, s.mean_sinr_db);
-    } else {
-      // DR and APL are over successful missions, the SINR over associated steps: n/a without.
-      const bool any = s.successes > 0;
-      char apl[32], sinr[32];
-      std::snprintf(apl, sizeof apl, "%.0f", s.apl);
-      std::snprintf(sinr, sizeof sinr, "%.2f", s.mean_sinr_db);
-      std::printf("| %s | %s | %s | %s | %s | %s | %s | %s |\n", clabel.c_str(), jlabel.c_str(),
-                  cell(s.sr, s.sr_ci).c_str(), any ? cell(s.dr, s.dr_ci).c_str() : "n/a",
-                  cell(s.cr, s.cr_ci).c_str(), any ? apl : "n/a", cell(s.score, s.score_ci).c_str(),
-                  std::isnan(s.mean_sinr_db) ? "n/a" : sinr);
-    }
-    std::fflush(stdout);
-  }
+  print_impact_rows(collectors, jammers, cells, csv, options.seed);
   return 0;
 }
 
