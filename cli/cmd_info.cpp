@@ -52,6 +52,68 @@ std::string value_text(const nlohmann::json& v) {
   return v.dump();
 }
 
+// The checkpoint as text, from the JSON info prints (`out`) and the sidecar.
+std::string info_text(const std::string& model, const CheckpointFiles& files,
+                      const nlohmann::json& sc, const nlohmann::json& out,
+                      const std::string& link_target, const std::string& resolved) {
+  const std::string sha = out["weights"]["sha256"].get<std::string>();
+  const nlohmann::json& blocks = out["layout"]["blocks"];
+  const std::string scenario_name = out["scenario"]["name"].get<std::string>();
+  const std::string iot_count = out["scenario"]["iot.count"].get<std::string>();
+  const nlohmann::json& provenance = out["provenance"];
+  std::ostringstream t;
+  t << model << "\n";
+  if (!link_target.empty()) t << "  short name of:  " << link_target << " (" << resolved << ")\n";
+  t << "  role:           " << out["role"].get<std::string>() << "\n"
+    << "  weights:        " << files.weights << ", " << sc["weights_bytes"].dump()
+    << " bytes, sha256 " << sha << "\n"
+    << "                  FNV-1a 64 " << sc["weights_fnv1a64"].get<std::string>()
+    << ", as the sidecar records\n"
+    << "  network:        " << sc["obs_dim"].dump() << " inputs -> "
+    << (sc["hidden_sizes"].empty() ? "(no hidden layer)" : joined(sc["hidden_sizes"], "x"))
+    << " -> " << sc["num_actions"].dump() << " actions (dueling heads)";
+  if (sc.value("legal_actions_offset", -1) >= 0)
+    t << ", legal-action flags at input " << sc["legal_actions_offset"].dump();
+  t << "\n  layout:         ";
+  std::string layout;
+  for (const nlohmann::json& b : blocks)
+    layout += (layout.empty() ? "" : ", ") + b["name"].get<std::string>() + " " +
+              b["count"].dump() + "x" + b["fields"].dump();
+  t << layout << "\n";
+  const nlohmann::json spec = sc.value("observation_spec", nlohmann::json::object());
+  if (spec.is_object()) {
+    std::string text;
+    for (const auto& [k, v] : spec.items())
+      text +=
+          (text.empty() ? "" : " ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
+    t << "  observation:    " << text << "\n";
+  }
+  const nlohmann::json actions = sc.value("action_set", nlohmann::json::object());
+  if (actions.is_object() && !actions.empty())
+    t << "  action set:     " << actions.value("airframe", "?") << ", " << actions.value("size", 0)
+      << " moves (" << actions.value("speed_count", 0) << " speeds x "
+      << actions.value("heading_count", 0) << " headings, up to "
+      << actions.value("max_speed_mps", 0.0) << " m/s)\n";
+  t << "  scenario:       " << scenario_name << ", " << iot_count << " devices (its scenario_ini)\n"
+    << "  trained:        " << sc.value("env_steps", 0LL) << " learner steps, "
+    << sc.value("updates", 0LL) << " updates\n";
+  if (!provenance.is_object()) {
+    t << "  provenance:     none recorded (saved before sidecars carried one)\n";
+  } else {
+    t << "  provenance:\n";
+    for (const auto& [k, v] : provenance.items()) {
+      if (v.is_object() && !v.contains("path") && !v.contains("scripted")) {
+        t << "    " << k << ":\n";
+        for (const auto& [k2, v2] : v.items())
+          t << "      " << k2 << ": " << value_text(v2) << "\n";
+      } else {
+        t << "    " << k << ": " << value_text(v) << "\n";
+      }
+    }
+  }
+  return t.str();
+}
+
 }  // namespace
 
 int cmd_info(int argc, char** argv) {
@@ -119,57 +181,7 @@ int cmd_info(int argc, char** argv) {
     std::cout << out.dump(2) << "\n";
     return 0;
   }
-  std::ostringstream t;
-  t << model << "\n";
-  if (!link_target.empty()) t << "  short name of:  " << link_target << " (" << resolved << ")\n";
-  t << "  role:           " << out["role"].get<std::string>() << "\n"
-    << "  weights:        " << files.weights << ", " << sc["weights_bytes"].dump()
-    << " bytes, sha256 " << sha << "\n"
-    << "                  FNV-1a 64 " << sc["weights_fnv1a64"].get<std::string>()
-    << ", as the sidecar records\n"
-    << "  network:        " << sc["obs_dim"].dump() << " inputs -> "
-    << (sc["hidden_sizes"].empty() ? "(no hidden layer)" : joined(sc["hidden_sizes"], "x"))
-    << " -> " << sc["num_actions"].dump() << " actions (dueling heads)";
-  if (sc.value("legal_actions_offset", -1) >= 0)
-    t << ", legal-action flags at input " << sc["legal_actions_offset"].dump();
-  t << "\n  layout:         ";
-  std::string layout;
-  for (const nlohmann::json& b : blocks)
-    layout += (layout.empty() ? "" : ", ") + b["name"].get<std::string>() + " " +
-              b["count"].dump() + "x" + b["fields"].dump();
-  t << layout << "\n";
-  const nlohmann::json spec = sc.value("observation_spec", nlohmann::json::object());
-  if (spec.is_object()) {
-    std::string text;
-    for (const auto& [k, v] : spec.items())
-      text +=
-          (text.empty() ? "" : " ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
-    t << "  observation:    " << text << "\n";
-  }
-  const nlohmann::json actions = sc.value("action_set", nlohmann::json::object());
-  if (actions.is_object() && !actions.empty())
-    t << "  action set:     " << actions.value("airframe", "?") << ", " << actions.value("size", 0)
-      << " moves (" << actions.value("speed_count", 0) << " speeds x "
-      << actions.value("heading_count", 0) << " headings, up to "
-      << actions.value("max_speed_mps", 0.0) << " m/s)\n";
-  t << "  scenario:       " << scenario_name << ", " << iot_count << " devices (its scenario_ini)\n"
-    << "  trained:        " << sc.value("env_steps", 0LL) << " learner steps, "
-    << sc.value("updates", 0LL) << " updates\n";
-  if (!provenance.is_object()) {
-    t << "  provenance:     none recorded (saved before sidecars carried one)\n";
-  } else {
-    t << "  provenance:\n";
-    for (const auto& [k, v] : provenance.items()) {
-      if (v.is_object() && !v.contains("path") && !v.contains("scripted")) {
-        t << "    " << k << ":\n";
-        for (const auto& [k2, v2] : v.items())
-          t << "      " << k2 << ": " << value_text(v2) << "\n";
-      } else {
-        t << "    " << k << ": " << value_text(v) << "\n";
-      }
-    }
-  }
-  std::cout << t.str();
+  std::cout << info_text(model, files, sc, out, link_target, resolved);
   return 0;
 }
 
