@@ -136,7 +136,8 @@ void train_job(const RobustnessSettings& s, const BrJob& job, const std::string&
   const Role target_role = collector ? Role::kJammer : Role::kCollector;
   const Mixture& target = (collector ? s.jammers : s.collectors).at(job.target).mixture;
   const LoadedMixture opponents = load_mixture(target, target_role, s.scenario, [&](size_t k) {
-    return derive_seed(job.train_seed, 0x100 + static_cast<uint64_t>(k));
+    return derive_seed(job.train_seed,
+                       seed_stream::kRobustnessOpponents + static_cast<uint64_t>(k));
   });
   for (size_t b = 0; b < s.budgets.size(); ++b) {
     const std::string snap = base + "/" + snapshot_rel(job, s.budgets[b]);
@@ -231,12 +232,9 @@ namespace {
 
 // Every player loads before anything is written, so a bad one fails first.
 void load_every_player(const RobustnessSettings& s) {
-  for (const auto* list : {&s.collectors, &s.held_out_collectors})
-    for (const RobustnessPlayer& p : *list)
-      load_mixture(p.mixture, Role::kCollector, s.scenario, [](size_t) { return 1; });
-  for (const auto* list : {&s.jammers, &s.held_out_jammers})
-    for (const RobustnessPlayer& p : *list)
-      load_mixture(p.mixture, Role::kJammer, s.scenario, [](size_t) { return 1; });
+  for_each_player(s, [&](const RobustnessPlayer& p, Role role) {
+    load_mixture(p.mixture, role, s.scenario, [](size_t) { return 1; });
+  });
   for (const auto& [init, role] : {std::pair{&s.collector_br_init, Role::kCollector},
                                    std::pair{&s.jammer_br_init, Role::kJammer}})
     if (!init->empty()) load_policy(*init, role, s.scenario, 1);
@@ -538,6 +536,14 @@ json write_robustness_result(const RobustnessSettings& s, const std::vector<BrJo
 }
 
 }  // namespace
+
+void for_each_player(const RobustnessSettings& s,
+                     const std::function<void(const RobustnessPlayer&, Role)>& f) {
+  for (const auto* list : {&s.collectors, &s.held_out_collectors})
+    for (const RobustnessPlayer& p : *list) f(p, Role::kCollector);
+  for (const auto* list : {&s.jammers, &s.held_out_jammers})
+    for (const RobustnessPlayer& p : *list) f(p, Role::kJammer);
+}
 
 json run_robustness(const RobustnessSettings& s, const std::string& out_dir, bool resume,
                     const RobustnessHooks& hooks) {

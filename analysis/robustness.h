@@ -77,6 +77,11 @@ struct RobustnessSettings {
   uint64_t seed = 1;  // the BRs' training seeds derive from it
 };
 
+// Calls f(player, role) for every compared and fixed held-out player: the collectors and the
+// held-out collectors, then the jammers and the held-out jammers.
+void for_each_player(const RobustnessSettings& s,
+                     const std::function<void(const RobustnessPlayer&, Role)>& f);
+
 struct RobustnessHooks {
   std::function<void(const std::string& job, const TrainProgress&)> on_train_progress;
   std::function<void(const std::string& line)> on_log;

@@ -247,16 +247,12 @@ RobustnessHooks progress_hooks(Progress& progress) {
 // Which files the compared and fixed held-out players were (the BRs are under --out/br).
 nlohmann::json player_records(const RobustnessSettings& s) {
   nlohmann::json policies = nlohmann::json::array();
-  for (Role role : {Role::kCollector, Role::kJammer})
-    for (const auto* list : role == Role::kCollector
-                                ? std::vector{&s.collectors, &s.held_out_collectors}
-                                : std::vector{&s.jammers, &s.held_out_jammers})
-      for (const RobustnessPlayer& p : *list) {
-        const LoadedMixture loaded =
-            load_players(p.mixture, role, s.scenario, [](size_t) { return 1; });
-        for (const nlohmann::json& r : side_records(loaded.side, role_name(role)))
-          policies.push_back(r);
-      }
+  for_each_player(s, [&](const RobustnessPlayer& p, Role role) {
+    const LoadedMixture loaded =
+        load_players(p.mixture, role, s.scenario, [](size_t) { return 1; });
+    for (const nlohmann::json& r : side_records(loaded.side, role_name(role)))
+      policies.push_back(r);
+  });
   return policies;
 }
 
@@ -291,12 +287,9 @@ int cmd_robustness(int argc, char** argv) {
   s.eval_seed = vm.count("eval-seed") ? static_cast<uint64_t>(int_option(vm, "eval-seed", 0, 1))
                                       : derive_seed(s.seed, seed_stream::kRobustnessEval);
   // Each compared and held-out player loads here, so that bad input fails before --out exists.
-  for (const auto* list : {&s.collectors, &s.held_out_collectors})
-    for (const RobustnessPlayer& p : *list)
-      load_players(p.mixture, Role::kCollector, s.scenario, [](size_t) { return 1; });
-  for (const auto* list : {&s.jammers, &s.held_out_jammers})
-    for (const RobustnessPlayer& p : *list)
-      load_players(p.mixture, Role::kJammer, s.scenario, [](size_t) { return 1; });
+  for_each_player(s, [&](const RobustnessPlayer& p, Role role) {
+    load_players(p.mixture, role, s.scenario, [](size_t) { return 1; });
+  });
 
   Progress progress;
   const RobustnessHooks hooks = progress_hooks(progress);

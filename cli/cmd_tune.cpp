@@ -23,6 +23,7 @@
 #include "cli/policies.h"
 #include "cli/progress.h"
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "core/text.h"
 #include "league/best_response.h"
 #include "parallel/comm.h"
@@ -177,7 +178,9 @@ struct TuneSearch {
     eval.seed = static_cast<uint64_t>(settings.eval_seed);
     double score = 0;
     // Fresh opponents for the evaluation and for the training (scripted ones keep state).
-    auto member_seed = [&](size_t k) { return derive_seed(settings.tuner.seed, 7000 + k); };
+    auto member_seed = [&](size_t k) {
+      return derive_seed(settings.tuner.seed, seed_stream::kTuneOpponents + k);
+    };
     TrainEvaluator evaluator = [&](Policy& greedy) {
       LoadedMixture against = load_mixture(opponents, other, config, member_seed);
       const Side mine = Side::single(&greedy);
@@ -196,7 +199,7 @@ struct TuneSearch {
     job.train = train;
     job.opponents = training_opponents.side;
     job.dir = dir;
-    job.seed = derive_seed(settings.tuner.seed, 1000 + s);
+    job.seed = derive_seed(settings.tuner.seed, seed_stream::kTuneTraining + s);
     job.evaluator = evaluator;
     train_response(job, /*resume=*/false, [&](const TrainProgress& p) {
       progress.update("tune: evaluation " + std::to_string(id) + ", training seed " +

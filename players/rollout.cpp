@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "arena/rng.h"
+#include "core/seed_streams.h"
 
 namespace uavarena {
 namespace {
@@ -27,7 +28,8 @@ int draw(const Side& side, uint64_t seed) {
   return side.members.size() <= 1 ? 0 : draw_member(side.weights, seed);
 }
 
-constexpr uint64_t kCollectorDrawStream = 101, kJammerDrawStream = 102;
+constexpr uint64_t kCollectorDrawStream = seed_stream::kCollectorDraw,
+                   kJammerDrawStream = seed_stream::kJammerDraw;
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "arena/rng.h"
+#include "core/seed_streams.h"
 #include "players/policy_factory.h"
 #include "players/rollout.h"
 
@@ -61,7 +62,7 @@ RolloutPlannerSettings& settings_state() {
   static RolloutPlannerSettings s;
   return s;
 }
-constexpr uint64_t kOpponentDrawStream = 11;
+constexpr uint64_t kOpponentDrawStream = seed_stream::kPlannerOpponentDraw;
 }  // namespace
 
 const RolloutPlannerSettings& rollout_planner_settings() {
@@ -115,13 +116,15 @@ RolloutPlanner::RolloutPlanner(Role role, const RolloutPlannerConfig& config,
   const Role other = role == Role::kCollector ? Role::kJammer : Role::kCollector;
   for (int t = 0; t < config.threads; ++t) {
     // The same seeds on every thread: the models are copies of one another.
-    std::unique_ptr<Policy> base = load_policy(config.base, role, scenario, derive_seed(seed, 1));
+    std::unique_ptr<Policy> base =
+        load_policy(config.base, role, scenario, derive_seed(seed, seed_stream::kPlannerBase));
     ObservationLayout base_layout(
         role, base->observation_spec().value_or(role == Role::kCollector ? collector_spec(scenario)
                                                                          : jammer_spec(scenario)));
     auto w = std::make_unique<Worker>(std::move(base), std::move(base_layout));
-    w->opponents = load_mixture(opponents_, other, scenario,
-                                [seed](size_t k) { return derive_seed(seed, 100 + k); });
+    w->opponents = load_mixture(opponents_, other, scenario, [seed](size_t k) {
+      return derive_seed(seed, seed_stream::kPlannerOpponents + k);
+    });
     for (Policy* p : w->opponents.side.members)
       w->opponent_layouts.emplace_back(
           other, p->observation_spec().value_or(other == Role::kCollector ? collector_spec(scenario)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/seed_streams.h"
 #include "core/text.h"
 #include "players/policy_factory.h"
 #include "players/provenance.h"
@@ -118,11 +119,11 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
       evaluator_(std::move(evaluator)),
       role_(config.role == "jammer" ? Role::kJammer : Role::kCollector),
       layout_(role_, role_ == Role::kJammer ? jammer_spec(scenario) : collector_spec(scenario)),
-      explore_rng_(derive_seed(seed, 77)) {
+      explore_rng_(derive_seed(seed, seed_stream::kExploration)) {
   D3QNConfig d = config_.d3qn;
   d.hidden_sizes = parse_int_list(config_.hidden);
   d.total_env_steps = config_.total_steps;
-  d.seed = derive_seed(seed, 1);
+  d.seed = derive_seed(seed, seed_stream::kLearnerInit);
   const KinematicsConfig& k = role_ == Role::kCollector ? scenario.collector : scenario.jammer;
   learner_ = std::make_unique<D3QNLearner>(layout_.size(), VelocitySet(k, scenario.step_s).size(),
                                            d, layout_.legal_actions_offset());
@@ -132,7 +133,7 @@ Trainer::Trainer(const ScenarioConfig& scenario, const TrainConfig& config, Side
     std::string name = config_.demo_policy;
     if (name == "auto") name = role_ == Role::kCollector ? "greedy" : "chase";
     teacher_name_ = name;
-    demonstrator_ = load_policy(name, role_, scenario_, derive_seed(seed, 78));
+    demonstrator_ = load_policy(name, role_, scenario_, derive_seed(seed, seed_stream::kTeacher));
     if (std::optional<ObservationSpec> own = demonstrator_->observation_spec();
         own && !(*own == layout_.spec())) {
       const ObservationLayout teacher(role_, *own);
