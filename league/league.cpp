@@ -59,6 +59,7 @@ class Runner {
   Runner(LeagueState& state, std::string dir, const LeagueHooks& hooks)
       : s_(state), dir_(std::move(dir)), hooks_(hooks), comm_(parallel::world()) {}
 
+  // The generations, each in league.h's steps, until league.generations are committed.
   void run();
   void save() {
     if (root()) write_file_atomic(manifest_path(dir_), to_json(s_).dump(1) + "\n");
@@ -114,6 +115,13 @@ class Runner {
   void member_ready(int g, Role role, const PoolMember& m);
   // The state and every checkpoint not yet sent, from the root to the other ranks.
   void sync();
+  // The progress of the next generation (a new or finished league), and no resume file of a
+  // committed member left behind.
+  void begin();
+  // Generation 0's initial members, or generation g's trainings; then their resume files go.
+  void add_members(int g);
+  // The cells of generation g's new members not evaluated yet, each saved when done.
+  void evaluate_cells(int g);
   CellResult evaluate_cell(int row, int col);
   void commit(int generation);
   // The payoff, for `role`, of each of its pool members against the other role's strategy
@@ -553,6 +561,20 @@ void Runner::sync() {
 }
 
 void Runner::run() {
+  begin();
+  while (true) {
+    sync();
+    if (!(s_.progress && s_.progress->generation <= s_.settings.league.generations)) break;
+    const int g = s_.progress->generation;
+    add_members(g);         // 1-2. generation 0's initial members, or the trainings of generation g
+    sync();                 // the new members, for the evaluation
+    evaluate_cells(g);      // 3. the new row and column of the payoff matrix
+    if (root()) commit(g);  // 4. the members join the pools; the meta-strategies of g
+  }
+  if (root()) write_derived_files();
+}
+
+void Runner::begin() {
   const int G = s_.settings.league.generations;
   if (root()) {
     if (!s_.progress && static_cast<int>(s_.generations.size()) <= G) {
@@ -565,60 +587,58 @@ void Runner::run() {
       log("the league is finished: generations 0-" + std::to_string(G) +
           " are committed, nothing to do (a larger league.generations adds more)");
   }
-  while (true) {
-    sync();
-    if (!(s_.progress && s_.progress->generation <= s_.settings.league.generations)) break;
-    const int g = s_.progress->generation;
-    if (g == 0) {
-      if (root())
-        for (Role role : {Role::kCollector, Role::kJammer}) {
-          const std::vector<std::string> names = initial_members(s_.settings.league, role);
-          for (size_t k = s_.progress->members(role).size(); k < names.size(); ++k)
-            member_ready(g, role, initial_member(role, static_cast<int>(k), names[k]));
-        }
-    } else {
-      train_missing(g);
-    }
+}
+
+void Runner::add_members(int g) {
+  if (g == 0) {
     if (root())
-      for (Role role : {Role::kCollector, Role::kJammer})
-        for (const PoolMember& m : s_.progress->members(role)) remove_resume_file(m);
-    sync();  // the new members, for the evaluation
-    // The new rows (against every jammer), then the new columns (against the older
-    // collectors); each cell's episodes are shared between the ranks.
-    const int old_rows = static_cast<int>(s_.collectors.size()),
-              old_cols = static_cast<int>(s_.jammers.size());
-    const int rows = members_known(Role::kCollector), cols = members_known(Role::kJammer);
-    std::vector<std::pair<int, int>> todo;
-    for (int i = old_rows; i < rows; ++i)
-      for (int j = 0; j < cols; ++j) todo.emplace_back(i, j);
-    for (int i = 0; i < old_rows; ++i)
-      for (int j = old_cols; j < cols; ++j) todo.emplace_back(i, j);
-    for (auto [row, col] : todo) {
-      bool done = false;
-      for (const CellResult& c : s_.progress->cells) done |= c.row == row && c.col == col;
-      if (done) continue;
-      auto start = Clock::now();
-      CellResult c = evaluate_cell(row, col);
-      if (!root()) continue;
-      s_.progress->cells.push_back(c);
-      save();
-      log("gen " + std::to_string(g) + ": " + member(Role::kCollector, row).id + " vs " +
-          member(Role::kJammer, col).id + ": " + fixed_text(c.mean, 4) + " +- " +
-          fixed_text(c.se, 4) + " (" + std::to_string(s_.settings.league.eval_episodes) +
-          " episodes, " +
-          fixed_text(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s)");
-      LeagueEvent e;
-      e.kind = LeagueEvent::Kind::kCellDone;
-      e.generation = g;
-      e.row = row;
-      e.col = col;
-      e.mean = c.mean;
-      e.se = c.se;
-      phase(e);
-    }
-    if (root()) commit(g);
+      for (Role role : {Role::kCollector, Role::kJammer}) {
+        const std::vector<std::string> names = initial_members(s_.settings.league, role);
+        for (size_t k = s_.progress->members(role).size(); k < names.size(); ++k)
+          member_ready(g, role, initial_member(role, static_cast<int>(k), names[k]));
+      }
+  } else {
+    train_missing(g);
   }
-  if (root()) write_derived_files();
+  if (root())
+    for (Role role : {Role::kCollector, Role::kJammer})
+      for (const PoolMember& m : s_.progress->members(role)) remove_resume_file(m);
+}
+
+void Runner::evaluate_cells(int g) {
+  // The new rows (against every jammer), then the new columns (against the older
+  // collectors); each cell's episodes are shared between the ranks.
+  const int old_rows = static_cast<int>(s_.collectors.size()),
+            old_cols = static_cast<int>(s_.jammers.size());
+  const int rows = members_known(Role::kCollector), cols = members_known(Role::kJammer);
+  std::vector<std::pair<int, int>> todo;
+  for (int i = old_rows; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) todo.emplace_back(i, j);
+  for (int i = 0; i < old_rows; ++i)
+    for (int j = old_cols; j < cols; ++j) todo.emplace_back(i, j);
+  for (auto [row, col] : todo) {
+    bool done = false;
+    for (const CellResult& c : s_.progress->cells) done |= c.row == row && c.col == col;
+    if (done) continue;
+    auto start = Clock::now();
+    CellResult c = evaluate_cell(row, col);
+    if (!root()) continue;
+    s_.progress->cells.push_back(c);
+    save();
+    log("gen " + std::to_string(g) + ": " + member(Role::kCollector, row).id + " vs " +
+        member(Role::kJammer, col).id + ": " + fixed_text(c.mean, 4) + " +- " +
+        fixed_text(c.se, 4) + " (" + std::to_string(s_.settings.league.eval_episodes) +
+        " episodes, " + fixed_text(std::chrono::duration<double>(Clock::now() - start).count(), 1) +
+        " s)");
+    LeagueEvent e;
+    e.kind = LeagueEvent::Kind::kCellDone;
+    e.generation = g;
+    e.row = row;
+    e.col = col;
+    e.mean = c.mean;
+    e.se = c.se;
+    phase(e);
+  }
 }
 
 }  // namespace
