@@ -11,7 +11,6 @@
 #include <memory>
 #include <set>
 #include <sstream>
-#include <tuple>
 
 #include "arena/rng.h"
 #include "arena/vec_world.h"
@@ -348,31 +347,24 @@ CellResult Runner::evaluate_cell(int row, int col) {
   const LeagueSettings& S = s_.settings;
   std::unique_ptr<Policy> c = load(member(Role::kCollector, row)),
                           j = load(member(Role::kJammer, col));
-  const int64_t E = S.league.eval_episodes;
-  // Rank r of P plays its episode_slice of the cell (the same numbering and seeds as one
-  // process); the root gathers every episode.
+  // Every rank plays its slice of the cell (the same numbering and seeds as one process); the
+  // root gets every episode, in episode order.
   EvalOptions eval;
-  eval.episodes = E;
+  eval.episodes = S.league.eval_episodes;
   eval.seed = effective_eval_seed(S);
   eval.worlds = S.league.eval_worlds;
   eval.threads = S.league.eval_threads;
-  std::tie(eval.first_episode, eval.end_episode) = episode_slice(E, comm_.rank(), comm_.size());
-  const int64_t share = eval.end_episode - eval.first_episode;
+  eval.exit_point = "league-cell";
   if (root() && hooks_.on_eval_progress)
-    eval.progress = [&](int64_t done, int64_t) {
-      hooks_.on_eval_progress(row, col, done == share ? E : done * E / share, E);
+    eval.progress = [&](int64_t done, int64_t total) {
+      hooks_.on_eval_progress(row, col, done, total);
     };
-  std::vector<FinishedEpisode> mine =
-      evaluate(scenario(), Side::single(c.get()), Side::single(j.get()), eval);
-  parallel::test_exit_point("league-cell");
-  std::vector<FinishedEpisode> all = comm_.gather_records(mine);
+  const std::vector<FinishedEpisode> all =
+      evaluate_shared(scenario(), Side::single(c.get()), Side::single(j.get()), eval);
   if (!root()) return CellResult{row, col, 0.0, 0.0};
-  std::sort(all.begin(), all.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
-    return a.episode < b.episode;
-  });
-  if (static_cast<int64_t>(all.size()) != E)
+  if (static_cast<int64_t>(all.size()) != eval.episodes)
     throw std::logic_error("league: evaluation finished " + std::to_string(all.size()) + " of " +
-                           std::to_string(E) + " episodes");
+                           std::to_string(eval.episodes) + " episodes");
   std::vector<double> value;  // in episode order: independent of worlds, threads and ranks
   for (const FinishedEpisode& e : all) value.push_back(cell_value(e.metrics, S.league.payoff));
   return CellResult{row, col, sample_mean(value), standard_error(value)};

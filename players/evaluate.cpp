@@ -63,7 +63,7 @@ std::vector<FinishedEpisode> evaluate_shared(const ScenarioConfig& config, const
     };
   }
   std::vector<FinishedEpisode> local = evaluate(config, collector, jammer, mine);
-  parallel::test_exit_point("eval");
+  parallel::test_exit_point(options.exit_point);
   std::vector<FinishedEpisode> all = comm.gather_records(local);
   std::sort(all.begin(), all.end(), [](const FinishedEpisode& a, const FinishedEpisode& b) {
     return a.episode < b.episode;

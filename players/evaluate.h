@@ -29,6 +29,9 @@ struct EvalOptions {
   // Polled after every step: true ends the evaluation there, with the episodes finished so
   // far (eval's answer to SIGINT; complete_prefix gives the part that is a fair sample).
   std::function<bool()> stop;
+  // The name of the test exit point just before evaluate_shared's ranks meet
+  // (parallel::test_exit_point; the league's cells use "league-cell").
+  const char* exit_point = "eval";
 };
 
 // The longest run of episodes first, first + 1, ... that `episodes` (in episode order) holds:
