@@ -109,19 +109,15 @@ nlohmann::json bench_rollout_planner(int repeats, bool quick) {
   // A state some steps into an episode of the base against the first opponent model.
   World world(scenario);
   world.reset(3);
-  ObservationLayout layout(Role::kCollector, collector_spec(scenario));
-  std::vector<float> obs(layout.size());
   for (int s = 0; s < 10 && !world.episode_over(); ++s) {
-    world.write_collector_observation(0, layout, obs.data());
-    const int32_t a = planner.base_action(obs.data());
+    const int32_t a = planner.base_action({&world, 0, 7});
     world.step(&a, 0);
   }
-  world.write_collector_observation(0, layout, obs.data());
   const int calls = quick ? 1 : 5;
   long long steps_before = planner.rollout_steps();
   int decisions = 0;
   nlohmann::json per_decision = time_us(repeats, calls, [&] {
-    planner.decide(obs.data(), {&world, 0, 7});
+    planner.decide({&world, 0, 7});
     ++decisions;
   });
   const double steps_per_decision =

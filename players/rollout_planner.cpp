@@ -29,7 +29,10 @@ const KeyRegistry<RolloutPlannerSettings>& rollout_planner_keys() {
   UAVARENA_CONFIG_KEY(r, section ".horizon_s", member.horizon_s, "s",                           \
                       "rollouts cut after this long, scored by data so far (0: to the end)");   \
   UAVARENA_CONFIG_KEY(r, section ".threads", member.threads, "",                                \
-                      "threads over the worlds' decisions")
+                      "threads over the worlds' decisions");                                    \
+  UAVARENA_CONFIG_KEY(r, section ".min_gain", member.min_gain, "",                              \
+                      "a candidate replaces the base's move only if it scores more than this "  \
+                      "above it (0..1); 0: any strict lead")
     UAVARENA_PLANNER_KEYS("collector_rollout", collector);
     UAVARENA_PLANNER_KEYS("jammer_rollout", jammer);
 #undef UAVARENA_PLANNER_KEYS
@@ -53,6 +56,7 @@ std::optional<std::string> validate(const RolloutPlannerSettings& s) {
     if (c->candidates < 0 || c->candidates > 360) return bad("candidates", "must be in 0..360");
     if (!(c->horizon_s >= 0 && c->horizon_s <= 1e6)) return bad("horizon_s", "must be in 0..1e6");
     if (c->threads < 1 || c->threads > 256) return bad("threads", "must be in 1..256");
+    if (!(c->min_gain >= 0 && c->min_gain <= 1)) return bad("min_gain", "must be in [0, 1]");
   }
   return std::nullopt;
 }
@@ -81,7 +85,7 @@ struct RolloutPlanner::Worker {
   std::vector<ObservationLayout> opponent_layouts;
   std::vector<World> copies;
   std::vector<double> values;
-  std::vector<float> own_obs, other_obs;
+  std::vector<float> base_obs, own_obs, other_obs;
   std::vector<int32_t> own_actions, other_actions, step_actions;
   std::vector<int> live;
   long long steps = 0;
@@ -157,10 +161,19 @@ void RolloutPlanner::act(const float*, int, int, int32_t*) {
       "stepped by a rollout (eval, h2h, impact, trajectory, league cells, exploit)");
 }
 
-int32_t RolloutPlanner::base_action(const float* observation, int thread) {
+const float* RolloutPlanner::base_observation(Worker& w, const WorldRow& row) const {
+  w.base_obs.resize(w.base_layout.size());
+  if (role_ == Role::kCollector)
+    row.world->write_collector_observation(row.agent, w.base_layout, w.base_obs.data());
+  else
+    row.world->write_jammer_observation(w.base_layout, w.base_obs.data());
+  return w.base_obs.data();
+}
+
+int32_t RolloutPlanner::base_action(const WorldRow& row, int thread) {
   Worker& w = *workers_[thread];
   int32_t a = 0;
-  w.base->act(observation, 1, w.base_layout.size(), &a);
+  w.base->act(base_observation(w, row), 1, w.base_layout.size(), &a);
   return a;
 }
 
@@ -171,12 +184,12 @@ uint64_t RolloutPlanner::sample_seed(const WorldRow& row, int sample) const {
   return derive_seed(decision, static_cast<uint64_t>(sample));
 }
 
-std::vector<int32_t> RolloutPlanner::candidate_moves(const float* observation, const World& world,
+std::vector<int32_t> RolloutPlanner::candidate_moves(const float* base_obs, const World& world,
                                                      int32_t base_move) const {
   const VelocitySet& set =
       role_ == Role::kCollector ? world.collector_actions() : world.jammer_actions();
   const int legal = workers_[0]->base_layout.legal_actions_offset();
-  auto allowed = [&](int a) { return legal < 0 || observation[legal + a] > 0.5f; };
+  auto allowed = [&](int a) { return legal < 0 || base_obs[legal + a] > 0.5f; };
   double top = 0, slowest = std::numeric_limits<double>::infinity();
   int rest = -1;
   for (int a = 0; a < set.size(); ++a) {
@@ -299,10 +312,11 @@ double RolloutPlanner::rollout_value(const WorldRow& row, int32_t action, int sa
   return values[0];
 }
 
-PlannerDecision RolloutPlanner::decide(const float* observation, const WorldRow& row, int thread) {
+PlannerDecision RolloutPlanner::decide(const WorldRow& row, int thread) {
   Worker& w = *workers_[thread];
   PlannerDecision d;
-  d.candidates = candidate_moves(observation, *row.world, base_action(observation, thread));
+  const int32_t base_move = base_action(row, thread);
+  d.candidates = candidate_moves(w.base_obs.data(), *row.world, base_move);
   const int C = static_cast<int>(d.candidates.size());
   d.values.assign(C, 0.0);
   for (int sample = 0; sample < config_.samples; ++sample) {
@@ -315,23 +329,23 @@ PlannerDecision RolloutPlanner::decide(const float* observation, const WorldRow&
   int best = 0;                                     // ties keep the base's move
   for (int c = 1; c < C; ++c)
     if (d.values[c] > d.values[best] + 1e-12) best = c;
+  if (best != 0 && d.values[best] - d.values[0] <= config_.min_gain) best = 0;
   d.choice = d.candidates[best];
   return d;
 }
 
-void RolloutPlanner::act_in_worlds(const float* observations, int count, int obs_dim,
-                                   const WorldRow* rows, int32_t* actions) {
+void RolloutPlanner::act_in_worlds(const float*, int count, int, const WorldRow* rows,
+                                   int32_t* actions) {
   row_decisions_.resize(count);
   auto run = [&](int thread) {
     for (int r = thread; r < count; r += config_.threads) {
-      const float* obs = observations + static_cast<size_t>(r) * obs_dim;
       const World& world = *rows[r].world;
       if (world.step_count() % config_.every != 0) {
-        actions[r] = base_action(obs, thread);
+        actions[r] = base_action(rows[r], thread);
         row_decisions_[r].candidates.clear();
         continue;
       }
-      row_decisions_[r] = decide(obs, rows[r], thread);
+      row_decisions_[r] = decide(rows[r], thread);
       actions[r] = row_decisions_[r].choice;
     }
   };
@@ -343,7 +357,10 @@ void RolloutPlanner::act_in_worlds(const float* observations, int count, int obs
   } else {
     run(0);
   }
-  for (int r = 0; r < count; ++r) decisions_ += !row_decisions_[r].candidates.empty();
+  for (int r = 0; r < count; ++r) {
+    decisions_ += !row_decisions_[r].candidates.empty();
+    departures_ += row_decisions_[r].departs();
+  }
 }
 
 }  // namespace uavarena

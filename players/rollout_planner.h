@@ -43,6 +43,10 @@ struct RolloutPlannerConfig {
   int candidates = 8;     // headings at full speed, besides rest and the base's move
   double horizon_s = 60;  // rollouts are cut after this long (0: to the end of the episode)
   int threads = 1;        // decisions of different worlds in parallel
+  // A candidate replaces the base's move only if its mean value is more than this above the
+  // base's: with few samples most small leads are noise, harmless to the planner (its base
+  // flies on) but a label a network copies at every step. 0: any strict lead.
+  double min_gain = 0.0;
 };
 
 // Both roles' planner settings: the [collector_rollout] and [jammer_rollout] keys.
@@ -69,6 +73,8 @@ struct PlannerDecision {
   std::vector<int32_t> candidates;  // candidates[0] is the base's move
   std::vector<double> values;       // mean rollout value of each, in the planner's view
   int32_t choice = 0;
+  // A decision step where the planner plays another move than its base's.
+  bool departs() const { return !candidates.empty() && choice != candidates[0]; }
 };
 
 class RolloutPlanner : public Policy {
@@ -79,7 +85,10 @@ class RolloutPlanner : public Policy {
 
   std::string name() const override;
   // Needs the worlds: called without them (a caller that is not a Rollout), it throws
-  // std::logic_error saying so.
+  // std::logic_error saying so. act_in_worlds reads each row's world, not `observations`: it
+  // writes the observation its base reads, in the base's layout, so a caller whose rows are in
+  // another layout (a learner it labels for, with other observation keys) gets the same
+  // decisions.
   void act(const float* observations, int count, int obs_dim, int32_t* actions) override;
   std::optional<ObservationSpec> observation_spec() const override;
   bool plans_in_worlds() const override { return true; }
@@ -88,25 +97,28 @@ class RolloutPlanner : public Policy {
 
   // Scores the candidates of one row by their rollouts (used by act_in_worlds on decision
   // steps; public for tests and for distillation).
-  PlannerDecision decide(const float* observation, const WorldRow& row, int thread = 0);
+  PlannerDecision decide(const WorldRow& row, int thread = 0);
   // The value of candidate `action` under future `sample` of this row's decision: one
   // rollout, as decide() plays it (tests check that a candidate's value is their mean).
   double rollout_value(const WorldRow& row, int32_t action, int sample, int thread = 0);
 
   // The base's own move on a row (what the planner plays between decisions).
-  int32_t base_action(const float* observation, int thread = 0);
+  int32_t base_action(const WorldRow& row, int thread = 0);
 
   const RolloutPlannerConfig& config() const { return config_; }
   // Per row of the last act_in_worlds: its decision (no candidates: not a decision step).
   const std::vector<PlannerDecision>& last_decisions() const { return row_decisions_; }
   // Decisions made through act_in_worlds, and world steps played in rollouts (every thread).
   long long decisions() const { return decisions_; }
+  long long departures() const { return departures_; }  // decisions with another move
   long long rollout_steps() const;
 
  private:
   struct Worker;  // one thread's base, opponent models and scratch
   uint64_t sample_seed(const WorldRow& row, int sample) const;
-  std::vector<int32_t> candidate_moves(const float* observation, const World& world,
+  // The row's observation in the base's layout, written from its world into w.base_obs.
+  const float* base_observation(Worker& w, const WorldRow& row) const;
+  std::vector<int32_t> candidate_moves(const float* base_obs, const World& world,
                                        int32_t base_move) const;
   // Draws the opponent model of `future` and starts one copy of `world` per move, reseeded with
   // `future`, with that move and the model's first move made. Returns the model's member.
@@ -127,6 +139,7 @@ class RolloutPlanner : public Policy {
   std::unique_ptr<ThreadPool> pool_;
   std::vector<PlannerDecision> row_decisions_;
   long long decisions_ = 0;
+  long long departures_ = 0;
 };
 
 }  // namespace uavarena

@@ -40,6 +40,9 @@ KeyRegistry<TrainConfig> make_train_keys() {
       r, "train.expert_labels", expert_labels, "",
       "when the imitation expert labels a row: sampled (in every batch it is "
       "drawn in) or collected (once, stored with the row; same labels, fewer calls)");
+  UAVARENA_CONFIG_KEY(r, "train.planner_labels", planner_labels, "",
+                      "which of the rollout planner's decision steps get a label: decisions "
+                      "(every one) or departures (only where it departs from its base's move)");
   UAVARENA_CONFIG_KEY(r, "train.lookahead_every", lookahead_every, "",
                       "privileged teacher: every k steps the imitation label is train.demo_policy "
                       "improved by exact rollouts with the episode's true opponent (collector, one "
@@ -286,6 +289,8 @@ std::optional<std::string> validate(const TrainConfig& c) {
     return config_key_error("train.lookahead_fill", "must be none or learner");
   if (c.expert_labels != "sampled" && c.expert_labels != "collected")
     return config_key_error("train.expert_labels", "must be sampled or collected");
+  if (c.planner_labels != "decisions" && c.planner_labels != "departures")
+    return config_key_error("train.planner_labels", "must be decisions or departures");
   if (c.expert_labels == "collected" && c.lookahead_every > 0)
     return config_key_error("train.expert_labels",
                             "the lookahead teacher stores its own labels (leave it at sampled)");

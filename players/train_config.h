@@ -42,6 +42,10 @@ struct TrainConfig {
   // defaults), which matters for a slow expert: the routing greedy took 98% of an urban
   // training's time.
   std::string expert_labels = "sampled";
+  // Which of the rollout planner's decision steps (train.demo_policy = rollout) get a label:
+  // "decisions" (every one) or "departures" (only those where it plays another move than its
+  // base's; the rest are left to TD, as the rows between decisions are).
+  std::string planner_labels = "decisions";
   // A privileged teacher (players/lookahead_teacher.h): every `lookahead_every` steps the
   // imitation label is demo_policy improved by exact rollouts in the simulator, with the
   // episode's true opponent; 0 = demo_policy's own action (queried on each sampled batch).

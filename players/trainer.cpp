@@ -200,8 +200,11 @@ void Trainer::label_planner_rows(const VecWorld& env, const float* obs,
   planner_teacher_->act_in_worlds(planner_obs_.data(), static_cast<int>(rows.size()), D,
                                   planner_rows_.data(), planner_actions_.data());
   const std::vector<PlannerDecision>& decided = planner_teacher_->last_decisions();
-  for (size_t i = 0; i < rows.size(); ++i)
-    labels[rows[i]] = decided[i].candidates.empty() ? -1 : planner_actions_[i];
+  const bool departures_only = config_.planner_labels == "departures";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const bool labelled = departures_only ? decided[i].departs() : !decided[i].candidates.empty();
+    labels[rows[i]] = labelled ? planner_actions_[i] : -1;
+  }
 }
 
 void Trainer::diverged(const std::string& what) const {

@@ -1,7 +1,9 @@
 // The rollout planner (players/rollout_planner.h): a candidate's value is the mean of its
 // rollouts run one by one; on the same futures, with its own opponent model, its choice is never
-// worse than its base's move; a seed fixes every decision; its futures are not the real one; it
-// plays through a Rollout for either role; bad settings are refused naming the key.
+// worse than its base's move; a minimum gain keeps the base's move on small leads; it decides
+// from the world whatever layout its caller observes in; a seed fixes every decision; its
+// futures are not the real one; it plays through a Rollout for either role; bad settings are
+// refused naming the key.
 #include "players/rollout_planner.h"
 
 #include <gtest/gtest.h>
@@ -73,10 +75,9 @@ TEST(RolloutPlanner, ACandidatesValueIsTheMeanOfItsRolloutsRunOneByOne) {
                            c, 7);
     const World w = world_after(c, 8);
     const WorldRow row{&w, role == Role::kCollector ? 0 : -1, 99};
-    const std::vector<float> obs = observation(w, role);
-    const PlannerDecision d = planner.decide(obs.data(), row);
+    const PlannerDecision d = planner.decide(row);
     ASSERT_GE(d.candidates.size(), 3u) << "rest, the base and some headings";
-    EXPECT_EQ(d.candidates[0], planner.base_action(obs.data()));
+    EXPECT_EQ(d.candidates[0], planner.base_action(row));
     for (size_t k = 0; k < d.candidates.size(); ++k) {
       double sum = 0;
       for (int s = 0; s < planner.config().samples; ++s)
@@ -93,8 +94,7 @@ TEST(RolloutPlanner, OnItsOwnFuturesItsChoiceIsNeverWorseThanItsBase) {
   for (int steps : {0, 4, 12, 20, 28}) {
     const World w = world_after(c, steps, 17);
     if (w.episode_over()) continue;
-    const std::vector<float> obs = observation(w, Role::kCollector);
-    const PlannerDecision d = planner.decide(obs.data(), {&w, 0, 4});
+    const PlannerDecision d = planner.decide({&w, 0, 4});
     const auto chosen = std::find(d.candidates.begin(), d.candidates.end(), d.choice);
     ASSERT_NE(chosen, d.candidates.end());
     const double value = d.values[chosen - d.candidates.begin()];
@@ -105,14 +105,77 @@ TEST(RolloutPlanner, OnItsOwnFuturesItsChoiceIsNeverWorseThanItsBase) {
   SUCCEED() << improved << " decisions differ from the base";
 }
 
+// min_gain: a candidate replaces the base's move only if it leads the base's by more than
+// min_gain; the values themselves do not change.
+TEST(RolloutPlanner, AMinimumGainKeepsTheBaseUnlessACandidateLeadsByMore) {
+  const ScenarioConfig c = planner_scenario();
+  int departures = 0;
+  for (int steps = 0; steps <= 60 && departures < 3; steps += 4) {
+    const World w = world_after(c, steps, 17);
+    if (w.episode_over()) continue;
+    const WorldRow row{&w, 0, 4};
+    RolloutPlannerConfig p = small_config("greedy", "chase,guard,intercept");
+    p.horizon_s = 0;  // to the end: cut at 20 s, the tiny world's candidates tie
+    const PlannerDecision free = RolloutPlanner(Role::kCollector, p, c, 3).decide(row);
+    if (!free.departs()) continue;
+    ++departures;
+    const auto chosen = std::find(free.candidates.begin(), free.candidates.end(), free.choice);
+    const double lead = free.values[chosen - free.candidates.begin()] - free.values[0];
+    ASSERT_GT(lead, 0.0);
+    p.min_gain = lead / 2;
+    const PlannerDecision below = RolloutPlanner(Role::kCollector, p, c, 3).decide(row);
+    EXPECT_EQ(below.choice, free.choice) << "a lead above min_gain was refused";
+    EXPECT_EQ(below.values, free.values);
+    p.min_gain = lead;
+    const PlannerDecision at = RolloutPlanner(Role::kCollector, p, c, 3).decide(row);
+    EXPECT_EQ(at.choice, free.candidates[0]) << "a lead of exactly min_gain replaced the base";
+    EXPECT_FALSE(at.departs());
+  }
+  EXPECT_GT(departures, 0) << "no decision departed from the base: the test checked nothing";
+  RolloutPlannerSettings s;
+  s.jammer.min_gain = 1.5;
+  ASSERT_TRUE(validate(s));
+  EXPECT_NE(validate(s)->find("jammer_rollout.min_gain"), std::string::npos);
+}
+
+// The planner reads each row's world, not the caller's observation: a learner it labels for
+// may observe in another layout (here junk of another width), and the decisions are those made
+// on the base's own observation. Reading the caller's rows instead would shift every offset
+// evade and the candidates' legal flags read whenever the learner's layout is not evade's.
+TEST(RolloutPlanner, DecidesFromTheWorldWhateverLayoutTheCallerObservesIn) {
+  const ScenarioConfig c = planner_scenario();
+  RolloutPlannerConfig p = small_config("evade", "chase,intercept");
+  p.every = 1;
+  RolloutPlanner own(Role::kCollector, p, c, 5), other(Role::kCollector, p, c, 5);
+  auto evade = load_policy("evade", Role::kCollector, c, 1);
+  int evade_misled = 0;
+  for (int steps = 0; steps <= 40; steps += 8) {
+    const World w = world_after(c, steps, 21);
+    if (w.episode_over()) continue;
+    const WorldRow row{&w, 0, 9};
+    const std::vector<float> obs = observation(w, Role::kCollector);
+    std::vector<float> junk(obs.size() + 12);
+    for (size_t i = 0; i < junk.size(); ++i) junk[i] = static_cast<float>((i * 7919) % 13) / 6.0f;
+    int32_t a_own = -1, a_other = -1, a_evade = -1, a_misled = -1;
+    own.act_in_worlds(obs.data(), 1, static_cast<int>(obs.size()), &row, &a_own);
+    other.act_in_worlds(junk.data(), 1, static_cast<int>(junk.size()), &row, &a_other);
+    EXPECT_EQ(a_other, a_own) << "step " << steps;
+    EXPECT_EQ(other.last_decisions()[0].candidates, own.last_decisions()[0].candidates);
+    EXPECT_EQ(other.last_decisions()[0].values, own.last_decisions()[0].values);
+    evade->act(obs.data(), 1, static_cast<int>(obs.size()), &a_evade);
+    evade->act(junk.data(), 1, static_cast<int>(obs.size()), &a_misled);
+    evade_misled += a_evade != a_misled;
+  }
+  EXPECT_GT(evade_misled, 0) << "evade moved the same on junk: the test could not fail";
+}
+
 TEST(RolloutPlanner, ASeedFixesEveryDecisionAndFuturesDifferFromTheRealOne) {
   const ScenarioConfig c = planner_scenario();
   RolloutPlanner a(Role::kCollector, small_config("evade", "chase,intercept"), c, 11);
   RolloutPlanner b(Role::kCollector, small_config("evade", "chase,intercept"), c, 11);
   const World w = world_after(c, 8);
-  const std::vector<float> obs = observation(w, Role::kCollector);
-  const PlannerDecision da = a.decide(obs.data(), {&w, 0, 3});
-  const PlannerDecision db = b.decide(obs.data(), {&w, 0, 3});
+  const PlannerDecision da = a.decide({&w, 0, 3});
+  const PlannerDecision db = b.decide({&w, 0, 3});
   EXPECT_EQ(da.candidates, db.candidates);
   EXPECT_EQ(da.values, db.values);
   EXPECT_EQ(da.choice, db.choice);

@@ -663,5 +663,38 @@ TEST(Trainer, ResumeWithTheRolloutPlannerAsTeacherEqualsTheUninterruptedRun) {
   set_rollout_planner_settings(RolloutPlannerSettings{});
 }
 
+// train.planner_labels = departures labels only the decisions where the planner plays another
+// move than its base's. With a planner that never departs (min_gain 1) and the imitation loss
+// alone (no TD), no row has a label: the imitation weight cannot matter, and two runs that
+// differ in it alone end with the same weights. Labelling every decision (the base's move
+// included) makes the weight matter.
+TEST(Trainer, PlannerLabelsAtDeparturesOnlyLeaveTheRestUnlabelled) {
+  TempDir tmp;
+  const ScenarioConfig scenario = test::tiny_jammer_scenario();
+  RolloutPlannerSettings planner;
+  planner.collector = {"greedy", "chase", 2, 10, 2, 10, 1, /*min_gain=*/1.0};
+  set_rollout_planner_settings(planner);
+  auto distilling = [](const std::string& which, double expert_weight) {
+    TrainConfig t = imitating_greedy(1000, "collected");
+    t.demo_policy = "rollout";
+    t.planner_labels = which;
+    t.d3qn.expert_weight = expert_weight;
+    t.d3qn.td_weight = 0;
+    return t;
+  };
+  auto weights = [&](const std::string& which, double expert_weight) {
+    const std::string dir = tmp.sub(which + std::to_string(expert_weight));
+    train(scenario, distilling(which, expert_weight), dir, false);
+    return read_file(dir + "/policy.pt");
+  };
+  EXPECT_TRUE(weights("departures", 1.0) == weights("departures", 2.0))
+      << "a decision where the planner kept its base's move was labelled";
+  EXPECT_FALSE(weights("decisions", 1.0) == weights("decisions", 2.0))
+      << "labelling every decision: the imitation weight made no difference";
+  TrainConfig bad = distilling("sometimes", 1.0);
+  expect_refused(bad, "train.planner_labels");
+  set_rollout_planner_settings(RolloutPlannerSettings{});
+}
+
 }  // namespace
 }  // namespace uavarena
