@@ -357,10 +357,7 @@ void RolloutPlanner::act_in_worlds(const float*, int count, int, const WorldRow*
   } else {
     run(0);
   }
-  for (int r = 0; r < count; ++r) {
-    decisions_ += !row_decisions_[r].candidates.empty();
-    departures_ += row_decisions_[r].departs();
-  }
+  for (int r = 0; r < count; ++r) decisions_ += !row_decisions_[r].candidates.empty();
 }
 
 }  // namespace uavarena

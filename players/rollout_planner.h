@@ -110,7 +110,6 @@ class RolloutPlanner : public Policy {
   const std::vector<PlannerDecision>& last_decisions() const { return row_decisions_; }
   // Decisions made through act_in_worlds, and world steps played in rollouts (every thread).
   long long decisions() const { return decisions_; }
-  long long departures() const { return departures_; }  // decisions with another move
   long long rollout_steps() const;
 
  private:
@@ -139,7 +138,6 @@ class RolloutPlanner : public Policy {
   std::unique_ptr<ThreadPool> pool_;
   std::vector<PlannerDecision> row_decisions_;
   long long decisions_ = 0;
-  long long departures_ = 0;
 };
 
 }  // namespace uavarena
