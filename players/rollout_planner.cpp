@@ -170,11 +170,15 @@ const float* RolloutPlanner::base_observation(Worker& w, const WorldRow& row) co
   return w.base_obs.data();
 }
 
+int32_t RolloutPlanner::base_move(Worker& w, const float* base_obs) {
+  int32_t a = 0;
+  w.base->act(base_obs, 1, w.base_layout.size(), &a);
+  return a;
+}
+
 int32_t RolloutPlanner::base_action(const WorldRow& row, int thread) {
   Worker& w = *workers_[thread];
-  int32_t a = 0;
-  w.base->act(base_observation(w, row), 1, w.base_layout.size(), &a);
-  return a;
+  return base_move(w, base_observation(w, row));
 }
 
 uint64_t RolloutPlanner::sample_seed(const WorldRow& row, int sample) const {
@@ -315,8 +319,8 @@ double RolloutPlanner::rollout_value(const WorldRow& row, int32_t action, int sa
 PlannerDecision RolloutPlanner::decide(const WorldRow& row, int thread) {
   Worker& w = *workers_[thread];
   PlannerDecision d;
-  const int32_t base_move = base_action(row, thread);
-  d.candidates = candidate_moves(w.base_obs.data(), *row.world, base_move);
+  const float* obs = base_observation(w, row);
+  d.candidates = candidate_moves(obs, *row.world, base_move(w, obs));
   const int C = static_cast<int>(d.candidates.size());
   d.values.assign(C, 0.0);
   for (int sample = 0; sample < config_.samples; ++sample) {

@@ -117,6 +117,7 @@ class RolloutPlanner : public Policy {
   uint64_t sample_seed(const WorldRow& row, int sample) const;
   // The row's observation in the base's layout, written from its world into w.base_obs.
   const float* base_observation(Worker& w, const WorldRow& row) const;
+  int32_t base_move(Worker& w, const float* base_obs);  // the base's move on that observation
   std::vector<int32_t> candidate_moves(const float* base_obs, const World& world,
                                        int32_t base_move) const;
   // Draws the opponent model of `future` and starts one copy of `world` per move, reseeded with
